@@ -1,0 +1,77 @@
+<!--
+  The field: an 8 x 8 m carpet bordered by walls (the ball cannot roll away), an orange
+  ball (r = 0.04 m, 0.05 kg) and up to three robot-sized obstacles that can hide the
+  ball. Includes the robot from aibo.xml.
+
+  Geom groups: 0 = field and walls (never between the camera and the ball), 1 = ball and
+  obstacles (what can be seen or hide it), 2/3 = robot visual/collision (aibo.xml).
+  Unused obstacles are parked outside the walls.
+-->
+<mujoco model="aibo approach ball scene">
+  <include file="aibo.xml"/>
+
+  <option timestep="0.005" integrator="implicitfast" solver="Newton" cone="pyramidal"
+          iterations="50" ls_iterations="20"/>
+
+  <statistic center="0 0 0.1" extent="1.0"/>
+
+  <visual>
+    <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
+    <rgba haze="0.15 0.25 0.35 1"/>
+    <global azimuth="120" elevation="-25" offwidth="1280" offheight="960"/>
+    <quality shadowsize="2048"/>
+  </visual>
+
+  <asset>
+    <texture type="skybox" builtin="gradient" rgb1="0.3 0.5 0.7" rgb2="0 0 0" width="512" height="3072"/>
+    <texture type="2d" name="carpet" builtin="checker" mark="edge" rgb1="0.20 0.50 0.25"
+             rgb2="0.18 0.46 0.23" markrgb="0.9 0.9 0.9" width="300" height="300"/>
+    <material name="carpet" texture="carpet" texuniform="true" texrepeat="8 8" reflectance="0"/>
+    <material name="wall" rgba="0.95 0.95 0.95 1"/>
+    <material name="ball" rgba="1.0 0.45 0.05 1"/>
+    <material name="obstacle" rgba="0.25 0.3 0.8 1"/>
+  </asset>
+
+  <default>
+    <default class="field">
+      <geom contype="1" conaffinity="2" group="0" friction="1.0 0.005 0.0001"/>
+    </default>
+    <default class="obstacle">
+      <geom type="cylinder" size="0.1 0.1" pos="0 0 0.1" material="obstacle" contype="1"
+            conaffinity="2" group="1"/>
+    </default>
+  </default>
+
+  <worldbody>
+    <light pos="0 0 4" dir="0 0 -1" directional="true" diffuse="0.5 0.5 0.5"/>
+    <geom name="floor" class="field" type="plane" size="4 4 0.05" material="carpet"/>
+    <geom name="wall_north" class="field" type="box" size="4.1 0.05 0.1" pos="0 4.05 0.1" material="wall"/>
+    <geom name="wall_south" class="field" type="box" size="4.1 0.05 0.1" pos="0 -4.05 0.1" material="wall"/>
+    <geom name="wall_east" class="field" type="box" size="0.05 4.0 0.1" pos="4.05 0 0.1" material="wall"/>
+    <geom name="wall_west" class="field" type="box" size="0.05 4.0 0.1" pos="-4.05 0 0.1" material="wall"/>
+
+    <!-- Follows the robot's position (not its heading), looking down at it. -->
+    <camera name="overview" mode="trackcom" pos="-1.6 -1.6 2.0" xyaxes="0.707 -0.707 0 0.40 0.40 0.82"/>
+    <camera name="field" pos="0 -6.5 6.5" xyaxes="1 0 0 0 0.707 0.707"/>
+
+    <body name="ball" pos="1 0 0.04">
+      <freejoint name="ball"/>
+      <geom name="ball" type="sphere" size="0.04" mass="0.05" material="ball" condim="6"
+            contype="1" conaffinity="3" group="1" friction="0.8 0.005 0.0005"/>
+    </body>
+
+    <body name="obstacle_0" mocap="true" pos="-6 -6 0"><geom name="obstacle_0" class="obstacle"/></body>
+    <body name="obstacle_1" mocap="true" pos="-6 -5.5 0"><geom name="obstacle_1" class="obstacle"/></body>
+    <body name="obstacle_2" mocap="true" pos="-6 -5 0"><geom name="obstacle_2" class="obstacle"/></body>
+  </worldbody>
+
+  <keyframe>
+    <!-- Standing: feet under the hips, knees at about 91 deg, head 0.2 rad down. -->
+    <key name="home"
+         qpos="0 0 0.13 1 0 0 0
+               0 0.2
+               0 0.7954 -1.5908  0 0.7954 -1.5908  0 -0.7954 1.5908  0 -0.7954 1.5908
+               1 0 0.04 1 0 0 0"
+         ctrl="0 0.7954 -1.5908  0 0.7954 -1.5908  0 -0.7954 1.5908  0 -0.7954 1.5908  0 0.2"/>
+  </keyframe>
+</mujoco>

@@ -1,0 +1,88 @@
+"""The arena: the walled field, the ball and the obstacles that can hide it.
+
+Placement is all that lives here: where the ball and the obstacles start, drawn from the
+env's seeded generator. The field's size is read from the model, so the MJCF stays the
+single source of truth.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from envs import constants as C
+
+FloatArray = NDArray[np.float64]
+
+OBSTACLE_CLEARANCE = 0.35
+"""Minimum distance (m) of an obstacle's centre from the robot's start and from the ball."""
+PARKED_OBSTACLE_XY = np.array([[-6.0, -6.0], [-6.0, -5.5], [-6.0, -5.0]])
+"""Where unused obstacles wait, outside the walls (as in ``scene.xml``)."""
+
+
+class Field:
+    """Named access to the ball and obstacles in a compiled scene.
+
+    Args:
+        model: Compiled scene (``assets/scene.xml``).
+    """
+
+    def __init__(self, model: mujoco.MjModel) -> None:
+        self.model = model
+        floor = model.geom("floor")
+        self.half_size = float(floor.size[0])
+        """Half the side of the square field (m): the walls stand just outside it."""
+        ball_joint = model.joint(C.BALL_BODY)
+        self.ball_qpos_adr = int(ball_joint.qposadr[0])
+        self.ball_dof_adr = int(ball_joint.dofadr[0])
+        self.ball_geom = int(model.geom(C.BALL_GEOM).id)
+        self.ball_radius = float(model.geom_size[self.ball_geom, 0])
+        self.obstacle_mocap = np.array(
+            [model.body_mocapid[model.body(name).id] for name in C.OBSTACLE_BODIES]
+        )
+
+    @property
+    def max_obstacles(self) -> int:
+        """How many obstacles the scene holds."""
+        return int(self.obstacle_mocap.size)
+
+    def ball_position(self, data: mujoco.MjData) -> FloatArray:
+        """Ball centre (x, y, z) on the field."""
+        return np.array(data.qpos[self.ball_qpos_adr : self.ball_qpos_adr + 3])
+
+    def place_ball(self, data: mujoco.MjData, xy: FloatArray) -> None:
+        """Put the ball at rest on the floor at ``xy``."""
+        adr = self.ball_qpos_adr
+        data.qpos[adr : adr + 7] = [xy[0], xy[1], self.ball_radius, 1.0, 0.0, 0.0, 0.0]
+        data.qvel[self.ball_dof_adr : self.ball_dof_adr + 6] = 0.0
+
+    def place_obstacles(self, data: mujoco.MjData, positions: FloatArray) -> None:
+        """Stand the first ``len(positions)`` obstacles at ``positions``; park the rest."""
+        for index, mocap in enumerate(self.obstacle_mocap):
+            xy = positions[index] if index < len(positions) else PARKED_OBSTACLE_XY[index]
+            data.mocap_pos[mocap] = [xy[0], xy[1], 0.0]
+
+    def sample_obstacles(
+        self, rng: np.random.Generator, count: int, robot_xy: FloatArray, ball_xy: FloatArray
+    ) -> FloatArray:
+        """Draw ``count`` obstacle positions, the first on the robot-ball line when possible.
+
+        The first obstacle stands between the robot and the ball (where the paper's other
+        robots hide the ball); the others anywhere on the field, all clear of the robot
+        and the ball.
+        """
+        positions: list[FloatArray] = []
+        limit = self.half_size - 0.3
+        for index in range(count):
+            for _ in range(100):
+                if index == 0:
+                    xy = robot_xy + rng.uniform(0.3, 0.7) * (ball_xy - robot_xy)
+                    xy = xy + rng.normal(0.0, 0.1, size=2)
+                else:
+                    xy = rng.uniform(-limit, limit, size=2)
+                clear = [robot_xy, ball_xy, *positions]
+                if all(np.linalg.norm(xy - p) > OBSTACLE_CLEARANCE for p in clear):
+                    break
+            positions.append(xy)
+        return np.array(positions).reshape(count, 2)
