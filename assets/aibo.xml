@@ -47,8 +47,13 @@
       <default class="visual">
         <geom contype="0" conaffinity="0" group="2" density="0"/>
       </default>
+      <!-- Contact bits: 2 = touches the floor (feet, torso, head), 4 = touches only the
+           ball, walls and obstacles (thighs, shins: they reach the floor only in a fall). -->
       <default class="collision">
         <geom contype="2" conaffinity="0" group="3" density="0" friction="1.0 0.005 0.0001"/>
+        <default class="limb">
+          <geom type="capsule" contype="4"/>
+        </default>
         <default class="foot">
           <geom type="sphere" size="0.012" condim="3" priority="1" friction="1.0 0.005 0.0001"/>
         </default>
@@ -100,12 +105,12 @@
           <joint name="FL_hip" class="hip"/>
           <inertial pos="0 0 -0.035" mass="0.05" diaginertia="2.3e-5 2.3e-5 3e-6"/>
           <geom name="FL_thigh_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.07" size="0.013"/>
-          <geom name="FL_thigh_collision" class="collision" type="capsule" fromto="0 0 -0.01 0 0 -0.06" size="0.012"/>
+          <geom name="FL_thigh_collision" class="limb" fromto="0 0 -0.01 0 0 -0.06" size="0.012"/>
           <body name="FL_shin" pos="0 0 -0.07">
             <joint name="FL_knee" class="front_knee"/>
             <inertial pos="0 0 -0.04" mass="0.04" diaginertia="2e-5 2e-5 2e-6"/>
             <geom name="FL_shin_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.07" size="0.01"/>
-            <geom name="FL_shin_collision" class="collision" type="capsule" fromto="0 0 -0.01 0 0 -0.055" size="0.009"/>
+            <geom name="FL_shin_collision" class="limb" fromto="0 0 -0.01 0 0 -0.055" size="0.009"/>
             <geom name="FL_foot_visual" class="visual" type="sphere" size="0.012" pos="0 0 -0.07" material="aibo_dark"/>
             <geom name="FL_foot" class="foot" pos="0 0 -0.07"/>
             <site name="FL_foot_site" pos="0 0 -0.07" size="0.005"/>
@@ -119,12 +124,12 @@
           <joint name="FR_hip" class="hip"/>
           <inertial pos="0 0 -0.035" mass="0.05" diaginertia="2.3e-5 2.3e-5 3e-6"/>
           <geom name="FR_thigh_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.07" size="0.013"/>
-          <geom name="FR_thigh_collision" class="collision" type="capsule" fromto="0 0 -0.01 0 0 -0.06" size="0.012"/>
+          <geom name="FR_thigh_collision" class="limb" fromto="0 0 -0.01 0 0 -0.06" size="0.012"/>
           <body name="FR_shin" pos="0 0 -0.07">
             <joint name="FR_knee" class="front_knee"/>
             <inertial pos="0 0 -0.04" mass="0.04" diaginertia="2e-5 2e-5 2e-6"/>
             <geom name="FR_shin_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.07" size="0.01"/>
-            <geom name="FR_shin_collision" class="collision" type="capsule" fromto="0 0 -0.01 0 0 -0.055" size="0.009"/>
+            <geom name="FR_shin_collision" class="limb" fromto="0 0 -0.01 0 0 -0.055" size="0.009"/>
             <geom name="FR_foot_visual" class="visual" type="sphere" size="0.012" pos="0 0 -0.07" material="aibo_dark"/>
             <geom name="FR_foot" class="foot" pos="0 0 -0.07"/>
             <site name="FR_foot_site" pos="0 0 -0.07" size="0.005"/>
@@ -138,12 +143,12 @@
           <joint name="RL_hip" class="hip"/>
           <inertial pos="0 0 -0.035" mass="0.05" diaginertia="2.3e-5 2.3e-5 3e-6"/>
           <geom name="RL_thigh_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.07" size="0.013"/>
-          <geom name="RL_thigh_collision" class="collision" type="capsule" fromto="0 0 -0.01 0 0 -0.06" size="0.012"/>
+          <geom name="RL_thigh_collision" class="limb" fromto="0 0 -0.01 0 0 -0.06" size="0.012"/>
           <body name="RL_shin" pos="0 0 -0.07">
             <joint name="RL_knee" class="rear_knee"/>
             <inertial pos="0 0 -0.04" mass="0.04" diaginertia="2e-5 2e-5 2e-6"/>
             <geom name="RL_shin_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.07" size="0.01"/>
-            <geom name="RL_shin_collision" class="collision" type="capsule" fromto="0 0 -0.01 0 0 -0.055" size="0.009"/>
+            <geom name="RL_shin_collision" class="limb" fromto="0 0 -0.01 0 0 -0.055" size="0.009"/>
             <geom name="RL_foot_visual" class="visual" type="sphere" size="0.012" pos="0 0 -0.07" material="aibo_dark"/>
             <geom name="RL_foot" class="foot" pos="0 0 -0.07"/>
             <site name="RL_foot_site" pos="0 0 -0.07" size="0.005"/>
@@ -157,12 +162,12 @@
           <joint name="RR_hip" class="hip"/>
           <inertial pos="0 0 -0.035" mass="0.05" diaginertia="2.3e-5 2.3e-5 3e-6"/>
           <geom name="RR_thigh_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.07" size="0.013"/>
-          <geom name="RR_thigh_collision" class="collision" type="capsule" fromto="0 0 -0.01 0 0 -0.06" size="0.012"/>
+          <geom name="RR_thigh_collision" class="limb" fromto="0 0 -0.01 0 0 -0.06" size="0.012"/>
           <body name="RR_shin" pos="0 0 -0.07">
             <joint name="RR_knee" class="rear_knee"/>
             <inertial pos="0 0 -0.04" mass="0.04" diaginertia="2e-5 2e-5 2e-6"/>
             <geom name="RR_shin_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.07" size="0.01"/>
-            <geom name="RR_shin_collision" class="collision" type="capsule" fromto="0 0 -0.01 0 0 -0.055" size="0.009"/>
+            <geom name="RR_shin_collision" class="limb" fromto="0 0 -0.01 0 0 -0.055" size="0.009"/>
             <geom name="RR_foot_visual" class="visual" type="sphere" size="0.012" pos="0 0 -0.07" material="aibo_dark"/>
             <geom name="RR_foot" class="foot" pos="0 0 -0.07"/>
             <site name="RR_foot_site" pos="0 0 -0.07" size="0.005"/>

@@ -19,7 +19,8 @@
     <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
     <rgba haze="0.15 0.25 0.35 1"/>
     <global azimuth="120" elevation="-25" offwidth="1280" offheight="960"/>
-    <quality shadowsize="2048"/>
+    <!-- Fine spheres, so rendered images match the exact ray-cast ball. -->
+    <quality shadowsize="2048" numslices="96" numstacks="48"/>
   </visual>
 
   <asset>
@@ -33,22 +34,27 @@
   </asset>
 
   <default>
+    <!-- Contact bits (see aibo.xml): the floor touches bit 2, walls and obstacles 2 and 4,
+         the ball everything. -->
     <default class="field">
       <geom contype="1" conaffinity="2" group="0" friction="1.0 0.005 0.0001"/>
+      <default class="wall">
+        <geom type="box" conaffinity="6" material="wall"/>
+      </default>
     </default>
     <default class="obstacle">
       <geom type="cylinder" size="0.1 0.1" pos="0 0 0.1" material="obstacle" contype="1"
-            conaffinity="2" group="1"/>
+            conaffinity="6" group="1"/>
     </default>
   </default>
 
   <worldbody>
     <light pos="0 0 4" dir="0 0 -1" directional="true" diffuse="0.5 0.5 0.5"/>
     <geom name="floor" class="field" type="plane" size="4 4 0.05" material="carpet"/>
-    <geom name="wall_north" class="field" type="box" size="4.1 0.05 0.1" pos="0 4.05 0.1" material="wall"/>
-    <geom name="wall_south" class="field" type="box" size="4.1 0.05 0.1" pos="0 -4.05 0.1" material="wall"/>
-    <geom name="wall_east" class="field" type="box" size="0.05 4.0 0.1" pos="4.05 0 0.1" material="wall"/>
-    <geom name="wall_west" class="field" type="box" size="0.05 4.0 0.1" pos="-4.05 0 0.1" material="wall"/>
+    <geom name="wall_north" class="wall" size="4.1 0.05 0.1" pos="0 4.05 0.1"/>
+    <geom name="wall_south" class="wall" size="4.1 0.05 0.1" pos="0 -4.05 0.1"/>
+    <geom name="wall_east" class="wall" size="0.05 4.0 0.1" pos="4.05 0 0.1"/>
+    <geom name="wall_west" class="wall" size="0.05 4.0 0.1" pos="-4.05 0 0.1"/>
 
     <!-- Follows the robot's position (not its heading), looking down at it. -->
     <camera name="overview" mode="trackcom" pos="-1.6 -1.6 2.0" xyaxes="0.707 -0.707 0 0.40 0.40 0.82"/>
@@ -57,7 +63,7 @@
     <body name="ball" pos="1 0 0.04">
       <freejoint name="ball"/>
       <geom name="ball" type="sphere" size="0.04" mass="0.05" material="ball" condim="6"
-            contype="1" conaffinity="3" group="1" friction="0.8 0.005 0.0005"/>
+            contype="1" conaffinity="7" group="1" friction="0.8 0.005 0.0005"/>
     </body>
 
     <body name="obstacle_0" mocap="true" pos="-6 -6 0"><geom name="obstacle_0" class="obstacle"/></body>

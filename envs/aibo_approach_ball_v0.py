@@ -27,8 +27,6 @@ PHYSICS_TIMESTEPS: tuple[float, ...] = (0.0025, 0.005)
 
 DEFAULT_GOAL_BALL_PIXELS = 1500
 """About the ball's size when the robot's head is at it (0.15-0.3 m away: ~2000 px)."""
-TRACKER_MAX_RAYS = 150
-"""Intermediate head updates look at a strided pixel grid of about this many rays."""
 
 
 class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
@@ -212,8 +210,6 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         self.tracker = HeadTracker(tracker_gain)
         updates = np.linspace(0, self._ticks_per_command, head_updates_per_command + 1)[1:]
         self._head_update_ticks = frozenset(int(round(t)) - 1 for t in updates[:-1])
-        pixel_stride = max(1, math.isqrt(C.CAMERA_PIXELS // TRACKER_MAX_RAYS))
-        self._tracker_stride = pixel_stride
         self._home_key = int(self.model.key(C.HOME_KEYFRAME).id)
         self._nominal_dynamics = self._read_dynamics()
 
@@ -286,11 +282,11 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
 
         self._commands = 0
         self._commands_to_success = -1
-        self._view = self._look(full=True)
+        self._view = self._look()
         stand = self.walker.step_targets[0, -1]
         for tick in range(self._settle_ticks):
             self._advance(stand, track=tick % 2 == 1)
-        self._view = self._look(full=True)
+        self._view = self._look()
         if self._view.pixels >= self._goal_ball_pixels:
             self._commands_to_success = 0
         if self.render_mode == "human":
@@ -305,7 +301,7 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         targets = self.walker.step_targets[command]
         for tick in range(self._ticks_per_command):
             self._advance(targets[tick], track=tick in self._head_update_ticks)
-        self._view = self._look(full=True)
+        self._view = self._look()
         self._commands += 1
 
         reached = self._view.pixels >= self._goal_ball_pixels
@@ -355,21 +351,33 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
     # -- simulation pieces ----------------------------------------------------------------
     def _advance(self, leg_targets: NDArray[np.float64], track: bool) -> None:
         """One control tick: set the leg servos, step physics, maybe re-aim the head."""
-        self.walker.set_leg_targets(self.data, leg_targets)
+        self.data.ctrl[self.walker.leg_ctrl] = leg_targets
         mujoco.mj_step(self.model, self.data, self._substeps)
-        if track:
-            self._look(full=False)
+        if track and self._view.visible:
+            self._reaim()
 
-    def _look(self, full: bool) -> BallView:
-        """Find the ball in the camera image and re-aim the head at it if seen."""
+    def _look(self) -> BallView:
+        """Count the ball's pixels in the camera image; re-aim the head at it if seen."""
         model, data = self.model, self.data
         mujoco.mj_kinematics(model, data)
         mujoco.mj_camlight(model, data)
-        view = self.camera.observe(data, stride=1 if full else self._tracker_stride)
+        view = self.camera.observe(data)
         if view.visible:
-            pan, tilt = self.tracker.targets(view, self.walker.pan(data), self.walker.tilt(data))
-            self.walker.set_head_targets(data, pan, tilt)
+            self._aim(view.offset_x, view.offset_y)
         return view
+
+    def _reaim(self) -> None:
+        """Between full looks, follow the ball the tracker is locked on by projection."""
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_camlight(self.model, self.data)
+        offset = self.camera.locate(self.data)
+        if offset is not None:
+            self._aim(*offset)
+
+    def _aim(self, offset_x: float, offset_y: float) -> None:
+        walker, data = self.walker, self.data
+        pan, tilt = self.tracker.targets(offset_x, offset_y, walker.pan(data), walker.tilt(data))
+        walker.set_head_targets(data, pan, tilt)
 
     def _fell(self) -> bool:
         low, high = self._healthy_height_range

@@ -15,8 +15,8 @@ from envs import constants as C
 
 FloatArray = NDArray[np.float64]
 
-OBSTACLE_CLEARANCE = 0.35
-"""Minimum distance (m) of an obstacle's centre from the robot's start and from the ball."""
+OBSTACLE_CLEARANCE = 0.45
+"""Minimum distance (m) between obstacle centres, the robot's start and the ball."""
 PARKED_OBSTACLE_XY = np.array([[-6.0, -6.0], [-6.0, -5.5], [-6.0, -5.0]])
 """Where unused obstacles wait, outside the walls (as in ``scene.xml``)."""
 
@@ -66,23 +66,33 @@ class Field:
     def sample_obstacles(
         self, rng: np.random.Generator, count: int, robot_xy: FloatArray, ball_xy: FloatArray
     ) -> FloatArray:
-        """Draw ``count`` obstacle positions, the first on the robot-ball line when possible.
+        """Draw ``count`` obstacle positions, clear of the robot, the ball and each other.
 
-        The first obstacle stands between the robot and the ball (where the paper's other
-        robots hide the ball); the others anywhere on the field, all clear of the robot
-        and the ball.
+        The first obstacle stands near the robot-ball line when the ball is far enough for
+        it to fit between them (where the paper's other robots hide the ball); the others
+        stand anywhere on the field.
+
+        Raises:
+            RuntimeError: If no clear position is found (a field far too small).
         """
         positions: list[FloatArray] = []
         limit = self.half_size - 0.3
+        gap = float(np.linalg.norm(ball_xy - robot_xy))
         for index in range(count):
-            for _ in range(100):
-                if index == 0:
+            for attempt in range(_PLACEMENT_TRIES):
+                between = index == 0 and gap > 3.0 * OBSTACLE_CLEARANCE and attempt < 100
+                if between:
                     xy = robot_xy + rng.uniform(0.3, 0.7) * (ball_xy - robot_xy)
                     xy = xy + rng.normal(0.0, 0.1, size=2)
                 else:
                     xy = rng.uniform(-limit, limit, size=2)
                 clear = [robot_xy, ball_xy, *positions]
                 if all(np.linalg.norm(xy - p) > OBSTACLE_CLEARANCE for p in clear):
+                    positions.append(xy)
                     break
-            positions.append(xy)
+            else:
+                raise RuntimeError(f"no clear position for obstacle {index} on the field")
         return np.array(positions).reshape(count, 2)
+
+
+_PLACEMENT_TRIES = 1000

@@ -13,6 +13,8 @@ above the floor and a ball on it.
 
 from __future__ import annotations
 
+import bisect
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -91,93 +93,117 @@ class BallCamera:
         candidates[self.ball_geom] = False
         self._occluders = np.flatnonzero(candidates)
         self._occluder_radius = model.geom_rbound[self._occluders]
-        # Pixel-centre image coordinates (x right, y up) over the focal length.
+        # Pixel-centre image coordinates (x right, y up) over the focal length, both
+        # ascending (rows bottom first) so a projected interval is found by bisection.
         self._col_x = (np.arange(width) + 0.5 - 0.5 * width) / self.focal
-        self._row_y = (np.arange(height) + 0.5 - 0.5 * height) / self.focal  # bottom row first
+        self._row_y = (np.arange(height) + 0.5 - 0.5 * height) / self.focal
+        xs, ys = np.meshgrid(self._col_x, self._row_y)
+        dirs = np.stack([xs, ys, -np.ones_like(xs)], axis=-1)
+        self._dirs = dirs / np.linalg.norm(dirs, axis=-1, keepdims=True)
+        """``(height, width, 3)`` unit ray directions in the camera frame."""
+        self._xs, self._ys = xs, ys
         self._geomid = np.empty(width * height, dtype=np.int32)
         self._dist = np.empty(width * height)
 
     def _span(self, centre: float, depth: float, coords: FloatArray) -> tuple[int, int]:
-        """Index range of the pixel centres inside the sphere's projection along one axis."""
-        lateral = np.hypot(centre, depth)
+        """Index range of the pixel centres inside the sphere's projection along one axis.
+
+        The planes through the camera that touch the sphere bound its image exactly.
+        """
+        lateral = math.hypot(centre, depth)
         if lateral <= self.ball_radius:
             return 0, coords.size
-        middle = np.arctan2(centre, depth)
-        half = np.arcsin(self.ball_radius / lateral)
+        middle = math.atan2(centre, depth)
+        half = math.asin(self.ball_radius / lateral)
         low, high = middle - half, middle + half
-        if low <= -0.5 * np.pi or high >= 0.5 * np.pi:
+        if low <= -0.5 * math.pi or high >= 0.5 * math.pi:
             return 0, coords.size
-        lo, hi = np.searchsorted(coords, [np.tan(low), np.tan(high)])
-        return int(lo), int(hi)
+        return (
+            bisect.bisect_left(coords, math.tan(low)),  # type: ignore[arg-type]
+            bisect.bisect_right(coords, math.tan(high)),  # type: ignore[arg-type]
+        )
 
-    def observe(self, data: mujoco.MjData, stride: int = 1, force_cast: bool = False) -> BallView:
-        """Find the ball in the camera's current image.
+    def _ball_in_camera(self, data: mujoco.MjData) -> tuple[FloatArray, FloatArray, float]:
+        """Camera-to-ball vector in the world and camera frames, and its length."""
+        cam_rot = data.cam_xmat[self.camera_id].reshape(3, 3)
+        to_ball = data.geom_xpos[self.ball_geom] - data.cam_xpos[self.camera_id]
+        return to_ball, to_ball @ cam_rot, math.sqrt(to_ball @ to_ball)
+
+    def locate(self, data: mujoco.MjData) -> tuple[float, float] | None:
+        """Image offsets of the ball's centre by projection alone (no rays, no occlusion).
+
+        Returns:
+            ``(offset_x, offset_y)`` as in ``BallView``, or None if the centre is behind
+            the camera or outside the image.
+        """
+        _, local, _ = self._ball_in_camera(data)
+        depth = -float(local[2])
+        if depth <= 0.0:
+            return None
+        x, y = float(local[0]) / depth, float(local[1]) / depth
+        half_w, half_h = 0.5 * self.width / self.focal, 0.5 * self.height / self.focal
+        if abs(x) > half_w or abs(y) > half_h:
+            return None
+        return x, y
+
+    def observe(self, data: mujoco.MjData, force_cast: bool = False) -> BallView:
+        """Count the ball's pixels in the camera's current image.
 
         Args:
-            data: Simulation state; ``mj_forward`` (or a step) must have run since the
-                last change of ``qpos``.
-            stride: Look at every ``stride``-th row and column only (``pixels`` is then
-                scaled by ``stride**2``); 1 gives the exact count.
+            data: Simulation state; positions (``mj_kinematics``, ``mj_camlight``) must be
+                up to date.
             force_cast: Cast every candidate ray through the scene even when the broad
                 phase finds no possible occluder (for tests).
 
         Returns:
             The ball's pixel count and mean image offset.
         """
-        cam_pos = data.cam_xpos[self.camera_id]
-        cam_rot = data.cam_xmat[self.camera_id].reshape(3, 3)
-        ball_pos = data.geom_xpos[self.ball_geom]
-        to_ball = ball_pos - cam_pos
-        local = cam_rot.T @ to_ball  # camera frame: x right, y up, looking along -z
-        depth = -local[2]
-        distance = float(np.linalg.norm(to_ball))
+        to_ball, local, distance = self._ball_in_camera(data)
+        depth = -float(local[2])
         if depth <= -self.ball_radius or distance <= self.ball_radius:
             return NOT_VISIBLE
-        col_x = self._col_x[::stride]
-        row_y = self._row_y[::stride]
-        c0, c1 = self._span(local[0], depth, col_x)
-        r0, r1 = self._span(local[1], depth, row_y)
+        c0, c1 = self._span(float(local[0]), depth, self._col_x)
+        r0, r1 = self._span(float(local[1]), depth, self._row_y)
         if c0 >= c1 or r0 >= r1:
             return NOT_VISIBLE
-        xs, ys = np.meshgrid(col_x[c0:c1], row_y[r0:r1])
-        dirs = np.stack([xs.ravel(), ys.ravel(), -np.ones(xs.size)], axis=1)
-        dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
-        # Rays that meet the ball's sphere (camera frame): |local x dir| <= radius ahead.
+        dirs = self._dirs[r0:r1, c0:c1].reshape(-1, 3)
+        # Rays that meet the ball's sphere: closest approach within the radius, ahead.
         along = dirs @ local
-        miss_sq = distance**2 - along**2
-        hits = (along > 0.0) & (miss_sq <= self.ball_radius**2)
+        hits = (along > 0.0) & (along * along >= distance * distance - self.ball_radius**2)
         if not hits.any():
             return NOT_VISIBLE
-        dirs, hx, hy = dirs[hits], xs.ravel()[hits], ys.ravel()[hits]
-        if force_cast or self._may_be_occluded(data, cam_pos, to_ball, distance):
-            world_dirs = dirs @ cam_rot.T
+        xs = self._xs[r0:r1, c0:c1].reshape(-1)[hits]
+        ys = self._ys[r0:r1, c0:c1].reshape(-1)[hits]
+        if force_cast or self._may_be_occluded(data, to_ball, distance):
+            cam_rot = data.cam_xmat[self.camera_id].reshape(3, 3)
+            world_dirs = dirs[hits] @ cam_rot.T
             n = world_dirs.shape[0]
             geomid, dist = self._geomid[:n], self._dist[:n]
             mujoco.mj_multiRay(
-                self.model, data, cam_pos, world_dirs.ravel(), self.geomgroup, 1,
-                self.exclude_body, geomid, dist, None, n, distance + self.ball_radius,
-            )
+                self.model, data, data.cam_xpos[self.camera_id], world_dirs.ravel(),
+                self.geomgroup, 1, self.exclude_body, geomid, dist, None, n,
+                distance + self.ball_radius,
+            )  # fmt: skip
             seen = geomid == self.ball_geom
             if not seen.any():
                 return NOT_VISIBLE
-            hx, hy = hx[seen], hy[seen]
-        return BallView(int(hx.size) * stride * stride, float(hx.mean()), float(hy.mean()))
+            xs, ys = xs[seen], ys[seen]
+        return BallView(int(xs.size), float(xs.mean()), float(ys.mean()))
 
-    def _may_be_occluded(
-        self, data: mujoco.MjData, cam_pos: FloatArray, to_ball: FloatArray, distance: float
-    ) -> bool:
-        """Broad phase: could any occluder geom's bounding sphere cut the ball's view cone?"""
+    def _may_be_occluded(self, data: mujoco.MjData, to_ball: FloatArray, distance: float) -> bool:
+        """Broad phase: could any occluder's bounding sphere cut the ball's viewing cone?"""
         if self._occluders.size == 0:
             return False
-        to_geom = data.geom_xpos[self._occluders] - cam_pos
-        geom_dist = np.linalg.norm(to_geom, axis=1)
+        to_geom = data.geom_xpos[self._occluders] - data.cam_xpos[self.camera_id]
+        geom_dist = np.sqrt(np.einsum("ij,ij->i", to_geom, to_geom))
         near_enough = geom_dist - self._occluder_radius < distance
+        if not near_enough.any():
+            return False
         cos_angle = (to_geom @ to_ball) / np.maximum(geom_dist * distance, 1e-12)
         angle = np.arccos(np.clip(cos_angle, -1.0, 1.0))
-        ball_half = np.arcsin(min(1.0, self.ball_radius / distance))
-        geom_half = np.arcsin(np.clip(self._occluder_radius / np.maximum(geom_dist, 1e-12), 0, 1))
-        overlaps = angle <= ball_half + geom_half
-        return bool(np.any(near_enough & overlaps))
+        ball_half = math.asin(min(1.0, self.ball_radius / distance))
+        geom_half = np.arcsin(np.minimum(self._occluder_radius / np.maximum(geom_dist, 1e-12), 1.0))
+        return bool(np.any(near_enough & (angle <= ball_half + geom_half)))
 
 
 class HeadTracker:
@@ -196,10 +222,9 @@ class HeadTracker:
             raise ValueError(f"tracker gain must be in (0, 1], got {gain!r}")
         self.gain = gain
 
-    def targets(self, view: BallView, pan: float, tilt: float) -> tuple[float, float]:
-        """New (pan, tilt) targets given the view and the current joint angles."""
+    def targets(
+        self, offset_x: float, offset_y: float, pan: float, tilt: float
+    ) -> tuple[float, float]:
+        """New (pan, tilt) targets from the ball's image offset and the current angles."""
         # Image x points right, pan is positive to the left; image y up, tilt positive down.
-        return (
-            pan - self.gain * float(np.arctan(view.offset_x)),
-            tilt - self.gain * float(np.arctan(view.offset_y)),
-        )
+        return pan - self.gain * math.atan(offset_x), tilt - self.gain * math.atan(offset_y)

@@ -81,7 +81,7 @@ class FuzzyActor:
         """Number of rules ``N = l1 * l2``."""
         return len(self._rule_value_list)
 
-    def crisp(self, state: Sequence[float] | ArrayLike) -> float:
+    def crisp(self, state: Sequence[float] | FloatArray) -> float:
         """Crisp output :math:`a(S)` of one state (fast pure-Python path).
 
         Args:
@@ -97,7 +97,7 @@ class FuzzyActor:
         """Crisp outputs of ``(n, 2)`` states; bit-identical to :meth:`crisp`."""
         return weighted_average(*self.inputs, self._rule_values, check_states(states))
 
-    def command(self, state: Sequence[float] | ArrayLike) -> int:
+    def command(self, state: Sequence[float] | FloatArray) -> int:
         """Index of the singleton nearest to :meth:`crisp` (ties: first listed)."""
         return self.output.nearest(self.crisp(state))
 

@@ -14,8 +14,6 @@ eps * q``). No learning happens here.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -24,36 +22,50 @@ from fuzzy_agent.terms import FloatArray
 from fuzzy_agent.variables import InputVariable
 
 
-@dataclass(frozen=True, eq=False)
 class FuzzyCritic:
     """Two-input Takagi-Sugeno value function with constant consequents.
 
+    Args:
+        inputs: The two input variables, each a valid partition (fixed).
+        consequents: Rule values ``v_i``, shape ``(l1 * l2,)`` or ``(l1, l2)``;
+            copied into a float64 array of shape ``(l1 * l2,)``.
+
     Attributes:
-        inputs: The two input variables, each a valid partition.
-        consequents: Writable float64 array ``(l1 * l2,)`` of rule values ``v_i``
-            (given as ``(l1, l2)`` or flat; copied at construction).
+        inputs: The two input variables.
+        consequents: Writable float64 array ``(l1 * l2,)``. Update it in place
+            (``critic.consequents += step``); assigning copies into the same
+            array after checking the shape.
     """
 
-    inputs: tuple[InputVariable, InputVariable]
-    consequents: FloatArray
+    __slots__ = ("inputs", "_consequents")
 
-    def __post_init__(self) -> None:
-        if len(self.inputs) != 2 or not all(isinstance(v, InputVariable) for v in self.inputs):
-            raise ValueError(f"a FuzzyCritic needs exactly two InputVariables, got {self.inputs!r}")
+    def __init__(self, inputs: tuple[InputVariable, InputVariable], consequents: ArrayLike) -> None:
+        if len(inputs) != 2 or not all(isinstance(v, InputVariable) for v in inputs):
+            raise ValueError(f"a FuzzyCritic needs exactly two InputVariables, got {inputs!r}")
+        first, second = inputs
+        self.inputs: tuple[InputVariable, InputVariable] = (first, second)
+        self._consequents = np.zeros(first.n_sets * second.n_sets)
+        self.consequents = np.asarray(consequents, dtype=np.float64)
+
+    @property
+    def consequents(self) -> FloatArray:
+        """Rule values ``v``, ``(l1 * l2,)``, updated in place by a learner."""
+        return self._consequents
+
+    @consequents.setter
+    def consequents(self, values: ArrayLike) -> None:
         first, second = self.inputs
+        array = np.asarray(values, dtype=np.float64)
         n_rules = first.n_sets * second.n_sets
-        values = np.array(self.consequents, dtype=np.float64)
-        if values.size != n_rules or values.ndim not in (1, 2) or (
-            values.ndim == 2 and values.shape != (first.n_sets, second.n_sets)
-        ):
+        if array.shape not in ((n_rules,), (first.n_sets, second.n_sets)):
             raise ValueError(
                 f"critic consequents must have shape ({n_rules},) or "
-                f"({first.n_sets}, {second.n_sets}), got {values.shape}"
+                f"({first.n_sets}, {second.n_sets}), got {array.shape}"
             )
-        if not np.all(np.isfinite(values)):
-            raise ValueError(f"critic consequents must be finite, got {values.tolist()}")
-        object.__setattr__(self, "inputs", (first, second))
-        object.__setattr__(self, "consequents", values.ravel())
+        if not np.all(np.isfinite(array)):
+            raise ValueError(f"critic consequents must be finite, got {array.tolist()}")
+        if array is not self._consequents:
+            self._consequents[...] = array.ravel()
 
     @classmethod
     def constant(cls, inputs: tuple[InputVariable, InputVariable], value: float) -> FuzzyCritic:
@@ -101,6 +113,9 @@ class FuzzyCritic:
         batch = check_states(array.reshape(1, -1) if array.ndim == 1 else array)
         values = weighted_average(*self.inputs, self.consequents, batch)
         return values[0] if array.ndim == 1 else values
+
+    def __repr__(self) -> str:
+        return f"FuzzyCritic(inputs={self.inputs!r}, consequents={self.consequents!r})"
 
     def copy(self) -> FuzzyCritic:
         """An independent copy (consequents copied)."""

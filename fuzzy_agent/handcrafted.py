@@ -91,7 +91,9 @@ RULES = (
 def handcrafted_inputs() -> tuple[InputVariable, InputVariable]:
     """The handcrafted ``(theta, d)`` input partitions."""
     theta = InputVariable.from_breakpoints("theta", *THETA_RANGE, THETA_SETS, THETA_BREAKPOINTS)
-    size = InputVariable.from_breakpoints("d", *BALL_SIZE_RANGE, BALL_SIZE_SETS, BALL_SIZE_BREAKPOINTS)
+    size = InputVariable.from_breakpoints(
+        "d", *BALL_SIZE_RANGE, BALL_SIZE_SETS, BALL_SIZE_BREAKPOINTS
+    )
     return theta, size
 
 
@@ -105,4 +107,3 @@ def handcrafted_actor() -> FuzzyActor:
     theta, size = handcrafted_inputs()
     output = command_output()
     return FuzzyActor((theta, size), output, RuleTable.from_names(RULES, theta, size, output))
-

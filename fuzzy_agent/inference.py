@@ -50,15 +50,15 @@ def check_states(states: ArrayLike) -> FloatArray:
     return array
 
 
-def check_state(state: Sequence[float] | ArrayLike) -> tuple[float, float]:
+def check_state(state: Sequence[float] | FloatArray) -> tuple[float, float]:
     """Validate one state ``(s1, s2)`` and return it as two Python floats.
 
     Raises:
         ValueError: If it does not have two entries or one is NaN/inf.
     """
     try:
-        s1, s2 = state  # type: ignore[misc]
-        s1, s2 = float(s1), float(s2)
+        first, second = state
+        s1, s2 = float(first), float(second)
     except (TypeError, ValueError):
         raise ValueError(f"state must be two numbers (s1, s2), got {state!r}") from None
     if not (math.isfinite(s1) and math.isfinite(s2)):

@@ -74,7 +74,8 @@ def to_dict(controller: Controller) -> dict[str, Any]:
         "output": {
             "name": output.name,
             "singletons": [
-                {"name": n, "value": v} for n, v in zip(output.names, output.values.tolist(), strict=True)
+                {"name": n, "value": v}
+                for n, v in zip(output.names, output.values.tolist(), strict=True)
             ],
         },
         "rules": controller.rules.consequents.tolist(),
@@ -107,7 +108,9 @@ def _input_from_dict(data: Any, where: str) -> InputVariable:
     sets = _field(data, "sets", list, where)
     names = [_field(s, "name", str, f"{where}.sets[{i}]") for i, s in enumerate(sets)]
     quads = [
-        _numbers(_field(s, "quadruple", list, f"{where}.sets[{i}]"), f"{where}.sets[{i}].quadruple", 4)
+        _numbers(
+            _field(s, "quadruple", list, f"{where}.sets[{i}]"), f"{where}.sets[{i}].quadruple", 4
+        )
         for i, s in enumerate(sets)
     ]
     return InputVariable(
@@ -295,7 +298,9 @@ def to_fll(controller: Controller, name: str = "fuzzy_agent") -> str:
     return "\n".join(lines) + "\n"
 
 
-def save_fll(controller: Controller, path: str | os.PathLike[str], name: str = "fuzzy_agent") -> Path:
+def save_fll(
+    controller: Controller, path: str | os.PathLike[str], name: str = "fuzzy_agent"
+) -> Path:
     """Write :func:`to_fll` text to ``path`` atomically; returns the path."""
     destination = Path(path)
     _write_atomic(destination, to_fll(controller, name))

@@ -38,7 +38,8 @@ class SingletonOutput:
         values = np.array(self.values, dtype=np.float64)
         if values.shape != (len(names),) or not np.all(np.isfinite(values)):
             raise ValueError(
-                f"output {self.name!r}: values {values.tolist()} must be {len(names)} finite numbers"
+                f"output {self.name!r}: values {values.tolist()} must be "
+                f"{len(names)} finite numbers"
             )
         values.setflags(write=False)
         object.__setattr__(self, "names", names)

@@ -127,7 +127,9 @@ def partition_problem(quadruples: ArrayLike, minimum: float, maximum: float) -> 
     return None
 
 
-def partition_from_breakpoints(breakpoints: ArrayLike, minimum: float, maximum: float) -> FloatArray:
+def partition_from_breakpoints(
+    breakpoints: ArrayLike, minimum: float, maximum: float
+) -> FloatArray:
     """Build the quadruples of a partition from its breakpoints.
 
     Args:
@@ -415,8 +417,7 @@ def inputs_from_vector(
     sizes = [4 * variable.n_sets for variable in template]
     if flat.shape != (sum(sizes),):
         raise ValueError(
-            f"parameter vector must have shape ({sum(sizes)},) = 4 x sets {sizes}, "
-            f"got {flat.shape}"
+            f"parameter vector must have shape ({sum(sizes)},) = 4 x sets {sizes}, got {flat.shape}"
         )
     chunks = np.split(flat, np.cumsum(sizes)[:-1])
     return tuple(v.with_quadruples(c, repair=repair) for v, c in zip(template, chunks, strict=True))

@@ -1,0 +1,188 @@
+"""Actor (equation 2), critic (equation 6), rule table and output axis."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fuzzy_agent import (
+    FuzzyActor,
+    FuzzyCritic,
+    InputVariable,
+    RuleTable,
+    SingletonOutput,
+    handcrafted_actor,
+)
+
+FIRST = InputVariable.from_breakpoints("s1", 0.0, 1.0, ("A", "B"), [0.2, 0.6])
+SECOND = InputVariable.from_breakpoints("s2", 0.0, 10.0, ("X", "Y", "Z"), [2.0, 4.0, 6.0, 8.0])
+OUTPUT = SingletonOutput("out", ("low", "mid", "high"), np.array([-1.0, 0.0, 3.0]))
+RULES = np.array([[0, 1, 2], [2, 2, 0]])
+
+
+def small_actor() -> FuzzyActor:
+    return FuzzyActor((FIRST, SECOND), OUTPUT, RULES)
+
+
+def test_crisp_output_by_hand() -> None:
+    actor = small_actor()
+    # s1 = 0.4: mu_A = 0.5, mu_B = 0.5; s2 = 3: mu_X = 0.5, mu_Y = 0.5
+    # alphas all 0.5 for rules (A,X)->-1, (A,Y)->0, (B,X)->3, (B,Y)->3: a = 5 / 4
+    assert actor.crisp((0.4, 3.0)) == pytest.approx(1.25)
+    # s1 = 0.3 (mu_A 0.75, mu_B 0.25), s2 = 5 (Y core): a = (0.75 * 0 + 0.25 * 3) / 1
+    assert actor.crisp((0.3, 5.0)) == pytest.approx(0.75)
+    # cores and clamping: s1 = -9 -> A, s2 = 99 -> Z
+    assert actor.crisp((-9.0, 99.0)) == 3.0
+    assert actor.command((-9.0, 99.0)) == 2
+    assert actor.command((0.4, 3.0)) == 1  # 1.25 is nearer 0 than 3
+
+
+def test_nearest_singleton_tie_goes_to_first_listed() -> None:
+    output = SingletonOutput("out", ("b", "a"), np.array([1.0, 0.0]))
+    assert output.nearest(0.5) == 0
+    assert output.nearest_batch([0.5, 0.49, 0.51]).tolist() == [0, 1, 0]
+
+
+def random_states(rng: np.random.Generator, actor: FuzzyActor, n: int) -> np.ndarray:
+    columns = []
+    for variable in actor.inputs:
+        span = variable.maximum - variable.minimum
+        column = rng.uniform(variable.minimum - 0.2 * span, variable.maximum + 0.2 * span, n)
+        pick = rng.random(n) < 0.3
+        column[pick] = rng.choice(variable.quadruples.ravel(), int(pick.sum()))
+        columns.append(column)
+    return np.stack(columns, axis=1)
+
+
+@pytest.mark.parametrize("make", [small_actor, handcrafted_actor])
+def test_scalar_and_batch_paths_agree_bitwise(make: object) -> None:
+    actor = make()  # type: ignore[operator]
+    states = random_states(np.random.default_rng(3), actor, 5000)
+    batch = actor.crisp_batch(states)
+    scalar = np.array([actor.crisp(state) for state in states])
+    assert batch.tobytes() == scalar.tobytes()
+    assert actor.command_batch(states).tolist() == [actor.command(s) for s in states]
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_scalar_and_batch_agree_for_random_actors(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    actor = small_actor()
+    actor = actor.with_parameters(rng.uniform(*actor.parameter_bounds), repair=True)
+    actor = actor.with_rules(rng.integers(0, 3, (2, 3)))
+    states = random_states(rng, actor, 200)
+    assert (
+        actor.crisp_batch(states).tobytes() == np.array([actor.crisp(s) for s in states]).tobytes()
+    )
+
+
+def test_output_is_the_weighted_average_over_all_rules() -> None:
+    """The four-rule fast path equals the plain sum over all N rules of equation (2)."""
+    actor = handcrafted_actor()
+    states = random_states(np.random.default_rng(4), actor, 2000)
+    mu1 = actor.inputs[0].memberships(states[:, 0])
+    mu2 = actor.inputs[1].memberships(states[:, 1])
+    alpha = np.minimum(mu1[:, :, None], mu2[:, None, :]).reshape(len(states), -1)
+    values = actor.output.values[actor.rules.consequents].ravel()
+    expected = alpha @ values / alpha.sum(axis=1)
+    np.testing.assert_allclose(actor.crisp_batch(states), expected, rtol=0, atol=1e-13)
+    assert np.all((alpha > 0).sum(axis=1) <= 4)
+
+
+def test_parameters_round_trip_and_repair() -> None:
+    actor = handcrafted_actor()
+    vector = actor.parameters
+    assert vector.shape == (24,)
+    assert actor.with_parameters(vector) == actor
+    vector[0] = 7.0  # a copy: the actor is unchanged
+    assert actor.parameters[0] == -1.6
+    with pytest.raises(ValueError, match="theta"):
+        actor.with_parameters(vector)
+    repaired = actor.with_parameters(vector, repair=True)
+    assert repaired.rules == actor.rules and repaired.output == actor.output
+    assert repaired.parameters[0] == -1.6
+
+
+def test_rule_table_validation() -> None:
+    with pytest.raises(ValueError, match=r"shape \(3, 2\) must be \(s1 sets, s2 sets\) = \(2, 3\)"):
+        FuzzyActor((FIRST, SECOND), OUTPUT, RULES.T)
+    with pytest.raises(ValueError, match="must be < 3"):
+        FuzzyActor((FIRST, SECOND), OUTPUT, np.array([[0, 1, 3], [0, 0, 0]]))
+    with pytest.raises(ValueError, match=">= 0"):
+        RuleTable(np.array([[0, -1]]))
+    with pytest.raises(ValueError, match="integers"):
+        RuleTable(np.array([[0.5, 1.0]]))
+    with pytest.raises(ValueError, match="2-D"):
+        RuleTable(np.array([0, 1]))
+    with pytest.raises(ValueError, match=r"no singleton 'fast'; allowed: \['low', 'mid', 'high'\]"):
+        RuleTable.from_names([["low", "fast", "mid"], ["low"] * 3], FIRST, SECOND, OUTPUT)
+    table = RuleTable.from_names(
+        [["low", "mid", "high"], ["high", "high", "low"]], FIRST, SECOND, OUTPUT
+    )
+    assert table == RuleTable(RULES)
+    assert small_actor().describe_rules()[2] == "if s1 is A and s2 is Z then out is high"
+
+
+def test_actor_validation() -> None:
+    with pytest.raises(ValueError, match="exactly two"):
+        FuzzyActor((FIRST,), OUTPUT, RULES)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="differ"):
+        FuzzyActor((FIRST, FIRST), OUTPUT, np.zeros((2, 2), dtype=int))
+    with pytest.raises(ValueError, match="finite"):
+        SingletonOutput("out", ("a", "b"), np.array([0.0, np.nan]))
+    with pytest.raises(ValueError, match="unique"):
+        SingletonOutput("out", ("a", "a"), np.array([0.0, 1.0]))
+
+
+@pytest.mark.parametrize("bad", [(np.nan, 1.0), (0.1, np.inf), (0.1, -np.inf)])
+def test_non_finite_states_raise(bad: tuple[float, float]) -> None:
+    actor = small_actor()
+    with pytest.raises(ValueError, match="finite"):
+        actor.crisp(bad)
+    with pytest.raises(ValueError, match=r"finite; row 1"):
+        actor.crisp_batch([(0.1, 1.0), bad])
+    critic = FuzzyCritic.constant((FIRST, SECOND), 1.0)
+    with pytest.raises(ValueError, match="finite"):
+        critic.value(np.array(bad))
+
+
+@pytest.mark.parametrize("bad", [(1.0,), (1.0, 2.0, 3.0), "ab", None])
+def test_malformed_single_state_raises(bad: object) -> None:
+    with pytest.raises(ValueError, match="two numbers"):
+        small_actor().crisp(bad)  # type: ignore[arg-type]
+
+
+def test_malformed_batch_raises() -> None:
+    with pytest.raises(ValueError, match=r"shape \(n, 2\)"):
+        small_actor().crisp_batch(np.zeros((4, 3)))
+
+
+def test_critic_strengths_and_value() -> None:
+    rng = np.random.default_rng(5)
+    values = rng.normal(size=6)
+    critic = FuzzyCritic((FIRST, SECOND), values.reshape(2, 3))
+    states = random_states(rng, small_actor(), 1000)
+    q = critic.strengths(states)
+    assert q.shape == (1000, 6)
+    np.testing.assert_allclose(q.sum(axis=1), 1.0, atol=1e-15)
+    assert np.all((q > 0).sum(axis=1) <= 4)
+    np.testing.assert_allclose(critic.value(states), q @ values, atol=1e-13)
+    # one state: shapes (N,) and ()
+    assert critic.strengths(states[0]).shape == (6,)
+    assert float(critic.value(states[0])) == pytest.approx(float(q[0] @ values))
+    # by hand: s1 = 0.4 -> A, B at 0.5; s2 = 5 -> Y: q = 0.5 on rules (A,Y) = 1 and (B,Y) = 4
+    np.testing.assert_allclose(critic.strengths(np.array([0.4, 5.0])), [0, 0.5, 0, 0, 0.5, 0])
+
+
+def test_critic_consequents_update_in_place() -> None:
+    critic = FuzzyCritic.constant((FIRST, SECOND), 0.0)
+    state = np.array([0.4, 5.0])
+    q = critic.strengths(state)
+    critic.consequents += 2.0 * q  # a TD-style update
+    assert float(critic.value(state)) == pytest.approx(1.0)
+    assert critic.copy() == critic and critic.copy().consequents is not critic.consequents
+    with pytest.raises(ValueError, match=r"shape \(6,\) or \(2, 3\)"):
+        FuzzyCritic((FIRST, SECOND), np.zeros(5))
+    with pytest.raises(ValueError, match="finite"):
+        FuzzyCritic((FIRST, SECOND), np.full(6, np.nan))
