@@ -1,0 +1,324 @@
+"""AiboApproachBall-v0 through the Gymnasium API: spaces, checks, seeding, rewards, endings."""
+
+from __future__ import annotations
+
+import pickle
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import envs
+from envs import AiboApproachBallEnv
+from envs import constants as C
+
+INFO_KEYS = {
+    "reward_ball_size", "reward_terminal_bonus", "ball_visible", "ball_pixels", "head_pan",
+    "head_tilt", "ball_distance", "ball_bearing", "x", "y", "yaw", "torso_tilt",
+    "is_success", "commands_to_success", "commands", "fell",
+}  # fmt: skip
+NEAR_BALL = {"ball_xy": (0.45, 0.0)}  # straight ahead: reached in a few forward commands
+
+
+def walk_forward_until_done(env: gym.Env, limit: int = 40) -> list[tuple]:
+    steps = []
+    for _ in range(limit):
+        out = env.step(0)
+        steps.append(out)
+        if out[2] or out[3]:
+            break
+    return steps
+
+
+def test_registered_with_time_limit() -> None:
+    env = gym.make(envs.ENV_ID)
+    assert env.spec is not None and env.spec.max_episode_steps == 200
+    assert isinstance(env.unwrapped, AiboApproachBallEnv)
+    env.close()
+
+
+def test_make_with_module_prefix() -> None:
+    env = gym.make("envs:AiboApproachBall-v0")
+    assert isinstance(env.unwrapped, AiboApproachBallEnv)
+    env.close()
+
+
+def test_gymnasium_check_env() -> None:
+    gym_check_env(gym.make(envs.ENV_ID).unwrapped, skip_render_check=True)
+
+
+def test_sb3_check_env() -> None:
+    sb3_check_env(gym.make(envs.ENV_ID), warn=True)
+
+
+def test_spaces_and_observation_structure() -> None:
+    env = AiboApproachBallEnv()
+    assert env.action_space == gym.spaces.Discrete(5)
+    np.testing.assert_array_equal(env.observation_space.low, np.float32([-1.6, 0.0]))
+    np.testing.assert_array_equal(env.observation_space.high, np.float32([1.6, 5280.0]))
+    assert env.observation_space.dtype == np.float32
+    assert env.observation_structure == {"theta": 0, "d": 1}
+    assert env.dt == pytest.approx(0.5)
+
+
+def test_reset_info_has_the_state() -> None:
+    env = AiboApproachBallEnv()
+    obs, info = env.reset(seed=3)
+    assert INFO_KEYS <= info.keys()
+    assert info["commands"] == 0 and not info["fell"]
+    assert 0.5 - 0.05 <= info["ball_distance"] <= 3.0 + 0.05
+    assert obs[1] == info["ball_pixels"]
+
+
+def test_same_seed_same_episode() -> None:
+    def rollout(seed: int) -> list:
+        env = gym.make(envs.ENV_ID)
+        obs, info = env.reset(seed=seed)
+        rng = np.random.default_rng(7)
+        out = [(obs.tobytes(), info)]
+        for _ in range(25):
+            obs, reward, term, trunc, info = env.step(int(rng.integers(5)))
+            out.append((obs.tobytes(), reward, term, trunc, info))
+            if term or trunc:
+                break
+        return out
+
+    assert rollout(11) == rollout(11)
+
+
+def test_different_seeds_different_starts() -> None:
+    env = AiboApproachBallEnv()
+    starts = {
+        tuple(np.round(env.reset(seed=s)[1]["ball_distance"], 6) for _ in [0]) for s in range(8)
+    }
+    assert len(starts) == 8
+
+
+def test_reward_is_ball_share_and_sum_of_terms() -> None:
+    env = gym.make(envs.ENV_ID, num_obstacles=2)
+    rng = np.random.default_rng(0)
+    seen_visible = seen_hidden = 0
+    for episode in range(4):
+        env.reset(seed=100 + episode)
+        for _ in range(60):
+            obs, reward, term, trunc, info = env.step(int(rng.integers(5)))
+            assert reward == pytest.approx(info["reward_ball_size"] + info["reward_terminal_bonus"])
+            assert info["reward_ball_size"] == info["ball_pixels"] / 5280
+            assert (reward == 0.0) == (not info["ball_visible"])
+            assert obs[1] == info["ball_pixels"]
+            seen_visible += info["ball_visible"]
+            seen_hidden += not info["ball_visible"]
+            if term or trunc:
+                break
+    assert seen_visible and seen_hidden
+
+
+def test_observations_stay_in_space_without_nan() -> None:
+    env = gym.make(envs.ENV_ID, randomize_dynamics=True, num_obstacles=3)
+    space = env.observation_space
+    rng = np.random.default_rng(1)
+    obs, _ = env.reset(seed=5)
+    for _ in range(600):
+        obs, reward, term, trunc, info = env.step(int(rng.integers(5)))
+        assert space.contains(obs) and np.isfinite(reward)
+        assert all(np.isfinite(v) for v in info.values() if isinstance(v, float))
+        if term or trunc:
+            obs, _ = env.reset()
+
+
+@pytest.mark.parametrize("ending", ["absorbing", "terminate"])
+def test_episode_ends_at_the_ball(ending: str) -> None:
+    env = AiboApproachBallEnv(episode_ending=ending, gamma=0.9)
+    env.reset(seed=0, options=NEAR_BALL)
+    steps = walk_forward_until_done(env)
+    obs, reward, terminated, truncated, info = steps[-1]
+    assert terminated and not truncated and info["is_success"] and not info["fell"]
+    assert info["ball_pixels"] >= env.goal_ball_pixels
+    assert info["commands_to_success"] == len(steps)
+    share = info["ball_pixels"] / 5280
+    if ending == "absorbing":
+        assert reward == share / (1 - 0.9)
+        assert info["reward_terminal_bonus"] > 0
+    else:
+        assert reward == share and info["reward_terminal_bonus"] == 0.0
+    for *_, earlier_info in steps[:-1]:
+        assert not earlier_info["is_success"] and earlier_info["reward_terminal_bonus"] == 0.0
+
+
+def test_continue_ending_keeps_going_and_success_sticks() -> None:
+    env = gym.make(envs.ENV_ID, episode_ending="continue", max_episode_steps=30)
+    env.reset(seed=0, options=NEAR_BALL)
+    first = None
+    for index in range(30):
+        _, reward, terminated, truncated, info = env.step(3 if index > 10 else 0)  # walk, turn away
+        assert not terminated
+        assert reward == info["ball_pixels"] / 5280
+        if info["is_success"] and first is None:
+            first = info["commands_to_success"]
+        if first is not None:
+            assert info["is_success"] and info["commands_to_success"] == first
+    assert first is not None and truncated
+    assert not info["ball_visible"]  # turned away, yet success stays
+
+
+def test_time_limit_truncates() -> None:
+    env = gym.make(envs.ENV_ID, max_episode_steps=5)
+    env.reset(seed=0, options={"ball_xy": (-3.0, 0.0)})
+    for _ in range(5):
+        _, _, terminated, truncated, _ = env.step(3)
+    assert truncated and not terminated
+
+
+def test_fall_terminates_without_success() -> None:
+    env = AiboApproachBallEnv(fall_tilt=0.01)  # any step's sway counts as a fall
+    env.reset(seed=0, options={"ball_xy": (-3.0, 0.0)})
+    _, _, terminated, truncated, info = env.step(3)
+    assert terminated and info["fell"] and not info["is_success"]
+
+
+def test_walking_into_a_wall_is_a_fall() -> None:
+    env = AiboApproachBallEnv()
+    env.reset(seed=0, options={"ball_xy": (-3.0, 0.0)})
+    for _ in range(80):
+        _, _, terminated, _, info = env.step(0)
+        if terminated:
+            break
+    assert info["fell"] and info["x"] > 3.5
+
+
+def test_head_holds_pan_when_ball_is_lost() -> None:
+    env = AiboApproachBallEnv()
+    obs, info = env.reset(seed=0, options={"ball_xy": (1.0, 0.5)})
+    assert info["ball_visible"] and obs[0] > 0.2  # ball to the left, head turned to it
+    lost = None
+    for _ in range(12):
+        obs, _, _, _, info = env.step(4)  # turn right until it is out of sight
+        if not info["ball_visible"]:
+            lost = obs[0]
+            break
+    assert lost is not None and lost > 1.0
+    obs, _, _, _, info = env.step(4)
+    assert not info["ball_visible"] and obs[0] == pytest.approx(lost, abs=0.02)
+
+
+def test_tracker_centres_the_ball() -> None:
+    env = AiboApproachBallEnv()
+    for bearing in (-0.4, 0.0, 0.4):  # inside the 57.6 deg field of view at the start
+        _, info = env.reset(
+            seed=0, options={"ball_xy": (1.2 * np.cos(bearing), 1.2 * np.sin(bearing))}
+        )
+        env.step(0)
+        _, _, _, _, info = env.step(0)
+        assert info["ball_visible"]
+        assert info["head_pan"] == pytest.approx(info["ball_bearing"], abs=0.1)
+
+
+def test_obstacle_can_hide_the_ball() -> None:
+    env = AiboApproachBallEnv(num_obstacles=1)
+    hidden = 0
+    for seed in range(10):
+        _, info = env.reset(seed=seed, options={"ball_xy": (2.0, 0.0)})
+        hidden += not info["ball_visible"]
+    plain = AiboApproachBallEnv()
+    assert all(
+        plain.reset(seed=s, options={"ball_xy": (2.0, 0.0)})[1]["ball_visible"] for s in range(3)
+    )
+    assert hidden >= 3
+
+
+def test_env_pickles_and_restores_its_arguments() -> None:
+    env = AiboApproachBallEnv(episode_ending="continue", goal_ball_pixels=1000, num_obstacles=1)
+    clone = pickle.loads(pickle.dumps(env))
+    assert clone.episode_ending == "continue" and clone.goal_ball_pixels == 1000
+    a, _ = env.reset(seed=4)
+    b, _ = clone.reset(seed=4)
+    np.testing.assert_array_equal(a, b)
+
+
+def test_async_vector_env() -> None:
+    vec = gym.make_vec(envs.ENV_ID, num_envs=2, vectorization_mode="async")
+    obs, info = vec.reset(seed=[1, 2])
+    assert obs.shape == (2, 2)
+    obs, reward, term, trunc, info = vec.step(np.array([0, 3]))
+    assert obs.shape == (2, 2) and reward.shape == (2,) and "is_success" in info
+    vec.close()
+
+
+def test_sb3_subproc_vec_env() -> None:
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    # A fresh worker process has not imported envs: the module prefix imports it.
+    vec = make_vec_env("envs:" + envs.ENV_ID, n_envs=2, seed=0, vec_env_cls=SubprocVecEnv)
+    obs = vec.reset()
+    assert obs.shape == (2, 2)
+    obs, reward, done, infos = vec.step(np.array([0, 4]))
+    assert reward.shape == (2,) and "is_success" in infos[0]
+    vec.close()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"episode_ending": "forever"}, "episode_ending must be one of"),
+        ({"ball_distance_range": (-1.0, 2.0)}, "ball_distance_range"),
+        ({"ball_distance_range": (2.0, 1.0)}, "ball_distance_range"),
+        ({"ball_distance_range": 3.0}, "pair"),
+        ({"gamma": 1.0}, "gamma"),
+        ({"goal_ball_pixels": 0}, "goal_ball_pixels"),
+        ({"num_obstacles": 4}, "num_obstacles"),
+        ({"head_updates_per_command": 0}, "head_updates_per_command"),
+        ({"physics_timestep": 0.02}, "physics_timestep"),
+        ({"render_mode": "ascii"}, "render_mode"),
+        ({"render_camera": "top"}, "render_camera"),
+        ({"tracker_gain": 0.0}, "tracker_gain"),
+    ],
+)
+def test_bad_arguments_are_named(kwargs: dict, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        AiboApproachBallEnv(**kwargs)
+
+
+def test_non_integer_counts_are_type_errors() -> None:
+    with pytest.raises(TypeError, match="num_obstacles must be an integer"):
+        AiboApproachBallEnv(num_obstacles=1.5)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("action", [5, -1, np.int64(7)])
+def test_out_of_range_action(action: object) -> None:
+    env = AiboApproachBallEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"out of range; allowed: 0\.\.4"):
+        env.step(action)
+
+
+@pytest.mark.parametrize("action", [1.0, "forward", True, np.array([0.5]), np.array([1, 2])])
+def test_wrong_action_type(action: object) -> None:
+    env = AiboApproachBallEnv()
+    env.reset(seed=0)
+    with pytest.raises(TypeError, match="action must be an integer"):
+        env.step(action)
+
+
+@pytest.mark.parametrize("action", [2, np.int32(2), np.array(2), np.array([2])])
+def test_integer_action_forms_are_accepted(action: object) -> None:
+    env = AiboApproachBallEnv()
+    env.reset(seed=0)
+    assert env.step(action)[4]["commands"] == 1
+
+
+def test_ball_outside_field_option_rejected() -> None:
+    env = AiboApproachBallEnv()
+    with pytest.raises(ValueError, match="ball_xy"):
+        env.reset(seed=0, options={"ball_xy": (5.0, 0.0)})
+
+
+def test_constants_agree_with_model() -> None:
+    env = AiboApproachBallEnv()
+    assert env.model.jnt_range[env.model.joint(C.HEAD_PAN).id].tolist() == [
+        -C.PAN_LIMIT,
+        C.PAN_LIMIT,
+    ]
+    assert env.field.half_size == 4.0

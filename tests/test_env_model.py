@@ -1,0 +1,126 @@
+"""The MJCF model: compiles, stands, steps cleanly; names and contact rules hold."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from assets import ROBOT_XML, SCENE_XML, asset_path
+from envs import constants as C
+from envs import walker as W
+
+
+@pytest.fixture(scope="module")
+def model() -> mujoco.MjModel:
+    return mujoco.MjModel.from_xml_path(str(asset_path(SCENE_XML)))
+
+
+def test_robot_and_scene_compile() -> None:
+    robot = mujoco.MjModel.from_xml_path(str(asset_path(ROBOT_XML)))
+    assert robot.nu == 14
+    assert mujoco.MjModel.from_xml_path(str(asset_path(SCENE_XML))).nu == 14
+
+
+def test_unknown_asset_is_a_clear_error() -> None:
+    with pytest.raises(FileNotFoundError, match="nope.xml"):
+        asset_path("nope.xml")
+
+
+def test_robot_mass_and_dimensions(model: mujoco.MjModel) -> None:
+    torso = model.body(C.TORSO_BODY).id
+    assert model.body_subtreemass[torso] == pytest.approx(1.5, abs=0.01)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(C.HOME_KEYFRAME).id)
+    mujoco.mj_forward(model, data)
+    camera = model.camera(C.HEAD_CAMERA).id
+    assert 0.2 <= data.cam_xpos[camera, 2] <= 0.26  # camera ~0.23 m above the floor
+    for leg in C.LEGS:  # feet rest on the floor in the home pose
+        assert data.site(f"{leg}_foot_site").xpos[2] == pytest.approx(C.FOOT_RADIUS, abs=1e-4)
+    assert model.cam_resolution[camera].tolist() == [C.CAMERA_WIDTH, C.CAMERA_HEIGHT]
+
+
+def test_named_joints_and_actuators(model: mujoco.MjModel) -> None:
+    for name in (*C.LEG_JOINT_NAMES, C.HEAD_PAN, C.HEAD_TILT):
+        assert model.joint(name).id >= 0
+        assert model.actuator(name).trnid[0] == model.joint(name).id
+
+
+def test_home_pose_stands_still_without_warnings(model: mujoco.MjModel) -> None:
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(C.HOME_KEYFRAME).id)
+    mujoco.mj_step(model, data, 400)  # 2 s
+    assert data.qpos[2] == pytest.approx(C.STAND_TORSO_HEIGHT, abs=0.005)
+    assert np.abs(data.qpos[:2]).max() < 0.005
+    assert all(w.number == 0 for w in data.warning)
+
+
+def test_random_controls_step_without_warnings(model: mujoco.MjModel) -> None:
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(C.HOME_KEYFRAME).id)
+    rng = np.random.default_rng(0)
+    low, high = model.actuator_ctrlrange.T
+    for _ in range(200):
+        data.ctrl[:] = rng.uniform(low, high)
+        mujoco.mj_step(model, data, 5)
+    assert np.all(np.isfinite(data.qpos))
+    assert all(w.number == 0 for w in data.warning), [w.number for w in data.warning]
+
+
+def test_robot_parts_never_collide_with_each_other(model: mujoco.MjModel) -> None:
+    robot = model.body_rootid[model.geom_bodyid] == model.body(C.TORSO_BODY).id
+    ids = np.flatnonzero(robot)
+    for i in ids:
+        for j in ids:
+            touch = (model.geom_contype[i] & model.geom_conaffinity[j]) or (
+                model.geom_contype[j] & model.geom_conaffinity[i]
+            )
+            assert not touch, (model.geom(i).name, model.geom(j).name)
+
+
+def test_feet_and_ball_touch_the_floor(model: mujoco.MjModel) -> None:
+    floor = model.geom("floor").id
+    for name in (*C.FOOT_GEOMS, C.BALL_GEOM):
+        g = model.geom(name).id
+        assert (model.geom_contype[g] & model.geom_conaffinity[floor]) or (
+            model.geom_contype[floor] & model.geom_conaffinity[g]
+        )
+
+
+def test_inverse_kinematics_inverts_forward_kinematics() -> None:
+    rng = np.random.default_rng(0)
+    angles = np.empty((500, 4, 3))
+    angles[..., 0] = rng.uniform(-0.4, 0.4, (500, 4))
+    angles[..., 1] = rng.uniform(0.2, 1.2, (500, 4)) * np.array([1, 1, -1, -1])
+    angles[..., 2] = rng.uniform(0.5, 2.2, (500, 4)) * np.array([-1, -1, 1, 1])
+    feet = W.leg_forward_kinematics(angles)
+    np.testing.assert_allclose(
+        W.leg_inverse_kinematics(feet, C.KNEE_BENDS_BACKWARD), angles, atol=1e-9
+    )
+
+
+def test_inverse_kinematics_matches_mujoco_forward_kinematics(model: mujoco.MjModel) -> None:
+    data = mujoco.MjData(model)
+    target = np.array([0.03, 0.01, -0.09])
+    angles = W.leg_inverse_kinematics(np.tile(target, (4, 1)), C.KNEE_BENDS_BACKWARD)
+    for leg, leg_angles in zip(C.LEGS, angles):
+        for joint, value in zip(C.LEG_JOINTS, leg_angles):
+            data.joint(f"{leg}_{joint}").qpos = value
+    mujoco.mj_kinematics(model, data)
+    torso = model.body(C.TORSO_BODY).id
+    rot = data.xmat[torso].reshape(3, 3)
+    for index, leg in enumerate(C.LEGS):
+        local = rot.T @ (data.site(f"{leg}_foot_site").xpos - data.xpos[torso])
+        np.testing.assert_allclose(local - C.HIP_POSITIONS[index], target, atol=1e-9)
+
+
+def test_unreachable_foot_target_is_rejected() -> None:
+    with pytest.raises(ValueError, match="reach"):
+        W.leg_inverse_kinematics(np.tile([0.0, 0.0, -0.5], (4, 1)), C.KNEE_BENDS_BACKWARD)
+
+
+def test_gait_cycle_starts_and_ends_standing() -> None:
+    for command in W.calibrated_commands():
+        targets = W.plan_step(command, 50)
+        np.testing.assert_allclose(targets[-1], W.STAND_ANGLES.ravel())
+        np.testing.assert_allclose(targets[0], W.STAND_ANGLES.ravel(), atol=0.02)
