@@ -9,18 +9,19 @@ r"""The handcrafted approach-the-ball controller (the paper's starting point).
 - ``d``: ball size in pixels on :math:`[0, 5280]` (88 x 60 image); ``d = 0``
   means not visible. Typical sizes with the head on the ball: ~2000 px at
   0.15-0.3 m, ~400 at 0.3-0.5 m, ~110 at 0.5-1 m, ~19 at 1-2 m, ~7 at 2-3 m.
-  Sets: ``Small`` (not visible or far), ``Middle``, ``Large`` (close). The
-  axis is very skewed, so the breakpoints crowd near 0.
+  Sets: ``Small`` (the ball is not visible: a triangle on ``[0, 3]`` px),
+  ``Middle`` (visible, far to medium), ``Large`` (close; the env's goal is
+  1500 px). The axis is very skewed, so the breakpoints crowd near 0.
 
 **Membership functions** (quadruples ``(a, b, c, d)``, a partition of unity):
 
-========  =============================  ================================
-set       theta (rad)                    d (px)
-========  =============================  ================================
-Right     (-1.6, -1.6, -0.465, -0.005)   Small  (0, 0, 5, 40)
-Zero      (-0.465, -0.005, 0.005, 0.465) Middle (5, 40, 250, 1000)
-Left      (0.005, 0.465, 1.6, 1.6)       Large  (250, 1000, 5280, 5280)
-========  =============================  ================================
+========  ==============================  ===============================
+set       theta (rad)                     set     d (px)
+========  ==============================  ===============================
+Right     (-1.6, -1.6, -0.465, -0.005)    Small   (0, 0, 0, 3)
+Zero      (-0.465, -0.005, 0.005, 0.465)  Middle  (0, 3, 250, 1000)
+Left      (0.005, 0.465, 1.6, 1.6)        Large   (250, 1000, 5280, 5280)
+========  ==============================  ===============================
 
 **Command axis.** Singletons, listed in the env's command order so the
 nearest-singleton index *is* the env action: 0 ``forward`` at 0,
@@ -34,18 +35,21 @@ nearest-singleton index *is* the env action: 0 ``forward`` at 0,
 theta      Small         Middle          Large
 =========  ============  ==============  ============
 Right      right_turn    right_forward   right_turn
-Zero       forward       forward         forward
+Zero       left_turn     forward         forward
 Left       left_turn     left_forward    left_turn
 =========  ============  ==============  ============
 
 The paper's heuristic: turn in place toward the ball when the angle is large
 and the ball is close (Large); otherwise move forward, arcing toward it
-(Middle). Small also turns in place, because it covers ``d = 0``: a lost
-ball is searched for by turning toward the side it was last seen. With the
-``Zero``/``Left`` overlap on :math:`(0.005, 0.465)` and ``d`` in a Small or
-Large core, the crisp output is :math:`a = 2\mu_{Left}`, which selects forward
-below :math:`|\theta| = 0.12`, an arc up to 0.35 and a turn beyond: the
-thresholds of the scripted greedy policy.
+(Middle). A lost ball (Small) is searched for by turning in place toward the
+side it was last seen (the pan angle holds), to the left when that side is
+unknown (``theta`` near 0, as at the start of an episode). With ``d`` in the
+Large core and ``theta`` in the ``Zero``/``Left`` overlap :math:`(0.005, 0.465)`,
+:math:`a = 2 \mu_{Left}(\theta)`: forward below :math:`\theta = 0.12`, an arc
+up to 0.35 and a turn beyond, the thresholds of a scripted greedy policy. In
+the Middle core :math:`a = \mu_{Left}(\theta)`: forward below 0.235, else an arc.
+
+Measured on ``AiboApproachBall-v0`` (defaults, seeds 0-99): see docs/fuzzy.md.
 """
 
 from __future__ import annotations
@@ -73,7 +77,7 @@ THETA_SETS = ("Right", "Zero", "Left")
 THETA_BREAKPOINTS = (-0.465, -0.005, 0.005, 0.465)
 BALL_SIZE_RANGE = (0.0, 5280.0)
 BALL_SIZE_SETS = ("Small", "Middle", "Large")
-BALL_SIZE_BREAKPOINTS = (5.0, 40.0, 250.0, 1000.0)
+BALL_SIZE_BREAKPOINTS = (0.0, 3.0, 250.0, 1000.0)
 COMMAND_AXIS = (
     ("forward", 0.0),
     ("left_forward", 1.0),
@@ -83,7 +87,7 @@ COMMAND_AXIS = (
 )
 RULES = (
     ("right_turn", "right_forward", "right_turn"),
-    ("forward", "forward", "forward"),
+    ("left_turn", "forward", "forward"),
     ("left_turn", "left_forward", "left_turn"),
 )
 

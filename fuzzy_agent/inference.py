@@ -88,13 +88,15 @@ def weighted_average(
     a01 = np.minimum(mu1_low, mu2_high)
     a10 = np.minimum(mu1_high, mu2_low)
     a11 = np.minimum(mu1_high, mu2_high)
-    numerator = (
-        a00 * rule_values[rule]
-        + a01 * rule_values[rule + 1]
-        + a10 * rule_values[rule + width]
-        + a11 * rule_values[rule + width + 1]
-    )
-    return numerator / (a00 + a01 + a10 + a11)
+    numerator = a00 * rule_values.take(rule)
+    numerator += a01 * rule_values.take(rule + 1)
+    numerator += a10 * rule_values.take(rule + width)
+    numerator += a11 * rule_values.take(rule + width + 1)
+    total = a00 + a01
+    total += a10
+    total += a11
+    numerator /= total
+    return numerator
 
 
 def weighted_average_scalar(

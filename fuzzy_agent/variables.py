@@ -369,10 +369,16 @@ class InputVariable:
             ``(j, mu_j, mu_{j+1})`` each of shape ``(n,)``, ``j`` 0-based.
         """
         s = np.clip(x, self.minimum, self.maximum)
-        j = np.maximum(np.searchsorted(self._left_array, s, side="left") - 1, 0)
-        left, right, width = self._left_array[j], self._right_array[j], self._width_array[j]
-        low = np.minimum(np.maximum((right - s) / width, 0.0), 1.0)
-        high = np.minimum(np.maximum((s - left) / width, 0.0), 1.0)
+        j = np.searchsorted(self._left_array, s, side="left")
+        j -= 1
+        np.maximum(j, 0, out=j)
+        width = self._width_array.take(j)
+        low = self._right_array.take(j) - s
+        low /= width
+        np.clip(low, 0.0, 1.0, out=low)
+        high = s - self._left_array.take(j)
+        high /= width
+        np.clip(high, 0.0, 1.0, out=high)
         return j, low, high
 
     def firing_pair_scalar(self, x: float) -> tuple[int, float, float]:

@@ -61,7 +61,8 @@ def test_malformed_quadruple_raises_naming_it(quadruple: tuple[float, ...]) -> N
         Trapezoid(*quadruple)
 
 
-# Partition of [-1.6, 1.6]: Right (-1.6,-1.6,-0.4,-0.1), Zero (-0.4,-0.1,0.1,0.4), Left (0.1,0.4,1.6,1.6)
+# Partition of [-1.6, 1.6]: Right (-1.6, -1.6, -0.4, -0.1), Zero (-0.4, -0.1, 0.1, 0.4),
+# Left (0.1, 0.4, 1.6, 1.6)
 PARTITION_TABLE = [
     (-5.0, (1.0, 0.0, 0.0)),  # clamped to -1.6: left shoulder
     (-1.6, (1.0, 0.0, 0.0)),
