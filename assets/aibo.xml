@@ -74,6 +74,8 @@
       <geom name="torso_visual" class="visual" type="box" size="0.095 0.045 0.04"/>
       <geom name="torso_collision" class="collision" type="box" size="0.095 0.045 0.04"/>
       <site name="torso_site" pos="0 0 0" size="0.01"/>
+      <!-- Follows the robot's position (not its heading), looking down at it. -->
+      <camera name="overview" mode="trackcom" pos="-1.0 -1.0 0.9" xyaxes="0.707 -0.707 0 0.38 0.38 0.84"/>
 
       <body name="neck" pos="0.08 0 0.045">
         <inertial pos="0 0 0.02" mass="0.02" diaginertia="4e-6 4e-6 2e-6"/>

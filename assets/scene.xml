@@ -56,8 +56,7 @@
     <geom name="wall_east" class="wall" size="0.05 4.0 0.1" pos="4.05 0 0.1"/>
     <geom name="wall_west" class="wall" size="0.05 4.0 0.1" pos="-4.05 0 0.1"/>
 
-    <!-- Follows the robot's position (not its heading), looking down at it. -->
-    <camera name="overview" mode="trackcom" pos="-1.6 -1.6 2.0" xyaxes="0.707 -0.707 0 0.40 0.40 0.82"/>
+    <!-- The whole field from above one side (the robot's "overview" camera is in aibo.xml). -->
     <camera name="field" pos="0 -6.5 6.5" xyaxes="1 0 0 0 0.707 0.707"/>
 
     <body name="ball" pos="1 0 0.04">

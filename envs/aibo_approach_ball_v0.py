@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, Literal
 
@@ -30,7 +31,9 @@ DEFAULT_GOAL_BALL_PIXELS = 1500
 
 
 class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
-    r"""## Description
+    r"""An AIBO-sized quadruped walks up to a ball it sees with its own camera.
+
+    ## Description
 
     The task of Gu & Hu, "Reinforcement learning of fuzzy logic controllers for quadruped
     walking robots" (IFAC 2002): a Sony AIBO (ERS-210 scale, 1.5 kg, simulated in MuJoCo)
@@ -168,14 +171,18 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         if not 0.0 <= gamma < 1.0:
             raise ValueError(f"gamma must be in [0, 1), got {gamma!r}")
         if not 1 <= goal_ball_pixels <= C.CAMERA_PIXELS:
-            raise ValueError(f"goal_ball_pixels must be in 1..{C.CAMERA_PIXELS}, got {goal_ball_pixels!r}")
+            raise ValueError(
+                f"goal_ball_pixels must be in 1..{C.CAMERA_PIXELS}, got {goal_ball_pixels!r}"
+            )
         low, high = _check_range("ball_distance_range", ball_distance_range, 0.2, 3.5)
         b_low, b_high = _check_range("ball_bearing_range", ball_bearing_range, -math.pi, math.pi)
         _check_int("head_updates_per_command", head_updates_per_command, 1, 25)
         if not 0.0 < tracker_gain <= 1.0:
             raise ValueError(f"tracker_gain must be in (0, 1], got {tracker_gain!r}")
         if physics_timestep not in PHYSICS_TIMESTEPS:
-            raise ValueError(f"physics_timestep must be one of {PHYSICS_TIMESTEPS}, got {physics_timestep!r}")
+            raise ValueError(
+                f"physics_timestep must be one of {PHYSICS_TIMESTEPS}, got {physics_timestep!r}"
+            )
         if not 0.0 < fall_tilt < math.pi:
             raise ValueError(f"fall_tilt must be in (0, pi), got {fall_tilt!r}")
         h_low, h_high = _check_range("healthy_height_range", healthy_height_range, 0.0, 1.0)
@@ -225,6 +232,11 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         self._view: BallView = NOT_VISIBLE
         self._commands = 0
         self._commands_to_success = -1
+        self._fell = False
+        self.tick_callback: Callable[[AiboApproachBallEnv, int], None] | None = None
+        """Called as ``tick_callback(env, tick)`` after every 10 ms control tick of a
+        command, e.g. to record video frames in the middle of a gait cycle; None (the
+        default) costs nothing."""
         self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
         self._viewer: Any = None
 
@@ -282,6 +294,7 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
 
         self._commands = 0
         self._commands_to_success = -1
+        self._fell = False
         self._view = self._look()
         stand = self.walker.step_targets[0, -1]
         for tick in range(self._settle_ticks):
@@ -293,21 +306,26 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
             self.render()
         return self._observation(), self._info(0.0, 0.0)
 
-    def step(
-        self, action: Any
-    ) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+    def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         """Execute one walking command (one gait cycle) and look for the ball."""
         command = self._validate_action(action)
-        targets = self.walker.step_targets[command]
-        for tick in range(self._ticks_per_command):
-            self._advance(targets[tick], track=tick in self._head_update_ticks)
+        model, data, ctrl = self.model, self.data, self.data.ctrl
+        legs, substeps, updates = self.walker.leg_ctrl, self._substeps, self._head_update_ticks
+        callback = self.tick_callback
+        for tick, targets in enumerate(self.walker.step_targets[command]):
+            ctrl[legs] = targets  # inlined tick (see _advance): this loop is the hot path
+            mujoco.mj_step(model, data, substeps)
+            if tick in updates and self._view.visible:
+                self._reaim()
+            if callback is not None:
+                callback(self, tick)
         self._view = self._look()
         self._commands += 1
 
         reached = self._view.pixels >= self._goal_ball_pixels
         if reached and self._commands_to_success < 0:
             self._commands_to_success = self._commands
-        fell = self._fell()
+        fell = self._fell = self._has_fallen()
         ball_term = self._ball_size_reward()
         bonus = 0.0
         terminated = fell
@@ -320,7 +338,7 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
             self.render()
         return self._observation(), reward, terminated, False, self._info(ball_term, bonus)
 
-    def render(self) -> NDArray[np.uint8] | None:  # type: ignore[override]
+    def render(self) -> NDArray[np.uint8] | None:
         """Render the scene as ``render_camera`` sees it (``rgb_array``) or in a viewer window."""
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
@@ -379,7 +397,7 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         pan, tilt = self.tracker.targets(offset_x, offset_y, walker.pan(data), walker.tilt(data))
         walker.set_head_targets(data, pan, tilt)
 
-    def _fell(self) -> bool:
+    def _has_fallen(self) -> bool:
         low, high = self._healthy_height_range
         height = self.walker.torso_height(self.data)
         return self.walker.torso_tilt(self.data) > self._fall_tilt or not low <= height <= high
@@ -389,7 +407,7 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         return self._view.pixels / C.CAMERA_PIXELS
 
     def _observation(self) -> NDArray[np.float32]:
-        pan = float(np.clip(self.walker.pan(self.data), -C.PAN_LIMIT, C.PAN_LIMIT))
+        pan = max(-C.PAN_LIMIT, min(C.PAN_LIMIT, self.walker.pan(self.data)))
         return np.array([pan, self._view.pixels], dtype=np.float32)
 
     def _info(self, ball_term: float, bonus: float) -> dict[str, Any]:
@@ -414,7 +432,7 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
             "is_success": self._commands_to_success >= 0,
             "commands_to_success": self._commands_to_success,
             "commands": self._commands,
-            "fell": self._fell(),
+            "fell": self._fell,
         }
 
     def _validate_action(self, action: Any) -> int:
@@ -427,7 +445,9 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
                 )
             value = value.reshape(()).item()
         if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-            raise TypeError(f"action must be an integer in 0..4, got {action!r} ({type(action).__name__})")
+            raise TypeError(
+                f"action must be an integer in 0..4, got {action!r} ({type(action).__name__})"
+            )
         if not 0 <= value < len(C.COMMAND_NAMES):
             raise ValueError(
                 f"action {value} is out of range; allowed: 0..4 ({', '.join(C.COMMAND_NAMES)})"

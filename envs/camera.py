@@ -97,6 +97,7 @@ class BallCamera:
         # ascending (rows bottom first) so a projected interval is found by bisection.
         self._col_x = (np.arange(width) + 0.5 - 0.5 * width) / self.focal
         self._row_y = (np.arange(height) + 0.5 - 0.5 * height) / self.focal
+        self._col_list, self._row_list = self._col_x.tolist(), self._row_y.tolist()
         xs, ys = np.meshgrid(self._col_x, self._row_y)
         dirs = np.stack([xs, ys, -np.ones_like(xs)], axis=-1)
         self._dirs = dirs / np.linalg.norm(dirs, axis=-1, keepdims=True)
@@ -105,29 +106,30 @@ class BallCamera:
         self._geomid = np.empty(width * height, dtype=np.int32)
         self._dist = np.empty(width * height)
 
-    def _span(self, centre: float, depth: float, coords: FloatArray) -> tuple[int, int]:
+    def _span(self, centre: float, depth: float, coords: list[float]) -> tuple[int, int]:
         """Index range of the pixel centres inside the sphere's projection along one axis.
 
         The planes through the camera that touch the sphere bound its image exactly.
         """
         lateral = math.hypot(centre, depth)
         if lateral <= self.ball_radius:
-            return 0, coords.size
+            return 0, len(coords)
         middle = math.atan2(centre, depth)
         half = math.asin(self.ball_radius / lateral)
         low, high = middle - half, middle + half
         if low <= -0.5 * math.pi or high >= 0.5 * math.pi:
-            return 0, coords.size
+            return 0, len(coords)
         return (
-            bisect.bisect_left(coords, math.tan(low)),  # type: ignore[arg-type]
-            bisect.bisect_right(coords, math.tan(high)),  # type: ignore[arg-type]
+            bisect.bisect_left(coords, math.tan(low)),
+            bisect.bisect_right(coords, math.tan(high)),
         )
 
-    def _ball_in_camera(self, data: mujoco.MjData) -> tuple[FloatArray, FloatArray, float]:
-        """Camera-to-ball vector in the world and camera frames, and its length."""
+    def _ball_in_camera(self, data: mujoco.MjData) -> tuple[FloatArray, float]:
+        """Camera-to-ball vector in the camera frame, and its length."""
         cam_rot = data.cam_xmat[self.camera_id].reshape(3, 3)
         to_ball = data.geom_xpos[self.ball_geom] - data.cam_xpos[self.camera_id]
-        return to_ball, to_ball @ cam_rot, math.sqrt(to_ball @ to_ball)
+        local = to_ball @ cam_rot
+        return local, math.sqrt(to_ball @ to_ball)
 
     def locate(self, data: mujoco.MjData) -> tuple[float, float] | None:
         """Image offsets of the ball's centre by projection alone (no rays, no occlusion).
@@ -136,7 +138,7 @@ class BallCamera:
             ``(offset_x, offset_y)`` as in ``BallView``, or None if the centre is behind
             the camera or outside the image.
         """
-        _, local, _ = self._ball_in_camera(data)
+        local, _ = self._ball_in_camera(data)
         depth = -float(local[2])
         if depth <= 0.0:
             return None
@@ -158,12 +160,12 @@ class BallCamera:
         Returns:
             The ball's pixel count and mean image offset.
         """
-        to_ball, local, distance = self._ball_in_camera(data)
+        local, distance = self._ball_in_camera(data)
         depth = -float(local[2])
         if depth <= -self.ball_radius or distance <= self.ball_radius:
             return NOT_VISIBLE
-        c0, c1 = self._span(float(local[0]), depth, self._col_x)
-        r0, r1 = self._span(float(local[1]), depth, self._row_y)
+        c0, c1 = self._span(float(local[0]), depth, self._col_list)
+        r0, r1 = self._span(float(local[1]), depth, self._row_list)
         if c0 >= c1 or r0 >= r1:
             return NOT_VISIBLE
         dirs = self._dirs[r0:r1, c0:c1].reshape(-1, 3)
@@ -174,36 +176,57 @@ class BallCamera:
             return NOT_VISIBLE
         xs = self._xs[r0:r1, c0:c1].reshape(-1)[hits]
         ys = self._ys[r0:r1, c0:c1].reshape(-1)[hits]
-        if force_cast or self._may_be_occluded(data, to_ball, distance):
+        dirs = dirs[hits]
+        if force_cast:
+            suspect = np.ones(dirs.shape[0], dtype=bool)
+        else:
+            suspect = self._suspect_rays(data, dirs, local, distance)
+        if suspect.any():
             cam_rot = data.cam_xmat[self.camera_id].reshape(3, 3)
-            world_dirs = dirs[hits] @ cam_rot.T
-            n = world_dirs.shape[0]
+            cast = dirs[suspect] @ cam_rot.T
+            n = cast.shape[0]
             geomid, dist = self._geomid[:n], self._dist[:n]
             mujoco.mj_multiRay(
-                self.model, data, data.cam_xpos[self.camera_id], world_dirs.ravel(),
+                self.model, data, data.cam_xpos[self.camera_id], cast.ravel(),
                 self.geomgroup, 1, self.exclude_body, geomid, dist, None, n,
                 distance + self.ball_radius,
             )  # fmt: skip
-            seen = geomid == self.ball_geom
+            seen = np.ones(dirs.shape[0], dtype=bool)
+            seen[suspect] = geomid == self.ball_geom
             if not seen.any():
                 return NOT_VISIBLE
             xs, ys = xs[seen], ys[seen]
         return BallView(int(xs.size), float(xs.mean()), float(ys.mean()))
 
-    def _may_be_occluded(self, data: mujoco.MjData, to_ball: FloatArray, distance: float) -> bool:
-        """Broad phase: could any occluder's bounding sphere cut the ball's viewing cone?"""
+    def _suspect_rays(
+        self, data: mujoco.MjData, dirs: FloatArray, local_ball: FloatArray, distance: float
+    ) -> NDArray[np.bool_]:
+        """Broad phase: which ball rays (camera frame) pass an occluder's bounding sphere.
+
+        An occluder can only hide the ball if its bounding sphere is nearer than the ball
+        and overlaps the ball's viewing cone; only the rays inside such a sphere's cone
+        can then be blocked. Every other ray's first hit is the ball.
+        """
+        none = np.zeros(dirs.shape[0], dtype=bool)
         if self._occluders.size == 0:
-            return False
-        to_geom = data.geom_xpos[self._occluders] - data.cam_xpos[self.camera_id]
+            return none
+        cam_rot = data.cam_xmat[self.camera_id].reshape(3, 3)
+        to_geom = (data.geom_xpos[self._occluders] - data.cam_xpos[self.camera_id]) @ cam_rot
         geom_dist = np.sqrt(np.einsum("ij,ij->i", to_geom, to_geom))
         near_enough = geom_dist - self._occluder_radius < distance
         if not near_enough.any():
-            return False
-        cos_angle = (to_geom @ to_ball) / np.maximum(geom_dist * distance, 1e-12)
+            return none
+        if np.any(geom_dist <= self._occluder_radius):  # camera inside a bounding sphere
+            return ~none
+        cos_angle = (to_geom @ local_ball) / (geom_dist * distance)
         angle = np.arccos(np.clip(cos_angle, -1.0, 1.0))
         ball_half = math.asin(min(1.0, self.ball_radius / distance))
-        geom_half = np.arcsin(np.minimum(self._occluder_radius / np.maximum(geom_dist, 1e-12), 1.0))
-        return bool(np.any(near_enough & (angle <= ball_half + geom_half)))
+        geom_half = np.arcsin(self._occluder_radius / geom_dist)
+        candidate = near_enough & (angle <= ball_half + geom_half)
+        if not candidate.any():
+            return none
+        unit = to_geom[candidate] / geom_dist[candidate, None]
+        return np.any(dirs @ unit.T >= np.cos(geom_half[candidate]), axis=1)
 
 
 class HeadTracker:

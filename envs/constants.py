@@ -78,7 +78,13 @@ COMMAND_NAMES = ("forward", "left_forward", "right_forward", "left_turn", "right
 """The five one-step walking commands, in the paper's (and the action space's) order."""
 
 NOMINAL_DISPLACEMENT = np.array(
-    [[0.080, 0.0, 0.0], [0.060, 0.0, 15.0], [0.060, 0.0, -15.0], [0.0, 0.0, 25.0], [0.0, 0.0, -25.0]]
+    [
+        [0.080, 0.0, 0.0],
+        [0.060, 0.0, 15.0],
+        [0.060, 0.0, -15.0],
+        [0.0, 0.0, 25.0],
+        [0.0, 0.0, -25.0],
+    ]
 )
 """What each command is meant to do: forward (m), lateral (m), yaw (deg) in the body frame."""
 

@@ -130,7 +130,9 @@ def main(argv: list[str] | None = None) -> None:
         randomize_dynamics=args.randomize_dynamics, physics_timestep=args.timestep,
     )  # fmt: skip
     print(table.markdown())
-    print(f"falls: {table.falls} in {args.commands} commands; worst tilt {table.max_tilt_deg:.1f} deg")
+    print(
+        f"falls: {table.falls} in {args.commands} commands; worst tilt {table.max_tilt_deg:.1f} deg"
+    )
     if args.fit:
         fitted = fit_commanded_steps(table, C.COMMANDED_STEPS)
         rows = ", ".join(f"[{arc:.4f}, {yaw:.2f}]" for arc, yaw in fitted)

@@ -11,6 +11,7 @@ command are computed once (open loop) and replayed.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -182,8 +183,8 @@ class AiboWalker:
     @staticmethod
     def planar_pose(data: mujoco.MjData) -> FloatArray:
         """Torso ``(x, y, yaw)`` on the field."""
-        w, x, y, z = data.qpos[3:7]
-        yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        w, x, y, z = data.qpos[3:7].tolist()
+        yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
         return np.array([data.qpos[0], data.qpos[1], yaw])
 
     def torso_height(self, data: mujoco.MjData) -> float:
@@ -192,8 +193,8 @@ class AiboWalker:
 
     def torso_tilt(self, data: mujoco.MjData) -> float:
         """Angle between the torso's up axis and the world's vertical (rad)."""
-        up_z = data.xmat[self.torso_body, 8]
-        return float(np.arccos(np.clip(up_z, -1.0, 1.0)))
+        up_z = float(data.xmat[self.torso_body, 8])
+        return math.acos(max(-1.0, min(1.0, up_z)))
 
     def pan(self, data: mujoco.MjData) -> float:
         """Head pan angle (rad), positive to the robot's left."""
@@ -205,8 +206,8 @@ class AiboWalker:
 
     def set_head_targets(self, data: mujoco.MjData, pan: float, tilt: float) -> None:
         """Command the head servos, clipped to the joint ranges."""
-        data.ctrl[self.pan_actuator] = np.clip(pan, -C.PAN_LIMIT, C.PAN_LIMIT)
-        data.ctrl[self.tilt_actuator] = np.clip(tilt, *C.TILT_RANGE)
+        data.ctrl[self.pan_actuator] = max(-C.PAN_LIMIT, min(C.PAN_LIMIT, pan))
+        data.ctrl[self.tilt_actuator] = max(C.TILT_RANGE[0], min(C.TILT_RANGE[1], tilt))
 
     def set_leg_targets(self, data: mujoco.MjData, targets: FloatArray) -> None:
         """Command the 12 leg servos (``LEG_JOINT_NAMES`` order)."""

@@ -66,7 +66,7 @@ def test_spaces_and_observation_structure() -> None:
 def test_reset_info_has_the_state() -> None:
     env = AiboApproachBallEnv()
     obs, info = env.reset(seed=3)
-    assert INFO_KEYS <= info.keys()
+    assert info.keys() >= INFO_KEYS
     assert info["commands"] == 0 and not info["fell"]
     assert 0.5 - 0.05 <= info["ball_distance"] <= 3.0 + 0.05
     assert obs[1] == info["ball_pixels"]

@@ -15,7 +15,9 @@ def varied_poses(env: AiboApproachBallEnv, count: int, seed: int):  # noqa: ANN2
     for index in range(count):
         distance = rng.uniform(0.12, 2.5) if index % 2 else rng.uniform(0.12, 0.6)
         bearing = rng.uniform(-0.6, 0.6) if index % 5 else rng.uniform(-np.pi, np.pi)
-        env.reset(seed=index, options={"ball_xy": distance * np.array([np.cos(bearing), np.sin(bearing)])})
+        env.reset(
+            seed=index, options={"ball_xy": distance * np.array([np.cos(bearing), np.sin(bearing)])}
+        )
         for _ in range(int(rng.integers(0, 4))):
             env.step(int(rng.integers(5)))
         mujoco.mj_kinematics(env.model, env.data)
@@ -57,7 +59,8 @@ def test_ray_cast_matches_segmentation_rendering() -> None:
 
 @pytest.mark.render
 @pytest.mark.parametrize(
-    ("camera", "shape"), [("overview", (120, 160, 3)), ("robot", (120, 176, 3)), ("side_by_side", (120, 336, 3))]
+    ("camera", "shape"),
+    [("overview", (120, 160, 3)), ("robot", (120, 176, 3)), ("side_by_side", (120, 336, 3))],
 )
 def test_rgb_rendering(camera: str, shape: tuple[int, int, int]) -> None:
     env = AiboApproachBallEnv(render_mode="rgb_array", render_camera=camera, width=160, height=120)

@@ -1,0 +1,71 @@
+"""Record an episode as a video: the overview camera and the robot's own 88 x 60 view.
+
+Frames are taken every few 10 ms control ticks (``env.tick_callback``), so the trot,
+the turns and the head tracking the ball are visible. Needs an OpenGL context
+(``MUJOCO_GL=egl`` works headless) and imageio (``pip install .[video]``).
+
+    MUJOCO_GL=egl python examples/record_video.py --output runs/episode.mp4 --seed 3
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+import gymnasium as gym
+import imageio.v2 as imageio
+import numpy as np
+
+import envs  # noqa: F401  (registers AiboApproachBall-v0)
+from envs import AiboApproachBallEnv
+from envs.scripted import greedy_policy
+
+TICK_SECONDS = 0.01
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument(
+        "--output", type=Path, default=Path("runs/episode.mp4"), help=".mp4 or .gif"
+    )
+    parser.add_argument("--seed", type=int, default=3, help="episode seed")
+    parser.add_argument("--fps", type=int, default=20, help="frames per simulated second")
+    parser.add_argument("--max-commands", type=int, default=60, help="stop after this many")
+    parser.add_argument("--width", type=int, default=480, help="overview width (px)")
+    parser.add_argument("--height", type=int, default=360, help="overview height (px)")
+    args = parser.parse_args()
+    if args.output.suffix not in (".mp4", ".gif"):
+        parser.error(f"--output must end in .mp4 or .gif, got {args.output.name!r}")
+    if not 1 <= args.fps <= 100:
+        parser.error(f"--fps must be in 1..100, got {args.fps}")
+
+    env = gym.make("AiboApproachBall-v0", render_mode="rgb_array", render_camera="side_by_side",
+                   width=args.width, height=args.height)  # fmt: skip
+    base: AiboApproachBallEnv = env.unwrapped  # type: ignore[assignment]
+    every = max(1, round(1.0 / (args.fps * TICK_SECONDS)))
+    frames: list[np.ndarray] = []
+    base.tick_callback = lambda e, tick: frames.append(e.render()) if tick % every == 0 else None
+    observation, info = env.reset(seed=args.seed)
+    frames.append(base.render())
+    for _ in range(args.max_commands):
+        observation, _, terminated, truncated, info = env.step(greedy_policy(observation))
+        if terminated or truncated:
+            break
+    for _ in range(args.fps):  # hold the last frame for a second
+        frames.append(frames[-1])
+    env.close()
+
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    partial = args.output.with_name(f".{args.output.stem}.partial{args.output.suffix}")
+    if args.output.suffix == ".gif":
+        imageio.mimsave(partial, frames, duration=1000 / args.fps, loop=0)
+    else:
+        imageio.mimsave(partial, frames, fps=args.fps, macro_block_size=8)
+    os.replace(partial, args.output)
+    print(f"wrote {args.output} ({len(frames)} frames, {info['commands']} commands, "
+          f"success={info['is_success']})")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,55 @@
+"""Every env example runs (briefly) as a user would run it."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def run_example(name: str, *args: str, cwd: Path) -> str:
+    result = subprocess.run(
+        [sys.executable, str(EXAMPLES / name), *args],
+        capture_output=True, text=True, cwd=cwd, timeout=300,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    return result.stdout
+
+
+def test_minimal_loop(tmp_path: Path) -> None:
+    out = run_example("minimal_loop.py", "--steps", "5", cwd=tmp_path)
+    assert "5 commands, return" in out
+
+
+def test_scripted_demo_reaches_the_ball(tmp_path: Path) -> None:
+    out = run_example("scripted_demo.py", "--seed", "3", cwd=tmp_path)
+    assert "reached the ball after" in out
+    assert "forward" in out  # narrated command by command
+
+
+@pytest.mark.render
+def test_record_video_writes_a_gif(tmp_path: Path) -> None:
+    target = tmp_path / "clip.gif"
+    out = run_example(
+        "record_video.py", "--output", str(target), "--max-commands", "2", "--fps", "4",
+        "--width", "160", "--height", "120", cwd=tmp_path,
+    )  # fmt: skip
+    assert "wrote" in out and target.stat().st_size > 1000
+    import imageio.v2 as imageio
+
+    frames = imageio.mimread(target)
+    assert len(frames) >= 4 and frames[0].shape[:2] == (120, 160 + 176)
+    assert any((a != b).any() for a, b in zip(frames, frames[1:]))  # the robot moved
+    assert not list(tmp_path.glob(".clip.partial*"))  # written atomically
+
+
+def test_record_video_rejects_a_bad_suffix(tmp_path: Path) -> None:
+    result = subprocess.run(
+        [sys.executable, str(EXAMPLES / "record_video.py"), "--output", "clip.avi"],
+        capture_output=True, text=True, cwd=tmp_path,
+    )  # fmt: skip
+    assert result.returncode != 0 and "--output must end in .mp4 or .gif" in result.stderr
