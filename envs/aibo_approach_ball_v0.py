@@ -23,6 +23,7 @@ from envs.walker import AiboWalker
 EpisodeEnding = Literal["absorbing", "terminate", "continue"]
 EPISODE_ENDINGS: tuple[str, ...] = ("absorbing", "terminate", "continue")
 RENDER_CAMERAS: tuple[str, ...] = ("overview", "field", "robot", "side_by_side")
+RESET_OPTIONS: tuple[str, ...] = ("ball_xy",)
 PHYSICS_TIMESTEPS: tuple[float, ...] = (0.0025, 0.005)
 """Timesteps the gait is calibrated and fall-tested for (the control period is 10 ms)."""
 
@@ -278,6 +279,9 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         mujoco.mj_resetDataKeyframe(model, data, self._home_key)
         self._apply_dynamics(rng)
 
+        unknown = set(options or {}) - set(RESET_OPTIONS)
+        if unknown:
+            raise ValueError(f"unknown reset options {sorted(unknown)}; allowed: {RESET_OPTIONS}")
         if options and "ball_xy" in options:
             ball_xy = np.asarray(options["ball_xy"], dtype=float).reshape(2)
             limit = self.field.half_size - self.field.ball_radius

@@ -309,6 +309,12 @@ def test_integer_action_forms_are_accepted(action: object) -> None:
     assert env.step(action)[4]["commands"] == 1
 
 
+def test_unknown_reset_option_rejected() -> None:
+    env = AiboApproachBallEnv()
+    with pytest.raises(ValueError, match=r"unknown reset options \['ball_pos'\]; allowed"):
+        env.reset(seed=0, options={"ball_pos": (1.0, 0.0)})
+
+
 def test_ball_outside_field_option_rejected() -> None:
     env = AiboApproachBallEnv()
     with pytest.raises(ValueError, match="ball_xy"):

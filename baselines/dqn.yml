@@ -1,0 +1,36 @@
+# DQN hyperparameters for AiboApproachBall-v0, in RL Zoo format (keyed by env id).
+#
+# Used by `python -m baselines.train --algo dqn` and by
+# `python -m rl_zoo3.train --algo dqn --env AiboApproachBall-v0 --gym-packages envs
+#  --conf-file baselines/dqn.yml`.
+#
+# How chosen: start from a feasibility study on a prototype of this env (lr 5e-4,
+# replay buffer 50k, a gradient step every 4 env steps, target network copied every 1000
+# steps, batch 32, exploration 1.0 -> 0.05 over 10 % of the budget; DQN reached 96 %
+# held-out success at 20k env steps there). On this env those settings reached 90 % in
+# every run but oscillated afterwards (final success 100 / 48 / 63 % on seeds 0-2 at 20k
+# steps, quick preset). A two-variant check on a tuning seed (100, never a reported seed;
+# 30k steps, 50 held-out episodes) gave: lr 1e-4, batch 64, exploration over 20 % -> 90 %;
+# lr 2.5e-4, batch 64, target every 500 steps, exploration over 20 % -> 64 %. The first is
+# used below. Not a proper search: see docs/baselines.md.
+# gamma must equal the env's `gamma` kwarg (0.99, the default): the absorbing terminal
+# reward r / (1 - gamma) is the value of staying at the ball under that discount.
+# n_timesteps is the documented training budget (see docs/baselines.md).
+AiboApproachBall-v0:
+  n_timesteps: 30000
+  policy: MlpPolicy
+  n_envs: 1
+  env_wrapper: baselines.wrappers.ScaleObservation
+  # A Python literal string, as the RL Zoo evaluates it (Monitor needs a tuple).
+  monitor_kwargs: "{'info_keywords': ('is_success', 'commands_to_success')}"
+  learning_rate: 1.0e-4
+  buffer_size: 50000
+  learning_starts: 100
+  batch_size: 64
+  train_freq: 4
+  gradient_steps: 1
+  target_update_interval: 1000
+  exploration_fraction: 0.2
+  exploration_initial_eps: 1.0
+  exploration_final_eps: 0.05
+  gamma: 0.99

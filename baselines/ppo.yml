@@ -1,0 +1,29 @@
+# PPO hyperparameters for AiboApproachBall-v0, in RL Zoo format (keyed by env id).
+#
+# Used by `python -m baselines.train --algo ppo` and by
+# `python -m rl_zoo3.train --algo ppo --env AiboApproachBall-v0 --gym-packages envs
+#  --conf-file baselines/ppo.yml`.
+#
+# How chosen: not tuned here. These are the settings of a feasibility study on a prototype
+# of this env (PPO reached 100 % held-out success at ~20k env steps with the absorbing
+# episode ending and this fixed observation scaling; raw observations were unstable):
+# 2 envs x 256 steps per rollout, minibatch 64, 10 epochs, SB3 defaults otherwise.
+# gamma must equal the env's `gamma` kwarg (0.99, the default): the absorbing terminal
+# reward r / (1 - gamma) is the value of staying at the ball under that discount.
+# n_timesteps is the documented training budget (see docs/baselines.md for the measured
+# learning curves).
+AiboApproachBall-v0:
+  n_timesteps: 30000
+  policy: MlpPolicy
+  n_envs: 2
+  env_wrapper: baselines.wrappers.ScaleObservation
+  # A Python literal string, as the RL Zoo evaluates it (Monitor needs a tuple).
+  monitor_kwargs: "{'info_keywords': ('is_success', 'commands_to_success')}"
+  n_steps: 256
+  batch_size: 64
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  ent_coef: 0.0

@@ -1,0 +1,503 @@
+"""Train one Stable-Baselines3 agent (DQN or PPO) on ``AiboApproachBall-v0``.
+
+Usage::
+
+    python -m baselines.train --algo ppo --timesteps 30000 --seed 0 --output-dir runs
+
+writes ``runs/AiboApproachBall-v0__ppo__0/``:
+
+- ``model.zip``: the trained SB3 model (it sees scaled observations, see
+  :mod:`baselines.wrappers`; :func:`load_policy` returns a raw-observation policy);
+- ``learning_curve.csv``: held-out evaluations during training (:data:`CURVE_FIELDS`),
+  env steps on the x axis, from step 0 to the end of training;
+- ``monitor/*.monitor.csv``: every training episode (return, length, ``is_success``,
+  ``commands_to_success``), one file per training env;
+- ``tb/``: TensorBoard logs (``eval/*`` are the held-out evaluations);
+- ``run.json``: arguments, hyperparameters, env steps, wall time and the final
+  held-out evaluation (written last: its presence means the run finished).
+
+Periodic and final evaluations use the shared protocol of :mod:`envs.evaluation` (held-out
+seeds from ``EVAL_SEED_BASE``); training envs are seeded ``seed, seed + 1, ...``, always
+below ``EVAL_SEED_BASE``. Same seed, same arguments: same run (single-threaded CPU).
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import csv
+import inspect
+import io
+import json
+import os
+import random
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, fields
+from importlib import import_module, resources
+from importlib.util import find_spec
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+import yaml
+from stable_baselines3 import DQN, PPO
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.env_util import make_vec_env
+
+import envs
+from baselines.wrappers import scale_observation
+from envs.evaluation import EVAL_SEED_BASE, EvaluationResult, Policy, evaluate_policy
+
+ALGOS: dict[str, type[BaseAlgorithm]] = {"dqn": DQN, "ppo": PPO}
+"""The SB3 algorithms this script trains, by command-line name."""
+CURVE_FIELDS: tuple[str, ...] = (
+    "env_steps",
+    "wall_time_s",
+    "episodes",
+    "success_rate",
+    "mean_commands_to_ball",
+    "std_commands_to_ball",
+    "mean_return",
+    "falls",
+)
+"""Columns of ``learning_curve.csv`` (one row per held-out evaluation)."""
+MONITOR_INFO_KEYWORDS: tuple[str, ...] = ("is_success", "commands_to_success")
+"""``info`` entries the Monitor logs at the end of every training episode."""
+MODEL_FILE = "model.zip"
+CURVE_FILE = "learning_curve.csv"
+RUN_FILE = "run.json"
+# Keys of the RL Zoo format that are not algorithm constructor arguments.
+_ZOO_KEYS = ("n_timesteps", "policy", "n_envs", "env_wrapper", "monitor_kwargs", "env_kwargs")
+_UNSUPPORTED_ZOO_KEYS = ("normalize", "frame_stack", "vec_env_wrapper", "callback")
+
+
+@dataclass(frozen=True)
+class Args:
+    """Arguments of one training run (also the command-line options)."""
+
+    algo: str = "ppo"
+    """SB3 algorithm: ``dqn`` or ``ppo``."""
+    timesteps: int | None = None
+    """Training budget in env steps (commands); default: ``n_timesteps`` of the config."""
+    seed: int = 0
+    """Seed of Python, NumPy, PyTorch, the policy and the training envs (``seed + i``)."""
+    output_dir: str = "runs"
+    """Folder under which the run folder ``{env}__{algo}__{seed}`` is created."""
+    env_id: str = envs.ENV_ID
+    """Gymnasium env id (the key looked up in the hyperparameter file)."""
+    conf_file: str | None = None
+    """RL Zoo style YAML keyed by env id; default: ``baselines/{algo}.yml``."""
+    eval_freq: int = 2000
+    """Env steps between held-out evaluations during training (<= 0: only at start/end)."""
+    eval_episodes: int = 20
+    """Held-out episodes per periodic evaluation (seeds ``EVAL_SEED_BASE + i``)."""
+    final_eval_episodes: int = 100
+    """Held-out episodes of the final evaluation stored in ``run.json`` (0: skip it)."""
+    tensorboard: bool = True
+    """Write TensorBoard logs to ``{run}/tb``."""
+    verbose: int = 1
+    """0: silent; 1: one progress line per evaluation; 2: also SB3's own logs."""
+    run_dir: str | None = None
+    """Exact run folder, instead of ``{output_dir}/{env}__{algo}__{seed}``."""
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    """What a finished training run produced.
+
+    Attributes:
+        run_dir: The run folder.
+        model_path: The saved model.
+        learning_curve_path: The learning-curve CSV.
+        env_steps: Env steps actually trained (at least the budget; PPO rounds up to
+            whole rollouts).
+        wall_time_s: Wall-clock time of training and evaluations.
+        final_evaluation: Summary of the final held-out evaluation (None if skipped).
+    """
+
+    run_dir: Path
+    model_path: Path
+    learning_curve_path: Path
+    env_steps: int
+    wall_time_s: float
+    final_evaluation: dict[str, float] | None
+
+
+def run_name(env_id: str, algo: str, seed: int) -> str:
+    """The run folder name ``{env_id}__{algo}__{seed}``."""
+    return f"{env_id}__{algo}__{seed}"
+
+
+def default_conf_file(algo: str) -> Path:
+    """The shipped RL Zoo style hyperparameter file of ``algo``."""
+    return Path(str(resources.files("baselines").joinpath(f"{algo}.yml")))
+
+
+def load_hyperparams(algo: str, env_id: str, conf_file: str | Path | None = None) -> dict[str, Any]:
+    """Read the hyperparameters of ``algo`` on ``env_id`` from an RL Zoo style YAML file.
+
+    Args:
+        algo: ``dqn`` or ``ppo``.
+        env_id: The top-level key to read.
+        conf_file: The YAML file (default: :func:`default_conf_file`).
+
+    Returns:
+        The entry of ``env_id``, with a ``monitor_kwargs`` literal string parsed.
+
+    Raises:
+        FileNotFoundError: If the file does not exist.
+        KeyError: If it has no entry for ``env_id``.
+        ValueError: If the entry is not a mapping or uses RL Zoo keys this script does not
+            support.
+    """
+    path = Path(conf_file) if conf_file is not None else default_conf_file(algo)
+    if not path.is_file():
+        raise FileNotFoundError(f"hyperparameter file not found: {path}")
+    with path.open() as stream:
+        content = yaml.safe_load(stream) or {}
+    if env_id not in content:
+        raise KeyError(f"no hyperparameters for {env_id!r} in {path} (keys: {sorted(content)})")
+    entry = content[env_id]
+    if not isinstance(entry, dict):
+        raise ValueError(f"hyperparameters of {env_id!r} in {path} must be a mapping")
+    unsupported = sorted(key for key in _UNSUPPORTED_ZOO_KEYS if key in entry)
+    if unsupported:
+        raise ValueError(f"{path}: RL Zoo keys {unsupported} are not supported by baselines.train")
+    if isinstance(entry.get("policy_kwargs"), str):
+        raise ValueError(f"{path}: write policy_kwargs as a YAML mapping, not a Python string")
+    entry = dict(entry)
+    monitor_kwargs = entry.get("monitor_kwargs")
+    if isinstance(monitor_kwargs, str):
+        # The RL Zoo eval()s this string; accept only a plain literal here.
+        try:
+            monitor_kwargs = ast.literal_eval(monitor_kwargs)
+        except (ValueError, SyntaxError) as error:
+            raise ValueError(f"{path}: monitor_kwargs must be a Python dict literal") from error
+    if monitor_kwargs is not None and not isinstance(monitor_kwargs, dict):
+        raise ValueError(f"{path}: monitor_kwargs must be a mapping, got {monitor_kwargs!r}")
+    if monitor_kwargs is not None:
+        entry["monitor_kwargs"] = monitor_kwargs
+    return entry
+
+
+def _import_object(dotted: str) -> Any:
+    module, _, name = dotted.rpartition(".")
+    return getattr(import_module(module), name)
+
+
+def make_policy(model: BaseAlgorithm) -> Policy:
+    """The deterministic raw-observation policy ``[theta, d] -> command`` of a model."""
+
+    def policy(observation: np.ndarray) -> int:
+        action, _state = model.predict(scale_observation(observation), deterministic=True)
+        return int(np.asarray(action).item())
+
+    return policy
+
+
+def load_policy(run_dir: str | Path) -> Policy:
+    """Load the trained policy of a finished run folder (see :func:`make_policy`)."""
+    run_dir = Path(run_dir)
+    info = json.loads((run_dir / RUN_FILE).read_text())
+    model = ALGOS[info["args"]["algo"]].load(run_dir / MODEL_FILE, device="cpu")
+    return make_policy(model)
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and ``os.replace``."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    temporary.write_text(text)
+    os.replace(temporary, path)
+
+
+def write_csv_atomic(path: Path, rows: Sequence[dict[str, Any]], columns: Sequence[str]) -> None:
+    """Write ``rows`` as a CSV with a header ``columns``, atomically."""
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(columns), lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    write_text_atomic(path, buffer.getvalue())
+
+
+class HeldOutEvalCallback(BaseCallback):
+    """Evaluate the model on the held-out protocol every ``eval_freq`` env steps.
+
+    Writes one row of :data:`CURVE_FIELDS` per evaluation to a CSV (rewritten atomically
+    each time), logs ``eval/*`` to the SB3 logger (TensorBoard) and optionally prints a
+    progress line. Evaluates at the start (step 0), at the first rollout boundary (after
+    the gradient updates) once every ``eval_freq`` env steps, counted over all training
+    envs, and at the end of training; so PPO's evaluations fall on whole rollouts.
+    """
+
+    def __init__(
+        self,
+        curve_path: Path,
+        eval_freq: int,
+        n_episodes: int,
+        total_timesteps: int,
+        label: str,
+        print_progress: bool = True,
+    ) -> None:
+        """Set up the callback.
+
+        Args:
+            curve_path: Where to write the learning-curve CSV.
+            eval_freq: Env steps between evaluations (<= 0: start and end only).
+            n_episodes: Held-out episodes per evaluation.
+            total_timesteps: The training budget (for progress lines).
+            label: Prefix of the progress lines.
+            print_progress: Print one line per evaluation.
+        """
+        super().__init__(verbose=0)
+        self.curve_path = curve_path
+        self.eval_freq = eval_freq
+        self.n_episodes = n_episodes
+        self.total_timesteps = total_timesteps
+        self.label = label
+        self.print_progress = print_progress
+        self.rows: list[dict[str, Any]] = []
+        self._next_eval = 0
+        self._start = time.perf_counter()
+
+    def evaluate(self) -> EvaluationResult:
+        """Run one held-out evaluation now and record it."""
+        result = evaluate_policy(make_policy(self.model), n_episodes=self.n_episodes)
+        summary = result.summary()
+        row: dict[str, Any] = {
+            "env_steps": self.num_timesteps,
+            "wall_time_s": round(time.perf_counter() - self._start, 3),
+            "episodes": len(result.episodes),
+            "success_rate": summary["success_rate"],
+            "mean_commands_to_ball": summary["mean_commands_to_ball"],
+            "std_commands_to_ball": summary["std_commands_to_ball"],
+            "mean_return": summary["mean_return"],
+            "falls": int(summary["falls"]),
+        }
+        self.rows.append(row)
+        write_csv_atomic(self.curve_path, self.rows, CURVE_FIELDS)
+        for key in ("success_rate", "mean_commands_to_ball", "mean_return", "falls"):
+            self.logger.record(f"eval/{key}", float(summary[key]))
+        self.logger.dump(self.num_timesteps)
+        if self.print_progress:
+            print(
+                f"[{self.label}] steps {self.num_timesteps:>7d}/{self.total_timesteps}"
+                f"  success {result.success_rate:6.1%}"
+                f"  commands {result.mean_commands_to_ball:5.1f}"
+                f"  return {result.mean_return:6.2f}"
+                f"  ({row['wall_time_s']:.0f} s)",
+                flush=True,
+            )
+        return result
+
+    def _on_training_start(self) -> None:
+        self._start = time.perf_counter()
+        self.evaluate()
+        self._next_eval = self.eval_freq if self.eval_freq > 0 else sys.maxsize
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_start(self) -> None:
+        # Rollout boundaries come after the previous rollout's gradient updates, so the
+        # evaluated policy is the one trained on all ``num_timesteps`` steps so far.
+        if self.num_timesteps >= self._next_eval:
+            self.evaluate()
+            while self._next_eval <= self.num_timesteps:
+                self._next_eval += self.eval_freq
+
+    def _on_training_end(self) -> None:
+        if not self.rows or self.rows[-1]["env_steps"] != self.num_timesteps:
+            self.evaluate()
+
+
+def validate_args(args: Args) -> None:
+    """Raise ``ValueError`` with a clear message for inconsistent arguments."""
+    if args.algo not in ALGOS:
+        raise ValueError(f"unknown algo {args.algo!r}; choose from {sorted(ALGOS)}")
+    if args.timesteps is not None and args.timesteps < 1:
+        raise ValueError(f"timesteps must be a positive number of env steps, got {args.timesteps}")
+    if not 0 <= args.seed < EVAL_SEED_BASE - 1000:
+        raise ValueError(
+            f"seed must be in [0, {EVAL_SEED_BASE - 1000}) so training envs never use the "
+            f"held-out evaluation seeds (>= {EVAL_SEED_BASE}), got {args.seed}"
+        )
+    if args.eval_episodes < 1:
+        raise ValueError(f"eval_episodes must be >= 1, got {args.eval_episodes}")
+    if args.final_eval_episodes < 0:
+        raise ValueError(f"final_eval_episodes must be >= 0, got {args.final_eval_episodes}")
+    if args.tensorboard and find_spec("tensorboard") is None:
+        raise ValueError(
+            "TensorBoard logging needs `pip install tensorboard` (or --no-tensorboard)"
+        )
+
+
+def train(args: Args) -> TrainResult:
+    """Train, evaluate and save one agent as described in the module docstring.
+
+    Args:
+        args: The run's arguments.
+
+    Returns:
+        Where the outputs are, env steps used, wall time and the final evaluation.
+
+    Raises:
+        ValueError: For invalid arguments or hyperparameters.
+        FileNotFoundError: If the hyperparameter file does not exist.
+        KeyError: If it has no entry for ``args.env_id``.
+    """
+    validate_args(args)
+    hyperparams = load_hyperparams(args.algo, args.env_id, args.conf_file)
+    algo_kwargs = {key: value for key, value in hyperparams.items() if key not in _ZOO_KEYS}
+    if isinstance(algo_kwargs.get("train_freq"), list):
+        algo_kwargs["train_freq"] = tuple(algo_kwargs["train_freq"])
+    total_timesteps = int(args.timesteps or hyperparams["n_timesteps"])
+    n_envs = int(hyperparams.get("n_envs", 1))
+    name = run_name(args.env_id, args.algo, args.seed)
+    run_dir = Path(args.run_dir) if args.run_dir else Path(args.output_dir) / name
+    run_dir.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+
+    # Seeding: everything random in the run derives from args.seed, in this one block.
+    torch.set_num_threads(1)
+    random.seed(args.seed)
+    np.random.seed(args.seed)  # noqa: NPY002  (SB3 draws from NumPy's global RNG)
+    torch.manual_seed(args.seed)
+    torch.use_deterministic_algorithms(True)
+    # make_vec_env resets training env i with seed ``args.seed + i`` (< EVAL_SEED_BASE);
+    # SB3 seeds the policy and action spaces from ``seed=args.seed`` below.
+
+    wrapper_name = hyperparams.get("env_wrapper")
+    monitor_kwargs = dict(hyperparams.get("monitor_kwargs") or {})
+    monitor_kwargs["info_keywords"] = tuple(monitor_kwargs.get("info_keywords", ()))
+    for keyword in MONITOR_INFO_KEYWORDS:
+        if keyword not in monitor_kwargs["info_keywords"]:
+            monitor_kwargs["info_keywords"] += (keyword,)
+    vec_env = make_vec_env(
+        args.env_id,
+        n_envs=n_envs,
+        seed=args.seed,
+        env_kwargs=hyperparams.get("env_kwargs"),
+        wrapper_class=_import_object(wrapper_name) if wrapper_name else None,
+        monitor_dir=str(run_dir / "monitor"),
+        monitor_kwargs=monitor_kwargs,
+    )
+    model = ALGOS[args.algo](
+        hyperparams.get("policy", "MlpPolicy"),
+        vec_env,
+        seed=args.seed,
+        device="cpu",
+        verbose=1 if args.verbose >= 2 else 0,
+        tensorboard_log=str(run_dir / "tb") if args.tensorboard else None,
+        **algo_kwargs,
+    )
+    callback = HeldOutEvalCallback(
+        run_dir / CURVE_FILE,
+        eval_freq=args.eval_freq,
+        n_episodes=args.eval_episodes,
+        total_timesteps=total_timesteps,
+        label=name,
+        print_progress=args.verbose >= 1,
+    )
+    model.learn(total_timesteps=total_timesteps, callback=callback, tb_log_name=name)
+    vec_env.close()
+
+    partial = run_dir / f".model.{os.getpid()}.partial.zip"
+    model.save(partial)
+    os.replace(partial, run_dir / MODEL_FILE)
+
+    final: dict[str, float] | None = None
+    if args.final_eval_episodes > 0:
+        final = evaluate_policy(make_policy(model), n_episodes=args.final_eval_episodes).summary()
+    wall_time = time.perf_counter() - start
+    info = {
+        "run_name": name,
+        "args": asdict(args),
+        "hyperparams": hyperparams,
+        "total_timesteps": total_timesteps,
+        "env_steps": int(model.num_timesteps),
+        "wall_time_s": round(wall_time, 3),
+        "final_evaluation": final,
+    }
+    write_text_atomic(run_dir / RUN_FILE, json.dumps(info, indent=2, default=str) + "\n")
+    if args.verbose >= 1 and final is not None:
+        print(
+            f"[{name}] final ({args.final_eval_episodes} held-out episodes): "
+            f"success {final['success_rate']:.1%}, commands {final['mean_commands_to_ball']:.1f}"
+            f", return {final['mean_return']:.2f}; {model.num_timesteps} env steps in "
+            f"{wall_time:.0f} s -> {run_dir}",
+            flush=True,
+        )
+    return TrainResult(
+        run_dir=run_dir,
+        model_path=run_dir / MODEL_FILE,
+        learning_curve_path=run_dir / CURVE_FILE,
+        env_steps=int(model.num_timesteps),
+        wall_time_s=wall_time,
+        final_evaluation=final,
+    )
+
+
+def _field_docs(cls: type) -> dict[str, str]:
+    """The docstrings written under the fields of a dataclass (for ``--help``)."""
+    tree = ast.parse(inspect.getsource(cls))
+    body = tree.body[0].body if isinstance(tree.body[0], ast.ClassDef) else []
+    docs: dict[str, str] = {}
+    for statement, following in zip(body, body[1:], strict=False):
+        if (
+            isinstance(statement, ast.AnnAssign)
+            and isinstance(statement.target, ast.Name)
+            and isinstance(following, ast.Expr)
+            and isinstance(following.value, ast.Constant)
+            and isinstance(following.value.value, str)
+        ):
+            docs[statement.target.id] = following.value.value.replace("``", "'")
+    return docs
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command-line parser: one option per :class:`Args` field."""
+    parser = argparse.ArgumentParser(
+        prog="python -m baselines.train",
+        description="Train DQN or PPO on AiboApproachBall-v0 with held-out evaluation.",
+    )
+    docs = _field_docs(Args)
+    defaults = Args()
+    for item in fields(Args):
+        option = "--" + item.name.replace("_", "-")
+        default = getattr(defaults, item.name)
+        help_text = f"{docs.get(item.name, '')} (default: {default})"
+        if item.name == "algo":
+            parser.add_argument(option, choices=sorted(ALGOS), default=default, help=help_text)
+        elif item.name == "tensorboard":
+            parser.add_argument(
+                option, action=argparse.BooleanOptionalAction, default=default, help=help_text
+            )
+        elif item.name in ("timesteps", "seed", "eval_freq", "eval_episodes",
+                           "final_eval_episodes", "verbose"):  # fmt: skip
+            parser.add_argument(option, type=int, default=default, help=help_text)
+        else:
+            parser.add_argument(option, type=str, default=default, help=help_text)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command-line entry point; returns the exit status."""
+    parser = build_parser()
+    namespace = parser.parse_args(argv)
+    args = Args(**vars(namespace))
+    try:
+        validate_args(args)
+        load_hyperparams(args.algo, args.env_id, args.conf_file)
+    except (ValueError, KeyError, FileNotFoundError) as error:
+        parser.error(str(error).strip("'\""))
+    train(args)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,212 @@
+"""Tests of baselines.train, baselines.wrappers and the RL Zoo config: tiny real runs."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import envs
+from baselines import train as train_module
+from baselines.train import CURVE_FIELDS, load_hyperparams, load_policy, main
+from baselines.wrappers import ScaleObservation, scale_observation
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd or REPO,
+        timeout=300,
+        check=False,
+    )
+
+
+def read_rows(path: Path) -> list[dict[str, str]]:
+    with path.open() as stream:
+        return list(csv.DictReader(stream))
+
+
+def read_monitor(path: Path) -> list[dict[str, str]]:
+    with path.open() as stream:
+        assert stream.readline().startswith("#")
+        return list(csv.DictReader(stream))
+
+
+# --- observation scaling ---------------------------------------------------------------
+
+
+def test_scale_observation_maps_bounds_and_log_size() -> None:
+    scaled = scale_observation(np.array([[-1.6, 0.0], [0.8, 5280.0], [1.6, math.e - 1]]))
+    np.testing.assert_allclose(scaled[:, 0], [-1.0, 0.5, 1.0], atol=1e-6)
+    np.testing.assert_allclose(scaled[:, 1], [0.0, 1.0, 1.0 / math.log1p(5280)], atol=1e-6)
+    assert scaled.dtype == np.float32
+    assert scale_observation([0.0, 40.0]).shape == (2,)
+
+
+def test_scale_observation_rejects_wrong_shape() -> None:
+    with pytest.raises(ValueError, match="shape"):
+        scale_observation(np.zeros(3))
+
+
+def test_wrapper_observations_lie_in_its_space() -> None:
+    env = ScaleObservation(gym.make(envs.ENV_ID))
+    try:
+        observation, _ = env.reset(seed=3)
+        assert env.observation_space.contains(observation)
+        for command in (0, 3, 3):
+            observation, *_ = env.step(command)
+            assert env.observation_space.contains(observation)
+    finally:
+        env.close()
+
+
+# --- hyperparameters -------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("algo", ["dqn", "ppo"])
+def test_shipped_hyperparams_are_zoo_format_with_env_gamma(algo: str) -> None:
+    params = load_hyperparams(algo, envs.ENV_ID)
+    assert params["env_wrapper"] == "baselines.wrappers.ScaleObservation"
+    assert params["n_timesteps"] > 0
+    assert params["gamma"] == 0.99  # the env's default absorbing discount
+    assert "is_success" in params["monitor_kwargs"]["info_keywords"]
+
+
+def test_load_hyperparams_errors(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError, match="not found"):
+        load_hyperparams("ppo", envs.ENV_ID, tmp_path / "missing.yml")
+    other = tmp_path / "other.yml"
+    other.write_text("CartPole-v1:\n  n_timesteps: 10\n")
+    with pytest.raises(KeyError, match="no hyperparameters for 'AiboApproachBall-v0'"):
+        load_hyperparams("ppo", envs.ENV_ID, other)
+    normalized = tmp_path / "normalized.yml"
+    normalized.write_text("AiboApproachBall-v0:\n  n_timesteps: 10\n  normalize: true\n")
+    with pytest.raises(ValueError, match="normalize"):
+        load_hyperparams("ppo", envs.ENV_ID, normalized)
+
+
+# --- bad command lines -----------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--algo", "sac"], "invalid choice: 'sac'"),
+        (["--timesteps", "-5"], "timesteps must be a positive number"),
+        (["--timesteps", "0"], "timesteps must be a positive number"),
+        (["--conf-file", "/nonexistent/ppo.yml"], "hyperparameter file not found"),
+        (["--seed", str(2_000_000)], "held-out evaluation seeds"),
+        (["--eval-episodes", "0"], "eval_episodes must be >= 1"),
+    ],
+)
+def test_bad_arguments_exit_with_clear_errors(
+    argv: list[str], message: str, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        main([*argv, "--output-dir", str(tmp_path)])
+    assert exit_info.value.code == 2
+    assert message in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())  # nothing was started
+
+
+# --- tiny real runs through the command line -------------------------------------------
+
+
+def test_dqn_cli_run_writes_model_curve_monitor_and_tensorboard(tmp_path: Path) -> None:
+    completed = run_cli(
+        "-m", "baselines.train", "--algo", "dqn", "--timesteps", "300", "--seed", "3",
+        "--output-dir", str(tmp_path), "--eval-freq", "150", "--eval-episodes", "1",
+        "--final-eval-episodes", "2",
+    )  # fmt: skip
+    assert completed.returncode == 0, completed.stderr
+    run_dir = tmp_path / "AiboApproachBall-v0__dqn__3"
+    assert (run_dir / "model.zip").stat().st_size > 0
+    assert "AiboApproachBall-v0__dqn__3] final" in completed.stdout
+
+    curve = read_rows(run_dir / "learning_curve.csv")
+    assert tuple(curve[0]) == CURVE_FIELDS
+    steps = [int(row["env_steps"]) for row in curve]
+    # Start, first rollout boundary after 150 steps (train_freq 4), and the end.
+    assert steps == [0, 152, 300]
+    assert all(0.0 <= float(row["success_rate"]) <= 1.0 for row in curve)
+
+    monitor = read_monitor(run_dir / "monitor" / "0.monitor.csv")
+    assert monitor, "no training episode finished"
+    assert {"r", "l", "is_success", "commands_to_success"} <= set(monitor[0])
+    assert sum(int(row["l"]) for row in monitor) <= 300
+
+    assert list((run_dir / "tb").rglob("events.out.tfevents.*"))
+    info = json.loads((run_dir / "run.json").read_text())
+    assert info["env_steps"] == 300
+    assert info["final_evaluation"]["episodes"] == 2.0
+    assert info["hyperparams"]["learning_rate"] == 1e-4
+
+    policy = load_policy(run_dir)
+    command = policy(np.array([0.3, 120.0], dtype=np.float32))
+    assert isinstance(command, int)
+    assert 0 <= command < 5
+
+
+def _tiny_ppo(tmp_path: Path, name: str) -> Path:
+    completed = run_cli(
+        "-m", "baselines.train", "--algo", "ppo", "--timesteps", "512", "--seed", "7",
+        "--output-dir", str(tmp_path / name), "--eval-freq", "256", "--eval-episodes", "2",
+        "--final-eval-episodes", "0", "--no-tensorboard", "--verbose", "0",
+    )  # fmt: skip
+    assert completed.returncode == 0, completed.stderr
+    return tmp_path / name / "AiboApproachBall-v0__ppo__7"
+
+
+def test_ppo_same_seed_same_run(tmp_path: Path) -> None:
+    first, second = _tiny_ppo(tmp_path, "a"), _tiny_ppo(tmp_path, "b")
+    curves = [read_rows(run / "learning_curve.csv") for run in (first, second)]
+    for rows in curves:
+        for row in rows:
+            del row["wall_time_s"]
+    assert [int(r["env_steps"]) for r in curves[0]] == [0, 512]  # one 2 x 256 rollout
+    assert curves[0] == curves[1]
+    monitors = [read_monitor(run / "monitor" / "1.monitor.csv") for run in (first, second)]
+    assert [(r["r"], r["l"]) for r in monitors[0]] == [(r["r"], r["l"]) for r in monitors[1]]
+    assert not (first / "tb").exists()
+    assert json.loads((first / "run.json").read_text())["final_evaluation"] is None
+    # The same weights: identical actions on a grid of observations.
+    grid = [np.array([t, d], dtype=np.float32) for t in (-1.2, 0.0, 0.4) for d in (0, 30, 900)]
+    policies = [load_policy(run) for run in (first, second)]
+    assert [policies[0](o) for o in grid] == [policies[1](o) for o in grid]
+
+
+def test_training_seeds_stay_below_evaluation_seeds() -> None:
+    with pytest.raises(ValueError, match="held-out"):
+        train_module.validate_args(train_module.Args(seed=envs.evaluation.EVAL_SEED_BASE))
+
+
+# --- RL Zoo ----------------------------------------------------------------------------
+
+
+def test_rl_zoo_trains_ppo_with_the_shipped_config(tmp_path: Path) -> None:
+    completed = run_cli(
+        "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "AiboApproachBall-v0",
+        "--gym-packages", "envs", "-n", "256", "--seed", "0", "--num-threads", "1",
+        "--eval-freq", "-1", "--conf-file", str(REPO / "baselines" / "ppo.yml"),
+        "-f", str(tmp_path),
+    )  # fmt: skip
+    assert completed.returncode == 0, completed.stderr[-3000:]
+    run_dir = tmp_path / "ppo" / "AiboApproachBall-v0_1"
+    assert (run_dir / "AiboApproachBall-v0.zip").stat().st_size > 0
+    config = (run_dir / "AiboApproachBall-v0" / "config.yml").read_text()
+    assert "baselines.wrappers.ScaleObservation" in config
+    monitors = list(run_dir.glob("*.monitor.csv"))
+    assert monitors
+    header = monitors[0].read_text().splitlines()[1]
+    assert "is_success" in header and "commands_to_success" in header
