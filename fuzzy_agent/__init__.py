@@ -7,15 +7,27 @@ partitions of unity (:mod:`~fuzzy_agent.variables`), a rule table
 (:mod:`~fuzzy_agent.critic`, equation 6), the handcrafted controller
 (:mod:`~fuzzy_agent.handcrafted`), JSON/FLL files (:mod:`~fuzzy_agent.io`) and
 figure-6 style plots (:mod:`~fuzzy_agent.plots`, imported on demand because it
-needs matplotlib). The actor-critic/GA learner builds on this API.
+needs matplotlib). The learner: TD(lambda) critic learning (:mod:`~fuzzy_agent.td`,
+equations 5-9), the genetic algorithm (:mod:`~fuzzy_agent.genetic`) and the AHC
+procedure with its config, checkpoints and logs (:mod:`~fuzzy_agent.learner`;
+command line ``python -m fuzzy_agent``, see docs/learner.md).
 """
 
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
 from fuzzy_agent.handcrafted import Command, handcrafted_actor, handcrafted_inputs
 from fuzzy_agent.io import load, load_actor, load_critic, save, save_fll, to_fll
+from fuzzy_agent.learner import (
+    LearnerConfig,
+    TrainResult,
+    as_policy,
+    handcrafted_critic,
+    load_policy,
+    train,
+)
 from fuzzy_agent.outputs import SingletonOutput
 from fuzzy_agent.rules import RuleTable
+from fuzzy_agent.td import TDLearner
 from fuzzy_agent.terms import Trapezoid, trapezoid
 from fuzzy_agent.variables import (
     MIN_OVERLAP_FRACTION,
@@ -34,16 +46,22 @@ __all__ = [
     "FuzzyActor",
     "FuzzyCritic",
     "InputVariable",
+    "LearnerConfig",
     "RuleTable",
     "SingletonOutput",
+    "TDLearner",
+    "TrainResult",
     "Trapezoid",
+    "as_policy",
     "handcrafted_actor",
+    "handcrafted_critic",
     "handcrafted_inputs",
     "inputs_from_vector",
     "inputs_to_vector",
     "load",
     "load_actor",
     "load_critic",
+    "load_policy",
     "parameter_bounds",
     "partition_from_breakpoints",
     "partition_problem",
@@ -51,5 +69,6 @@ __all__ = [
     "save",
     "save_fll",
     "to_fll",
+    "train",
     "trapezoid",
 ]

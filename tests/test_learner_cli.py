@@ -1,0 +1,66 @@
+"""``python -m fuzzy_agent train|evaluate`` as subprocesses, and its error messages."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from fuzzy_agent import handcrafted_actor, save
+
+
+def run(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "fuzzy_agent", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+
+
+def test_train_resume_and_evaluate(tmp_path: Path) -> None:
+    common = ["--population", "3", "--seed", "1", "--budget", "none", "--init", "handcrafted"]
+    common += ["--trials", "1", "--eval-every", "1", "--eval-episodes", "2", "--no-progress"]
+    first = run("train", "--generations", "1", *common, "--run-dir", "run", cwd=tmp_path)
+    assert first.returncode == 0, first.stderr
+    assert "generations: 1 generations" in first.stdout
+    again = run(
+        "train", "--generations", "2", *common, "--run-dir", "run", "--resume", cwd=tmp_path
+    )
+    assert again.returncode == 0, again.stderr
+    run_dir = tmp_path / "run"
+    for name in ("config.json", "log.csv", "checkpoint.json", "actor.json", "critic.json"):
+        assert (run_dir / name).is_file(), name
+    assert (run_dir / "learning_curves.png").stat().st_size > 1000
+    assert (run_dir / "membership_comparison.png").stat().st_size > 1000
+    lines = (run_dir / "log.csv").read_text().splitlines()
+    assert len(lines) == 3 and lines[0].startswith("generation,best_fitness")
+    assert json.loads((run_dir / "config.json").read_text())["population"] == 3
+    evaluated = run(
+        "evaluate", str(run_dir / "actor.json"), "--episodes", "2", "--json", cwd=tmp_path
+    )
+    assert evaluated.returncode == 0, evaluated.stderr
+    summary = json.loads(evaluated.stdout)
+    assert summary["episodes"] == 2.0 and 0.0 <= summary["success_rate"] <= 1.0
+
+
+def test_evaluate_prints_the_protocol_figures(tmp_path: Path) -> None:
+    path = save(handcrafted_actor(), tmp_path / "h.json")
+    result = run("evaluate", str(path), "--episodes", "2", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "success rate 100.0% over 2 held-out episodes" in result.stdout
+    assert "commands to ball" in result.stdout and "mean return" in result.stdout
+
+
+def test_bad_arguments_exit_with_a_clear_message(tmp_path: Path) -> None:
+    bad = run("train", "--population", "1", "--run-dir", "r", cwd=tmp_path)
+    assert bad.returncode == 2 and "population must be >= 2, got 1" in bad.stderr
+    bad = run("train", "--fitness", "reward", cwd=tmp_path)
+    assert bad.returncode == 2 and "invalid choice: 'reward'" in bad.stderr
+    bad = run("train", "--run-dir", "nothing", "--resume", cwd=tmp_path)
+    assert bad.returncode == 2 and "no checkpoint" in bad.stderr
+    bad = run("evaluate", "missing.json", cwd=tmp_path)
+    assert bad.returncode == 2 and "missing.json" in bad.stderr
+    assert not (tmp_path / "r").exists()

@@ -1,0 +1,147 @@
+"""GA operators (section IV): every operator yields valid actors; roulette and crossover rules."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from fuzzy_agent import handcrafted_actor, partition_problem
+from fuzzy_agent.genetic import (
+    gaussian_mutation,
+    mutation_sigmas,
+    next_generation,
+    one_point_crossover,
+    random_individual,
+    repair,
+    roulette_select,
+)
+
+TEMPLATE = handcrafted_actor()
+N_GENES = TEMPLATE.parameters.size
+LOW, HIGH = TEMPLATE.parameter_bounds
+SIGMA = mutation_sigmas(TEMPLATE, 0.05)
+
+genes = arrays(
+    np.float64,
+    N_GENES,
+    elements=st.floats(-1e4, 1e4, allow_nan=False, allow_infinity=False),
+)
+seeds = st.integers(0, 2**32 - 1)
+
+
+def assert_valid(vector: np.ndarray) -> None:
+    actor = TEMPLATE.with_parameters(vector)  # raises if any input is not a valid partition
+    for variable in actor.inputs:
+        assert partition_problem(variable.quadruples, variable.minimum, variable.maximum) is None
+    assert np.all(vector >= LOW) and np.all(vector <= HIGH)
+
+
+@settings(max_examples=60, deadline=None)
+@given(genes)
+def test_repair_makes_any_vector_valid_and_keeps_valid_ones(vector: np.ndarray) -> None:
+    repaired = repair(TEMPLATE, vector)
+    assert_valid(repaired)
+    np.testing.assert_array_equal(repair(TEMPLATE, repaired), repaired)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seeds)
+def test_random_individuals_are_valid_and_differ(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    first, second = random_individual(TEMPLATE, rng), random_individual(TEMPLATE, rng)
+    assert_valid(first)
+    assert_valid(second)
+    assert not np.array_equal(first, second)
+
+
+@settings(max_examples=60, deadline=None)
+@given(genes, genes, seeds)
+def test_crossover_swaps_tails_and_repair_restores_validity(
+    a: np.ndarray, b: np.ndarray, seed: int
+) -> None:
+    c, d = one_point_crossover(a, b, np.random.default_rng(seed))
+    cut = int(np.argmax(c != a)) if np.any(c != a) else None
+    # each position comes from one parent and the children are complementary
+    assert np.all((c == a) | (c == b)) and np.all((d == a) | (d == b))
+    assert np.all(np.where(c == a, d == b, d == a) | (a == b))
+    if cut is not None:
+        np.testing.assert_array_equal(c[cut:], b[cut:])
+    assert_valid(repair(TEMPLATE, c))
+    assert_valid(repair(TEMPLATE, d))
+
+
+@settings(max_examples=60, deadline=None)
+@given(seeds, st.floats(0.0, 1.0))
+def test_mutation_then_repair_is_valid(seed: int, p_m: float) -> None:
+    rng = np.random.default_rng(seed)
+    parent = random_individual(TEMPLATE, rng)
+    child = gaussian_mutation(parent, SIGMA, p_m, rng)
+    assert_valid(repair(TEMPLATE, child))
+
+
+def test_mutation_probability_zero_and_one() -> None:
+    rng = np.random.default_rng(0)
+    parent = TEMPLATE.parameters
+    np.testing.assert_array_equal(gaussian_mutation(parent, SIGMA, 0.0, rng), parent)
+    assert np.all(gaussian_mutation(parent, SIGMA, 1.0, rng) != parent)
+    with pytest.raises(ValueError, match="p_m must be a probability"):
+        gaussian_mutation(parent, SIGMA, 1.5, rng)
+
+
+@settings(max_examples=25, deadline=None)
+@given(seeds, st.integers(2, 8), st.floats(0, 1), st.floats(0, 1), st.integers(0, 1))
+def test_next_generation_is_valid_and_keeps_elites(
+    seed: int, size: int, p_c: float, p_m: float, elite: int
+) -> None:
+    rng = np.random.default_rng(seed)
+    population = np.stack([random_individual(TEMPLATE, rng) for _ in range(size)])
+    fitness = rng.uniform(-1, 5, size)
+    children = next_generation(
+        population, fitness, TEMPLATE, rng, p_c=p_c, p_m=p_m, sigma=SIGMA, elite=elite
+    )
+    assert children.shape == population.shape
+    for child in children:
+        assert_valid(child)
+    if elite:
+        np.testing.assert_array_equal(children[0], population[np.argmax(fitness)])
+
+
+def test_roulette_is_proportional_and_handles_non_positive_fitness() -> None:
+    rng = np.random.default_rng(1)
+    draws = roulette_select([1.0, 3.0, 0.0, -2.0], 20_000, rng)
+    counts = np.bincount(draws, minlength=4) / draws.size
+    np.testing.assert_allclose(counts, [0.25, 0.75, 0.0, 0.0], atol=0.015)
+    uniform = np.bincount(roulette_select([0.0, -1.0], 10_000, rng), minlength=2) / 10_000
+    np.testing.assert_allclose(uniform, [0.5, 0.5], atol=0.02)
+    with pytest.raises(ValueError, match="finite"):
+        roulette_select([1.0, np.nan], 2, rng)
+
+
+def test_generation_is_reproducible_from_its_seed() -> None:
+    population = np.stack([random_individual(TEMPLATE, np.random.default_rng(k)) for k in range(6)])
+    fitness = np.arange(6.0)
+    kwargs = {"p_c": 0.7, "p_m": 0.2, "sigma": SIGMA, "elite": 1}
+    first = next_generation(population, fitness, TEMPLATE, np.random.default_rng(7), **kwargs)
+    second = next_generation(population, fitness, TEMPLATE, np.random.default_rng(7), **kwargs)
+    np.testing.assert_array_equal(first, second)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [({"p_c": -0.1}, "p_c"), ({"p_m": 2.0}, "p_m"), ({"elite": 6}, "elite")],
+)
+def test_next_generation_rejects_bad_arguments(kwargs: dict[str, float], match: str) -> None:
+    population = np.stack([TEMPLATE.parameters] * 6)
+    arguments: dict[str, object] = {"p_c": 0.5, "p_m": 0.1, "sigma": SIGMA, "elite": 0}
+    arguments.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        next_generation(
+            population,
+            np.ones(6),
+            TEMPLATE,
+            np.random.default_rng(0),
+            **arguments,  # type: ignore[arg-type]
+        )

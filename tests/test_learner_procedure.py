@@ -1,0 +1,195 @@
+"""The AHC + GA procedure on the real env: learning, determinism, workers, resume, errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from envs.evaluation import EVAL_SEED_BASE, evaluate_policy
+from fuzzy_agent import FuzzyActor, InputVariable, handcrafted_actor, save
+from fuzzy_agent.handcrafted import THETA_SETS
+from fuzzy_agent.learner import (
+    CheckpointError,
+    LearnerConfig,
+    as_policy,
+    handcrafted_critic,
+    train,
+    trial_seeds,
+)
+
+TINY = {"population": 4, "trials": 1, "budget_steps": None, "init": "handcrafted"}
+CHECK_SEEDS = list(range(500, 510))  # fixed training-range seeds for before/after checks
+
+
+def bad_actor() -> FuzzyActor:
+    """Handcrafted rules, but theta is 'Right' almost everywhere: it always veers right."""
+    h = handcrafted_actor()
+    theta = InputVariable.from_breakpoints("theta", -1.6, 1.6, THETA_SETS, (1.58, 1.59, 1.595, 1.6))
+    return FuzzyActor((theta, h.inputs[1]), h.output, h.rules)
+
+
+def without_wall_time(rows: Any) -> list[dict[str, Any]]:
+    return [{k: v for k, v in row.items() if k != "wall_time"} for row in rows]
+
+
+def checkpoint_core(run_dir: Path) -> dict[str, Any]:
+    data = json.loads((run_dir / "checkpoint.json").read_text())
+    data.pop("wall_time")
+    data["rows"] = without_wall_time(data["rows"])
+    for key in ("generations", "budget_steps", "patience", "workers"):
+        data["config"].pop(key)
+    return data
+
+
+def test_learning_improves_a_bad_start(tmp_path: Path) -> None:
+    start = save(bad_actor(), tmp_path / "bad.json")
+    config = LearnerConfig(
+        generations=5,
+        population=6,
+        trials=1,
+        budget_steps=None,
+        init=str(start),
+        p_m=0.5,
+        sigma_fraction=0.3,
+        elite=1,
+        min_evaluations=1,
+        seed=3,
+    )
+    result = train(config, tmp_path / "run")
+    first, last = result.rows[0], result.rows[-1]
+    before = evaluate_policy(as_policy(bad_actor()), seeds=CHECK_SEEDS)
+    after = evaluate_policy(as_policy(result.best_actor), seeds=CHECK_SEEDS)
+    # deterministic (fixed seeds); margins far beyond the noise of 10 episodes
+    assert before.success_rate <= 0.3
+    assert after.success_rate >= before.success_rate + 0.4
+    # the population as a whole got better: mean trial fitness more than doubled
+    assert min(row["mean_fitness"] for row in result.rows[-2:]) > 2 * first["mean_fitness"]
+    assert last["best_so_far_fitness"] > first["best_fitness"]
+    assert result.best_actor != bad_actor()
+
+
+def test_same_seed_same_run_and_workers_do_not_matter(tmp_path: Path) -> None:
+    one = train(LearnerConfig(generations=2, seed=5, workers=1, **TINY), tmp_path / "w1")
+    two = train(LearnerConfig(generations=2, seed=5, workers=2, **TINY), tmp_path / "w2")
+    assert without_wall_time(one.rows) == without_wall_time(two.rows)
+    assert checkpoint_core(tmp_path / "w1") == checkpoint_core(tmp_path / "w2")
+    assert one.best_actor == two.best_actor and one.critic == two.critic
+    other = train(LearnerConfig(generations=2, seed=6, workers=1, **TINY), tmp_path / "s6")
+    assert (
+        checkpoint_core(tmp_path / "s6")["population"]
+        != checkpoint_core(tmp_path / "w1")["population"]
+    )
+    assert other.env_steps > 0
+    # the critic learned from the trials
+    assert not np.array_equal(one.critic.consequents, handcrafted_critic().consequents)
+
+
+class Stop(Exception):
+    pass
+
+
+def test_resume_equals_uninterrupted_run(tmp_path: Path) -> None:
+    full = train(LearnerConfig(generations=4, seed=2, **TINY), tmp_path / "full")
+    # (a) a shorter run extended: 2 generations, then resume to 4
+    train(LearnerConfig(generations=2, seed=2, **TINY), tmp_path / "extended")
+    extended = train(
+        LearnerConfig(generations=4, seed=2, **TINY), tmp_path / "extended", resume=True
+    )
+    # (b) a killed run: stopped after its second generation's checkpoint, then resumed
+
+    def kill_after_two(row: dict[str, Any]) -> None:
+        if row["generation"] == 1:
+            raise Stop
+
+    with pytest.raises(Stop):
+        train(
+            LearnerConfig(generations=4, seed=2, **TINY),
+            tmp_path / "killed",
+            callback=kill_after_two,
+        )
+    assert len(json.loads((tmp_path / "killed" / "checkpoint.json").read_text())["rows"]) == 2
+    killed = train(LearnerConfig(generations=4, seed=2, **TINY), tmp_path / "killed", resume=True)
+    for other, name in ((extended, "extended"), (killed, "killed")):
+        assert without_wall_time(other.rows) == without_wall_time(full.rows)
+        assert checkpoint_core(tmp_path / name) == checkpoint_core(tmp_path / "full")
+        assert other.best_actor == full.best_actor and other.critic == full.critic
+        assert other.env_steps == full.env_steps
+        assert (tmp_path / name / "actor.json").read_text() == (
+            tmp_path / "full" / "actor.json"
+        ).read_text()
+
+
+def test_checkpoint_errors_are_clear(tmp_path: Path) -> None:
+    run_dir = tmp_path / "run"
+    config = LearnerConfig(generations=1, seed=0, **TINY)
+    with pytest.raises(CheckpointError, match="no checkpoint"):
+        train(config, run_dir, resume=True)
+    train(config, run_dir)
+    with pytest.raises(CheckpointError, match="already holds a run"):
+        train(config, run_dir)
+    with pytest.raises(CheckpointError, match=r"different run \(seed: checkpoint 0 vs now 1"):
+        train(LearnerConfig(generations=2, seed=1, **TINY), run_dir, resume=True)
+    (run_dir / "checkpoint.json").write_text('{"format": "fuzzy_agent.ahc_checkpoint", "vers')
+    with pytest.raises(CheckpointError, match="corrupted"):
+        train(config, run_dir, resume=True)
+    data = json.loads((tmp_path / "run" / "config.json").read_text())
+    assert data["seed"] == 0
+
+
+def test_budget_is_never_exceeded(tmp_path: Path) -> None:
+    config = LearnerConfig(
+        generations=50, seed=0, population=2, elite=1, trials=1, budget_steps=1000
+    )
+    result = train(config, tmp_path / "run")
+    assert result.stop_reason == "budget"
+    assert 0 < result.env_steps <= 1000
+    assert result.env_steps + config.generation_worst_case > 1000
+
+
+def test_training_seeds_are_below_the_evaluation_seeds() -> None:
+    shared = LearnerConfig(seed=9, trials=3)
+    own = LearnerConfig(seed=9, trials=3, shared_trials=False)
+    seeds = [trial_seeds(c, g, i) for c in (shared, own) for g in range(5) for i in range(4)]
+    assert all(0 <= s < EVAL_SEED_BASE for group in seeds for s in group)
+    assert trial_seeds(shared, 0, 0) == trial_seeds(shared, 0, 3) != trial_seeds(shared, 1, 0)
+    assert trial_seeds(own, 0, 0) != trial_seeds(own, 0, 3)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"population": 1}, "population must be >= 2, got 1"),
+        ({"p_c": 1.5}, r"p_c must be a probability in \[0, 1\], got 1.5"),
+        ({"p_m": -0.1}, "p_m must be a probability"),
+        ({"budget_steps": -5}, "budget_steps must be >= 1, got -5"),
+        ({"budget_steps": 100}, "cannot fit one generation"),
+        ({"fitness": "reward"}, r"fitness must be one of \('td', 'return'\), got 'reward'"),
+        ({"td_form": "sutton"}, "td_form must be one of"),
+        ({"init": "nowhere.json"}, "init must be one of"),
+        ({"elite": 10}, "elite must be < population"),
+        ({"gamma": 2.0}, "gamma"),
+        ({"generations": 0}, "generations must be >= 1"),
+        ({"workers": 0}, "workers must be >= 1"),
+        ({"trials": 1.5}, "trials must be an integer"),
+    ],
+)
+def test_bad_config_values_are_named(kwargs: dict[str, Any], match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        LearnerConfig(**kwargs)
+
+
+def test_init_from_a_file_keeps_it_and_rejects_other_rules(tmp_path: Path) -> None:
+    from fuzzy_agent.learner import initial_population
+
+    start = save(bad_actor(), tmp_path / "bad.json")
+    population = initial_population(LearnerConfig(init=str(start), population=5, seed=1))
+    np.testing.assert_array_equal(population[0], bad_actor().parameters)
+    assert population.shape == (5, 24) and not np.array_equal(population[1], population[0])
+    other = handcrafted_actor().with_rules(np.zeros((3, 3), dtype=int))
+    path = save(other, tmp_path / "other.json")
+    with pytest.raises(ValueError, match="must have the handcrafted rules"):
+        initial_population(LearnerConfig(init=str(path)))
