@@ -18,13 +18,14 @@ contract:
   :data:`baselines.train.CURVE_FIELDS`), with a row at step 0 and one at the end;
 - be deterministic for a given seed, single-threaded (``torch.set_num_threads(1)``).
 
-Where the fuzzy actor-critic learner plugs in: see the section "Fuzzy AHC learner" at the
-end of this module.
+The fuzzy actor-critic learner is registered twice at the end of this module: as in the
+paper (fitness 1/TD error) and with the best measured alternative (return fitness).
 """
 
 from __future__ import annotations
 
 import hashlib
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -277,31 +278,117 @@ register_agent(
     )
 )
 
-# --- Fuzzy AHC learner (issue 4): the place to wire it ----------------------------------
-#
-# When the fuzzy actor-critic / GA learner exists, add two specs here, e.g.
-#
-#     def train_fuzzy_ahc_paper(request: TrainRequest) -> TrainOutcome:
-#         # call the learner's training API with request.seed and request.budget (env
-#         # steps = commands), writing under request.run_dir; evaluate every
-#         # request.eval_freq steps with envs.evaluation.evaluate_policy(actor.command,
-#         # n_episodes=request.eval_episodes) and write the learning-curve CSV
-#         # (baselines.train.write_csv_atomic(path, rows, baselines.train.CURVE_FIELDS)).
-#         ...
-#
-#     def load_fuzzy_ahc(run_dir: Path, seed: int) -> Policy:
-#         return fuzzy_agent.load_actor(run_dir / "actor.json").command
-#
-#     register_agent(AgentSpec(name="fuzzy_ahc_paper", label="Fuzzy AHC (paper)", ...,
-#                              load_policy=load_fuzzy_ahc, train=train_fuzzy_ahc_paper,
-#                              default_budget=...))
-#
-# then delete the name from PLANNED_AGENTS and add it to the presets' agent lists in
-# baselines/compare.py (PRESETS). Nothing else changes: tables, plots and the
-# "env steps to 90 %" figure pick up any registered learner.
+# --- the fuzzy actor-critic + GA learner (fuzzy_agent.learner) -------------------------
 
-PLANNED_AGENTS: dict[str, str] = {
-    "fuzzy_ahc_paper": "the fuzzy actor-critic + GA learner as in the paper (issue 4)",
-    "fuzzy_ahc_best": "the best alternative variant of the fuzzy actor-critic (issue 4)",
-}
-"""Agent slots reserved for the fuzzy AHC learner, with why they are not registered yet."""
+FUZZY_GENERATION_CAP = 10_000
+"""Generations allowed to fuzzy runs: high enough that the env-step budget always binds."""
+
+
+def _train_fuzzy_ahc(request: TrainRequest, fitness: str, td_form: str) -> TrainOutcome:
+    """Train the fuzzy AHC learner; its learning curve on the shared env-step grid.
+
+    The learner evaluates nothing itself here; after every generation whose cumulative
+    env steps pass the next multiple of ``request.eval_freq``, the best controller so far
+    is evaluated on the held-out protocol and the point is labelled with that multiple
+    (generations end at varying step counts, so the grid makes seeds comparable; a point
+    can be up to one generation late).
+    """
+    from baselines.train import CURVE_FIELDS, write_csv_atomic
+    from envs.evaluation import evaluate_policy
+    from fuzzy_agent.learner import LearnerConfig, as_policy, train
+
+    config = LearnerConfig(
+        generations=FUZZY_GENERATION_CAP,
+        population=fuzzy_population(request.budget),
+        seed=request.seed,
+        budget_steps=request.budget,
+        fitness=fitness,  # type: ignore[arg-type]
+        td_form=td_form,  # type: ignore[arg-type]
+    )
+    rows: list[dict[str, float]] = []
+    started = time.perf_counter()
+    next_point = [request.eval_freq]
+
+    def on_generation(row: dict[str, object], best: object) -> None:
+        steps = int(row["env_steps"])  # type: ignore[call-overload]
+        if steps < next_point[0]:
+            return
+        point = request.eval_freq * (steps // request.eval_freq)
+        next_point[0] = point + request.eval_freq
+        result = evaluate_policy(as_policy(best), n_episodes=request.eval_episodes)  # type: ignore[arg-type]
+        rows.append({"env_steps": point, "wall_time_s": time.perf_counter() - started,
+                     **result.summary()})  # fmt: skip
+        if request.verbose:
+            print(f"  fuzzy_ahc seed {request.seed}: {point} steps, held-out success "
+                  f"{100 * result.success_rate:.0f} %", flush=True)  # fmt: skip
+
+    outcome = train(config, request.run_dir / "learner", callback=on_generation)
+    (request.run_dir / FUZZY_ACTOR_FILE).write_bytes(outcome.best_actor_path.read_bytes())
+    curve = request.run_dir / "learning_curve.csv"
+    write_csv_atomic(curve, rows, CURVE_FIELDS)
+    return TrainOutcome(env_steps=outcome.env_steps, learning_curve=curve)
+
+
+FUZZY_ACTOR_FILE = "actor.json"
+
+
+def fuzzy_population(budget: int) -> int:
+    """Population for an env-step budget: the learner's default 10, fewer for tiny budgets.
+
+    A generation starts only if its worst case (population x 2 trials x 200 commands)
+    fits the remaining budget; ``budget // 1000`` (3..10, above the 2 elites) leaves room
+    for a few.
+    """
+    return max(3, min(10, budget // 1000))
+
+
+def train_fuzzy_ahc_paper(request: TrainRequest) -> TrainOutcome:
+    """The paper's learner: fitness 1 / TD error, TD(lambda) as printed (equation 8)."""
+    return _train_fuzzy_ahc(request, fitness="td", td_form="paper")
+
+
+def train_fuzzy_ahc_best(request: TrainRequest) -> TrainOutcome:
+    """The best measured alternative: return fitness (docs/learner.md), paper TD form."""
+    return _train_fuzzy_ahc(request, fitness="return", td_form="paper")
+
+
+def load_fuzzy_ahc_policy(run_dir: Path, seed: int) -> Policy:
+    """The best controller of a finished fuzzy AHC run folder."""
+    del seed
+    from fuzzy_agent.learner import load_policy
+
+    return load_policy(run_dir / FUZZY_ACTOR_FILE)
+
+
+def fuzzy_fingerprint() -> str:
+    """Digest of the learner's source: a changed learner reruns stored results."""
+    from fuzzy_agent import learner
+
+    return _file_digest(Path(learner.__file__))
+
+
+register_agent(
+    AgentSpec(
+        name="fuzzy_ahc_paper",
+        label="Fuzzy AHC (paper)",
+        description="fuzzy actor-critic + GA as in the paper: fitness 1/TD error",
+        load_policy=load_fuzzy_ahc_policy,
+        train=train_fuzzy_ahc_paper,
+        default_budget=50_000,
+        fingerprint=fuzzy_fingerprint,
+    )
+)
+register_agent(
+    AgentSpec(
+        name="fuzzy_ahc_best",
+        label="Fuzzy AHC (return fitness)",
+        description="fuzzy actor-critic + GA with the return fitness (the best alternative)",
+        load_policy=load_fuzzy_ahc_policy,
+        train=train_fuzzy_ahc_best,
+        default_budget=50_000,
+        fingerprint=fuzzy_fingerprint,
+    )
+)
+
+PLANNED_AGENTS: dict[str, str] = {}
+"""Agent slots reserved for agents not registered yet, with why (none at present)."""

@@ -76,14 +76,17 @@ class Preset:
         return int(self.budgets.get(agent.name, agent.default_budget))
 
 
+FULL_LINEUP = ("random", "handcrafted", "fuzzy_ahc_paper", "fuzzy_ahc_best", "dqn", "ppo")
+"""Every registered agent, in table order."""
+
 PRESETS: dict[str, Preset] = {
     "micro": Preset(
         name="micro",
         description="a smoke test of the whole pipeline (about 1 minute): tiny budgets, "
         "a few evaluation episodes; its numbers mean nothing",
-        agents=("random", "handcrafted", "dqn", "ppo"),
+        agents=FULL_LINEUP,
         seeds=(0,),
-        budgets={"dqn": 256, "ppo": 512},
+        budgets={"dqn": 256, "ppo": 512, "fuzzy_ahc_paper": 2400, "fuzzy_ahc_best": 2400},
         eval_freq=256,
         eval_episodes=2,
         final_eval_episodes=3,
@@ -93,9 +96,9 @@ PRESETS: dict[str, Preset] = {
         description="the README's comparison (about 10 minutes with 2 workers on a "
         "shared 2-core machine): 3 seeds, 10k env steps per learner, 10-episode "
         "learning-curve evaluations every 1k steps, 50-episode final evaluation",
-        agents=("random", "handcrafted", "dqn", "ppo"),
+        agents=FULL_LINEUP,
         seeds=(0, 1, 2),
-        budgets={"dqn": 10_000, "ppo": 10_000},
+        budgets={"dqn": 10_000, "ppo": 10_000, "fuzzy_ahc_paper": 10_000, "fuzzy_ahc_best": 10_000},
         eval_freq=1000,
         eval_episodes=10,
         final_eval_episodes=50,
@@ -106,15 +109,15 @@ PRESETS: dict[str, Preset] = {
         "workers on a shared 2-core machine): 5 seeds, the documented budget of 30k env "
         "steps per learner, 20-episode learning-curve evaluations every 2k steps, "
         "100-episode final evaluation",
-        agents=("random", "handcrafted", "dqn", "ppo"),
+        agents=FULL_LINEUP,
         seeds=(0, 1, 2, 3, 4),
-        budgets={"dqn": 30_000, "ppo": 30_000},
+        budgets={"dqn": 30_000, "ppo": 30_000, "fuzzy_ahc_paper": 50_000, "fuzzy_ahc_best": 50_000},
         eval_freq=2000,
         eval_episodes=20,
         final_eval_episodes=100,
     ),
 }
-"""The presets of ``--preset``. Add the fuzzy AHC agents here once registered."""
+"""The presets of ``--preset``."""
 
 
 @dataclass(frozen=True)

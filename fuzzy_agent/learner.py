@@ -713,7 +713,7 @@ def train(
     *,
     resume: bool = False,
     progress: bool = False,
-    callback: Callable[[dict[str, Any]], None] | None = None,
+    callback: Callable[[dict[str, Any], FuzzyActor], None] | None = None,
 ) -> TrainResult:
     """Run the AHC + GA procedure (module docstring) and write the run directory.
 
@@ -725,7 +725,8 @@ def train(
             uninterrupted run with the same config. ``generations``, ``budget_steps``,
             ``patience`` and ``workers`` may differ from the checkpoint's.
         progress: Show a tqdm progress bar over generations.
-        callback: Called with each new log row (e.g. for a live learning curve).
+        callback: Called after each generation with its log row and the best controller
+            so far (e.g. to evaluate it for a learning curve against env steps).
 
     Returns:
         The best controller and the run's figures.
@@ -835,7 +836,8 @@ def train(
             write_text_atomic(checkpoint_path, json.dumps(state.to_dict(config)) + "\n")
             _write_log(directory / "log.csv", state.rows)
             if callback:
-                callback(row)
+                assert state.best_genes is not None
+                callback(row, template.with_parameters(state.best_genes))
             if bar is not None:
                 bar.update(1)
                 bar.set_postfix(best=f"{state.best_fitness:.4g}", steps=state.env_steps)

@@ -14,7 +14,7 @@ import pytest
 
 from baselines import agents as agents_module
 from baselines.agents import AGENTS, AgentSpec, TrainOutcome, TrainRequest, get_agent
-from baselines.compare import PRESETS, Preset, main, make_jobs, run_comparison
+from baselines.compare import FULL_LINEUP, PRESETS, Preset, main, make_jobs, run_comparison
 from baselines.report import mean_ci95, steps_to_threshold, t_quantile_975
 
 REPO = Path(__file__).resolve().parents[1]
@@ -64,11 +64,14 @@ def test_steps_to_threshold_is_first_crossing() -> None:
 # --- registry --------------------------------------------------------------------------
 
 
-def test_registry_has_baselines_and_reserved_fuzzy_slots() -> None:
-    assert list(AGENTS)[:4] == ["random", "handcrafted", "dqn", "ppo"]
+def test_registry_has_every_agent() -> None:
+    assert list(AGENTS)[:6] == [
+        "random", "handcrafted", "dqn", "ppo", "fuzzy_ahc_paper", "fuzzy_ahc_best"
+    ]  # fmt: skip
     assert AGENTS["ppo"].is_learner and not AGENTS["handcrafted"].is_learner
-    with pytest.raises(KeyError, match="not available yet"):
-        get_agent("fuzzy_ahc_paper")
+    assert get_agent("fuzzy_ahc_paper").is_learner and get_agent("fuzzy_ahc_best").is_learner
+    assert agents_module.fuzzy_population(50_000) == 10
+    assert agents_module.fuzzy_population(2000) == 3
     with pytest.raises(KeyError, match="unknown agent 'sac'"):
         get_agent("sac")
     with pytest.raises(ValueError, match="already registered"):
@@ -108,10 +111,10 @@ def test_micro_preset_end_to_end_then_rerun_skips(tmp_path: Path) -> None:
     out = tmp_path / "micro"
     completed = compare_cli("--preset", "micro", "--output-dir", str(out), "--workers", "2")
     assert completed.returncode == 0, completed.stderr[-3000:]
-    assert "[4/4]" in completed.stdout
+    assert "[6/6]" in completed.stdout
 
     summary = {row["agent"]: row for row in read_rows(out / "summary.csv")}
-    assert list(summary) == ["random", "handcrafted", "dqn", "ppo"]
+    assert list(summary) == list(FULL_LINEUP)
     assert float(summary["handcrafted"]["success_rate"]) >= 2 / 3
     assert float(summary["ppo"]["env_steps"]) == 512
     assert float(summary["dqn"]["env_steps"]) == 256
@@ -119,14 +122,14 @@ def test_micro_preset_end_to_end_then_rerun_skips(tmp_path: Path) -> None:
     assert summary["dqn"]["runs_reaching_90"] in ("0/1", "1/1")
 
     runs = read_rows(out / "runs.csv")
-    assert [(r["agent"], r["status"]) for r in runs] == [
-        ("random", "ok"), ("handcrafted", "ok"), ("dqn", "ok"), ("ppo", "ok")
-    ]  # fmt: skip
+    assert [(r["agent"], r["status"]) for r in runs] == [(a, "ok") for a in FULL_LINEUP]
+    for name in ("fuzzy_ahc_paper", "fuzzy_ahc_best"):  # budget respected, a curve point
+        assert 0 < float(summary[name]["env_steps"]) <= 2400
     curves = read_rows(out / "learning_curves.csv")
-    assert {r["agent"] for r in curves} == {"dqn", "ppo"}
+    assert {r["agent"] for r in curves} == {"dqn", "ppo", "fuzzy_ahc_paper", "fuzzy_ahc_best"}
     assert [r["env_steps"] for r in curves if r["agent"] == "ppo"] == ["0", "512"]
     episodes = read_rows(out / "episodes.csv")
-    assert len(episodes) == 4 * PRESETS["micro"].final_eval_episodes
+    assert len(episodes) == 6 * PRESETS["micro"].final_eval_episodes
     assert all(int(e["seed"]) >= 1_000_000 for e in episodes)  # held-out seeds
 
     for name in ("learning_curves.png", "commands_to_ball.png"):
@@ -142,7 +145,7 @@ def test_micro_preset_end_to_end_then_rerun_skips(tmp_path: Path) -> None:
     stamp = result_file.stat().st_mtime_ns
     rerun = compare_cli("--preset", "micro", "--output-dir", str(out), "--workers", "2")
     assert rerun.returncode == 0, rerun.stderr[-3000:]
-    assert rerun.stdout.count("(finished before)") == 4
+    assert rerun.stdout.count("(finished before)") == 6
     assert result_file.stat().st_mtime_ns == stamp
 
     # One worker gives the same results as two.
@@ -226,7 +229,6 @@ def test_force_reruns_and_changed_settings_rerun(tmp_path: Path) -> None:
     [
         (["--preset", "huge"], "invalid choice: 'huge'"),
         (["--agents", "sac"], "unknown agent 'sac'"),
-        (["--agents", "fuzzy_ahc_best"], "not available yet"),
         (["--workers", "0"], "--workers must be >= 1"),
         (["--seeds", "-1"], "seeds must be in"),
     ],

@@ -101,7 +101,8 @@ def test_resume_equals_uninterrupted_run(tmp_path: Path) -> None:
     )
     # (b) a killed run: stopped after its second generation's checkpoint, then resumed
 
-    def kill_after_two(row: dict[str, Any]) -> None:
+    def kill_after_two(row: dict[str, Any], best: FuzzyActor) -> None:
+        assert isinstance(best, FuzzyActor)
         if row["generation"] == 1:
             raise Stop
 
