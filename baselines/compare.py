@@ -361,9 +361,14 @@ def build_parser() -> argparse.ArgumentParser:
         + f". Agents: {', '.join(AGENTS)} (planned: {', '.join(PLANNED_AGENTS)}).",
     )
     parser.add_argument("--preset", choices=sorted(PRESETS), default="quick", help="what to run")
-    parser.add_argument("--output-dir", required=True, help="results folder")
     parser.add_argument(
-        "--workers", type=int, default=1, help="parallel worker processes (default 1)"
+        "--output-dir", default=None, help="results folder (default: results/PRESET)"
+    )
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=os.cpu_count() or 1,
+        help="parallel worker processes (default: the CPU count; results do not depend on it)",
     )
     parser.add_argument("--force", action="store_true", help="rerun finished jobs too")
     parser.add_argument(
@@ -383,6 +388,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     preset = PRESETS[args.preset]
     if args.workers < 1:
         parser.error(f"--workers must be >= 1, got {args.workers}")
+    output_dir = Path(args.output_dir or Path("results") / preset.name)
     overrides: dict[str, Any] = {}
     if args.agents is not None:
         for name in args.agents:
@@ -401,7 +407,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     command = "python -m baselines.compare " + " ".join(argv if argv is not None else sys.argv[1:])
     results = run_comparison(
         preset,
-        args.output_dir,
+        output_dir,
         workers=args.workers,
         force=args.force,
         verbose=0 if args.quiet else 1,
@@ -414,7 +420,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             + ", ".join(f"{r['agent']} seed {r['seed']}" for r in failed),
             file=sys.stderr,
         )
-    print(f"results: {Path(args.output_dir) / 'summary.md'}")
+    print(f"results: {output_dir / 'summary.md'}")
     return 1 if failed else 0
 
 

@@ -79,7 +79,8 @@ def main() -> None:
         f"PPO, {args.timesteps} env steps per run, seeds {args.seeds}; evaluation: 100 held-out "
         "episodes of the default env (`envs.evaluation`).",
         f"Machine: {platform.machine()}, {os.cpu_count()} cores; {time.strftime('%Y-%m-%d')}; "
-        f"total wall time {time.time() - start:.0f} s with {args.workers} worker(s).",
+        f"this invocation took {time.time() - start:.0f} s with {args.workers} worker(s) "
+        "(runs finished by an earlier invocation are reused).",
         "",
         "| training `episode_ending` | success rate per seed | mean success | commands to ball (mean of seeds) | mean return |",
         "|---|---|---|---|---|",
