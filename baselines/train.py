@@ -51,6 +51,7 @@ from stable_baselines3.common.env_util import make_vec_env
 import envs
 from baselines.wrappers import scale_observation
 from envs.evaluation import EVAL_SEED_BASE, EvaluationResult, Policy, evaluate_policy
+from fuzzy_agent.io import write_text_atomic
 
 ALGOS: dict[str, type[BaseAlgorithm]] = {"dqn": DQN, "ppo": PPO}
 """The SB3 algorithms this script trains, by command-line name."""
@@ -205,14 +206,6 @@ def load_policy(run_dir: str | Path) -> Policy:
     info = json.loads((run_dir / RUN_FILE).read_text())
     model = ALGOS[info["args"]["algo"]].load(run_dir / MODEL_FILE, device="cpu")
     return make_policy(model)
-
-
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and ``os.replace``."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    temporary.write_text(text)
-    os.replace(temporary, path)
 
 
 def write_csv_atomic(path: Path, rows: Sequence[dict[str, Any]], columns: Sequence[str]) -> None:

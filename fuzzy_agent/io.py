@@ -172,7 +172,12 @@ def from_dict(data: Any, expected_format: str | None = None) -> Controller:
     return FuzzyActor((first, second), output_axis, RuleTable(np.array(rules, dtype=np.intp)))
 
 
-def _write_atomic(path: Path, text: str) -> None:
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write ``text`` (UTF-8) to ``path`` via a temporary file in its folder and ``os.replace``.
+
+    Readers see the old file or the new one, never a half-written one; parent folders
+    are created.
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
@@ -197,7 +202,9 @@ def save(controller: Controller, path: str | os.PathLike[str]) -> Path:
         The path written.
     """
     destination = Path(path)
-    _write_atomic(destination, json.dumps(to_dict(controller), indent=2, allow_nan=False) + "\n")
+    write_text_atomic(
+        destination, json.dumps(to_dict(controller), indent=2, allow_nan=False) + "\n"
+    )
     return destination
 
 
@@ -303,5 +310,5 @@ def save_fll(
 ) -> Path:
     """Write :func:`to_fll` text to ``path`` atomically; returns the path."""
     destination = Path(path)
-    _write_atomic(destination, to_fll(controller, name))
+    write_text_atomic(destination, to_fll(controller, name))
     return destination

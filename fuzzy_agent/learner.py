@@ -68,7 +68,6 @@ import io as _io
 import json
 import math
 import os
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -92,6 +91,7 @@ from fuzzy_agent.genetic import (
     repair,
 )
 from fuzzy_agent.handcrafted import handcrafted_actor
+from fuzzy_agent.io import write_text_atomic
 from fuzzy_agent.td import TD_FORMS, TDForm, TDLearner, check_td_parameters
 from fuzzy_agent.terms import FloatArray
 
@@ -529,26 +529,6 @@ class _State:
 
 class CheckpointError(ValueError):
     """A checkpoint is missing, corrupted or belongs to a different run."""
-
-
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` via a temporary file in the same directory and os.replace.
-
-    Args:
-        path: Destination; parent directories are created.
-        text: The content (UTF-8).
-    """
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8") as stream:
-            stream.write(text)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
 
 
 def load_checkpoint(path: Path, config: LearnerConfig) -> _State:
