@@ -93,8 +93,8 @@ PRESETS: dict[str, Preset] = {
     ),
     "quick": Preset(
         name="quick",
-        description="the README's comparison (about 10 minutes with 2 workers on a "
-        "shared 2-core machine): 3 seeds, 10k env steps per learner, 10-episode "
+        description="the README's comparison (5.6 minutes with 2 workers on an idle "
+        "2-core machine): 3 seeds, 10k env steps per learner, 10-episode "
         "learning-curve evaluations every 1k steps, 50-episode final evaluation",
         agents=FULL_LINEUP,
         seeds=(0, 1, 2),
@@ -105,9 +105,9 @@ PRESETS: dict[str, Preset] = {
     ),
     "full": Preset(
         name="full",
-        description="the documented comparison (about 20 minutes per 3 seeds with 2 "
-        "workers on a shared 2-core machine): 5 seeds, the documented budget of 30k env "
-        "steps per learner, 20-episode learning-curve evaluations every 2k steps, "
+        description="the documented comparison (92 minutes of run time, about 46 minutes "
+        "with 2 workers on a busy 2-core machine): 5 seeds, 30k env steps per SB3 learner "
+        "and 50k per fuzzy learner, 20-episode learning-curve evaluations every 2k steps, "
         "100-episode final evaluation",
         agents=FULL_LINEUP,
         seeds=(0, 1, 2, 3, 4),
