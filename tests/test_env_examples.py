@@ -53,3 +53,20 @@ def test_record_video_rejects_a_bad_suffix(tmp_path: Path) -> None:
         capture_output=True, text=True, cwd=tmp_path,
     )  # fmt: skip
     assert result.returncode != 0 and "--output must end in .mp4 or .gif" in result.stderr
+
+
+def test_env_benchmark_prints_every_figure(tmp_path: Path) -> None:
+    script = EXAMPLES.parent / "benchmarks" / "env_throughput.py"
+    result = subprocess.run(
+        [sys.executable, str(script), "--commands", "40", "--frames", "4"],
+        capture_output=True, text=True, cwd=tmp_path, timeout=300,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    for figure in ("commands/s through gym.make", "env/physics =", "ray cast", "async vector env"):
+        assert figure in result.stdout
+
+
+def test_fuzzy_learner_example_trains_and_evaluates(tmp_path: Path) -> None:
+    out = run_example("train_fuzzy_ahc.py", str(tmp_path / "ahc"), cwd=tmp_path)
+    assert "generations" in out and "success_rate" in out
+    assert (tmp_path / "ahc" / "actor.json").is_file()
