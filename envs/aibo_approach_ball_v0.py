@@ -301,8 +301,8 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         self._fell = False
         self._view = self._look()
         stand = self.walker.step_targets[0, -1]
-        for tick in range(self._settle_ticks):
-            self._advance(stand, track=tick % 2 == 1)
+        settle = np.broadcast_to(stand, (self._settle_ticks, stand.size))
+        self._run_ticks(settle, frozenset(range(1, self._settle_ticks, 2)), None)
         self._view = self._look()
         if self._view.pixels >= self._goal_ball_pixels:
             self._commands_to_success = 0
@@ -313,16 +313,9 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
     def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         """Execute one walking command (one gait cycle) and look for the ball."""
         command = self._validate_action(action)
-        model, data, ctrl = self.model, self.data, self.data.ctrl
-        legs, substeps, updates = self.walker.leg_ctrl, self._substeps, self._head_update_ticks
-        callback = self.tick_callback
-        for tick, targets in enumerate(self.walker.step_targets[command]):
-            ctrl[legs] = targets  # inlined tick (see _advance): this loop is the hot path
-            mujoco.mj_step(model, data, substeps)
-            if tick in updates and self._view.visible:
-                self._reaim()
-            if callback is not None:
-                callback(self, tick)
+        self._run_ticks(
+            self.walker.step_targets[command], self._head_update_ticks, self.tick_callback
+        )
         self._view = self._look()
         self._commands += 1
 
@@ -371,12 +364,25 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
             self._viewer = None
 
     # -- simulation pieces ----------------------------------------------------------------
-    def _advance(self, leg_targets: NDArray[np.float64], track: bool) -> None:
-        """One control tick: set the leg servos, step physics, maybe re-aim the head."""
-        self.data.ctrl[self.walker.leg_ctrl] = leg_targets
-        mujoco.mj_step(self.model, self.data, self._substeps)
-        if track and self._view.visible:
-            self._reaim()
+    def _run_ticks(
+        self,
+        leg_targets: NDArray[np.float64],
+        track_ticks: frozenset[int],
+        callback: Callable[[AiboApproachBallEnv, int], None] | None,
+    ) -> None:
+        """Control ticks: set the leg servos, step physics, re-aim the head on ``track_ticks``.
+
+        This loop is the env's hot path, hence the local names.
+        """
+        model, data, ctrl = self.model, self.data, self.data.ctrl
+        legs, substeps = self.walker.leg_ctrl, self._substeps
+        for tick, targets in enumerate(leg_targets):
+            ctrl[legs] = targets
+            mujoco.mj_step(model, data, substeps)
+            if tick in track_ticks and self._view.visible:
+                self._reaim()
+            if callback is not None:
+                callback(self, tick)
 
     def _look(self) -> BallView:
         """Count the ball's pixels in the camera image; re-aim the head at it if seen."""

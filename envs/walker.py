@@ -98,10 +98,14 @@ def body_pose_along_arc(command: StepCommand, progress: FloatArray) -> FloatArra
 
 
 def _to_frame(pose: FloatArray, points: FloatArray) -> FloatArray:
-    """Express world-plane ``points`` (k, 2) in the planar frames ``pose`` (n, 3) -> (n, k, 2)."""
+    """Express world-plane points in the planar frames ``pose`` (n, 3).
+
+    ``points`` is ``(n, k, 2)`` (points per frame) or ``(k, 2)`` (the same for all);
+    the result is ``(n, k, 2)``.
+    """
     cos, sin = np.cos(pose[:, 2])[:, None], np.sin(pose[:, 2])[:, None]
-    dx = points[None, :, 0] - pose[:, None, 0]
-    dy = points[None, :, 1] - pose[:, None, 1]
+    dx = points[..., 0] - pose[:, None, 0]
+    dy = points[..., 1] - pose[:, None, 1]
     return np.stack([cos * dx + sin * dy, -sin * dx + cos * dy], axis=-1)
 
 
@@ -118,8 +122,7 @@ def plan_step(command: StepCommand, n_ticks: int) -> FloatArray:
     phase = np.arange(1, n_ticks + 1) / n_ticks
     body = body_pose_along_arc(command, _smooth(phase))
     end = body_pose_along_arc(command, np.ones(1))
-    hips = C.HIP_POSITIONS[:, :2]
-    start_feet = hips
+    hips = C.HIP_POSITIONS[:, :2]  # the feet start (and end) under the hips
     cos, sin = np.cos(end[0, 2]), np.sin(end[0, 2])
     end_feet = end[0, :2] + hips @ np.array([[cos, sin], [-sin, cos]])
 
@@ -127,15 +130,11 @@ def plan_step(command: StepCommand, n_ticks: int) -> FloatArray:
     swing_start = np.array([pad, 0.5 + pad, 0.5 + pad, pad])  # FL, FR, RL, RR
     swing = np.clip((phase[:, None] - swing_start) / (0.5 * C.SWING_FRACTION), 0.0, 1.0)
     blend = _smooth(swing)[..., None]
-    feet_world = start_feet + blend * (end_feet - start_feet)  # (n, 4, 2)
+    feet_world = hips + blend * (end_feet - hips)  # (n, 4, 2)
     lift = C.STEP_HEIGHT * np.sin(np.pi * swing)
 
-    cos_b, sin_b = np.cos(body[:, 2])[:, None], np.sin(body[:, 2])[:, None]
-    dx = feet_world[..., 0] - body[:, None, 0]
-    dy = feet_world[..., 1] - body[:, None, 1]
-    feet_body = np.stack([cos_b * dx + sin_b * dy, -sin_b * dx + cos_b * dy], axis=-1)
     foot_rel = np.empty((n_ticks, 4, 3))
-    foot_rel[..., :2] = feet_body - hips
+    foot_rel[..., :2] = _to_frame(body, feet_world) - hips
     foot_rel[..., 2] = STAND_FOOT[2] + lift
     angles = leg_inverse_kinematics(foot_rel, C.KNEE_BENDS_BACKWARD)
     angles[-1] = STAND_ANGLES
