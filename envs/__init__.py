@@ -1,26 +1,30 @@
 """Gymnasium environments of the Gu & Hu (2002) ball-approach task.
 
-Importing this package registers ``AiboApproachBall-v0``::
+Importing this package registers ``AiboApproachBall-v0`` (by string entry point: MuJoCo
+is imported only when the env is made)::
 
     import gymnasium as gym
     import envs  # noqa: F401  (registers the env)
 
     env = gym.make("AiboApproachBall-v0")
 
-Without the import, ``gym.make("envs:AiboApproachBall-v0")`` imports it first.
+Without the import, ``gym.make("envs:AiboApproachBall-v0")`` imports it first. The
+task's shared facts (command names, image size, episode length, evaluation seeds) are
+in :mod:`envs.spec`, which imports neither MuJoCo nor Gymnasium.
 """
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 from gymnasium.envs.registration import register, registry
 
-from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
+from envs.spec import ENV_ID, MAX_EPISODE_STEPS
+
+if TYPE_CHECKING:
+    from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
 
 __all__ = ["AiboApproachBallEnv", "ENV_ID", "MAX_EPISODE_STEPS"]
-
-ENV_ID = "AiboApproachBall-v0"
-MAX_EPISODE_STEPS = 200
-"""Commands per episode before the ``TimeLimit`` truncates it."""
 
 if ENV_ID not in registry:
     register(
@@ -28,3 +32,12 @@ if ENV_ID not in registry:
         entry_point="envs.aibo_approach_ball_v0:AiboApproachBallEnv",
         max_episode_steps=MAX_EPISODE_STEPS,
     )
+
+
+def __getattr__(name: str) -> Any:
+    # The env class is imported on first use, so ``import envs`` stays MuJoCo-free.
+    if name == "AiboApproachBallEnv":
+        from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
+
+        return AiboApproachBallEnv
+    raise AttributeError(f"module 'envs' has no attribute {name!r}")

@@ -8,6 +8,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from envs.spec import CAMERA_HEIGHT, CAMERA_PIXELS, CAMERA_WIDTH, COMMAND_NAMES, PAN_LIMIT
+
+__all__ = [
+    "CAMERA_HEIGHT",
+    "CAMERA_PIXELS",
+    "CAMERA_WIDTH",
+    "COMMAND_NAMES",
+    "PAN_LIMIT",
+]  # re-exported
+
 # --- Model element names (assets/aibo.xml, assets/scene.xml) --------------------------
 LEGS = ("FL", "FR", "RL", "RR")
 """Leg prefixes: front-left, front-right, rear-left, rear-right."""
@@ -46,15 +56,10 @@ KNEE_BENDS_BACKWARD = np.array([True, True, False, False])
 STAND_HIP_HEIGHT = 0.11
 """Height of the hips above the floor when standing."""
 STAND_TORSO_HEIGHT = STAND_HIP_HEIGHT - HIP_POSITIONS[0, 2]
-PAN_LIMIT = 1.6
-"""The head pan joint's range is [-PAN_LIMIT, PAN_LIMIT]."""
 TILT_RANGE = (-0.3, 1.3)
 """The head tilt joint's range; positive tilts the nose down."""
 
 # --- Camera ------------------------------------------------------------------------------
-CAMERA_WIDTH = 88
-CAMERA_HEIGHT = 60
-CAMERA_PIXELS = CAMERA_WIDTH * CAMERA_HEIGHT  # 5280
 CAMERA_FOVY_DEG = 41.1
 """Vertical field of view; 57.6 deg horizontally with square pixels (the ERS-210's)."""
 
@@ -73,9 +78,6 @@ SWING_FRACTION = 0.6
 """Each diagonal pair swings during this fraction of its half-cycle (the rest: 4 feet down)."""
 STEP_HEIGHT = 0.025
 """Foot lift at mid-swing."""
-
-COMMAND_NAMES = ("forward", "left_forward", "right_forward", "left_turn", "right_turn")
-"""The five one-step walking commands, in the paper's (and the action space's) order."""
 
 NOMINAL_DISPLACEMENT = np.array(
     [

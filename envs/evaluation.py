@@ -18,11 +18,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 import envs
+from envs.spec import EVAL_EPISODES, EVAL_SEED_BASE
 
-EVAL_SEED_BASE = 1_000_000
-"""Evaluation episode ``i`` is reset with seed ``EVAL_SEED_BASE + i``."""
-EVAL_EPISODES = 100
-"""Episodes of the standard evaluation."""
+__all__ = [
+    "EVAL_EPISODES",
+    "EVAL_SEED_BASE",
+    "EpisodeResult",
+    "EvaluationResult",
+    "Policy",
+    "evaluate_policy",
+    "evaluation_seeds",
+    "run_episode",
+]
 
 Policy = Callable[[NDArray[np.float32]], int]
 """A deterministic policy: observation ``[theta, d]`` -> command index."""
