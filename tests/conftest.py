@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import os
+import re
 import subprocess
 import sys
 
@@ -19,6 +20,7 @@ import pytest
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("MPLBACKEND", "Agg")
 
+_EXCEPTION_LINE = re.compile(r"^[\w.]*(Error|Exception)\b:")
 _GL_PROBE = "import mujoco; c = mujoco.GLContext(16, 16); c.make_current(); c.free()"
 
 
@@ -35,7 +37,7 @@ def _opengl_unavailable() -> str | None:
         return None
     lines = (probe.stderr or probe.stdout).strip().splitlines() or ["no output"]
     # The first error line names the cause; later ones come from clean-up after it.
-    cause = next((line for line in lines if "Error" in line.split(":")[0]), lines[-1])
+    cause = next((line for line in lines if _EXCEPTION_LINE.match(line)), lines[-1])
     return f"no OpenGL context with MUJOCO_GL={os.environ.get('MUJOCO_GL')}: {cause.strip()}"
 
 
