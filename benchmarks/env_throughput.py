@@ -111,7 +111,7 @@ def time_camera(frames: int, seed: int) -> tuple[float, float | None]:
     for state in states:
         load(state)
         begin = time.perf_counter()
-        env.camera.observe(data)
+        env.head.camera.observe(data)
         cast += time.perf_counter() - begin
     try:
         renderer = mujoco.Renderer(env.model, height=60, width=88)
@@ -125,7 +125,7 @@ def time_camera(frames: int, seed: int) -> tuple[float, float | None]:
         begin = time.perf_counter()
         renderer.update_scene(data, camera="head_camera")
         seg = renderer.render()
-        int((seg[..., 0] == env.camera.ball_geom).sum())
+        int((seg[..., 0] == env.head.camera.ball_geom).sum())
         render += time.perf_counter() - begin
     renderer.close()
     return cast / frames, render / frames

@@ -11,6 +11,11 @@ is imported only when the env is made)::
 Without the import, ``gym.make("envs:AiboApproachBall-v0")`` imports it first. The
 task's shared facts (command names, image size, episode length, evaluation seeds) are
 in :mod:`envs.spec`, which imports neither MuJoCo nor Gymnasium.
+
+On a Linux machine without a display, importing this package also sets ``MUJOCO_GL`` to
+a headless OpenGL back-end (EGL, else OSMesa) unless the user set it, so ``rgb_array``
+rendering works there (see :mod:`envs.rendering`). This must happen before MuJoCo is
+imported, which is why it happens here.
 """
 
 from __future__ import annotations
@@ -19,7 +24,10 @@ from typing import TYPE_CHECKING, Any
 
 from gymnasium.envs.registration import register, registry
 
+from envs.rendering import choose_headless_gl
 from envs.spec import ENV_ID, MAX_EPISODE_STEPS
+
+choose_headless_gl()
 
 if TYPE_CHECKING:
     from envs.aibo_approach_ball_v0 import AiboApproachBallEnv

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from os import PathLike
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import gymnasium as gym
 import mujoco
@@ -16,19 +17,44 @@ from numpy.typing import NDArray
 
 from assets import SCENE_XML, asset_path
 from envs import constants as C
+from envs import spec
 from envs.arena import Field
-from envs.camera import NOT_VISIBLE, BallCamera, BallView, HeadTracker
+from envs.camera import NOT_VISIBLE, BallView
+from envs.head import Head
+from envs.rendering import OFFSCREEN_HINT, display_unavailable_reason
+from envs.spec import EPISODE_ENDINGS, EpisodeEnding
+from envs.task import DEFAULT_GOAL_BALL_PIXELS, BallApproachTask
+from envs.validation import check_bool, check_choice, check_float, check_int, check_range
 from envs.walker import AiboWalker
 
-EpisodeEnding = Literal["absorbing", "terminate", "continue"]
-EPISODE_ENDINGS: tuple[str, ...] = ("absorbing", "terminate", "continue")
+__all__ = [
+    "DEFAULT_GOAL_BALL_PIXELS",
+    "EPISODE_ENDINGS",
+    "PHYSICS_TIMESTEPS",
+    "RENDER_CAMERAS",
+    "RENDER_MODES",
+    "RESET_OPTIONS",
+    "AiboApproachBallEnv",
+    "EpisodeEnding",
+    "ResetNeededError",
+    "available_render_modes",
+]
+
+RENDER_MODES: tuple[str, ...] = ("human", "rgb_array")
+"""Every render mode the env implements (``human`` needs a display)."""
 RENDER_CAMERAS: tuple[str, ...] = ("overview", "field", "robot", "side_by_side")
 RESET_OPTIONS: tuple[str, ...] = ("ball_xy",)
 PHYSICS_TIMESTEPS: tuple[float, ...] = (0.0025, 0.005)
 """Timesteps the gait is calibrated and fall-tested for (the control period is 10 ms)."""
 
-DEFAULT_GOAL_BALL_PIXELS = 1500
-"""About the ball's size when the robot's head is at it (0.15-0.3 m away: ~2000 px)."""
+
+class ResetNeededError(gym.error.ResetNeeded, RuntimeError):
+    """``step()`` was called before ``reset()``, or after the episode terminated."""
+
+
+def available_render_modes() -> list[str]:
+    """The render modes usable on this machine: ``human`` only with a display."""
+    return [m for m in RENDER_MODES if m != "human" or display_unavailable_reason() is None]
 
 
 class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
@@ -137,13 +163,13 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
     - v0: initial release.
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 2}
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 2}
 
     def __init__(
         self,
-        xml_file: str = SCENE_XML,
+        xml_file: str | PathLike[str] = SCENE_XML,
         episode_ending: EpisodeEnding = "absorbing",
-        gamma: float = 0.99,
+        gamma: float = spec.DEFAULT_GAMMA,
         goal_ball_pixels: int = DEFAULT_GOAL_BALL_PIXELS,
         ball_distance_range: tuple[float, float] = (0.5, 3.0),
         ball_bearing_range: tuple[float, float] = (-math.pi, math.pi),
@@ -165,75 +191,87 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
             physics_timestep, randomize_dynamics, fall_tilt, healthy_height_range,
             render_mode, render_camera, width, height,
         )  # fmt: skip
-        _check_choice("episode_ending", episode_ending, EPISODE_ENDINGS)
-        _check_choice("render_camera", render_camera, RENDER_CAMERAS)
+        # Every argument is checked before anything is built. goal_ball_pixels and
+        # num_obstacles are bounded by the model (camera pixels, obstacle bodies), so the
+        # task and the field check them once it is loaded.
+        if not isinstance(xml_file, (str, PathLike)):
+            raise TypeError(f"xml_file must be a model name or a path, got {xml_file!r}")
+        check_choice("episode_ending", episode_ending, EPISODE_ENDINGS)
+        self._ball_distance_range = check_range(
+            "ball_distance_range", ball_distance_range, 0.2, 3.5
+        )
+        self._ball_bearing_range = check_range(
+            "ball_bearing_range", ball_bearing_range, -math.pi, math.pi
+        )
+        updates = check_int("head_updates_per_command", head_updates_per_command, 1, 25)
+        tracker_gain = check_float("tracker_gain", tracker_gain, 0.0, 1.0, low_open=True)
+        timestep = check_choice("physics_timestep", physics_timestep, PHYSICS_TIMESTEPS)
+        self._randomize_dynamics = check_bool("randomize_dynamics", randomize_dynamics)
+        self._fall_tilt = check_float(
+            "fall_tilt", fall_tilt, 0.0, math.pi, low_open=True, high_open=True
+        )
+        self._healthy_height_range = check_range(
+            "healthy_height_range", healthy_height_range, 0.0, 1.0
+        )
         if render_mode is not None:
-            _check_choice("render_mode", render_mode, tuple(self.metadata["render_modes"]))
-        if not 0.0 <= gamma < 1.0:
-            raise ValueError(f"gamma must be in [0, 1), got {gamma!r}")
-        if not 1 <= goal_ball_pixels <= C.CAMERA_PIXELS:
-            raise ValueError(
-                f"goal_ball_pixels must be in 1..{C.CAMERA_PIXELS}, got {goal_ball_pixels!r}"
+            check_choice("render_mode", render_mode, RENDER_MODES)
+        self._render_camera = check_choice("render_camera", render_camera, RENDER_CAMERAS)
+        self._width = check_int("width", width, 16, 1280)
+        self._height = check_int("height", height, 16, 960)
+        if render_mode == "human" and (reason := display_unavailable_reason()) is not None:
+            # Checked before anything touches GLFW, which would end the process.
+            raise RuntimeError(
+                f"render_mode='human' needs a display to open a window, and this machine "
+                f"has none ({reason}); use render_mode='rgb_array' to get frames as "
+                f"arrays (examples/record_video.py writes them to a video)"
             )
-        low, high = _check_range("ball_distance_range", ball_distance_range, 0.2, 3.5)
-        b_low, b_high = _check_range("ball_bearing_range", ball_bearing_range, -math.pi, math.pi)
-        _check_int("head_updates_per_command", head_updates_per_command, 1, 25)
-        if not 0.0 < tracker_gain <= 1.0:
-            raise ValueError(f"tracker_gain must be in (0, 1], got {tracker_gain!r}")
-        if physics_timestep not in PHYSICS_TIMESTEPS:
-            raise ValueError(
-                f"physics_timestep must be one of {PHYSICS_TIMESTEPS}, got {physics_timestep!r}"
-            )
-        if not 0.0 < fall_tilt < math.pi:
-            raise ValueError(f"fall_tilt must be in (0, pi), got {fall_tilt!r}")
-        h_low, h_high = _check_range("healthy_height_range", healthy_height_range, 0.0, 1.0)
-        _check_int("width", width, 16, 1280)
-        _check_int("height", height, 16, 960)
+        self.render_mode = render_mode
+        # The render modes this instance can use on this machine (gymnasium's check_env
+        # tries each one), so ``human`` is listed only where a window can open.
+        self.metadata = {**type(self).metadata, "render_modes": available_render_modes()}
 
-        path = Path(xml_file) if Path(xml_file).is_absolute() else asset_path(xml_file)
+        path = Path(xml_file) if Path(xml_file).is_absolute() else asset_path(str(xml_file))
         self.model = mujoco.MjModel.from_xml_path(str(path))
-        self.model.opt.timestep = physics_timestep
+        self.model.opt.timestep = timestep
         self.data = mujoco.MjData(self.model)
         self.field = Field(self.model)
-        _check_int("num_obstacles", num_obstacles, 0, self.field.max_obstacles)
-
-        self._episode_ending = episode_ending
-        self._gamma = float(gamma)
-        self._goal_ball_pixels = int(goal_ball_pixels)
-        self._ball_distance_range = (low, high)
-        self._ball_bearing_range = (b_low, b_high)
-        self._num_obstacles = int(num_obstacles)
-        self._randomize_dynamics = bool(randomize_dynamics)
-        self._fall_tilt = float(fall_tilt)
-        self._healthy_height_range = (h_low, h_high)
-        self._render_camera = render_camera
-        self._width, self._height = int(width), int(height)
-        self.render_mode = render_mode
+        self._num_obstacles = check_int("num_obstacles", num_obstacles, 0, self.field.max_obstacles)
+        self.head = Head(self.model, tracker_gain)
+        """Camera, tracker and head joints: the one owner of everything that looks."""
+        self.task = BallApproachTask(
+            goal_ball_pixels, episode_ending, gamma, camera_pixels=self.head.camera.pixels
+        )
+        """Reward, termination and absorbing value (pure Python, see :mod:`envs.task`)."""
 
         self._ticks_per_command = round(C.GAIT_PERIOD / C.CONTROL_PERIOD)
-        self._substeps = round(C.CONTROL_PERIOD / physics_timestep)
-        self._settle_ticks = round(C.SETTLE_TIME / C.CONTROL_PERIOD)
+        self._substeps = round(C.CONTROL_PERIOD / timestep)
+        settle_ticks = round(C.SETTLE_TIME / C.CONTROL_PERIOD)
         self.walker = AiboWalker(self.model, self._ticks_per_command)
-        self.camera = BallCamera(self.model)
-        self.tracker = HeadTracker(tracker_gain)
-        updates = np.linspace(0, self._ticks_per_command, head_updates_per_command + 1)[1:]
-        self._head_update_ticks = frozenset(int(round(t)) - 1 for t in updates[:-1])
+        stand = self.walker.step_targets[0, -1]
+        self._settle_targets = np.broadcast_to(stand, (settle_ticks, stand.size))
+        self._settle_track_ticks = frozenset(range(1, settle_ticks, C.SETTLE_TRACK_EVERY))
+        ticks = np.linspace(0, self._ticks_per_command, updates + 1)[1:]
+        # The last update of a command is the full look after it.
+        self._head_update_ticks = frozenset(int(round(t)) - 1 for t in ticks[:-1])
         self._home_key = int(self.model.key(C.HOME_KEYFRAME).id)
         self._nominal_dynamics = self._read_dynamics()
 
-        self.action_space = spaces.Discrete(len(C.COMMAND_NAMES))
+        self.action_space = spaces.Discrete(spec.N_COMMANDS)
+        low = (-spec.PAN_LIMIT, 0.0)
         self.observation_space = spaces.Box(
-            low=np.array([-C.PAN_LIMIT, 0.0], dtype=np.float32),
-            high=np.array([C.PAN_LIMIT, float(C.CAMERA_PIXELS)], dtype=np.float32),
+            low=np.array(low, dtype=np.float32),
+            high=np.array(spec.observation_high(self.head.camera.pixels), dtype=np.float32),
             dtype=np.float32,
         )
-        self.observation_structure = {"theta": 0, "d": 1}
+        self.observation_structure = {name: i for i, name in enumerate(spec.OBSERVATION_NAMES)}
         """Index of each named element in the observation."""
 
         self._view: BallView = NOT_VISIBLE
         self._commands = 0
         self._commands_to_success = -1
         self._fell = False
+        self._reset_needed = "step() was called before reset()"
+        """Why the env must be reset before the next step, or "" while an episode runs."""
         self.tick_callback: Callable[[AiboApproachBallEnv, int], None] | None = None
         """Called as ``tick_callback(env, tick)`` after every 10 ms control tick of a
         command, e.g. to record video frames in the middle of a gait cycle; None (the
@@ -250,17 +288,17 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
     @property
     def gamma(self) -> float:
         """The discount the absorbing value assumes."""
-        return self._gamma
+        return self.task.gamma
 
     @property
     def goal_ball_pixels(self) -> int:
         """Ball size that counts as having reached the ball."""
-        return self._goal_ball_pixels
+        return self.task.goal_ball_pixels
 
     @property
     def episode_ending(self) -> str:
         """How an episode ends at the ball: "absorbing", "terminate" or "continue"."""
-        return self._episode_ending
+        return self.task.episode_ending
 
     # -- Gymnasium API ------------------------------------------------------------------
     def reset(
@@ -273,21 +311,13 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
             options: ``{"ball_xy": (x, y)}`` puts the ball at a given field position
                 instead of a random one (the robot stands at the origin facing +x).
         """
+        ball_xy = self._ball_xy_option(options)  # checked before anything changes
         super().reset(seed=seed)
         rng = self.np_random
         model, data = self.model, self.data
         mujoco.mj_resetDataKeyframe(model, data, self._home_key)
         self._apply_dynamics(rng)
-
-        unknown = set(options or {}) - set(RESET_OPTIONS)
-        if unknown:
-            raise ValueError(f"unknown reset options {sorted(unknown)}; allowed: {RESET_OPTIONS}")
-        if options and "ball_xy" in options:
-            ball_xy = np.asarray(options["ball_xy"], dtype=float).reshape(2)
-            limit = self.field.half_size - self.field.ball_radius
-            if not np.all(np.abs(ball_xy) <= limit):
-                raise ValueError(f"options['ball_xy'] must lie within +-{limit} m, got {ball_xy}")
-        else:
+        if ball_xy is None:
             distance = rng.uniform(*self._ball_distance_range)
             bearing = rng.uniform(*self._ball_bearing_range)
             ball_xy = distance * np.array([math.cos(bearing), math.sin(bearing)])
@@ -299,41 +329,45 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         self._commands = 0
         self._commands_to_success = -1
         self._fell = False
-        self._view = self._look()
-        stand = self.walker.step_targets[0, -1]
-        settle = np.broadcast_to(stand, (self._settle_ticks, stand.size))
-        self._run_ticks(settle, frozenset(range(1, self._settle_ticks, 2)), None)
-        self._view = self._look()
-        if self._view.pixels >= self._goal_ball_pixels:
+        self._view = self.head.look(data)
+        self._run_ticks(self._settle_targets, self._settle_track_ticks, None)
+        self._view = self.head.look(data)
+        if self.task.goal_reached(self._view.pixels):
             self._commands_to_success = 0
+        self._reset_needed = ""
         if self.render_mode == "human":
             self.render()
-        return self._observation(), self._info(0.0, 0.0)
+        return self._observation(), self._info(self.task.no_reward())
 
     def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
-        """Execute one walking command (one gait cycle) and look for the ball."""
+        """Execute one walking command (one gait cycle) and look for the ball.
+
+        Raises:
+            ResetNeededError: Before the first ``reset()``, and after a step that returned
+                ``terminated=True``, until ``reset()``.
+            TypeError, ValueError: If ``action`` is not a command index.
+        """
+        if self._reset_needed:
+            raise ResetNeededError(f"{self._reset_needed}; call reset() to start an episode")
         command = self._validate_action(action)
         self._run_ticks(
             self.walker.step_targets[command], self._head_update_ticks, self.tick_callback
         )
-        self._view = self._look()
+        self._view = self.head.look(self.data)
         self._commands += 1
 
-        reached = self._view.pixels >= self._goal_ball_pixels
+        reached = self.task.goal_reached(self._view.pixels)
         if reached and self._commands_to_success < 0:
             self._commands_to_success = self._commands
         fell = self._fell = self._has_fallen()
-        ball_term = self._ball_size_reward()
-        bonus = 0.0
-        terminated = fell
-        if reached and self._episode_ending != "continue":
-            terminated = True
-            if self._episode_ending == "absorbing" and not fell:
-                bonus = ball_term / (1.0 - self._gamma) - ball_term
-        reward = ball_term + bonus
+        outcome = self.task.step_reward(self._view.pixels, reached, fell)
+        if outcome.terminated:
+            why = "the robot fell" if fell else "the ball was reached"
+            self._reset_needed = f"step() was called after the episode terminated ({why})"
         if self.render_mode == "human":
             self.render()
-        return self._observation(), reward, terminated, False, self._info(ball_term, bonus)
+        observation, info = self._observation(), self._info(outcome.terms)
+        return observation, outcome.reward, outcome.terminated, False, info
 
     def render(self) -> NDArray[np.uint8] | None:
         """Render the scene as ``render_camera`` sees it (``rgb_array``) or in a viewer window."""
@@ -375,64 +409,49 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         This loop is the env's hot path, hence the local names.
         """
         model, data, ctrl = self.model, self.data, self.data.ctrl
-        legs, substeps = self.walker.leg_ctrl, self._substeps
+        legs, substeps, head = self.walker.leg_ctrl, self._substeps, self.head
         for tick, targets in enumerate(leg_targets):
             ctrl[legs] = targets
             mujoco.mj_step(model, data, substeps)
-            if tick in track_ticks and self._view.visible:
-                self._reaim()
+            if tick in track_ticks:
+                head.reaim(data)
             if callback is not None:
                 callback(self, tick)
 
-    def _look(self) -> BallView:
-        """Count the ball's pixels in the camera image; re-aim the head at it if seen."""
-        model, data = self.model, self.data
-        mujoco.mj_kinematics(model, data)
-        mujoco.mj_camlight(model, data)
-        view = self.camera.observe(data)
-        if view.visible:
-            self._aim(view.offset_x, view.offset_y)
-        return view
-
-    def _reaim(self) -> None:
-        """Between full looks, follow the ball the tracker is locked on by projection."""
-        mujoco.mj_kinematics(self.model, self.data)
-        mujoco.mj_camlight(self.model, self.data)
-        offset = self.camera.locate(self.data)
-        if offset is not None:
-            self._aim(*offset)
-
-    def _aim(self, offset_x: float, offset_y: float) -> None:
-        walker, data = self.walker, self.data
-        pan, tilt = self.tracker.targets(offset_x, offset_y, walker.pan(data), walker.tilt(data))
-        walker.set_head_targets(data, pan, tilt)
+    def _ball_xy_option(self, options: dict[str, Any] | None) -> NDArray[np.float64] | None:
+        """The ``ball_xy`` reset option, checked (None if not given)."""
+        unknown = set(options or {}) - set(RESET_OPTIONS)
+        if unknown:
+            raise ValueError(f"unknown reset options {sorted(unknown)}; allowed: {RESET_OPTIONS}")
+        if not options or "ball_xy" not in options:
+            return None
+        ball_xy = np.asarray(options["ball_xy"], dtype=float).reshape(2)
+        limit = self.field.half_size - self.field.ball_radius
+        if not np.all(np.abs(ball_xy) <= limit):
+            raise ValueError(f"options['ball_xy'] must lie within +-{limit} m, got {ball_xy}")
+        return ball_xy
 
     def _has_fallen(self) -> bool:
         low, high = self._healthy_height_range
         height = self.walker.torso_height(self.data)
         return self.walker.torso_tilt(self.data) > self._fall_tilt or not low <= height <= high
 
-    def _ball_size_reward(self) -> float:
-        """The paper's reward: the ball's share of the image, 0 when it is not seen."""
-        return self._view.pixels / C.CAMERA_PIXELS
-
     def _observation(self) -> NDArray[np.float32]:
-        pan = max(-C.PAN_LIMIT, min(C.PAN_LIMIT, self.walker.pan(self.data)))
+        pan = max(-spec.PAN_LIMIT, min(spec.PAN_LIMIT, self.head.pan(self.data)))
         return np.array([pan, self._view.pixels], dtype=np.float32)
 
-    def _info(self, ball_term: float, bonus: float) -> dict[str, Any]:
+    def _info(self, reward_terms: dict[str, float]) -> dict[str, Any]:
         data = self.data
         x, y, yaw = self.walker.planar_pose(data)
         ball = self.field.ball_position(data)
         offset = ball[:2] - np.array([x, y])
         bearing = math.atan2(offset[1], offset[0]) - yaw
         return {
-            "reward_ball_size": ball_term,
-            "reward_terminal_bonus": bonus,
+            **reward_terms,
             "ball_visible": self._view.visible,
             "ball_pixels": self._view.pixels,
-            "head_pan": self.walker.pan(data),
-            "head_tilt": self.walker.tilt(data),
+            "head_pan": self.head.pan(data),
+            "head_tilt": self.head.tilt(data),
             "ball_distance": float(np.hypot(*offset)),
             "ball_bearing": math.remainder(bearing, math.tau),
             "x": float(x),
@@ -446,21 +465,23 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         }
 
     def _validate_action(self, action: Any) -> int:
+        allowed = spec.command_range_text()
         value = action
         if isinstance(value, np.ndarray):
             if value.size != 1 or not np.issubdtype(value.dtype, np.integer):
                 raise TypeError(
-                    f"action must be an integer scalar in 0..4, got an array of shape "
+                    f"action must be an integer scalar in {allowed}, got an array of shape "
                     f"{value.shape} and dtype {value.dtype}"
                 )
             value = value.reshape(()).item()
         if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
             raise TypeError(
-                f"action must be an integer in 0..4, got {action!r} ({type(action).__name__})"
+                f"action must be an integer in {allowed}, got {action!r} ({type(action).__name__})"
             )
-        if not 0 <= value < len(C.COMMAND_NAMES):
+        if not 0 <= value < spec.N_COMMANDS:
             raise ValueError(
-                f"action {value} is out of range; allowed: 0..4 ({', '.join(C.COMMAND_NAMES)})"
+                f"action {value} is out of range; allowed: {allowed} "
+                f"({', '.join(spec.COMMAND_NAMES)})"
             )
         return int(value)
 
@@ -483,15 +504,15 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         if not self._randomize_dynamics:
             return
         feet = [model.geom(name).id for name in C.FOOT_GEOMS]
-        model.geom_friction[feet, 0] = rng.uniform(0.4, 1.2)
+        model.geom_friction[feet, 0] = rng.uniform(*C.FOOT_FRICTION_RANGE)
         torso = self.walker.torso_body
-        scale = rng.uniform(0.8, 1.2)
+        scale = rng.uniform(*C.TORSO_MASS_SCALE_RANGE)
         model.body_mass[torso] *= scale
         model.body_inertia[torso] *= scale
         legs = self.walker.leg_ctrl
-        gain = rng.uniform(0.7, 1.3, size=12)
+        gain = rng.uniform(*C.SERVO_GAIN_SCALE_RANGE, size=len(C.LEG_JOINT_NAMES))
         model.actuator_gainprm[legs, 0] *= gain
-        model.actuator_biasprm[legs, 1] *= gain
+        model.actuator_biasprm[legs, 1] *= gain  # a position servo's bias is -kp * q
 
     # -- rendering helpers ----------------------------------------------------------------
     def _camera_for_render(self) -> str:
@@ -500,41 +521,32 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
     def _render_rgb(self, width: int, height: int, camera: str) -> NDArray[np.uint8]:
         key = (width, height)
         if key not in self._renderers:
-            self._renderers[key] = mujoco.Renderer(self.model, height=height, width=width)
+            try:
+                self._renderers[key] = mujoco.Renderer(self.model, height=height, width=width)
+            except (mujoco.FatalError, ImportError, OSError, RuntimeError) as error:
+                raise RuntimeError(
+                    f"rgb_array rendering needs an OpenGL context and none could be "
+                    f"created ({error}); {OFFSCREEN_HINT}"
+                ) from error
         renderer = self._renderers[key]
         renderer.update_scene(self.data, camera=camera)
         return renderer.render()
 
     def _robot_view(self, height: int) -> NDArray[np.uint8]:
-        """The robot's own 88 x 60 image, scaled up (nearest pixel) to ``height`` rows."""
-        image = self._render_rgb(C.CAMERA_WIDTH, C.CAMERA_HEIGHT, C.HEAD_CAMERA)
-        scale = max(1, height // C.CAMERA_HEIGHT)
-        image = np.repeat(np.repeat(image, scale, axis=0), scale, axis=1)
+        """The robot's own camera image, scaled (nearest pixel) to fit ``height`` rows.
+
+        Scaled up by the largest whole factor that fits and centred vertically on black
+        rows; a ``height`` below the camera's image scales it down instead.
+        """
+        camera = self.head.camera
+        image = self._render_rgb(camera.width, camera.height, C.HEAD_CAMERA)
+        scale = (
+            max(1, height // camera.height) if height >= camera.height else height / camera.height
+        )
+        rows = (np.arange(round(camera.height * scale)) / scale).astype(int)
+        cols = (np.arange(max(1, round(camera.width * scale))) / scale).astype(int)
+        image = image[rows][:, cols]
         padded = np.zeros((height, image.shape[1], 3), dtype=np.uint8)
         top = (height - image.shape[0]) // 2
         padded[top : top + image.shape[0]] = image
         return padded
-
-
-def _check_choice(name: str, value: object, allowed: tuple[str, ...]) -> None:
-    if value not in allowed:
-        raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
-
-
-def _check_range(
-    name: str, value: tuple[float, float], lowest: float, highest: float
-) -> tuple[float, float]:
-    try:
-        low, high = (float(v) for v in value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a pair (low, high), got {value!r}") from None
-    if not lowest <= low <= high <= highest:
-        raise ValueError(f"{name} must satisfy {lowest} <= low <= high <= {highest}, got {value!r}")
-    return low, high
-
-
-def _check_int(name: str, value: object, lowest: int, highest: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an integer, got {value!r}")
-    if not lowest <= value <= highest:
-        raise ValueError(f"{name} must be in {lowest}..{highest}, got {value!r}")

@@ -17,8 +17,18 @@ FloatArray = NDArray[np.float64]
 
 OBSTACLE_CLEARANCE = 0.45
 """Minimum distance (m) between obstacle centres, the robot's start and the ball."""
-PARKED_OBSTACLE_XY = np.array([[-6.0, -6.0], [-6.0, -5.5], [-6.0, -5.0]])
-"""Where unused obstacles wait, outside the walls (as in ``scene.xml``)."""
+WALL_MARGIN = 0.3
+"""Obstacle centres stay at least this far (m) inside the field's edge."""
+BETWEEN_MIN_GAP = 3.0 * OBSTACLE_CLEARANCE
+"""The first obstacle goes between robot and ball only if they are this far apart (m)."""
+BETWEEN_FRACTION_RANGE = (0.3, 0.7)
+"""Where along the robot-ball line the first obstacle is drawn, ~ U(low, high)."""
+BETWEEN_SCATTER = 0.1
+"""Standard deviation (m) of the first obstacle's offset from that line, per axis."""
+BETWEEN_TRIES = 100
+"""Tries near the line before the first obstacle may stand anywhere."""
+PLACEMENT_TRIES = 1000
+"""Tries per obstacle before placement gives up (only a field far too small fails)."""
 
 
 class Field:
@@ -38,9 +48,10 @@ class Field:
         self.ball_dof_adr = int(ball_joint.dofadr[0])
         self.ball_geom = int(model.geom(C.BALL_GEOM).id)
         self.ball_radius = float(model.geom_size[self.ball_geom, 0])
-        self.obstacle_mocap = np.array(
-            [model.body_mocapid[model.body(name).id] for name in C.OBSTACLE_BODIES]
-        )
+        bodies = [model.body(name).id for name in C.OBSTACLE_BODIES]
+        self.obstacle_mocap = np.array([model.body_mocapid[body] for body in bodies])
+        self.parked_xy = model.body_pos[bodies, :2].copy()
+        """Where unused obstacles wait, outside the walls: their position in the model."""
 
     @property
     def max_obstacles(self) -> int:
@@ -60,7 +71,7 @@ class Field:
     def place_obstacles(self, data: mujoco.MjData, positions: FloatArray) -> None:
         """Stand the first ``len(positions)`` obstacles at ``positions``; park the rest."""
         for index, mocap in enumerate(self.obstacle_mocap):
-            xy = positions[index] if index < len(positions) else PARKED_OBSTACLE_XY[index]
+            xy = positions[index] if index < len(positions) else self.parked_xy[index]
             data.mocap_pos[mocap] = [xy[0], xy[1], 0.0]
 
     def sample_obstacles(
@@ -76,14 +87,14 @@ class Field:
             RuntimeError: If no clear position is found (a field far too small).
         """
         positions: list[FloatArray] = []
-        limit = self.half_size - 0.3
+        limit = self.half_size - WALL_MARGIN
         gap = float(np.linalg.norm(ball_xy - robot_xy))
         for index in range(count):
-            for attempt in range(_PLACEMENT_TRIES):
-                between = index == 0 and gap > 3.0 * OBSTACLE_CLEARANCE and attempt < 100
+            for attempt in range(PLACEMENT_TRIES):
+                between = index == 0 and gap > BETWEEN_MIN_GAP and attempt < BETWEEN_TRIES
                 if between:
-                    xy = robot_xy + rng.uniform(0.3, 0.7) * (ball_xy - robot_xy)
-                    xy = xy + rng.normal(0.0, 0.1, size=2)
+                    xy = robot_xy + rng.uniform(*BETWEEN_FRACTION_RANGE) * (ball_xy - robot_xy)
+                    xy = xy + rng.normal(0.0, BETWEEN_SCATTER, size=2)
                 else:
                     xy = rng.uniform(-limit, limit, size=2)
                 clear = [robot_xy, ball_xy, *positions]
@@ -93,6 +104,3 @@ class Field:
             else:
                 raise RuntimeError(f"no clear position for obstacle {index} on the field")
         return np.array(positions).reshape(count, 2)
-
-
-_PLACEMENT_TRIES = 1000

@@ -1,4 +1,6 @@
-"""The robot's 88 x 60 camera as a ball detector, and the head's ball tracker, without OpenGL.
+"""The robot's camera as a ball detector, and the head's ball tracker, without OpenGL.
+
+The image size is the camera's ``resolution`` in the model (88 x 60 for the ERS-210).
 
 The ball's size ``d`` is the number of pixels whose ray, through the pixel centre, hits
 the ball before anything else. Rays are only cast where the ball can project: the
@@ -22,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from envs import constants as C
+from envs.validation import check_float
 
 FloatArray = NDArray[np.float64]
 
@@ -31,7 +34,8 @@ class BallView:
     """What one camera frame says about the ball.
 
     Attributes:
-        pixels: Number of pixels in which the ball is the first thing hit (0..5280).
+        pixels: Number of pixels in which the ball is the first thing hit (0 up to the
+            image's pixel count, 5280 for the shipped 88 x 60 camera).
         offset_x: Mean horizontal image coordinate of those pixels over the focal length
             (tangent of the angle right of the optical axis); 0 when not visible.
         offset_y: Likewise vertically, positive up; 0 when not visible.
@@ -53,11 +57,13 @@ NOT_VISIBLE = BallView(0)
 class BallCamera:
     """Counts the ball's pixels in a camera's image by ray casting.
 
+    The image size is the camera's ``resolution`` in the model (``model.cam_resolution``),
+    as the field's size is the floor's: the MJCF is the single source of truth.
+
     Args:
         model: Compiled scene.
-        camera: Name of the camera (its ``fovy`` sets the focal length).
-        width: Image width in pixels.
-        height: Image height in pixels.
+        camera: Name of the camera (its ``fovy`` sets the focal length, its
+            ``resolution`` the image size).
         ball_geom: Name of the ball's sphere geom.
         exclude_body: Body whose geoms are never hit (the head the camera sits in).
         occluder_groups: Geom groups that can hide the ball.
@@ -67,15 +73,15 @@ class BallCamera:
         self,
         model: mujoco.MjModel,
         camera: str = C.HEAD_CAMERA,
-        width: int = C.CAMERA_WIDTH,
-        height: int = C.CAMERA_HEIGHT,
         ball_geom: str = C.BALL_GEOM,
         exclude_body: str = C.HEAD_BODY,
         occluder_groups: tuple[int, ...] = (C.GROUP_PROPS, C.GROUP_ROBOT_VISUAL),
     ) -> None:
         self.model = model
-        self.width, self.height = width, height
         self.camera_id = int(model.camera(camera).id)
+        width, height = (int(n) for n in model.cam_resolution[self.camera_id])
+        self.width, self.height = width, height
+        """Image size in pixels, from the model."""
         self.ball_geom = int(model.geom(ball_geom).id)
         if model.geom_type[self.ball_geom] != mujoco.mjtGeom.mjGEOM_SPHERE:
             raise ValueError(f"ball geom {ball_geom!r} must be a sphere")
@@ -105,6 +111,11 @@ class BallCamera:
         self._xs, self._ys = xs, ys
         self._geomid = np.empty(width * height, dtype=np.int32)
         self._dist = np.empty(width * height)
+
+    @property
+    def pixels(self) -> int:
+        """Pixels of the image: the largest possible ball size."""
+        return self.width * self.height
 
     def _span(self, centre: float, depth: float, coords: list[float]) -> tuple[int, int]:
         """Index range of the pixel centres inside the sphere's projection along one axis.
@@ -241,9 +252,7 @@ class HeadTracker:
     """
 
     def __init__(self, gain: float = 1.0) -> None:
-        if not 0.0 < gain <= 1.0:
-            raise ValueError(f"tracker gain must be in (0, 1], got {gain!r}")
-        self.gain = gain
+        self.gain = check_float("gain", gain, 0.0, 1.0, low_open=True)
 
     def targets(
         self, offset_x: float, offset_y: float, pan: float, tilt: float

@@ -1,7 +1,9 @@
-"""Names, dimensions and timings of the robot, its gait, its camera and the field.
+"""Physical constants: names, dimensions and timings of the robot, its gait and camera.
 
-Every number the env depends on lives here, so the model file, the gait and the task
-agree. Lengths in metres, angles in radians, times in seconds.
+The physical numbers the env depends on live here, so the model file and the gait agree;
+the task's shared facts (command names and count, pan limit, image size, episode length,
+discount, episode endings) live in :mod:`envs.spec` and are re-exported here only for
+convenience. Lengths in metres, angles in radians, times in seconds.
 """
 
 from __future__ import annotations
@@ -24,6 +26,8 @@ LEGS = ("FL", "FR", "RL", "RR")
 LEG_JOINTS = ("abduct", "hip", "knee")
 """Joint suffixes of one leg, from the torso outward."""
 LEG_JOINT_NAMES = tuple(f"{leg}_{joint}" for leg in LEGS for joint in LEG_JOINTS)
+ROOT_JOINT = "root"
+"""The torso's free joint."""
 HEAD_PAN = "head_pan"
 HEAD_TILT = "head_tilt"
 TORSO_BODY = "torso"
@@ -72,6 +76,8 @@ GAIT_PERIOD = 0.5
 """One walking command is one gait cycle of this duration."""
 SETTLE_TIME = 0.1
 """At reset the robot stands (and its head tracks) this long before the first command."""
+SETTLE_TRACK_EVERY = 2
+"""While settling, the head re-aims every this many control ticks (from the 2nd tick)."""
 
 # --- Gait -------------------------------------------------------------------------------
 SWING_FRACTION = 0.6
@@ -99,3 +105,11 @@ Calibrated so that the mean measured effect matches ``NOMINAL_DISPLACEMENT`` (fe
 and the trot's fixed swing order makes it slightly asymmetric); re-fit with
 ``python -m envs.gait_table --fit`` after changing the robot or the gait.
 """
+
+# --- Domain randomisation (``randomize_dynamics=True``), drawn at each reset ----------
+FOOT_FRICTION_RANGE = (0.4, 1.2)
+"""Sliding friction of the four feet ~ U(low, high) (nominal: 1.0)."""
+TORSO_MASS_SCALE_RANGE = (0.8, 1.2)
+"""Torso mass and inertia scaled by ~ U(low, high)."""
+SERVO_GAIN_SCALE_RANGE = (0.7, 1.3)
+"""Each leg servo's gain (kp) scaled by ~ U(low, high), independently per joint."""

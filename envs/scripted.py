@@ -11,12 +11,12 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from envs.spec import FORWARD, LEFT_FORWARD, LEFT_TURN, RIGHT_FORWARD, RIGHT_TURN
+
 TURN_ANGLE = 0.35
 """|theta| (rad) above which the robot turns in place."""
 ARC_ANGLE = 0.12
 """|theta| (rad) above which it arcs toward the ball."""
-
-FORWARD, LEFT_FORWARD, RIGHT_FORWARD, LEFT_TURN, RIGHT_TURN = range(5)
 
 
 def greedy_policy(observation: NDArray[np.float32]) -> int:

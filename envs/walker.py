@@ -142,33 +142,30 @@ def plan_step(command: StepCommand, n_ticks: int) -> FloatArray:
 
 
 def calibrated_commands() -> tuple[StepCommand, ...]:
-    """The five commands as the gait is asked for them (``constants.COMMANDED_STEPS``)."""
+    """The commands as the gait is asked for them (``constants.COMMANDED_STEPS``)."""
     return tuple(StepCommand(float(arc), float(np.radians(yaw))) for arc, yaw in C.COMMANDED_STEPS)
 
 
 class AiboWalker:
-    """Named access to the robot inside a compiled scene, and its gait.
+    """Named access to the robot's body and legs inside a compiled scene, and its gait.
+
+    The head (camera, tracker, pan and tilt) has its own owner, :class:`envs.head.Head`.
 
     Args:
         model: The compiled scene (``assets/scene.xml``).
         n_ticks: Control ticks per gait cycle.
-        commands: The five step commands, in action order (default: the calibrated ones).
+        commands: One step command per action, in action order (default: the calibrated
+            ones).
     """
 
     def __init__(
         self, model: mujoco.MjModel, n_ticks: int, commands: tuple[StepCommand, ...] | None = None
     ) -> None:
         self.model = model
-        jnt = [model.joint(name) for name in C.LEG_JOINT_NAMES]
-        self.leg_qpos_adr = np.array([j.qposadr[0] for j in jnt])
         self.leg_actuators = np.array([model.actuator(n).id for n in C.LEG_JOINT_NAMES])
-        self.pan_qpos_adr = int(model.joint(C.HEAD_PAN).qposadr[0])
-        self.tilt_qpos_adr = int(model.joint(C.HEAD_TILT).qposadr[0])
-        self.pan_actuator = int(model.actuator(C.HEAD_PAN).id)
-        self.tilt_actuator = int(model.actuator(C.HEAD_TILT).id)
         self.torso_body = int(model.body(C.TORSO_BODY).id)
-        self.root_qpos_adr = int(model.joint("root").qposadr[0])
-        self.root_dof_adr = int(model.joint("root").dofadr[0])
+        self.root_qpos_adr = int(model.joint(C.ROOT_JOINT).qposadr[0])
+        """Address of the free root joint in ``qpos``: position (3), then quaternion (4)."""
         # Contiguous actuator block lets a tick write all 12 leg targets in one slice.
         first = int(self.leg_actuators[0])
         if not np.array_equal(self.leg_actuators, np.arange(first, first + 12)):
@@ -176,15 +173,15 @@ class AiboWalker:
         self.leg_ctrl = slice(first, first + 12)
         commands = calibrated_commands() if commands is None else commands
         self.step_targets = np.stack([plan_step(c, n_ticks) for c in commands])
-        """``(5, n_ticks, 12)`` joint targets of each command's gait cycle."""
+        """``(N_COMMANDS, n_ticks, 12)`` joint targets of each command's gait cycle."""
 
     # -- state accessors ------------------------------------------------------------------
-    @staticmethod
-    def planar_pose(data: mujoco.MjData) -> FloatArray:
+    def planar_pose(self, data: mujoco.MjData) -> FloatArray:
         """Torso ``(x, y, yaw)`` on the field."""
-        w, x, y, z = data.qpos[3:7].tolist()
+        adr = self.root_qpos_adr
+        x_pos, y_pos, _, w, x, y, z = data.qpos[adr : adr + 7].tolist()
         yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-        return np.array([data.qpos[0], data.qpos[1], yaw])
+        return np.array([x_pos, y_pos, yaw])
 
     def torso_height(self, data: mujoco.MjData) -> float:
         """Height of the torso centre above the floor."""
@@ -194,20 +191,3 @@ class AiboWalker:
         """Angle between the torso's up axis and the world's vertical (rad)."""
         up_z = float(data.xmat[self.torso_body, 8])
         return math.acos(max(-1.0, min(1.0, up_z)))
-
-    def pan(self, data: mujoco.MjData) -> float:
-        """Head pan angle (rad), positive to the robot's left."""
-        return float(data.qpos[self.pan_qpos_adr])
-
-    def tilt(self, data: mujoco.MjData) -> float:
-        """Head tilt angle (rad), positive nose down."""
-        return float(data.qpos[self.tilt_qpos_adr])
-
-    def set_head_targets(self, data: mujoco.MjData, pan: float, tilt: float) -> None:
-        """Command the head servos, clipped to the joint ranges."""
-        data.ctrl[self.pan_actuator] = max(-C.PAN_LIMIT, min(C.PAN_LIMIT, pan))
-        data.ctrl[self.tilt_actuator] = max(C.TILT_RANGE[0], min(C.TILT_RANGE[1], tilt))
-
-    def set_leg_targets(self, data: mujoco.MjData, targets: FloatArray) -> None:
-        """Command the 12 leg servos (``LEG_JOINT_NAMES`` order)."""
-        data.ctrl[self.leg_ctrl] = targets

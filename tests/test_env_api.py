@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import inspect
+import math
 import pickle
 
 import gymnasium as gym
@@ -262,28 +264,69 @@ def test_sb3_subproc_vec_env() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"episode_ending": "forever"}, "episode_ending must be one of"),
-        ({"ball_distance_range": (-1.0, 2.0)}, "ball_distance_range"),
-        ({"ball_distance_range": (2.0, 1.0)}, "ball_distance_range"),
-        ({"ball_distance_range": 3.0}, "pair"),
-        ({"gamma": 1.0}, "gamma"),
-        ({"goal_ball_pixels": 0}, "goal_ball_pixels"),
-        ({"num_obstacles": 4}, "num_obstacles"),
-        ({"head_updates_per_command": 0}, "head_updates_per_command"),
-        ({"physics_timestep": 0.02}, "physics_timestep"),
-        ({"render_mode": "ascii"}, "render_mode"),
-        ({"render_camera": "top"}, "render_camera"),
-        ({"tracker_gain": 0.0}, "tracker_gain"),
+        ({"episode_ending": "forever"}, r"episode_ending must be one of \(.*\), got 'forever'"),
+        ({"ball_distance_range": (-1.0, 2.0)}, r"ball_distance_range\[0\] must be in \[0.2, 3.5\]"),
+        ({"ball_distance_range": (2.0, 1.0)}, r"ball_distance_range must satisfy low <= high"),
+        ({"ball_distance_range": (0.5, math.nan)}, r"ball_distance_range\[1\] must be a finite"),
+        ({"gamma": 1.0}, r"gamma must be in \[0, 1\), got 1.0"),
+        ({"goal_ball_pixels": 0}, r"goal_ball_pixels must be in 1..5280, got 0"),
+        ({"goal_ball_pixels": 6000}, r"goal_ball_pixels must be in 1..5280, got 6000"),
+        ({"num_obstacles": 4}, r"num_obstacles must be in 0..3, got 4"),
+        ({"head_updates_per_command": 0}, r"head_updates_per_command must be in 1..25, got 0"),
+        (
+            {"physics_timestep": 0.02},
+            r"physics_timestep must be one of \(0.0025, 0.005\), got 0.02",
+        ),
+        ({"render_mode": "ascii"}, r"render_mode must be one of \('human', 'rgb_array'\)"),
+        ({"render_camera": "top"}, r"render_camera must be one of .*, got 'top'"),
+        ({"tracker_gain": 0.0}, r"tracker_gain must be in \(0, 1\], got 0.0"),
+        ({"fall_tilt": 4.0}, r"fall_tilt must be in \(0, 3.14159\), got 4.0"),
+        ({"height": 8}, r"height must be in 16..960, got 8"),
     ],
 )
-def test_bad_arguments_are_named(kwargs: dict, message: str) -> None:
+def test_bad_argument_values_are_named(kwargs: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         AiboApproachBallEnv(**kwargs)
 
 
-def test_non_integer_counts_are_type_errors() -> None:
-    with pytest.raises(TypeError, match="num_obstacles must be an integer"):
-        AiboApproachBallEnv(num_obstacles=1.5)  # type: ignore[arg-type]
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        # The issue's cases: each was silently coerced before.
+        ({"goal_ball_pixels": 1.5}, r"goal_ball_pixels must be an integer, got 1.5 \(float\)"),
+        ({"goal_ball_pixels": True}, r"goal_ball_pixels must be an integer, got True \(bool\)"),
+        ({"ball_distance_range": "12"}, r"ball_distance_range must be a pair .*, got '12'"),
+        ({"randomize_dynamics": "no"}, r"randomize_dynamics must be True or False, got 'no'"),
+        ({"randomize_dynamics": 1}, r"randomize_dynamics must be True or False, got 1"),
+        ({"ball_distance_range": 3.0}, r"ball_distance_range must be a pair"),
+        ({"ball_bearing_range": (0.0, "1")}, r"ball_bearing_range\[1\] must be a number"),
+        ({"num_obstacles": 1.5}, r"num_obstacles must be an integer, got 1.5"),
+        ({"gamma": "0.9"}, r"gamma must be a number, got '0.9'"),
+        ({"tracker_gain": None}, r"tracker_gain must be a number, got None"),
+        ({"width": 320.0}, r"width must be an integer, got 320.0"),
+        ({"xml_file": 3}, r"xml_file must be a model name or a path, got 3"),
+    ],
+)
+def test_bad_argument_types_are_named(kwargs: dict, message: str) -> None:
+    with pytest.raises(TypeError, match=message):
+        AiboApproachBallEnv(**kwargs)
+
+
+def test_every_argument_is_checked_by_the_shared_validators() -> None:
+    """Each keyword of the env, given a value of a wrong type, is refused by name."""
+    names = [n for n in inspect.signature(AiboApproachBallEnv).parameters if n != "render_mode"]
+    for name in names:
+        with pytest.raises((TypeError, ValueError), match=name):
+            AiboApproachBallEnv(**{name: object()})
+
+
+def test_numpy_scalars_are_accepted() -> None:
+    env = AiboApproachBallEnv(
+        goal_ball_pixels=np.int64(1000), gamma=np.float32(0.5), randomize_dynamics=np.bool_(True),
+        ball_distance_range=np.array([1.0, 2.0]),
+    )  # fmt: skip
+    assert env.goal_ball_pixels == 1000 and type(env.goal_ball_pixels) is int
+    assert env.gamma == 0.5 and type(env.gamma) is float
 
 
 @pytest.mark.parametrize("action", [5, -1, np.int64(7)])

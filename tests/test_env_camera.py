@@ -29,8 +29,8 @@ def test_broad_phase_never_changes_the_count() -> None:
     env = AiboApproachBallEnv(num_obstacles=3)
     visible = 0
     for data in varied_poses(env, 120, seed=3):
-        fast = env.camera.observe(data)
-        cast = env.camera.observe(data, force_cast=True)
+        fast = env.head.camera.observe(data)
+        cast = env.head.camera.observe(data, force_cast=True)
         assert fast == cast
         visible += fast.visible
     assert visible > 40
@@ -41,10 +41,10 @@ def test_ray_cast_matches_segmentation_rendering() -> None:
     env = AiboApproachBallEnv(num_obstacles=3)
     renderer = mujoco.Renderer(env.model, height=60, width=88)
     renderer.enable_segmentation_rendering()
-    ball = env.camera.ball_geom
+    ball = env.head.camera.ball_geom
     counts = []
     for data in varied_poses(env, 200, seed=0):
-        view = env.camera.observe(data)
+        view = env.head.camera.observe(data)
         renderer.update_scene(data, camera="head_camera")
         seg = renderer.render()
         rendered = int(((seg[..., 0] == ball) & (seg[..., 1] == mujoco.mjtObj.mjOBJ_GEOM)).sum())
