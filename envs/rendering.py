@@ -81,7 +81,10 @@ def _loadable(names: tuple[str, ...]) -> bool:
 
 
 def choose_headless_gl(
-    environ: MutableMapping[str, str] | None = None, platform: str | None = None
+    environ: MutableMapping[str, str] | None = None,
+    platform: str | None = None,
+    *,
+    mujoco_imported: bool | None = None,
 ) -> str | None:
     """Set ``MUJOCO_GL`` to a headless back-end if the user chose none and there is no display.
 
@@ -91,13 +94,16 @@ def choose_headless_gl(
     Args:
         environ: The environment to read and update (default ``os.environ``).
         platform: ``sys.platform`` (default the running one).
+        mujoco_imported: Whether MuJoCo is already imported (default: look it up).
 
     Returns:
         The back-end it chose (``"egl"`` or ``"osmesa"``), or None if it chose none.
     """
     environ = os.environ if environ is None else environ
     platform = sys.platform if platform is None else platform
-    if "MUJOCO_GL" in environ or "mujoco" in sys.modules or not _is_linux(platform):
+    if mujoco_imported is None:
+        mujoco_imported = "mujoco" in sys.modules
+    if "MUJOCO_GL" in environ or mujoco_imported or not _is_linux(platform):
         return None
     if environ.get("DISPLAY") or environ.get("WAYLAND_DISPLAY"):
         return None

@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import shutil
+from pathlib import Path
+
 import mujoco
 import numpy as np
 import pytest
 
+from assets import ROBOT_XML, SCENE_XML, asset_path
 from envs import AiboApproachBallEnv
 
 
@@ -86,3 +90,38 @@ def test_render_without_mode_warns_and_returns_none() -> None:
     env.reset(seed=0)
     with pytest.warns(UserWarning, match="render_mode"):
         assert env.render() is None
+
+
+@pytest.fixture(scope="module")
+def small_camera_scene(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The shipped scene with a 44 x 30 head camera (nothing else changed)."""
+    folder = tmp_path_factory.mktemp("scene_44x30")
+    for name in (SCENE_XML, ROBOT_XML):
+        shutil.copy(asset_path(name), folder / name)
+    robot = folder / ROBOT_XML
+    text = robot.read_text()
+    assert text.count('resolution="88 60"') == 1
+    robot.write_text(text.replace('resolution="88 60"', 'resolution="44 30"'))
+    return folder / SCENE_XML
+
+
+def test_camera_resolution_comes_from_the_model(small_camera_scene: Path) -> None:
+    pixels = 44 * 30
+    small = AiboApproachBallEnv(xml_file=small_camera_scene, goal_ball_pixels=pixels // 4)
+    shipped = AiboApproachBallEnv()
+    assert (small.head.camera.width, small.head.camera.height) == (44, 30)
+    np.testing.assert_array_equal(small.observation_space.high, np.float32([1.6, pixels]))
+    assert small.task.camera_pixels == pixels
+    with pytest.raises(ValueError, match=f"goal_ball_pixels must be in 1..{pixels}, got 1500"):
+        AiboApproachBallEnv(xml_file=small_camera_scene)  # the default goal does not fit
+    ratios = []
+    for seed, bearing in enumerate((-0.3, 0.0, 0.3)):
+        options = {"ball_xy": (0.8 * np.cos(bearing), 0.8 * np.sin(bearing))}
+        small_obs, small_info = small.reset(seed=seed, options=options)
+        shipped_obs, _ = shipped.reset(seed=seed, options=options)
+        small_obs, reward, _, _, small_info = small.step(0)
+        shipped_obs, *_ = shipped.step(0)
+        assert small.observation_space.contains(small_obs) and 0 < small_obs[1] <= pixels
+        assert reward == small_info["reward_ball_size"] == small_obs[1] / pixels
+        ratios.append(shipped_obs[1] / small_obs[1])  # same scene, a quarter of the pixels
+    np.testing.assert_allclose(ratios, 4.0, rtol=0.15)

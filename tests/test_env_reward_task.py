@@ -1,0 +1,143 @@
+"""The task object (reward, termination, absorbing value) and the shared validators."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from envs import AiboApproachBallEnv, spec
+from envs.task import ENDING_RULES, REWARD_TERMS, BallApproachTask
+from envs.validation import check_bool, check_choice, check_float, check_int, check_range
+
+NEAR_BALL = {"ball_xy": (0.45, 0.0)}
+
+
+def test_the_endings_are_one_table_in_the_spec_order() -> None:
+    assert tuple(ENDING_RULES) == spec.EPISODE_ENDINGS
+    rules = {
+        name: (r.terminates_on_goal, r.pays_absorbing_value) for name, r in ENDING_RULES.items()
+    }
+    assert rules == {
+        "absorbing": (True, True),
+        "terminate": (True, False),
+        "continue": (False, False),
+    }
+
+
+@pytest.mark.parametrize(
+    ("ending", "reached", "fell", "bonus", "terminated"),
+    [
+        ("absorbing", True, False, True, True),
+        ("absorbing", True, True, False, True),  # a fall never pays the bonus
+        ("absorbing", False, False, False, False),
+        ("terminate", True, False, False, True),
+        ("continue", True, False, False, False),
+        ("continue", False, True, False, True),
+    ],
+)
+def test_step_reward(ending: str, reached: bool, fell: bool, bonus: bool, terminated: bool) -> None:
+    task = BallApproachTask(1500, ending, 0.9, 5280)  # type: ignore[arg-type]
+    outcome = task.step_reward(2000, reached, fell)
+    share = 2000 / 5280
+    assert outcome.terminated is terminated
+    assert tuple(outcome.terms) == REWARD_TERMS
+    assert outcome.terms["reward_ball_size"] == share
+    expected_bonus = share / (1 - 0.9) - share if bonus else 0.0
+    assert outcome.terms["reward_terminal_bonus"] == expected_bonus
+    assert outcome.reward == share + expected_bonus
+    if bonus:
+        assert outcome.reward == pytest.approx(task.absorbing_value(share))
+
+
+def test_task_imports_without_mujoco() -> None:
+    code = "import sys, envs.task; print('mujoco' in sys.modules, 'gymnasium' in sys.modules)"
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split()[0] == "False"
+
+
+def test_the_env_pays_what_the_task_says() -> None:
+    env = AiboApproachBallEnv(gamma=0.8)
+    env.reset(seed=0, options=NEAR_BALL)
+    task = env.task
+    for _ in range(40):
+        obs, reward, terminated, _, info = env.step(0)
+        expected = task.step_reward(int(obs[1]), task.goal_reached(int(obs[1])), info["fell"])
+        assert (reward, terminated) == (expected.reward, expected.terminated)
+        if terminated:
+            break
+    assert terminated and info["reward_terminal_bonus"] == task.goal_value(obs[1] / 5280)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "message"),
+    [
+        ({"goal_ball_pixels": 6000}, ValueError, r"goal_ball_pixels must be in 1..5280"),
+        ({"goal_ball_pixels": True}, TypeError, r"goal_ball_pixels must be an integer, got True"),
+        ({"episode_ending": "never"}, ValueError, r"episode_ending must be one of"),
+        ({"gamma": 1.0}, ValueError, r"gamma must be in \[0, 1\)"),
+        ({"camera_pixels": 0}, ValueError, r"camera_pixels must be in 1..inf"),
+    ],
+)
+def test_task_checks_its_arguments(kwargs: dict, error: type, message: str) -> None:
+    with pytest.raises(error, match=message):
+        BallApproachTask(**kwargs)
+
+
+# -- the validators ----------------------------------------------------------------------
+def test_check_int() -> None:
+    assert check_int("n", np.int32(3), 0, 5) == 3 and type(check_int("n", np.int32(3))) is int
+    for bad in (1.0, 1.5, True, np.bool_(False), "3", None):
+        with pytest.raises(TypeError, match=rf"n must be an integer, got {bad!r}"):
+            check_int("n", bad)
+    with pytest.raises(ValueError, match=r"n must be in 0..5, got 6"):
+        check_int("n", 6, 0, 5)
+    with pytest.raises(ValueError, match=r"n must be in 2..inf, got 1"):
+        check_int("n", 1, 2)
+
+
+def test_check_float() -> None:
+    assert check_float("x", 1, 0.0, 1.0) == 1.0 and type(check_float("x", np.float32(1))) is float
+    for bad in ("0.5", True, None, [0.5]):
+        with pytest.raises(TypeError, match=r"x must be a number"):
+            check_float("x", bad)
+    for bad in (math.nan, math.inf):
+        with pytest.raises(ValueError, match=r"x must be a finite number in \[0, 1\)"):
+            check_float("x", bad, 0.0, 1.0, high_open=True)
+    with pytest.raises(ValueError, match=r"x must be in \(0, 1\], got 0.0"):
+        check_float("x", 0.0, 0.0, 1.0, low_open=True)
+    with pytest.raises(ValueError, match=r"x must be in \[0, 1\), got 1"):
+        check_float("x", 1, 0.0, 1.0, high_open=True)
+
+
+def test_check_bool() -> None:
+    assert check_bool("flag", np.bool_(True)) is True
+    for bad in ("no", 0, 1, None):
+        with pytest.raises(TypeError, match=rf"flag must be True or False, got {bad!r}"):
+            check_bool("flag", bad)
+
+
+def test_check_range() -> None:
+    assert check_range("r", [1, 2], 0.0, 3.0) == (1.0, 2.0)
+    assert check_range("r", np.array([1.0, 1.0]), 0.0, 3.0) == (1.0, 1.0)
+    for bad in ("12", 3.0, (1.0,), (1.0, 2.0, 3.0), np.zeros((2, 1))):
+        with pytest.raises(TypeError, match=r"r must be a pair \(low, high\) of numbers"):
+            check_range("r", bad, 0.0, 3.0)
+    with pytest.raises(ValueError, match=r"r\[1\] must be in \[0, 3\], got 4"):
+        check_range("r", (1, 4), 0.0, 3.0)
+    with pytest.raises(ValueError, match=r"r must satisfy low <= high, got \(2, 1\)"):
+        check_range("r", (2, 1), 0.0, 3.0)
+
+
+def test_check_choice() -> None:
+    assert check_choice("mode", "a", ("a", "b")) == "a"
+    assert check_choice("dt", np.float64(0.005), (0.0025, 0.005)) == 0.005
+    for bad in ("c", True, None, np.array(["a"])):
+        with pytest.raises(ValueError, match=r"mode must be one of \('a', 'b'\), got"):
+            check_choice("mode", bad, ("a", "b"))
+    with pytest.raises(ValueError, match=r"n must be one of \(1, 2\), got True"):
+        check_choice("n", True, (1, 2))  # True == 1, but a bool is not a choice of numbers
