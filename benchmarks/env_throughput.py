@@ -8,13 +8,14 @@ Measured side by side in one run, one process (one core) unless stated:
    (replaying the same seeded episodes with ``mj_step`` timed), so
    ``env time / raw physics time`` is the whole cost of gait, camera, tracking and API.
 3. The ray-cast camera against MuJoCo's segmentation rendering of the same frames
-   (needs an OpenGL context: set ``MUJOCO_GL=egl``; skipped with a note if none).
+   (needs an OpenGL context; without a display the env picks ``MUJOCO_GL=egl``;
+   skipped with a note if none).
 4. Throughput of 2 envs in an async vector env against 1.
 
 Targets: env <= 1.15x raw physics; ray cast >= 5x faster than the segmentation render;
 2 async envs >= 1.7x one on 2 cores.
 
-    MUJOCO_GL=egl python benchmarks/env_throughput.py
+    python benchmarks/env_throughput.py
 """
 
 from __future__ import annotations
@@ -30,6 +31,8 @@ import mujoco
 import numpy as np
 
 import envs
+from envs import constants as C
+from envs import spec
 from envs.scripted import greedy_policy
 
 Policy = Callable[[np.ndarray, np.random.Generator], int]
@@ -42,7 +45,7 @@ def chase(observation: np.ndarray, rng: np.random.Generator) -> int:
 
 def random_commands(observation: np.ndarray, rng: np.random.Generator) -> int:
     """Uniformly random commands."""
-    return int(rng.integers(5))
+    return int(rng.integers(spec.N_COMMANDS))
 
 
 def run(env: gym.Env, policy: Policy, commands: int, seed: int) -> int:
@@ -62,7 +65,7 @@ def time_env_and_physics(policy: Policy, commands: int, seed: int) -> tuple[floa
     The instrumented run times every ``mj_step`` call inside the env while timing the whole
     loop, so the ratio compares the two under the same machine load.
     """
-    env = gym.make(envs.ENV_ID)
+    env = gym.make(spec.ENV_ID)
     run(env, policy, 20, seed)  # warm up
     start = time.perf_counter()
     run(env, policy, commands, seed)
@@ -98,7 +101,7 @@ def time_camera(frames: int, seed: int) -> tuple[float, float | None]:
         env.reset(
             seed=index, options={"ball_xy": distance * np.array([np.cos(bearing), np.sin(bearing)])}
         )
-        env.step(int(rng.integers(5)))
+        env.step(int(rng.integers(spec.N_COMMANDS)))
         states.append((env.data.qpos.copy(), env.data.mocap_pos.copy()))
     data = env.data
 
@@ -114,7 +117,8 @@ def time_camera(frames: int, seed: int) -> tuple[float, float | None]:
         env.head.camera.observe(data)
         cast += time.perf_counter() - begin
     try:
-        renderer = mujoco.Renderer(env.model, height=60, width=88)
+        camera = env.head.camera
+        renderer = mujoco.Renderer(env.model, height=camera.height, width=camera.width)
     except Exception as error:  # no OpenGL context on this machine
         print(f"  (segmentation render skipped: {error})")
         return cast / frames, None
@@ -123,7 +127,7 @@ def time_camera(frames: int, seed: int) -> tuple[float, float | None]:
     for state in states:
         load(state)
         begin = time.perf_counter()
-        renderer.update_scene(data, camera="head_camera")
+        renderer.update_scene(data, camera=C.HEAD_CAMERA)
         seg = renderer.render()
         int((seg[..., 0] == env.head.camera.ball_geom).sum())
         render += time.perf_counter() - begin
@@ -133,15 +137,15 @@ def time_camera(frames: int, seed: int) -> tuple[float, float | None]:
 
 def time_vector(num_envs: int, commands: int, seed: int) -> float:
     """Commands per second (all envs together) of an async vector env."""
-    vec = gym.make_vec(envs.ENV_ID, num_envs=num_envs, vectorization_mode="async")
+    vec = gym.make_vec(spec.ENV_ID, num_envs=num_envs, vectorization_mode="async")
     vec.reset(seed=seed)
     rng = np.random.default_rng(seed)
     for _ in range(10):
-        vec.step(rng.integers(5, size=num_envs))
+        vec.step(rng.integers(spec.N_COMMANDS, size=num_envs))
     steps = commands // num_envs
     start = time.perf_counter()
     for _ in range(steps):
-        vec.step(rng.integers(5, size=num_envs))
+        vec.step(rng.integers(spec.N_COMMANDS, size=num_envs))
     elapsed = time.perf_counter() - start
     vec.close()
     return steps * num_envs / elapsed

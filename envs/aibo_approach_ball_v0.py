@@ -97,16 +97,20 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
     When the ball is out of sight the head holds its last angles, so `theta` keeps saying
     where the ball was last seen; `d` is then 0. The pixel count is exact for the simulated
     pinhole camera (one ray through each pixel centre, occlusion by the robot's own legs
-    and by obstacles included) and needs no OpenGL.
+    and by obstacles included) and needs no OpenGL. The image size is the head camera's
+    `resolution` in the model (`assets/aibo.xml`); a scene with another resolution gets
+    the matching upper bound of `d` and reward scale (`goal_ball_pixels` must then fit).
 
     ## Rewards
 
-    $r = d / (88 \cdot 60)$ after each command, 0 when the ball is not visible: the paper's
-    reward. `info["reward_ball_size"]` holds it. With `episode_ending="absorbing"` the step
-    that reaches the ball also earns `info["reward_terminal_bonus"]`
-    $= \frac{d/5280}{1-\gamma} - d/5280$, so that the whole reward of that step,
-    $\frac{d/5280}{1-\gamma}$, is what staying at the ball for ever would pay. The reward
-    is the sum of the two terms.
+    $r = d / N$ after each command, with $N = 88 \cdot 60 = 5280$ the image's pixels; 0 when
+    the ball is not visible: the paper's reward. `info["reward_ball_size"]` holds it. With
+    `episode_ending="absorbing"` the step that reaches the ball also earns
+    `info["reward_terminal_bonus"]` $= \frac{d/N}{1-\gamma} - d/N$, so that the whole
+    reward of that step, $\frac{d/N}{1-\gamma}$, is what staying at the ball for ever
+    would pay. The reward is the sum of the two terms. The env's `task`
+    (:class:`envs.task.BallApproachTask`) computes both; its table
+    :data:`envs.task.ENDING_RULES` says what each episode ending does.
 
     ## Starting State
 
@@ -115,7 +119,8 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
     uniformly from `ball_distance_range` and a bearing from `ball_bearing_range` (default
     0.5-3 m, any bearing, so it often starts out of sight). Optional obstacles: the first
     between the robot and the ball, the others anywhere. With `randomize_dynamics`, foot
-    friction ~ U(0.4, 1.2), torso mass x U(0.8, 1.2) and leg servo gains x U(0.7, 1.3).
+    friction ~ U(0.4, 1.2), torso mass x U(0.8, 1.2) and leg servo gains x U(0.7, 1.3)
+    (`envs.constants.FOOT_FRICTION_RANGE` and its neighbours).
 
     ## Episode End
 
@@ -138,6 +143,15 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
     ### Truncation
     By the `TimeLimit` that `gym.make` adds: 200 commands by default.
 
+    ### After the end
+    `step()` after a step that returned `terminated=True` (or before the first `reset()`)
+    raises `ResetNeededError` (a `gymnasium.error.ResetNeeded` and a `RuntimeError`)
+    until `reset()`: a terminated episode has no next state, and stepping on would pay
+    the terminal reward again. Gymnasium's vector envs and Stable-Baselines3 reset for
+    you. Truncation is not termination: the state after it is a valid state of the same
+    episode, so stepping on simply continues it (the `TimeLimit` keeps reporting
+    `truncated=True`); call `reset()` to start a new episode.
+
     ## Arguments
 
     | Parameter | Type | Default | Description |
@@ -155,9 +169,26 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
     | `randomize_dynamics` | bool | `False` | Draw friction, torso mass and servo gains at each reset. |
     | `fall_tilt` | float | `0.7` | Torso tilt (rad) beyond which the robot has fallen. |
     | `healthy_height_range` | (float, float) | `(0.06, 0.2)` | Torso height (m) outside which the robot has fallen. |
-    | `render_mode` | str or None | `None` | `"rgb_array"` or `"human"`. |
+    | `render_mode` | str or None | `None` | `"rgb_array"` or `"human"` (needs a display), see Rendering. |
     | `render_camera` | str | `"side_by_side"` | `"overview"`, `"field"`, `"robot"` or `"side_by_side"` (overview and robot's eye). |
-    | `width`, `height` | int | `480`, `360` | Size of the rendered overview frame. |
+    | `width`, `height` | int | `480`, `360` | Size of the rendered overview frame (16-1280 x 16-960). |
+
+    Every argument is checked strictly (:mod:`envs.validation`): a count must be an
+    integer (not 1.5, not `True`), a flag a bool (not `"no"`), a range a pair of numbers
+    (not a string); a wrong type raises `TypeError`, a wrong value `ValueError`, each
+    naming the parameter, the value and what is allowed.
+
+    ## Rendering
+
+    `rgb_array` renders with MuJoCo's OpenGL renderer; the robot's own view is scaled by
+    nearest pixel to `height` rows (down, for heights below 60). On a Linux machine
+    without a display, `import envs` sets `MUJOCO_GL` to `egl` (else `osmesa`) when it is
+    unset, so this works headless; if no OpenGL context can be made, `render()` raises a
+    `RuntimeError` naming `MUJOCO_GL=egl`. `human` opens MuJoCo's viewer and needs a
+    display: without one the constructor raises a `RuntimeError` suggesting `rgb_array`
+    (before anything touches GLFW, which would end the process). An instance's
+    `metadata["render_modes"]` lists the modes usable on this machine, so Gymnasium's
+    `check_env` passes headless.
 
     ## Version History
     - v0: initial release.

@@ -5,10 +5,11 @@ re-declaring them, so a sixth command, another image size or another episode len
 is a change in one place. This module imports neither MuJoCo nor Gymnasium: reading
 the contract costs nothing.
 
-The physical model (``assets/aibo.xml``) is the source of truth for the camera; the
-env checks at construction that the model agrees with :data:`CAMERA_WIDTH` and
-:data:`CAMERA_HEIGHT` (a scene with another resolution gets matching observation
-bounds through :func:`observation_high`).
+The physical model (``assets/aibo.xml``) is the source of truth for the camera: the
+env reads the head camera's resolution from the model, so a scene with another
+resolution gets matching observation bounds (through :func:`observation_high`) and
+reward scale. :data:`CAMERA_WIDTH` and :data:`CAMERA_HEIGHT` are the shipped model's
+(a test checks that they agree) for packages that must know them without MuJoCo.
 """
 
 from __future__ import annotations

@@ -9,7 +9,7 @@ import argparse
 
 import gymnasium as gym
 
-import envs  # noqa: F401  (registers AiboApproachBall-v0)
+from envs.spec import ENV_ID  # importing envs registers AiboApproachBall-v0
 
 
 def main() -> None:
@@ -18,7 +18,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of the first reset")
     args = parser.parse_args()
 
-    env = gym.make("AiboApproachBall-v0")
+    env = gym.make(ENV_ID)
     env.action_space.seed(args.seed)
     observation, info = env.reset(seed=args.seed)
     total = 0.0

@@ -1,27 +1,26 @@
 """Record an episode as a video: the overview camera and the robot's own 88 x 60 view.
 
 Frames are taken every few 10 ms control ticks (``env.tick_callback``), so the trot,
-the turns and the head tracking the ball are visible. Needs an OpenGL context
-(``MUJOCO_GL=egl`` works headless) and imageio (``pip install .[video]``).
+the turns and the head tracking the ball are visible. Needs an OpenGL context (on a
+machine without a display the env picks ``MUJOCO_GL=egl`` itself) and imageio
+(``pip install .[video]``).
 
-    MUJOCO_GL=egl python examples/record_video.py --output runs/episode.mp4 --seed 3
+    python examples/record_video.py --output runs/episode.mp4 --seed 3
 """
 
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 
 import gymnasium as gym
 import imageio.v2 as imageio
 import numpy as np
 
-import envs  # noqa: F401  (registers AiboApproachBall-v0)
-from envs import AiboApproachBallEnv
+from envs import AiboApproachBallEnv, spec
+from envs.constants import CONTROL_PERIOD
+from envs.files import atomic_path
 from envs.scripted import greedy_policy
-
-TICK_SECONDS = 0.01
 
 
 def main() -> None:
@@ -40,10 +39,10 @@ def main() -> None:
     if not 1 <= args.fps <= 100:
         parser.error(f"--fps must be in 1..100, got {args.fps}")
 
-    env = gym.make("AiboApproachBall-v0", render_mode="rgb_array", render_camera="side_by_side",
+    env = gym.make(spec.ENV_ID, render_mode="rgb_array", render_camera="side_by_side",
                    width=args.width, height=args.height)  # fmt: skip
     base: AiboApproachBallEnv = env.unwrapped  # type: ignore[assignment]
-    every = max(1, round(1.0 / (args.fps * TICK_SECONDS)))
+    every = max(1, round(1.0 / (args.fps * CONTROL_PERIOD)))
     frames: list[np.ndarray] = []
     base.tick_callback = lambda e, tick: frames.append(e.render()) if tick % every == 0 else None
     observation, info = env.reset(seed=args.seed)
@@ -56,13 +55,11 @@ def main() -> None:
         frames.append(frames[-1])
     env.close()
 
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    partial = args.output.with_name(f".{args.output.stem}.partial{args.output.suffix}")
-    if args.output.suffix == ".gif":
-        imageio.mimsave(partial, frames, duration=1000 / args.fps, loop=0)
-    else:
-        imageio.mimsave(partial, frames, fps=args.fps, macro_block_size=8)
-    os.replace(partial, args.output)
+    with atomic_path(args.output) as partial:  # a killed run leaves no half-written video
+        if args.output.suffix == ".gif":
+            imageio.mimsave(partial, frames, duration=1000 / args.fps, loop=0)
+        else:
+            imageio.mimsave(partial, frames, fps=args.fps, macro_block_size=8)
     print(f"wrote {args.output} ({len(frames)} frames, {info['commands']} commands, "
           f"success={info['is_success']})")  # fmt: skip
 

@@ -15,9 +15,8 @@ import argparse
 import gymnasium as gym
 import numpy as np
 
-import envs  # noqa: F401  (registers AiboApproachBall-v0)
-from envs.constants import COMMAND_NAMES
 from envs.scripted import greedy_policy
+from envs.spec import COMMAND_NAMES, ENV_ID
 
 
 def main() -> None:
@@ -26,7 +25,7 @@ def main() -> None:
     parser.add_argument("--quiet", action="store_true", help="print only the summary")
     args = parser.parse_args()
 
-    env = gym.make("AiboApproachBall-v0")
+    env = gym.make(ENV_ID)
     observation, info = env.reset(seed=args.seed)
     print(f"ball {info['ball_distance']:.2f} m away at bearing "
           f"{np.degrees(info['ball_bearing']):+.0f} deg; visible: {info['ball_visible']}")  # fmt: skip

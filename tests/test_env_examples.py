@@ -44,7 +44,7 @@ def test_record_video_writes_a_gif(tmp_path: Path) -> None:
     frames = imageio.mimread(target)
     assert len(frames) >= 4 and frames[0].shape[:2] == (120, 160 + 176)
     assert any((a != b).any() for a, b in zip(frames, frames[1:]))  # the robot moved
-    assert not list(tmp_path.glob(".clip.partial*"))  # written atomically
+    assert not list(tmp_path.glob(".clip*"))  # written atomically, no temporary left
 
 
 def test_record_video_rejects_a_bad_suffix(tmp_path: Path) -> None:
