@@ -46,6 +46,16 @@
       </default>
       <default class="visual">
         <geom contype="0" conaffinity="0" group="2" density="0"/>
+        <!-- Leg geometry, so that the four leg blocks differ only by names. -->
+        <default class="thigh_visual">
+          <geom type="capsule" fromto="0 0 0 0 0 -0.07" size="0.013"/>
+        </default>
+        <default class="shin_visual">
+          <geom type="capsule" fromto="0 0 0 0 0 -0.07" size="0.01"/>
+        </default>
+        <default class="foot_visual">
+          <geom type="sphere" size="0.012" pos="0 0 -0.07" material="aibo_dark"/>
+        </default>
       </default>
       <!-- Contact bits: 2 = touches the floor (feet, torso, head), 4 = touches only the
            ball, walls and obstacles (thighs, shins: they reach the floor only in a fall). -->
@@ -53,9 +63,16 @@
         <geom contype="2" conaffinity="0" group="3" density="0" friction="1.0 0.005 0.0001"/>
         <default class="limb">
           <geom type="capsule" contype="4"/>
+          <default class="thigh_collision">
+            <geom fromto="0 0 -0.01 0 0 -0.06" size="0.012"/>
+          </default>
+          <default class="shin_collision">
+            <geom fromto="0 0 -0.01 0 0 -0.055" size="0.009"/>
+          </default>
         </default>
         <default class="foot">
-          <geom type="sphere" size="0.012" condim="3" priority="1" friction="1.0 0.005 0.0001"/>
+          <geom type="sphere" size="0.012" pos="0 0 -0.07" condim="3" priority="1"/>
+          <site pos="0 0 -0.07" size="0.005"/>
         </default>
       </default>
     </default>
@@ -106,16 +123,16 @@
         <body name="FL_thigh">
           <joint name="FL_hip" class="hip"/>
           <inertial pos="0 0 -0.035" mass="0.05" diaginertia="2.3e-5 2.3e-5 3e-6"/>
-          <geom name="FL_thigh_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.07" size="0.013"/>
-          <geom name="FL_thigh_collision" class="limb" fromto="0 0 -0.01 0 0 -0.06" size="0.012"/>
+          <geom name="FL_thigh_visual" class="thigh_visual"/>
+          <geom name="FL_thigh_collision" class="thigh_collision"/>
           <body name="FL_shin" pos="0 0 -0.07">
             <joint name="FL_knee" class="front_knee"/>
             <inertial pos="0 0 -0.04" mass="0.04" diaginertia="2e-5 2e-5 2e-6"/>
-            <geom name="FL_shin_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.07" size="0.01"/>
-            <geom name="FL_shin_collision" class="limb" fromto="0 0 -0.01 0 0 -0.055" size="0.009"/>
-            <geom name="FL_foot_visual" class="visual" type="sphere" size="0.012" pos="0 0 -0.07" material="aibo_dark"/>
-            <geom name="FL_foot" class="foot" pos="0 0 -0.07"/>
-            <site name="FL_foot_site" pos="0 0 -0.07" size="0.005"/>
+            <geom name="FL_shin_visual" class="shin_visual"/>
+            <geom name="FL_shin_collision" class="shin_collision"/>
+            <geom name="FL_foot_visual" class="foot_visual"/>
+            <geom name="FL_foot" class="foot"/>
+            <site name="FL_foot_site" class="foot"/>
           </body>
         </body>
       </body>
@@ -125,16 +142,16 @@
         <body name="FR_thigh">
           <joint name="FR_hip" class="hip"/>
           <inertial pos="0 0 -0.035" mass="0.05" diaginertia="2.3e-5 2.3e-5 3e-6"/>
-          <geom name="FR_thigh_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.07" size="0.013"/>
-          <geom name="FR_thigh_collision" class="limb" fromto="0 0 -0.01 0 0 -0.06" size="0.012"/>
+          <geom name="FR_thigh_visual" class="thigh_visual"/>
+          <geom name="FR_thigh_collision" class="thigh_collision"/>
           <body name="FR_shin" pos="0 0 -0.07">
             <joint name="FR_knee" class="front_knee"/>
             <inertial pos="0 0 -0.04" mass="0.04" diaginertia="2e-5 2e-5 2e-6"/>
-            <geom name="FR_shin_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.07" size="0.01"/>
-            <geom name="FR_shin_collision" class="limb" fromto="0 0 -0.01 0 0 -0.055" size="0.009"/>
-            <geom name="FR_foot_visual" class="visual" type="sphere" size="0.012" pos="0 0 -0.07" material="aibo_dark"/>
-            <geom name="FR_foot" class="foot" pos="0 0 -0.07"/>
-            <site name="FR_foot_site" pos="0 0 -0.07" size="0.005"/>
+            <geom name="FR_shin_visual" class="shin_visual"/>
+            <geom name="FR_shin_collision" class="shin_collision"/>
+            <geom name="FR_foot_visual" class="foot_visual"/>
+            <geom name="FR_foot" class="foot"/>
+            <site name="FR_foot_site" class="foot"/>
           </body>
         </body>
       </body>
@@ -144,16 +161,16 @@
         <body name="RL_thigh">
           <joint name="RL_hip" class="hip"/>
           <inertial pos="0 0 -0.035" mass="0.05" diaginertia="2.3e-5 2.3e-5 3e-6"/>
-          <geom name="RL_thigh_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.07" size="0.013"/>
-          <geom name="RL_thigh_collision" class="limb" fromto="0 0 -0.01 0 0 -0.06" size="0.012"/>
+          <geom name="RL_thigh_visual" class="thigh_visual"/>
+          <geom name="RL_thigh_collision" class="thigh_collision"/>
           <body name="RL_shin" pos="0 0 -0.07">
             <joint name="RL_knee" class="rear_knee"/>
             <inertial pos="0 0 -0.04" mass="0.04" diaginertia="2e-5 2e-5 2e-6"/>
-            <geom name="RL_shin_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.07" size="0.01"/>
-            <geom name="RL_shin_collision" class="limb" fromto="0 0 -0.01 0 0 -0.055" size="0.009"/>
-            <geom name="RL_foot_visual" class="visual" type="sphere" size="0.012" pos="0 0 -0.07" material="aibo_dark"/>
-            <geom name="RL_foot" class="foot" pos="0 0 -0.07"/>
-            <site name="RL_foot_site" pos="0 0 -0.07" size="0.005"/>
+            <geom name="RL_shin_visual" class="shin_visual"/>
+            <geom name="RL_shin_collision" class="shin_collision"/>
+            <geom name="RL_foot_visual" class="foot_visual"/>
+            <geom name="RL_foot" class="foot"/>
+            <site name="RL_foot_site" class="foot"/>
           </body>
         </body>
       </body>
@@ -163,16 +180,16 @@
         <body name="RR_thigh">
           <joint name="RR_hip" class="hip"/>
           <inertial pos="0 0 -0.035" mass="0.05" diaginertia="2.3e-5 2.3e-5 3e-6"/>
-          <geom name="RR_thigh_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.07" size="0.013"/>
-          <geom name="RR_thigh_collision" class="limb" fromto="0 0 -0.01 0 0 -0.06" size="0.012"/>
+          <geom name="RR_thigh_visual" class="thigh_visual"/>
+          <geom name="RR_thigh_collision" class="thigh_collision"/>
           <body name="RR_shin" pos="0 0 -0.07">
             <joint name="RR_knee" class="rear_knee"/>
             <inertial pos="0 0 -0.04" mass="0.04" diaginertia="2e-5 2e-5 2e-6"/>
-            <geom name="RR_shin_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.07" size="0.01"/>
-            <geom name="RR_shin_collision" class="limb" fromto="0 0 -0.01 0 0 -0.055" size="0.009"/>
-            <geom name="RR_foot_visual" class="visual" type="sphere" size="0.012" pos="0 0 -0.07" material="aibo_dark"/>
-            <geom name="RR_foot" class="foot" pos="0 0 -0.07"/>
-            <site name="RR_foot_site" pos="0 0 -0.07" size="0.005"/>
+            <geom name="RR_shin_visual" class="shin_visual"/>
+            <geom name="RR_shin_collision" class="shin_collision"/>
+            <geom name="RR_foot_visual" class="foot_visual"/>
+            <geom name="RR_foot" class="foot"/>
+            <site name="RR_foot_site" class="foot"/>
           </body>
         </body>
       </body>

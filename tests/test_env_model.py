@@ -124,3 +124,22 @@ def test_gait_cycle_starts_and_ends_standing() -> None:
         targets = W.plan_step(command, 50)
         np.testing.assert_allclose(targets[-1], W.STAND_ANGLES.ravel())
         np.testing.assert_allclose(targets[0], W.STAND_ANGLES.ravel(), atol=0.02)
+
+
+def test_home_keyframe_is_the_computed_stand(model: mujoco.MjModel) -> None:
+    """scene.xml's literal home pose agrees with walker.STAND_ANGLES (computed by IK)."""
+    key = model.key(C.HOME_KEYFRAME)
+    for name, angle in zip(C.LEG_JOINT_NAMES, W.STAND_ANGLES.ravel()):
+        joint, actuator = model.joint(name), model.actuator(name)
+        assert key.qpos[joint.qposadr[0]] == pytest.approx(angle, abs=1e-4), name
+        assert key.ctrl[actuator.id] == pytest.approx(angle, abs=1e-4), name
+    root = model.joint(C.ROOT_JOINT).qposadr[0]
+    assert key.qpos[root + 2] == pytest.approx(C.STAND_TORSO_HEIGHT, abs=1e-9)
+
+
+def test_parked_obstacles_wait_outside_the_walls(model: mujoco.MjModel) -> None:
+    from envs.arena import Field
+
+    field = Field(model)
+    assert field.parked_xy.shape == (field.max_obstacles, 2)
+    assert np.all(np.abs(field.parked_xy).max(axis=1) > field.half_size + 1.0)
