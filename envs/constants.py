@@ -2,23 +2,12 @@
 
 The physical numbers the env depends on live here, so the model file and the gait agree;
 the task's shared facts (command names and count, pan limit, image size, episode length,
-discount, episode endings) live in :mod:`envs.spec` and are re-exported here only for
-convenience. Lengths in metres, angles in radians, times in seconds.
+discount, episode endings) live in :mod:`envs.spec`. Lengths in metres, angles in radians, times in seconds.
 """
 
 from __future__ import annotations
 
 import numpy as np
-
-from envs.spec import CAMERA_HEIGHT, CAMERA_PIXELS, CAMERA_WIDTH, COMMAND_NAMES, PAN_LIMIT
-
-__all__ = [
-    "CAMERA_HEIGHT",
-    "CAMERA_PIXELS",
-    "CAMERA_WIDTH",
-    "COMMAND_NAMES",
-    "PAN_LIMIT",
-]  # re-exported
 
 # --- Model element names (assets/aibo.xml, assets/scene.xml) --------------------------
 LEGS = ("FL", "FR", "RL", "RR")

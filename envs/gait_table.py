@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 
 from envs import constants as C
 from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
+from envs.spec import COMMAND_NAMES, N_COMMANDS
 
 COMMANDS_PER_EPISODE = 100
 """Random commands between resets (keeps the robot well inside the walls)."""
@@ -49,7 +50,7 @@ class GaitTable:
             "| command | forward m | lateral m | yaw deg | n |",
             "|---|---|---|---|---|",
         ]
-        for name, mean, std, count in zip(C.COMMAND_NAMES, self.mean, self.std, self.counts):
+        for name, mean, std, count in zip(COMMAND_NAMES, self.mean, self.std, self.counts):
             lines.append(
                 f"| {name} | {mean[0]:.3f} +- {std[0]:.3f} | {mean[1]:.3f} +- {std[1]:.3f} "
                 f"| {mean[2]:+.1f} +- {std[2]:.1f} | {count} |"
@@ -69,13 +70,13 @@ def measure_gait(n_commands: int = 2000, seed: int = 0, **env_kwargs: object) ->
         raise ValueError(f"n_commands must be >= 1, got {n_commands}")
     env = AiboApproachBallEnv(episode_ending="continue", **env_kwargs)  # type: ignore[arg-type]
     rng = np.random.default_rng(seed)
-    moves: list[list[list[float]]] = [[] for _ in C.COMMAND_NAMES]
+    moves: list[list[list[float]]] = [[] for _ in COMMAND_NAMES]
     falls, max_tilt = 0, 0.0
     _, info = env.reset(seed=seed, options={"ball_xy": PARKED_BALL_XY})
     for index in range(n_commands):
         if index and index % COMMANDS_PER_EPISODE == 0:
             _, info = env.reset(options={"ball_xy": PARKED_BALL_XY})
-        command = int(rng.integers(len(C.COMMAND_NAMES)))
+        command = int(rng.integers(N_COMMANDS))
         start = info
         _, _, terminated, _, info = env.step(command)
         cos, sin = math.cos(start["yaw"]), math.sin(start["yaw"])
@@ -106,7 +107,7 @@ def fit_commanded_steps(table: GaitTable, commanded: NDArray[np.float64]) -> NDA
     """
     fitted = commanded.copy()
     nominal = C.NOMINAL_DISPLACEMENT
-    for index in range(len(C.COMMAND_NAMES)):
+    for index in range(N_COMMANDS):
         if nominal[index, 0] > 0:
             fitted[index, 0] *= nominal[index, 0] / table.mean[index, 0]
         if nominal[index, 2] != 0:

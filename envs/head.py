@@ -13,6 +13,7 @@ import mujoco
 
 from envs import constants as C
 from envs.camera import BallCamera, BallView, HeadTracker
+from envs.spec import PAN_LIMIT
 
 
 class Head:
@@ -78,7 +79,7 @@ class Head:
 
     def set_targets(self, data: mujoco.MjData, pan: float, tilt: float) -> None:
         """Command the head servos, clipped to the joint ranges."""
-        data.ctrl[self.pan_actuator] = max(-C.PAN_LIMIT, min(C.PAN_LIMIT, pan))
+        data.ctrl[self.pan_actuator] = max(-PAN_LIMIT, min(PAN_LIMIT, pan))
         data.ctrl[self.tilt_actuator] = max(C.TILT_RANGE[0], min(C.TILT_RANGE[1], tilt))
 
     def _update_camera(self, data: mujoco.MjData) -> None:

@@ -13,7 +13,7 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import envs
-from envs import AiboApproachBallEnv
+from envs import AiboApproachBallEnv, spec
 from envs import constants as C
 
 INFO_KEYS = {
@@ -81,7 +81,7 @@ def test_same_seed_same_episode() -> None:
         rng = np.random.default_rng(7)
         out = [(obs.tobytes(), info)]
         for _ in range(25):
-            obs, reward, term, trunc, info = env.step(int(rng.integers(5)))
+            obs, reward, term, trunc, info = env.step(int(rng.integers(spec.N_COMMANDS)))
             out.append((obs.tobytes(), reward, term, trunc, info))
             if term or trunc:
                 break
@@ -105,7 +105,7 @@ def test_reward_is_ball_share_and_sum_of_terms() -> None:
     for episode in range(4):
         env.reset(seed=100 + episode)
         for _ in range(60):
-            obs, reward, term, trunc, info = env.step(int(rng.integers(5)))
+            obs, reward, term, trunc, info = env.step(int(rng.integers(spec.N_COMMANDS)))
             assert reward == pytest.approx(info["reward_ball_size"] + info["reward_terminal_bonus"])
             assert info["reward_ball_size"] == info["ball_pixels"] / 5280
             assert (reward == 0.0) == (not info["ball_visible"])
@@ -123,7 +123,7 @@ def test_observations_stay_in_space_without_nan() -> None:
     rng = np.random.default_rng(1)
     obs, _ = env.reset(seed=5)
     for _ in range(600):
-        obs, reward, term, trunc, info = env.step(int(rng.integers(5)))
+        obs, reward, term, trunc, info = env.step(int(rng.integers(spec.N_COMMANDS)))
         assert space.contains(obs) and np.isfinite(reward)
         assert all(np.isfinite(v) for v in info.values() if isinstance(v, float))
         if term or trunc:
@@ -367,7 +367,7 @@ def test_ball_outside_field_option_rejected() -> None:
 def test_constants_agree_with_model() -> None:
     env = AiboApproachBallEnv()
     assert env.model.jnt_range[env.model.joint(C.HEAD_PAN).id].tolist() == [
-        -C.PAN_LIMIT,
-        C.PAN_LIMIT,
+        -spec.PAN_LIMIT,
+        spec.PAN_LIMIT,
     ]
     assert env.field.half_size == 4.0

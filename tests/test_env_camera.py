@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from assets import ROBOT_XML, SCENE_XML, asset_path
-from envs import AiboApproachBallEnv
+from envs import AiboApproachBallEnv, spec
 
 
 def varied_poses(env: AiboApproachBallEnv, count: int, seed: int):  # noqa: ANN201
@@ -23,7 +23,7 @@ def varied_poses(env: AiboApproachBallEnv, count: int, seed: int):  # noqa: ANN2
             seed=index, options={"ball_xy": distance * np.array([np.cos(bearing), np.sin(bearing)])}
         )
         for _ in range(int(rng.integers(0, 4))):
-            env.step(int(rng.integers(5)))
+            env.step(int(rng.integers(spec.N_COMMANDS)))
         mujoco.mj_kinematics(env.model, env.data)
         mujoco.mj_camlight(env.model, env.data)
         yield env.data

@@ -8,6 +8,7 @@ import pytest
 
 from assets import ROBOT_XML, SCENE_XML, asset_path
 from envs import constants as C
+from envs import spec
 from envs import walker as W
 
 
@@ -37,7 +38,7 @@ def test_robot_mass_and_dimensions(model: mujoco.MjModel) -> None:
     assert 0.2 <= data.cam_xpos[camera, 2] <= 0.26  # camera ~0.23 m above the floor
     for leg in C.LEGS:  # feet rest on the floor in the home pose
         assert data.site(f"{leg}_foot_site").xpos[2] == pytest.approx(C.FOOT_RADIUS, abs=1e-4)
-    assert model.cam_resolution[camera].tolist() == [C.CAMERA_WIDTH, C.CAMERA_HEIGHT]
+    assert model.cam_resolution[camera].tolist() == [spec.CAMERA_WIDTH, spec.CAMERA_HEIGHT]
 
 
 def test_named_joints_and_actuators(model: mujoco.MjModel) -> None:
