@@ -222,12 +222,12 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
             physics_timestep, randomize_dynamics, fall_tilt, healthy_height_range,
             render_mode, render_camera, width, height,
         )  # fmt: skip
-        # Every argument is checked before anything is built. goal_ball_pixels and
-        # num_obstacles are bounded by the model (camera pixels, obstacle bodies), so the
-        # task and the field check them once it is loaded.
+        # Every argument is checked (envs.validation) before the model is loaded, except
+        # those bounded by the model: the task checks goal_ball_pixels (at most the
+        # camera's pixels), gamma and episode_ending; num_obstacles is checked against the
+        # scene's obstacle bodies.
         if not isinstance(xml_file, (str, PathLike)):
             raise TypeError(f"xml_file must be a model name or a path, got {xml_file!r}")
-        check_choice("episode_ending", episode_ending, EPISODE_ENDINGS)
         self._ball_distance_range = check_range(
             "ball_distance_range", ball_distance_range, 0.2, 3.5
         )

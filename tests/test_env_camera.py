@@ -125,3 +125,25 @@ def test_camera_resolution_comes_from_the_model(small_camera_scene: Path) -> Non
         assert reward == small_info["reward_ball_size"] == small_obs[1] / pixels
         ratios.append(shipped_obs[1] / small_obs[1])  # same scene, a quarter of the pixels
     np.testing.assert_allclose(ratios, 4.0, rtol=0.15)
+
+
+def test_head_reaims_only_while_locked_on_the_ball() -> None:
+    env = AiboApproachBallEnv()
+    head, data = env.head, env.data
+    _, info = env.reset(seed=0, options={"ball_xy": (1.0, 0.3)})
+    assert info["ball_visible"] and head.locked
+    data.ctrl[head.pan_actuator] = 0.0  # knock the pan target off the ball
+    head.reaim(data)  # projection alone re-centres it
+    assert data.ctrl[head.pan_actuator] == pytest.approx(info["ball_bearing"], abs=0.1)
+    # Hidden behind an obstacle: in the image by projection, but not seen, so not locked.
+    hidden = AiboApproachBallEnv(num_obstacles=1)
+    head, data = hidden.head, hidden.data
+    for seed in range(20):
+        _, info = hidden.reset(seed=seed, options={"ball_xy": (2.0, 0.0)})
+        if not info["ball_visible"] and head.camera.locate(data) is not None:
+            break
+    assert not info["ball_visible"] and not head.locked
+    data.ctrl[head.pan_actuator] = 0.3
+    before = data.ctrl.copy()
+    head.reaim(data)
+    np.testing.assert_array_equal(data.ctrl, before)  # holds its angles
