@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -11,10 +12,11 @@ import pytest
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
-def run_example(name: str, *args: str, cwd: Path) -> str:
+def run_example(name: str, *args: str, cwd: Path, unset: tuple[str, ...] = ()) -> str:
+    environ = {k: v for k, v in os.environ.items() if k not in unset}
     result = subprocess.run(
         [sys.executable, str(EXAMPLES / name), *args],
-        capture_output=True, text=True, cwd=cwd, timeout=300,
+        capture_output=True, text=True, cwd=cwd, timeout=300, env=environ,
     )  # fmt: skip
     assert result.returncode == 0, result.stderr
     return result.stdout
@@ -34,9 +36,11 @@ def test_scripted_demo_reaches_the_ball(tmp_path: Path) -> None:
 @pytest.mark.render
 def test_record_video_writes_a_gif(tmp_path: Path) -> None:
     target = tmp_path / "clip.gif"
+    # As documented: no MUJOCO_GL and no display needed (the env picks a headless GL).
     out = run_example(
         "record_video.py", "--output", str(target), "--max-commands", "2", "--fps", "4",
         "--width", "160", "--height", "120", cwd=tmp_path,
+        unset=("MUJOCO_GL", "DISPLAY", "WAYLAND_DISPLAY"),
     )  # fmt: skip
     assert "wrote" in out and target.stat().st_size > 1000
     import imageio.v2 as imageio
