@@ -35,6 +35,10 @@ def run_python(
 
 
 HEADLESS = ("DISPLAY", "WAYLAND_DISPLAY")
+"""Unset in a subprocess, these make a Linux machine headless."""
+linux_only = pytest.mark.skipif(
+    not sys.platform.startswith("linux"), reason="a display is DISPLAY/WAYLAND_DISPLAY on Linux"
+)
 
 
 # -- stepping after the end ------------------------------------------------------------
@@ -105,6 +109,7 @@ def test_display_detection() -> None:
     assert display_unavailable_reason({}, "darwin") is None
 
 
+@linux_only
 @pytest.mark.parametrize(
     ("environ", "expected"),
     [({"MUJOCO_GL": "glfw"}, "'glfw'"), ({"MUJOCO_GL": ""}, "''"), ({"DISPLAY": ":0"}, "None")],
@@ -119,6 +124,8 @@ def test_a_chosen_backend_or_a_display_is_left_alone(environ: dict, expected: st
     assert result.stdout.split() == [expected, "False"]  # import envs needs no MuJoCo
 
 
+@linux_only
+@pytest.mark.render  # needs libEGL, as MUJOCO_GL=egl does
 def test_headless_choice_prefers_egl() -> None:
     environ: dict[str, str] = {}
     chosen = choose_headless_gl(environ, "linux", mujoco_imported=False)
@@ -127,6 +134,7 @@ def test_headless_choice_prefers_egl() -> None:
     assert choose_headless_gl({}, "win32", mujoco_imported=False) is None
 
 
+@linux_only
 def test_human_mode_without_a_display_is_a_python_error() -> None:
     result = run_python(
         """
@@ -144,6 +152,7 @@ def test_human_mode_without_a_display_is_a_python_error() -> None:
     assert "render_mode='rgb_array'" in result.stdout
 
 
+@linux_only
 @pytest.mark.render
 def test_gymnasium_check_env_with_default_arguments_passes_headless() -> None:
     result = run_python(
@@ -161,6 +170,7 @@ def test_gymnasium_check_env_with_default_arguments_passes_headless() -> None:
     assert "render modes here: ['rgb_array']" in result.stdout
 
 
+@linux_only
 @pytest.mark.render
 def test_rgb_array_without_mujoco_gl_picks_a_headless_backend() -> None:
     result = run_python(
@@ -180,6 +190,7 @@ def test_rgb_array_without_mujoco_gl_picks_a_headless_backend() -> None:
     assert backend in ("egl", "osmesa") and " ".join(rest) == "(120, 240, 3) 1"
 
 
+@linux_only
 def test_rgb_array_without_a_context_names_mujoco_gl() -> None:
     # MuJoCo imported first, so its default (GLFW) back-end is fixed before envs can help.
     result = run_python(
