@@ -8,6 +8,7 @@ import pytest
 
 from assets import ROBOT_XML, SCENE_XML, asset_path
 from envs import constants as C
+from envs import spec
 from envs import walker as W
 
 
@@ -37,7 +38,7 @@ def test_robot_mass_and_dimensions(model: mujoco.MjModel) -> None:
     assert 0.2 <= data.cam_xpos[camera, 2] <= 0.26  # camera ~0.23 m above the floor
     for leg in C.LEGS:  # feet rest on the floor in the home pose
         assert data.site(f"{leg}_foot_site").xpos[2] == pytest.approx(C.FOOT_RADIUS, abs=1e-4)
-    assert model.cam_resolution[camera].tolist() == [C.CAMERA_WIDTH, C.CAMERA_HEIGHT]
+    assert model.cam_resolution[camera].tolist() == [spec.CAMERA_WIDTH, spec.CAMERA_HEIGHT]
 
 
 def test_named_joints_and_actuators(model: mujoco.MjModel) -> None:
@@ -124,3 +125,22 @@ def test_gait_cycle_starts_and_ends_standing() -> None:
         targets = W.plan_step(command, 50)
         np.testing.assert_allclose(targets[-1], W.STAND_ANGLES.ravel())
         np.testing.assert_allclose(targets[0], W.STAND_ANGLES.ravel(), atol=0.02)
+
+
+def test_home_keyframe_is_the_computed_stand(model: mujoco.MjModel) -> None:
+    """scene.xml's literal home pose agrees with walker.STAND_ANGLES (computed by IK)."""
+    key = model.key(C.HOME_KEYFRAME)
+    for name, angle in zip(C.LEG_JOINT_NAMES, W.STAND_ANGLES.ravel()):
+        joint, actuator = model.joint(name), model.actuator(name)
+        assert key.qpos[joint.qposadr[0]] == pytest.approx(angle, abs=1e-4), name
+        assert key.ctrl[actuator.id] == pytest.approx(angle, abs=1e-4), name
+    root = model.joint(C.ROOT_JOINT).qposadr[0]
+    assert key.qpos[root + 2] == pytest.approx(C.STAND_TORSO_HEIGHT, abs=1e-9)
+
+
+def test_parked_obstacles_wait_outside_the_walls(model: mujoco.MjModel) -> None:
+    from envs.arena import Field
+
+    field = Field(model)
+    assert field.parked_xy.shape == (field.max_obstacles, 2)
+    assert np.all(np.abs(field.parked_xy).max(axis=1) > field.half_size + 1.0)
