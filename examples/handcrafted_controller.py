@@ -16,9 +16,8 @@ import gymnasium as gym
 import numpy as np
 
 import envs  # noqa: F401  (registers AiboApproachBall-v0)
+from envs.spec import ENV_ID
 from fuzzy_agent import handcrafted_actor
-
-ENV_ID = "AiboApproachBall-v0"
 
 
 def main() -> None:

@@ -8,24 +8,26 @@ partitions of unity (:mod:`~fuzzy_agent.variables`), a rule table
 (:mod:`~fuzzy_agent.handcrafted`), JSON/FLL files (:mod:`~fuzzy_agent.io`) and
 figure-6 style plots (:mod:`~fuzzy_agent.plots`, imported on demand because it
 needs matplotlib). The learner: TD(lambda) critic learning (:mod:`~fuzzy_agent.td`,
-equations 5-9), the genetic algorithm (:mod:`~fuzzy_agent.genetic`) and the AHC
-procedure with its config, checkpoints and logs (:mod:`~fuzzy_agent.learner`;
-command line ``python -m fuzzy_agent``, see docs/learner.md).
+equations 5-9), the genetic algorithm (:mod:`~fuzzy_agent.genetic`), the optimisers
+behind one ask/tell interface (:mod:`~fuzzy_agent.optimizers`: the GA and CMA-ES), the
+AHC procedure with its config, checkpoints and logs (:mod:`~fuzzy_agent.learner`;
+command line ``python -m fuzzy_agent``, see docs/learner.md) and actors as policies
+(:mod:`~fuzzy_agent.policy`).
 """
 
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
-from fuzzy_agent.handcrafted import Command, handcrafted_actor, handcrafted_inputs
-from fuzzy_agent.io import load, load_actor, load_critic, save, save_fll, to_fll
-from fuzzy_agent.learner import (
-    LearnerConfig,
-    TrainResult,
-    as_policy,
+from fuzzy_agent.handcrafted import (
+    Command,
+    handcrafted_actor,
     handcrafted_critic,
-    load_policy,
-    train,
+    handcrafted_inputs,
 )
+from fuzzy_agent.io import load, load_actor, load_critic, save, save_fll, to_fll
+from fuzzy_agent.learner import LearnerConfig, TrainResult, train
+from fuzzy_agent.optimizers import CMAESOptimizer, GeneticOptimizer, Optimizer
 from fuzzy_agent.outputs import SingletonOutput
+from fuzzy_agent.policy import as_policy, load_policy
 from fuzzy_agent.rules import RuleTable
 from fuzzy_agent.td import TDLearner
 from fuzzy_agent.terms import Trapezoid, trapezoid
@@ -42,11 +44,14 @@ from fuzzy_agent.variables import (
 
 __all__ = [
     "MIN_OVERLAP_FRACTION",
+    "CMAESOptimizer",
     "Command",
     "FuzzyActor",
     "FuzzyCritic",
+    "GeneticOptimizer",
     "InputVariable",
     "LearnerConfig",
+    "Optimizer",
     "RuleTable",
     "SingletonOutput",
     "TDLearner",

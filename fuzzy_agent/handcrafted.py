@@ -2,11 +2,13 @@ r"""The handcrafted approach-the-ball controller (the paper's starting point).
 
 **Inputs and signs.** State ``[theta, d]`` as the env observes it:
 
-- ``theta``: head pan angle in radians on :math:`[-1.6, 1.6]`; positive means
+- ``theta``: head pan angle in radians on :math:`[-1.6, 1.6]`
+  (``envs.spec.PAN_LIMIT``); positive means
   the ball is to the robot's *left* (counter-clockwise seen from above). When
   the ball is lost the pan angle keeps its last value. Sets, left to right on
   the axis: ``Right`` (negative), ``Zero``, ``Left`` (positive).
-- ``d``: ball size in pixels on :math:`[0, 5280]` (88 x 60 image); ``d = 0``
+- ``d``: ball size in pixels on :math:`[0, 5280]` (88 x 60 image,
+  ``envs.spec.CAMERA_PIXELS``); ``d = 0``
   means not visible. Typical sizes with the head on the ball: ~2000 px at
   0.15-0.3 m, ~400 at 0.3-0.5 m, ~110 at 0.5-1 m, ~19 at 1-2 m, ~7 at 2-3 m.
   Sets: ``Small`` (the ball is not visible: a triangle on ``[0, 3]`` px),
@@ -56,35 +58,50 @@ from __future__ import annotations
 
 from enum import IntEnum
 
+import numpy as np
+
+from envs import spec
 from fuzzy_agent.actor import FuzzyActor
+from fuzzy_agent.critic import FuzzyCritic
 from fuzzy_agent.outputs import SingletonOutput
 from fuzzy_agent.rules import RuleTable
 from fuzzy_agent.variables import InputVariable
 
 
 class Command(IntEnum):
-    """The env's discrete walking commands (action indices)."""
+    """The env's discrete walking commands (action indices, from :mod:`envs.spec`)."""
 
-    FORWARD = 0
-    LEFT_FORWARD = 1
-    RIGHT_FORWARD = 2
-    LEFT_TURN = 3
-    RIGHT_TURN = 4
+    FORWARD = spec.FORWARD
+    LEFT_FORWARD = spec.LEFT_FORWARD
+    RIGHT_FORWARD = spec.RIGHT_FORWARD
+    LEFT_TURN = spec.LEFT_TURN
+    RIGHT_TURN = spec.RIGHT_TURN
 
 
-THETA_RANGE = (-1.6, 1.6)
+THETA_RANGE = (-spec.PAN_LIMIT, spec.PAN_LIMIT)
+"""The pan angle's range (rad): the env's observation bounds."""
 THETA_SETS = ("Right", "Zero", "Left")
 THETA_BREAKPOINTS = (-0.465, -0.005, 0.005, 0.465)
-BALL_SIZE_RANGE = (0.0, 5280.0)
+BALL_SIZE_RANGE = (0.0, float(spec.CAMERA_PIXELS))
+"""The ball size's range (px): 0 to every pixel of the head camera image."""
 BALL_SIZE_SETS = ("Small", "Middle", "Large")
 BALL_SIZE_BREAKPOINTS = (0.0, 3.0, 250.0, 1000.0)
-COMMAND_AXIS = (
-    ("forward", 0.0),
-    ("left_forward", 1.0),
-    ("right_forward", -1.0),
-    ("left_turn", 2.0),
-    ("right_turn", -2.0),
-)
+COMMAND_POSITIONS = {
+    "forward": 0.0,
+    "left_forward": 1.0,
+    "right_forward": -1.0,
+    "left_turn": 2.0,
+    "right_turn": -2.0,
+}
+"""Where each command sits on the output axis (positive = turn left): a design choice."""
+_unplaced = [name for name in spec.COMMAND_NAMES if name not in COMMAND_POSITIONS]
+if _unplaced or [c.name.lower() for c in Command] != list(spec.COMMAND_NAMES):
+    raise ImportError(  # a new env command needs a place on the axis and a rule decision
+        f"fuzzy_agent.handcrafted does not cover the env's commands {spec.COMMAND_NAMES}: "
+        f"give {_unplaced or 'them'} a position in COMMAND_POSITIONS and a Command member"
+    )
+COMMAND_AXIS = tuple((name, COMMAND_POSITIONS[name]) for name in spec.COMMAND_NAMES)
+"""The output singletons ``(name, position)`` in the env's command order."""
 RULES = (
     ("right_turn", "right_forward", "right_turn"),
     ("left_turn", "forward", "forward"),
@@ -111,3 +128,38 @@ def handcrafted_actor() -> FuzzyActor:
     theta, size = handcrafted_inputs()
     output = command_output()
     return FuzzyActor((theta, size), output, RuleTable.from_names(RULES, theta, size, output))
+
+
+HANDCRAFTED_CRITIC_BASE = (0.01, 0.05, 0.3)
+"""Handcrafted critic values for ball size Small, Middle, Large (``theta`` Zero)."""
+HANDCRAFTED_CRITIC_SIDE_FACTOR = 0.7
+"""Factor on those values when ``theta`` is Left or Right (the ball is off to one side)."""
+
+
+def handcrafted_critic(actor: FuzzyActor | None = None) -> FuzzyCritic:
+    r"""The initial critic: an actor's (fixed) input partition and heuristic values.
+
+    Rule :math:`(j, k)` (``theta`` set :math:`j` in Right, Zero, Left; ball size
+    :math:`k` in Small, Middle, Large) gets
+    :math:`v_{jk} = w_j\, b_k`, :math:`b = (0.01, 0.05, 0.3)`
+    (:data:`HANDCRAFTED_CRITIC_BASE`: the larger the ball, the nearer the goal
+    and its reward of about 0.28) and :math:`w = (0.7, 1, 0.7)`
+    (:data:`HANDCRAFTED_CRITIC_SIDE_FACTOR`: a ball off to the side needs a turn first).
+
+    Args:
+        actor: Actor whose inputs to copy (default: the handcrafted one; must have 3 x 3 sets).
+
+    Returns:
+        A new critic.
+
+    Raises:
+        ValueError: If the actor does not have 3 x 3 input sets.
+    """
+    inputs = (actor or handcrafted_actor()).inputs
+    if (inputs[0].n_sets, inputs[1].n_sets) != (3, 3):
+        raise ValueError(
+            f"handcrafted_critic needs 3 x 3 sets, got {inputs[0].n_sets} x {inputs[1].n_sets}"
+        )
+    side = HANDCRAFTED_CRITIC_SIDE_FACTOR
+    values = np.outer([side, 1.0, side], HANDCRAFTED_CRITIC_BASE)
+    return FuzzyCritic(inputs, values)

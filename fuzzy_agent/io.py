@@ -10,8 +10,8 @@ trip is exact::
      "rules": [[3, 2, 4], ...]}
 
 A critic has ``"format": "fuzzy_agent.critic"`` and ``"consequents": [v_0, ...]``
-in place of ``output`` and ``rules``. Writes are atomic (temporary file in the
-same directory, then :func:`os.replace`).
+in place of ``output`` and ``rules``. Writes are atomic
+(:func:`envs.files.write_text_atomic`: readers see the old file or the new one).
 
 FLL export uses the fuzzylite settings that reproduce equations (2) and (6)
 exactly: ``Constant`` output terms, ``WeightedAverage`` defuzzifier,
@@ -24,12 +24,12 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from envs.files import write_text_atomic
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
 from fuzzy_agent.outputs import SingletonOutput
@@ -170,25 +170,6 @@ def from_dict(data: Any, expected_format: str | None = None) -> Controller:
         raise ValueError(f"file.rules: rows have different lengths {[len(r) for r in rules]}")
     output_axis = SingletonOutput.from_pairs(_field(output, "name", str, "file.output"), pairs)
     return FuzzyActor((first, second), output_axis, RuleTable(np.array(rules, dtype=np.intp)))
-
-
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` via a temporary file in its folder and ``os.replace``.
-
-    Readers see the old file or the new one, never a half-written one; parent folders
-    are created.
-    """
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8") as stream:
-            stream.write(text)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
 
 
 def save(controller: Controller, path: str | os.PathLike[str]) -> Path:

@@ -4,6 +4,8 @@
 (c) the output singletons on the command axis and (d) the control surface
 ``a(theta, d)`` with the command regions. :func:`plot_membership_comparison`
 overlays two controllers' membership functions (e.g. before/after learning).
+:func:`plot_run` draws a learner run's curves from its log rows. Files are written
+atomically (:func:`envs.files.save_figure_atomic`).
 A very skewed input axis (breakpoints crowded near one end, like the ball
 size) is drawn on a symmetric-log scale.
 """
@@ -11,13 +13,15 @@ size) is drawn on a symmetric-log scale.
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from envs.files import save_figure_atomic
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.outputs import SingletonOutput
 from fuzzy_agent.terms import FloatArray
@@ -109,11 +113,8 @@ def _draw_surface(figure: Figure, axis: Axes, actor: FuzzyActor) -> None:
     axis.set_title("control surface (lines: command boundaries)")
 
 
-def _save(figure: Figure, path: str | os.PathLike[str]) -> Path:
-    destination = Path(path)
-    destination.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(destination, dpi=120)
-    return destination
+def _save(figure: Figure, path: str | os.PathLike[str], dpi: int = 120) -> Path:
+    return save_figure_atomic(figure, path, dpi=dpi)
 
 
 def plot_controller(
@@ -185,3 +186,42 @@ def plot_membership_comparison(
     if title:
         figure.suptitle(title)
     return _save(figure, path)
+
+
+def plot_run(
+    rows: Sequence[Mapping[str, Any]], path: str | os.PathLike[str], *, title: str = ""
+) -> Path:
+    """Save learning curves (fitness, trial success rate, held-out success) against env steps.
+
+    Args:
+        rows: Log rows as in a learner run's ``log.csv`` (:data:`fuzzy_agent.learner.LOG_FIELDS`).
+        path: Image file.
+        title: Figure title.
+
+    Returns:
+        The path written.
+    """
+    steps = [r["env_steps"] for r in rows]
+    figure = Figure(figsize=(10, 3.5), layout="constrained")
+    axes = figure.subplots(1, 2)
+    axes[0].plot(steps, [r["best_fitness"] for r in rows], label="generation best")
+    axes[0].plot(steps, [r["mean_fitness"] for r in rows], label="generation mean")
+    axes[0].plot(steps, [r["best_so_far_fitness"] for r in rows], "--", label="best so far")
+    axes[0].set_xlabel("env steps")
+    axes[0].set_ylabel("fitness")
+    axes[0].legend(fontsize="small")
+    axes[1].plot(steps, [r["success_rate"] for r in rows], label="training trials")
+    evaluated = [
+        (r["env_steps"], r["eval_success_rate"])
+        for r in rows
+        if r.get("eval_success_rate") is not None
+    ]
+    if evaluated:
+        axes[1].plot(*zip(*evaluated, strict=True), "o-", label="best so far, held-out")
+    axes[1].set_xlabel("env steps")
+    axes[1].set_ylabel("success rate")
+    axes[1].set_ylim(-0.02, 1.02)
+    axes[1].legend(fontsize="small")
+    if title:
+        figure.suptitle(title)
+    return _save(figure, path, dpi=110)

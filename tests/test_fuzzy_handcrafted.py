@@ -99,4 +99,4 @@ def test_handcrafted_controller_example_runs() -> None:
     pytest.importorskip("mujoco")
     result = run_example("examples/handcrafted_controller.py", "--episodes", "2", "--seed", "0")
     assert result.returncode == 0, result.stderr
-    assert "success rate:" in result.stdout
+    assert "success rate: 100.0%" in result.stdout  # the handcrafted controller's figure

@@ -119,5 +119,8 @@ def test_fll_text_uses_exact_settings(tmp_path: Path) -> None:
         "  rule: if theta is Left and d is Large then command is left_turn",
     ]:
         assert line in text.splitlines()
-    path = save_fll(handcrafted_actor(), tmp_path / "h.fll")
-    assert path.read_text() == to_fll(handcrafted_actor())
+    folder = tmp_path / "new" / "folder"
+    save_fll(handcrafted_actor(), folder / "h.fll", name="first")
+    path = save_fll(handcrafted_actor(), folder / "h.fll", name="second")  # replaces it
+    assert path.read_text().startswith("Engine: second\nInputVariable: theta\n")
+    assert [p.name for p in folder.iterdir()] == ["h.fll"]  # no temporary file left

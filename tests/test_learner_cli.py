@@ -7,7 +7,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-from fuzzy_agent import handcrafted_actor, save
+import pytest
+
+from envs.evaluation import evaluate_policy
+from fuzzy_agent import handcrafted_actor, load_policy, save
 
 
 def run(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
@@ -21,7 +24,7 @@ def run(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
 
 
 def test_train_resume_and_evaluate(tmp_path: Path) -> None:
-    common = ["--population", "3", "--seed", "1", "--budget", "none", "--init", "handcrafted"]
+    common = ["--population", "3", "--seed", "1", "--budget-steps", "None", "--init", "handcrafted"]
     common += ["--trials", "1", "--eval-every", "1", "--eval-episodes", "2", "--no-progress"]
     first = run("train", "--generations", "1", *common, "--run-dir", "run", cwd=tmp_path)
     assert first.returncode == 0, first.stderr
@@ -43,7 +46,8 @@ def test_train_resume_and_evaluate(tmp_path: Path) -> None:
     )
     assert evaluated.returncode == 0, evaluated.stderr
     summary = json.loads(evaluated.stdout)
-    assert summary["episodes"] == 2.0 and 0.0 <= summary["success_rate"] <= 1.0
+    in_process = evaluate_policy(load_policy(run_dir / "actor.json"), n_episodes=2).summary()
+    assert summary == pytest.approx(in_process, nan_ok=True)
 
 
 def test_evaluate_prints_the_protocol_figures(tmp_path: Path) -> None:
@@ -58,7 +62,7 @@ def test_bad_arguments_exit_with_a_clear_message(tmp_path: Path) -> None:
     bad = run("train", "--population", "1", "--run-dir", "r", cwd=tmp_path)
     assert bad.returncode == 2 and "population must be >= 2, got 1" in bad.stderr
     bad = run("train", "--fitness", "reward", cwd=tmp_path)
-    assert bad.returncode == 2 and "invalid choice: 'reward'" in bad.stderr
+    assert bad.returncode == 2 and "invalid choice 'reward'" in bad.stderr
     bad = run("train", "--run-dir", "nothing", "--resume", cwd=tmp_path)
     assert bad.returncode == 2 and "no checkpoint" in bad.stderr
     bad = run("evaluate", "missing.json", cwd=tmp_path)

@@ -80,10 +80,10 @@ def test_same_seed_same_run_and_workers_do_not_matter(tmp_path: Path) -> None:
     assert one.best_actor == two.best_actor and one.critic == two.critic
     other = train(LearnerConfig(generations=2, seed=6, workers=1, **TINY), tmp_path / "s6")
     assert (
-        checkpoint_core(tmp_path / "s6")["population"]
-        != checkpoint_core(tmp_path / "w1")["population"]
+        checkpoint_core(tmp_path / "s6")["optimizer"]["population"]
+        != checkpoint_core(tmp_path / "w1")["optimizer"]["population"]
     )
-    assert other.env_steps > 0
+    assert without_wall_time(other.rows) != without_wall_time(one.rows)
     # the critic learned from the trials
     assert not np.array_equal(one.critic.consequents, handcrafted_critic().consequents)
 
@@ -154,8 +154,10 @@ def test_budget_is_never_exceeded(tmp_path: Path) -> None:
 def test_training_seeds_are_below_the_evaluation_seeds() -> None:
     shared = LearnerConfig(seed=9, trials=3)
     own = LearnerConfig(seed=9, trials=3, shared_trials=False)
-    seeds = [trial_seeds(c, g, i) for c in (shared, own) for g in range(5) for i in range(4)]
-    assert all(0 <= s < EVAL_SEED_BASE for group in seeds for s in group)
+    seeds = [s for g in range(5) for i in range(4) for s in trial_seeds(own, g, i)]
+    # 60 distinct seeds spread over the whole training range, none an evaluation seed
+    assert len(set(seeds)) == len(seeds) == 60
+    assert max(seeds) < EVAL_SEED_BASE and max(seeds) > EVAL_SEED_BASE // 2
     assert trial_seeds(shared, 0, 0) == trial_seeds(shared, 0, 3) != trial_seeds(shared, 1, 0)
     assert trial_seeds(own, 0, 0) != trial_seeds(own, 0, 3)
 
@@ -192,5 +194,5 @@ def test_init_from_a_file_keeps_it_and_rejects_other_rules(tmp_path: Path) -> No
     assert population.shape == (5, 24) and not np.array_equal(population[1], population[0])
     other = handcrafted_actor().with_rules(np.zeros((3, 3), dtype=int))
     path = save(other, tmp_path / "other.json")
-    with pytest.raises(ValueError, match="must have the handcrafted rules"):
+    with pytest.raises(ValueError, match="must have the template's rules"):
         initial_population(LearnerConfig(init=str(path)))

@@ -1,0 +1,167 @@
+r"""The learner's settings (:class:`LearnerConfig`) and the constants its procedure uses.
+
+One dataclass drives both the Python API and the command line
+(``python -m fuzzy_agent train``): the CLI flags are its field names
+(``--budget-steps``, ``--p-m``, ...), their help texts the field docstrings below,
+their defaults the field defaults.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from envs import spec
+from fuzzy_agent.genetic import check_probability
+from fuzzy_agent.td import TD_FORMS, TDForm, check_td_parameters
+
+FitnessKind = Literal["td", "return"]
+FITNESS_KINDS: tuple[str, ...] = ("td", "return")
+"""The selectable fitness functions (see :mod:`fuzzy_agent.learner`)."""
+OptimizerKind = Literal["ga", "cmaes"]
+OPTIMIZER_KINDS: tuple[str, ...] = ("ga", "cmaes")
+"""The selectable optimisers (:mod:`fuzzy_agent.optimizers`)."""
+INIT_KINDS: tuple[str, ...] = ("random", "handcrafted")
+"""Named initial populations; any other ``init`` value is a path to an actor JSON file."""
+TD_FITNESS_EPSILON = 1e-3
+r"""The small constant in the ``"td"`` fitness :math:`1 / (\overline{|\varepsilon|} + 10^{-3})`."""
+RETURN_FITNESS_GAMMA = spec.DEFAULT_GAMMA
+"""Discount of the ``"return"`` fitness: the trial env's absorbing discount."""
+MAX_TRIAL_COMMANDS = spec.MAX_EPISODE_STEPS
+"""Commands per trial before the env's time limit truncates it."""
+TRAINING_SEED_LIMIT = spec.EVAL_SEED_BASE
+"""Training env seeds are below this (the held-out evaluation uses the seeds from it on)."""
+
+
+@dataclass(frozen=True)
+class LearnerConfig:
+    """Settings of one AHC training run (immutable; every field validated on creation).
+
+    Invalid values raise ``ValueError`` naming the field, the value and what is allowed.
+    """
+
+    generations: int = 40
+    """Maximum number of generations (>= 1)."""
+    population: int = 10
+    """Individuals per generation, p (>= 2)."""
+    seed: int = 0
+    """Run seed (>= 0); every random draw of the run derives from it."""
+    budget_steps: int | None = 50_000
+    """Env-step (command) budget: a generation starts only if its worst case fits (None: no budget)."""
+    patience: int | None = None
+    """Stop after this many generations without a new best generation fitness (None: never)."""
+    fitness: FitnessKind = "return"
+    """"td" (the paper's 1 / mean |TD error|) or "return" (discounted absorbing return)."""
+    td_form: TDForm = "paper"
+    """Critic update: "paper" (equations 8, 9 as printed) or "textbook" TD(lambda)."""
+    init: str = "random"
+    """Generation 0: "random", "handcrafted", or an actor JSON path (that actor plus mutated copies)."""
+    trials: int = 2
+    """Trials (episodes) per individual and generation (>= 1)."""
+    shared_trials: bool = True
+    """All individuals of a generation meet the same trial seeds (common random numbers)."""
+    beta: float = 0.1
+    """Critic learning rate."""
+    gamma: float = 0.9
+    """Critic discount."""
+    lam: float = 0.7
+    """Trace decay lambda (0: TD(0))."""
+    p_c: float = 0.7
+    """GA: crossover probability per parent pair."""
+    p_m: float = 0.15
+    """GA (and the mutated copies of an init actor): mutation probability per gene."""
+    sigma_fraction: float = 0.05
+    """GA: mutation standard deviation as a fraction of each gene's input range, in (0, 1]."""
+    elite: int = 2
+    """GA: fittest individuals copied unchanged into the next generation (< population)."""
+    min_evaluations: int = 3
+    """Evaluations an archived individual needs to be the best controller."""
+    eval_every: int = 0
+    """Held-out evaluation of the best actor every this many generations and after the last (0: never); logging only."""
+    eval_episodes: int = 20
+    """Episodes of that held-out evaluation."""
+    workers: int = 1
+    """Processes evaluating the population (the result does not depend on it)."""
+    optimizer: OptimizerKind = "ga"
+    """Search over the actor's genes: "ga" (the paper's genetic algorithm) or "cmaes" (CMA-ES)."""
+    cmaes_sigma0: float = 0.2
+    """CMA-ES: initial step size as a fraction of each gene's input range, in (0, 1]."""
+
+    def __post_init__(self) -> None:
+        _check_int("generations", self.generations, 1)
+        _check_int("population", self.population, 2)
+        _check_int("seed", self.seed, 0)
+        if self.budget_steps is not None:
+            _check_int("budget_steps", self.budget_steps, 1)
+        if self.patience is not None:
+            _check_int("patience", self.patience, 1)
+        _check_choice("fitness", self.fitness, FITNESS_KINDS)
+        _check_choice("td_form", self.td_form, TD_FORMS)
+        _check_choice("optimizer", self.optimizer, OPTIMIZER_KINDS)
+        if not isinstance(self.init, str) or not self.init:
+            raise ValueError(
+                f"init must be one of {INIT_KINDS} or an actor JSON path, got {self.init!r}"
+            )
+        if self.init not in INIT_KINDS and not Path(self.init).is_file():
+            raise ValueError(
+                f"init must be one of {INIT_KINDS} or the path of an existing actor JSON "
+                f"file, got {self.init!r}"
+            )
+        _check_int("trials", self.trials, 1)
+        if not isinstance(self.shared_trials, bool):
+            raise ValueError(f"shared_trials must be a bool, got {self.shared_trials!r}")
+        check_td_parameters(self.beta, self.gamma, self.lam, self.td_form)
+        check_probability("p_c", self.p_c)
+        check_probability("p_m", self.p_m)
+        _check_fraction("sigma_fraction", self.sigma_fraction)
+        _check_fraction("cmaes_sigma0", self.cmaes_sigma0)
+        _check_int("elite", self.elite, 0)
+        if self.elite >= self.population:
+            raise ValueError(f"elite must be < population ({self.population}), got {self.elite}")
+        _check_int("min_evaluations", self.min_evaluations, 1)
+        _check_int("eval_every", self.eval_every, 0)
+        _check_int("eval_episodes", self.eval_episodes, 1)
+        _check_int("workers", self.workers, 1)
+        if self.budget_steps is not None and self.budget_steps < self.generation_worst_case:
+            raise ValueError(
+                f"budget_steps={self.budget_steps} cannot fit one generation: its worst case "
+                f"is population x trials x {MAX_TRIAL_COMMANDS} = {self.generation_worst_case}"
+            )
+
+    @property
+    def generation_worst_case(self) -> int:
+        """Most env steps one generation can take."""
+        return self.population * self.trials * MAX_TRIAL_COMMANDS
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict of every field."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> LearnerConfig:
+        """Rebuild from :meth:`to_dict` output; unknown keys raise ValueError."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"unknown config fields {unknown}; allowed: {sorted(known)}")
+        return cls(**data)
+
+
+def _check_int(name: str, value: object, minimum: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    if value < minimum:
+        raise ValueError(f"{name} must be >= {minimum}, got {value!r}")
+
+
+def _check_choice(name: str, value: object, allowed: tuple[str, ...]) -> None:
+    if value not in allowed:
+        raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
+
+
+def _check_fraction(name: str, value: object) -> None:
+    if not (isinstance(value, (int, float)) and not isinstance(value, bool) and 0 < value <= 1):
+        raise ValueError(f"{name} must be in (0, 1], got {value!r}")

@@ -1,0 +1,273 @@
+r"""One individual's trials on the env, the run's seeds, and the worker processes.
+
+An individual (an actor's genes) runs ``trials`` episodes of ``AiboApproachBall-v0``
+while a copy of the critic learns by TD(:math:`\lambda`). The trial env uses
+``episode_ending="absorbing"`` with the discount :data:`RETURN_FITNESS_GAMMA`: its
+episodes end exactly as the paper's trials do (at the ball, at a fall, or after
+:data:`MAX_TRIAL_COMMANDS` commands), the critic learns from the paper's reward
+:math:`r = d / 5280` (``info["reward_ball_size"]``), and the ``"return"`` fitness is the
+discounted sum of the env's own rewards, whose last term carries the env's absorbing
+bonus (``info["reward_terminal_bonus"]``).
+
+**Seeds.** Everything random derives from ``LearnerConfig.seed`` through
+:class:`numpy.random.SeedSequence` spawn keys: the initial population ``(0,)``, the
+optimiser of generation ``g`` ``(1, g)``, trial ``k`` of individual ``i`` in generation
+``g`` ``(2, g, i, k)`` (``(2, g, 0, k)`` for everyone when ``shared_trials``).
+"""
+
+from __future__ import annotations
+
+import atexit
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from multiprocessing import get_context
+from typing import Any
+
+import numpy as np
+
+from envs import spec
+from fuzzy_agent.actor import FuzzyActor
+from fuzzy_agent.critic import FuzzyCritic
+from fuzzy_agent.learner.config import (
+    RETURN_FITNESS_GAMMA,
+    TD_FITNESS_EPSILON,
+    TRAINING_SEED_LIMIT,
+    LearnerConfig,
+)
+from fuzzy_agent.td import TDLearner
+from fuzzy_agent.variables import InputVariable
+
+SPAWN_INIT, SPAWN_OPTIMIZER, SPAWN_TRIAL = 0, 1, 2
+"""First spawn-key entries of the initial population, the optimiser and the trials."""
+
+
+def run_generator(seed: int, *key: int) -> np.random.Generator:
+    """The Generator of ``SeedSequence(seed, spawn_key=key)``."""
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=key))
+
+
+def optimizer_seed(config: LearnerConfig) -> np.random.SeedSequence:
+    """The optimiser's seed sequence; its generation ``g`` draws from spawn key ``(1, g)``."""
+    return np.random.SeedSequence(config.seed, spawn_key=(SPAWN_OPTIMIZER,))
+
+
+def trial_seeds(config: LearnerConfig, generation: int, index: int) -> tuple[int, ...]:
+    """The env reset seeds of individual ``index``'s trials in ``generation`` (< EVAL_SEED_BASE).
+
+    Args:
+        config: The run's config (``seed``, ``trials``, ``shared_trials``).
+        generation: Generation number, from 0.
+        index: Individual index in the generation.
+
+    Returns:
+        ``config.trials`` seeds.
+    """
+    who = 0 if config.shared_trials else index
+    return tuple(
+        int(
+            np.random.SeedSequence(
+                config.seed, spawn_key=(SPAWN_TRIAL, generation, who, k)
+            ).generate_state(1, np.uint64)[0]
+            % TRAINING_SEED_LIMIT
+        )
+        for k in range(config.trials)
+    )
+
+
+@dataclass(frozen=True)
+class IndividualResult:
+    r"""What one individual's trials produced.
+
+    Attributes:
+        steps: Env steps (commands) used.
+        successes: Trials that reached the ball.
+        commands_to_ball: Commands to the ball of the successful trials.
+        returns: Undiscounted return of each trial in the paper's reward (no bonus).
+        fitness_returns: Discounted return of each trial under the absorbing env reward
+            (the ``"return"`` fitness).
+        abs_td_sum: Sum of :math:`|\varepsilon|` over all steps.
+        critic_delta: Change of the critic consequents over its trials.
+    """
+
+    steps: int
+    successes: int
+    commands_to_ball: tuple[int, ...]
+    returns: tuple[float, ...]
+    fitness_returns: tuple[float, ...]
+    abs_td_sum: float
+    critic_delta: tuple[float, ...]
+
+    def fitness(self, kind: str) -> float:
+        r"""The individual's fitness of the given kind.
+
+        ``"td"``: :math:`f = 1 / (\overline{|\varepsilon|} + 10^{-3})`; ``"return"``: the
+        mean of :attr:`fitness_returns`.
+        """
+        if kind == "td":
+            return 1.0 / (self.abs_td_sum / max(self.steps, 1) + TD_FITNESS_EPSILON)
+        return float(np.mean(self.fitness_returns))
+
+
+@dataclass(frozen=True)
+class TrialSetup:
+    """What every worker needs for the whole run (sent once per process).
+
+    Attributes:
+        template: The encoding actor; an individual is ``template.with_parameters(genes)``.
+        critic_inputs: The critic's (fixed) input partition.
+        beta: Critic learning rate.
+        gamma: Critic discount.
+        lam: Trace decay.
+        td_form: ``"paper"`` or ``"textbook"``.
+    """
+
+    template: FuzzyActor
+    critic_inputs: tuple[InputVariable, InputVariable]
+    beta: float
+    gamma: float
+    lam: float
+    td_form: str
+
+
+@dataclass(frozen=True)
+class TrialTask:
+    """One individual of one generation: its genes, the critic snapshot and its trial seeds."""
+
+    genes: tuple[float, ...]
+    consequents: tuple[float, ...]
+    seeds: tuple[int, ...]
+
+
+class TrialRunner:
+    """Runs individuals' trials on one env, created on first use; :meth:`close` closes it.
+
+    Args:
+        setup: The run's template, critic inputs and TD settings.
+    """
+
+    def __init__(self, setup: TrialSetup) -> None:
+        self.setup = setup
+        self._env: Any = None
+
+    def _trial_env(self) -> Any:
+        if self._env is None:
+            import gymnasium as gym
+
+            import envs  # noqa: F401  (registers the env id)
+
+            self._env = gym.make(
+                spec.ENV_ID, episode_ending="absorbing", gamma=RETURN_FITNESS_GAMMA
+            )
+        return self._env
+
+    def run(self, task: TrialTask) -> IndividualResult:
+        """Run one individual's trials (see the module docstring)."""
+        setup = self.setup
+        actor = setup.template.with_parameters(np.array(task.genes))
+        critic = FuzzyCritic(setup.critic_inputs, np.array(task.consequents))
+        start = critic.consequents.copy()
+        learner = TDLearner(critic, setup.beta, setup.gamma, setup.lam, setup.td_form)  # type: ignore[arg-type]
+        env = self._trial_env()
+        steps, successes, abs_td = 0, 0, 0.0
+        to_ball: list[int] = []
+        returns: list[float] = []
+        scores: list[float] = []
+        for seed in task.seeds:
+            observation, _ = env.reset(seed=seed)
+            learner.reset()
+            total, score, discount = 0.0, 0.0, 1.0
+            while True:
+                next_observation, reward, terminated, truncated, info = env.step(
+                    actor.command(observation)
+                )
+                plain = float(info["reward_ball_size"])  # the paper's reward, no bonus
+                abs_td += abs(learner.step(observation, plain, next_observation, terminated))
+                total += plain
+                score += discount * float(reward)
+                discount *= RETURN_FITNESS_GAMMA
+                steps += 1
+                observation = next_observation
+                if terminated or truncated:
+                    break
+            if bool(info["is_success"]) and not bool(info["fell"]):
+                successes += 1
+                to_ball.append(int(info["commands_to_success"]))
+            returns.append(total)
+            scores.append(score)
+        delta = critic.consequents - start
+        return IndividualResult(
+            steps,
+            successes,
+            tuple(to_ball),
+            tuple(returns),
+            tuple(scores),
+            abs_td,
+            tuple(delta.tolist()),
+        )
+
+    def close(self) -> None:
+        """Close the env (if one was made)."""
+        if self._env is not None:
+            self._env.close()
+            self._env = None
+
+
+_WORKER_RUNNER: TrialRunner | None = None
+
+
+def _start_worker(setup: TrialSetup) -> None:
+    global _WORKER_RUNNER
+    _WORKER_RUNNER = TrialRunner(setup)
+    atexit.register(_WORKER_RUNNER.close)  # spawned workers exit normally: atexit runs
+
+
+def _run_in_worker(task: TrialTask) -> IndividualResult:
+    if _WORKER_RUNNER is None:
+        raise RuntimeError("worker process was not initialised with a TrialSetup")
+    return _WORKER_RUNNER.run(task)
+
+
+class TrialPool:
+    """Evaluates a generation's tasks in this process (``workers == 1``) or in worker processes.
+
+    Results come back in task order, so they do not depend on ``workers``. A context
+    manager: leaving it shuts the workers down (closing their envs) or closes the env.
+
+    Args:
+        setup: Sent to every worker once.
+        workers: Processes (1: run in this process).
+    """
+
+    def __init__(self, setup: TrialSetup, workers: int) -> None:
+        self._runner: TrialRunner | None = None
+        self._executor: ProcessPoolExecutor | None = None
+        if workers > 1:
+            self._executor = ProcessPoolExecutor(
+                workers,
+                mp_context=get_context("spawn"),
+                initializer=_start_worker,
+                initargs=(setup,),
+            )
+        else:
+            self._runner = TrialRunner(setup)
+
+    def map(self, tasks: Sequence[TrialTask]) -> list[IndividualResult]:
+        """Run every task; results in task order."""
+        if self._executor is not None:
+            return list(self._executor.map(_run_in_worker, tasks))
+        assert self._runner is not None
+        return [self._runner.run(task) for task in tasks]
+
+    def close(self) -> None:
+        """Stop the workers (cancelling queued tasks) or close this process's env."""
+        if self._executor is not None:
+            self._executor.shutdown(cancel_futures=True)
+        if self._runner is not None:
+            self._runner.close()
+
+    def __enter__(self) -> TrialPool:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

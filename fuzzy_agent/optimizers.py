@@ -1,0 +1,367 @@
+r"""Optimisers of the actor's genes behind one ask/tell interface.
+
+An :class:`Optimizer` proposes a generation and is told its fitness, one generation at
+a time (higher fitness is better)::
+
+    optimizer = GeneticOptimizer(template, initial_population, seed, ...)
+    while not done:
+        genes = optimizer.ask()          # (population, n_genes), every row a valid actor
+        optimizer.tell(fitness(genes))   # (population,) finite values
+    state = optimizer.state_dict()       # JSON-safe; optimizer_from_state_dict(state, template)
+
+Genes are an actor's flat parameters (:attr:`~fuzzy_agent.actor.FuzzyActor.parameters`,
+every quadruple of every input set); :meth:`Optimizer.ask` always returns *repaired*
+genes (:func:`~fuzzy_agent.genetic.repair`), so each row decodes to a valid partition.
+
+**Randomness.** The draws of generation :math:`g` come from the Generator
+``default_rng(SeedSequence(entropy, spawn_key=(*spawn_key, g)))`` of the optimiser's
+seed sequence: no global state, and the state to save is the generation counter plus
+the optimiser's own numbers, never a bit generator's internals. So the same seed gives
+the same run, and :meth:`Optimizer.state_dict` / :func:`optimizer_from_state_dict`
+continue a run bit for bit.
+
+Two implementations:
+
+- :class:`GeneticOptimizer` (``"ga"``): the paper's GA
+  (:func:`~fuzzy_agent.genetic.next_generation`: elitism, roulette reproduction
+  :math:`P(i) = f_i^+ / \sum_j f_j^+`, one-point crossover with probability
+  :math:`p_c`, Gaussian mutation :math:`x_i \leftarrow x_i + \sigma_i \mathcal{N}(0, 1)`
+  with probability :math:`p_m`, repair after every operator).
+- :class:`CMAESOptimizer` (``"cmaes"``): CMA-ES (Hansen's ``cma`` package) in the same
+  repaired gene space, on genes scaled to :math:`[0, 1]` per input range,
+  :math:`z = (x - x_{\min}) / (x_{\max} - x_{\min})`. Generation :math:`g` samples
+  :math:`z_k \sim m_g + \sigma_g \mathcal{N}(0, C_g)`, which is repaired to
+  :math:`\tilde z_k` (the genes actually evaluated). CMA-ES is told the repaired points
+  :math:`\tilde z_k` with :math:`-f_k` (``cma`` minimises, and uses only the ranking):
+  the distribution learns from what was evaluated, not from a point that would decode
+  to another actor. Points that ``ask`` did not generate are clipped by ``cma`` to a
+  plausible Mahalanobis step length, the package's recommended handling of repaired
+  solutions. Its state is restored by replaying the told fitness (deterministic, and
+  JSON-safe; needs the same ``cma`` version).
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+from collections.abc import Sequence
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from fuzzy_agent.actor import FuzzyActor
+from fuzzy_agent.genetic import check_probability, mutation_sigmas, next_generation, repair
+from fuzzy_agent.terms import FloatArray
+
+
+def _seed_to_dict(seed: np.random.SeedSequence) -> dict[str, Any]:
+    return {"entropy": int(seed.entropy), "spawn_key": [int(k) for k in seed.spawn_key]}  # type: ignore[arg-type]
+
+
+def _seed_from_dict(data: dict[str, Any]) -> np.random.SeedSequence:
+    return np.random.SeedSequence(int(data["entropy"]), spawn_key=tuple(data["spawn_key"]))
+
+
+def _check_fitness(fitness: ArrayLike, size: int) -> FloatArray:
+    f = np.asarray(fitness, dtype=np.float64)
+    if f.shape != (size,) or not np.all(np.isfinite(f)):
+        raise ValueError(f"fitness must be {size} finite values (one per individual), got {f!r}")
+    return f
+
+
+class Optimizer(abc.ABC):
+    """Ask/tell search over gene vectors (see the module docstring).
+
+    Args:
+        template: The encoding actor (ranges, set counts); genes are its parameters.
+        seed: The optimiser's seed sequence; generation ``g`` draws from its child ``g``.
+    """
+
+    kind: ClassVar[str]
+    """The name that selects this optimiser (``LearnerConfig.optimizer``)."""
+
+    def __init__(self, template: FuzzyActor, seed: np.random.SeedSequence) -> None:
+        self.template = template
+        self.seed = seed
+        self.generation = 0
+        """Generations told so far (the generation :meth:`ask` proposes)."""
+
+    def generator(self, generation: int) -> np.random.Generator:
+        """The random source of ``generation``: child ``generation`` of :attr:`seed`."""
+        key = (*self.seed.spawn_key, generation)
+        return np.random.default_rng(np.random.SeedSequence(self.seed.entropy, spawn_key=key))
+
+    @abc.abstractmethod
+    def ask(self) -> FloatArray:
+        """The current generation's genes, ``(population, n_genes)``, each row valid.
+
+        Asking again before :meth:`tell` returns the same genes.
+        """
+
+    @abc.abstractmethod
+    def tell(self, fitness: ArrayLike) -> None:
+        """Report the fitness of :meth:`ask`'s genes and move to the next generation.
+
+        Args:
+            fitness: One finite value per row of :meth:`ask` (higher is better).
+
+        Raises:
+            ValueError: On a wrong length or a NaN or infinite value.
+        """
+
+    @abc.abstractmethod
+    def state_dict(self) -> dict[str, Any]:
+        """JSON-safe state; :func:`optimizer_from_state_dict` restores it exactly."""
+
+    @classmethod
+    @abc.abstractmethod
+    def from_state_dict(cls, state: dict[str, Any], template: FuzzyActor) -> Optimizer:
+        """Rebuild from :meth:`state_dict` output and the same template.
+
+        Raises:
+            ValueError: If the state is malformed or does not fit the template.
+        """
+
+
+class GeneticOptimizer(Optimizer):
+    """The paper's real-coded GA (:func:`fuzzy_agent.genetic.next_generation`).
+
+    Args:
+        template: The encoding actor.
+        initial: Generation 0, ``(population, n_genes)`` valid genes.
+        seed: Seed sequence of the GA draws.
+        p_c: Crossover probability per parent pair.
+        p_m: Mutation probability per gene.
+        sigma_fraction: Mutation standard deviation as a fraction of each gene's range.
+        elite: Fittest individuals copied unchanged (``0 <= elite < population``).
+    """
+
+    kind = "ga"
+
+    def __init__(
+        self,
+        template: FuzzyActor,
+        initial: ArrayLike,
+        seed: np.random.SeedSequence,
+        *,
+        p_c: float,
+        p_m: float,
+        sigma_fraction: float,
+        elite: int,
+    ) -> None:
+        super().__init__(template, seed)
+        population = np.array(initial, dtype=np.float64)
+        if population.ndim != 2 or population.shape[1] != template.parameters.size:
+            raise ValueError(
+                f"initial population must be (population, {template.parameters.size}), "
+                f"got {population.shape}"
+            )
+        for row in population:
+            template.with_parameters(row)  # raises on an invalid actor
+        check_probability("p_c", p_c)
+        check_probability("p_m", p_m)
+        if not 0 <= elite < population.shape[0]:
+            raise ValueError(f"elite must be in 0..{population.shape[0] - 1}, got {elite}")
+        self.population = population
+        self.p_c, self.p_m, self.elite = p_c, p_m, elite
+        self.sigma_fraction = sigma_fraction
+        self._sigma = mutation_sigmas(template, sigma_fraction)
+
+    def ask(self) -> FloatArray:  # noqa: D102
+        return self.population.copy()
+
+    def tell(self, fitness: ArrayLike) -> None:  # noqa: D102
+        f = _check_fitness(fitness, self.population.shape[0])
+        self.population = next_generation(
+            self.population,
+            f,
+            self.template,
+            self.generator(self.generation),
+            p_c=self.p_c,
+            p_m=self.p_m,
+            sigma=self._sigma,
+            elite=self.elite,
+        )
+        self.generation += 1
+
+    def state_dict(self) -> dict[str, Any]:  # noqa: D102
+        return {
+            "kind": self.kind,
+            "seed": _seed_to_dict(self.seed),
+            "generation": self.generation,
+            "population": [[float(v) for v in row] for row in self.population],
+            "p_c": self.p_c,
+            "p_m": self.p_m,
+            "sigma_fraction": self.sigma_fraction,
+            "elite": self.elite,
+        }
+
+    @classmethod
+    def from_state_dict(cls, state: dict[str, Any], template: FuzzyActor) -> GeneticOptimizer:  # noqa: D102
+        optimizer = cls(
+            template,
+            state["population"],
+            _seed_from_dict(state["seed"]),
+            p_c=float(state["p_c"]),
+            p_m=float(state["p_m"]),
+            sigma_fraction=float(state["sigma_fraction"]),
+            elite=int(state["elite"]),
+        )
+        optimizer.generation = int(state["generation"])
+        return optimizer
+
+
+class _Normal:
+    """``randn(*shape)`` for ``cma``, drawing from the Generator of the current generation."""
+
+    def __init__(self) -> None:
+        self.generator: np.random.Generator | None = None
+
+    def __call__(self, *shape: int) -> FloatArray:
+        if self.generator is None:
+            raise RuntimeError("CMA-ES drew a random number outside ask()")
+        return self.generator.standard_normal(shape)
+
+
+class CMAESOptimizer(Optimizer):
+    r"""CMA-ES in the repaired gene space, scaled to :math:`[0, 1]` per gene (module docstring).
+
+    Args:
+        template: The encoding actor.
+        mean: Initial distribution mean :math:`m_0`, valid genes (``n_genes``).
+        seed: Seed sequence of the sampling draws.
+        population: Samples per generation, :math:`\lambda` (>= 2).
+        sigma0: Initial step size :math:`\sigma_0` as a fraction of each gene's range, in (0, 1].
+    """
+
+    kind = "cmaes"
+
+    def __init__(
+        self,
+        template: FuzzyActor,
+        mean: ArrayLike,
+        seed: np.random.SeedSequence,
+        *,
+        population: int,
+        sigma0: float,
+    ) -> None:
+        import cma
+
+        super().__init__(template, seed)
+        start = np.array(mean, dtype=np.float64)
+        if start.shape != template.parameters.shape:
+            raise ValueError(
+                f"mean must have {template.parameters.size} genes, got shape {start.shape}"
+            )
+        template.with_parameters(start)  # raises on an invalid actor
+        if isinstance(population, bool) or not isinstance(population, int) or population < 2:
+            raise ValueError(f"population must be an integer >= 2, got {population!r}")
+        if not (math.isfinite(sigma0) and 0 < sigma0 <= 1):
+            raise ValueError(f"sigma0 must be in (0, 1], got {sigma0!r}")
+        self.mean0, self.population_size, self.sigma0 = start, population, float(sigma0)
+        self._low, self._high = template.parameter_bounds
+        self._normal = _Normal()
+        options = {
+            "popsize": population,
+            "randn": self._normal,
+            "seed": math.nan,  # never touch numpy's global random state
+            "verbose": -10,  # silent, and no reading of a signals file in the working folder
+            "verb_log": 0,  # no output files
+            "verb_disp": 0,
+        }
+        self._es = cma.CMAEvolutionStrategy(self._scale(start), self.sigma0, options)
+        self._version = str(cma.__version__)
+        self._asked: FloatArray | None = None
+        self.told: list[list[float]] = []
+        """The fitness told for every generation so far (the state to replay)."""
+
+    def _scale(self, genes: FloatArray) -> FloatArray:
+        return (genes - self._low) / (self._high - self._low)
+
+    def ask(self) -> FloatArray:  # noqa: D102
+        if self._asked is None:
+            self._normal.generator = self.generator(self.generation)
+            try:
+                samples = self._es.ask()
+            finally:
+                self._normal.generator = None
+            genes = [self._low + np.asarray(z) * (self._high - self._low) for z in samples]
+            self._asked = np.stack([repair(self.template, x) for x in genes])
+        return self._asked.copy()
+
+    def tell(self, fitness: ArrayLike) -> None:  # noqa: D102
+        f = _check_fitness(fitness, self.population_size)
+        repaired = self.ask()
+        self._normal.generator = self.generator(self.generation)
+        try:
+            self._es.tell([self._scale(x) for x in repaired], (-f).tolist())
+        finally:
+            self._normal.generator = None
+        self.told.append([float(v) for v in f])
+        self._asked = None
+        self.generation += 1
+
+    @property
+    def distribution_mean(self) -> FloatArray:
+        """The current mean :math:`m_g` in gene units (not repaired)."""
+        return self._low + np.asarray(self._es.mean) * (self._high - self._low)
+
+    def state_dict(self) -> dict[str, Any]:  # noqa: D102
+        return {
+            "kind": self.kind,
+            "seed": _seed_to_dict(self.seed),
+            "generation": self.generation,
+            "mean0": [float(v) for v in self.mean0],
+            "population": self.population_size,
+            "sigma0": self.sigma0,
+            "told": self.told,
+            "cma_version": self._version,
+        }
+
+    @classmethod
+    def from_state_dict(cls, state: dict[str, Any], template: FuzzyActor) -> CMAESOptimizer:  # noqa: D102
+        optimizer = cls(
+            template,
+            state["mean0"],
+            _seed_from_dict(state["seed"]),
+            population=int(state["population"]),
+            sigma0=float(state["sigma0"]),
+        )
+        if state["cma_version"] != optimizer._version:
+            raise ValueError(
+                f"the state was written with cma {state['cma_version']}, this is cma "
+                f"{optimizer._version}: CMA-ES cannot be restored exactly"
+            )
+        told: Sequence[Sequence[float]] = state["told"]
+        if int(state["generation"]) != len(told):
+            raise ValueError(f"generation {state['generation']} != {len(told)} told generations")
+        for fitness in told:
+            optimizer.tell(fitness)
+        return optimizer
+
+
+OPTIMIZERS: dict[str, type[Optimizer]] = {
+    GeneticOptimizer.kind: GeneticOptimizer,
+    CMAESOptimizer.kind: CMAESOptimizer,
+}
+"""Optimiser classes by :attr:`Optimizer.kind`."""
+
+
+def optimizer_from_state_dict(state: dict[str, Any], template: FuzzyActor) -> Optimizer:
+    """Restore any optimiser from its :meth:`~Optimizer.state_dict`.
+
+    Args:
+        state: The saved state (its ``"kind"`` selects the class).
+        template: The encoding actor the optimiser was built with.
+
+    Returns:
+        The optimiser, ready to :meth:`~Optimizer.ask` the next generation.
+
+    Raises:
+        ValueError: On an unknown kind or a malformed state.
+    """
+    kind = state.get("kind") if isinstance(state, dict) else None
+    if kind not in OPTIMIZERS:
+        raise ValueError(f"optimizer state kind must be one of {sorted(OPTIMIZERS)}, got {kind!r}")
+    return OPTIMIZERS[kind].from_state_dict(state, template)
