@@ -229,9 +229,9 @@ class CMAESOptimizer(Optimizer):
 
     Args:
         template: The encoding actor.
-        mean: Initial distribution mean :math:`m_0`, valid genes (``n_genes``).
+        mean: Initial distribution mean :math:`m_0` (``n_genes``; repaired first).
         seed: Seed sequence of the sampling draws.
-        population: Samples per generation, :math:`\lambda` (>= 2).
+        population: Samples per generation, :math:`\lambda` (>= 3, as ``cma`` requires).
         sigma0: Initial step size :math:`\sigma_0` as a fraction of each gene's range, in (0, 1].
     """
 
@@ -254,9 +254,9 @@ class CMAESOptimizer(Optimizer):
             raise ValueError(
                 f"mean must have {template.parameters.size} genes, got shape {start.shape}"
             )
-        template.with_parameters(start)  # raises on an invalid actor
-        if isinstance(population, bool) or not isinstance(population, int) or population < 2:
-            raise ValueError(f"population must be an integer >= 2, got {population!r}")
+        start = repair(template, start)
+        if isinstance(population, bool) or not isinstance(population, int) or population < 3:
+            raise ValueError(f"CMA-ES population must be an integer >= 3, got {population!r}")
         if not (math.isfinite(sigma0) and 0 < sigma0 <= 1):
             raise ValueError(f"sigma0 must be in (0, 1], got {sigma0!r}")
         self.mean0, self.population_size, self.sigma0 = start, population, float(sigma0)
@@ -264,6 +264,7 @@ class CMAESOptimizer(Optimizer):
         self._normal = _Normal()
         options = {
             "popsize": population,
+            "CMA_mirrors": 0,  # mirrored samples are tracked by identity, which repair breaks
             "randn": self._normal,
             "seed": math.nan,  # never touch numpy's global random state
             "verbose": -10,  # silent, and no reading of a signals file in the working folder

@@ -68,3 +68,32 @@ def test_bad_arguments_exit_with_a_clear_message(tmp_path: Path) -> None:
     bad = run("evaluate", "missing.json", cwd=tmp_path)
     assert bad.returncode == 2 and "missing.json" in bad.stderr
     assert not (tmp_path / "r").exists()
+
+
+def test_cli_defaults_are_the_api_defaults() -> None:
+    import tyro
+
+    from fuzzy_agent.cli import Command, Train
+    from fuzzy_agent.learner import LearnerConfig
+
+    command = tyro.cli(Command, args=["train"])
+    assert isinstance(command, Train) and command.config == LearnerConfig()
+    assert command.config.eval_every == 0
+
+
+def test_cmaes_from_the_cli_equals_the_api_run(tmp_path: Path) -> None:
+    from fuzzy_agent.learner import LearnerConfig, train
+
+    args = ["--optimizer", "cmaes", "--population", "3", "--trials", "1", "--generations", "2"]
+    args += ["--seed", "4", "--budget-steps", "None", "--init", "handcrafted", "--no-progress"]
+    result = run("train", *args, "--run-dir", "cli", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    checkpoint = json.loads((tmp_path / "cli" / "checkpoint.json").read_text())
+    assert checkpoint["optimizer"]["kind"] == "cmaes" and len(checkpoint["rows"]) == 2
+    config = LearnerConfig(
+        optimizer="cmaes", population=3, trials=1, generations=2, seed=4, budget_steps=None,
+        init="handcrafted",
+    )  # fmt: skip
+    api = train(config, tmp_path / "api")
+    assert (tmp_path / "cli" / "actor.json").read_text() == api.best_actor_path.read_text()
+    assert json.loads((tmp_path / "cli" / "config.json").read_text()) == config.to_dict()

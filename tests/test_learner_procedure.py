@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 from envs.evaluation import EVAL_SEED_BASE, evaluate_policy
-from fuzzy_agent import FuzzyActor, InputVariable, handcrafted_actor, save
+from fuzzy_agent import FuzzyActor, FuzzyCritic, InputVariable, handcrafted_actor, load_actor, save
 from fuzzy_agent.handcrafted import THETA_SETS
 from fuzzy_agent.learner import (
+    OPTIMIZER_KINDS,
     CheckpointError,
     LearnerConfig,
     as_policy,
@@ -72,17 +73,19 @@ def test_learning_improves_a_bad_start(tmp_path: Path) -> None:
     assert result.best_actor != bad_actor()
 
 
-def test_same_seed_same_run_and_workers_do_not_matter(tmp_path: Path) -> None:
-    one = train(LearnerConfig(generations=2, seed=5, workers=1, **TINY), tmp_path / "w1")
-    two = train(LearnerConfig(generations=2, seed=5, workers=2, **TINY), tmp_path / "w2")
+@pytest.mark.parametrize("optimizer", OPTIMIZER_KINDS)
+def test_same_seed_same_run_and_workers_do_not_matter(tmp_path: Path, optimizer: str) -> None:
+    tiny = {**TINY, "optimizer": optimizer}
+    one = train(LearnerConfig(generations=2, seed=5, workers=1, **tiny), tmp_path / "w1")
+    two = train(LearnerConfig(generations=2, seed=5, workers=2, **tiny), tmp_path / "w2")
     assert without_wall_time(one.rows) == without_wall_time(two.rows)
     assert checkpoint_core(tmp_path / "w1") == checkpoint_core(tmp_path / "w2")
     assert one.best_actor == two.best_actor and one.critic == two.critic
-    other = train(LearnerConfig(generations=2, seed=6, workers=1, **TINY), tmp_path / "s6")
-    assert (
-        checkpoint_core(tmp_path / "s6")["optimizer"]["population"]
-        != checkpoint_core(tmp_path / "w1")["optimizer"]["population"]
-    )
+    other = train(LearnerConfig(generations=2, seed=6, workers=1, **tiny), tmp_path / "s6")
+    evaluated = [
+        [e["genes"] for e in checkpoint_core(tmp_path / d)["archive"]] for d in ("s6", "w1")
+    ]
+    assert evaluated[0] != evaluated[1]
     assert without_wall_time(other.rows) != without_wall_time(one.rows)
     # the critic learned from the trials
     assert not np.array_equal(one.critic.consequents, handcrafted_critic().consequents)
@@ -92,12 +95,14 @@ class Stop(Exception):
     pass
 
 
-def test_resume_equals_uninterrupted_run(tmp_path: Path) -> None:
-    full = train(LearnerConfig(generations=4, seed=2, **TINY), tmp_path / "full")
+@pytest.mark.parametrize("optimizer", OPTIMIZER_KINDS)
+def test_resume_equals_uninterrupted_run(tmp_path: Path, optimizer: str) -> None:
+    tiny = {**TINY, "optimizer": optimizer}
+    full = train(LearnerConfig(generations=4, seed=2, **tiny), tmp_path / "full")
     # (a) a shorter run extended: 2 generations, then resume to 4
-    train(LearnerConfig(generations=2, seed=2, **TINY), tmp_path / "extended")
+    train(LearnerConfig(generations=2, seed=2, **tiny), tmp_path / "extended")
     extended = train(
-        LearnerConfig(generations=4, seed=2, **TINY), tmp_path / "extended", resume=True
+        LearnerConfig(generations=4, seed=2, **tiny), tmp_path / "extended", resume=True
     )
     # (b) a killed run: stopped after its second generation's checkpoint, then resumed
 
@@ -108,12 +113,12 @@ def test_resume_equals_uninterrupted_run(tmp_path: Path) -> None:
 
     with pytest.raises(Stop):
         train(
-            LearnerConfig(generations=4, seed=2, **TINY),
+            LearnerConfig(generations=4, seed=2, **tiny),
             tmp_path / "killed",
             callback=kill_after_two,
         )
     assert len(json.loads((tmp_path / "killed" / "checkpoint.json").read_text())["rows"]) == 2
-    killed = train(LearnerConfig(generations=4, seed=2, **TINY), tmp_path / "killed", resume=True)
+    killed = train(LearnerConfig(generations=4, seed=2, **tiny), tmp_path / "killed", resume=True)
     for other, name in ((extended, "extended"), (killed, "killed")):
         assert without_wall_time(other.rows) == without_wall_time(full.rows)
         assert checkpoint_core(tmp_path / name) == checkpoint_core(tmp_path / "full")
@@ -178,6 +183,9 @@ def test_training_seeds_are_below_the_evaluation_seeds() -> None:
         ({"generations": 0}, "generations must be >= 1"),
         ({"workers": 0}, "workers must be >= 1"),
         ({"trials": 1.5}, "trials must be an integer"),
+        ({"optimizer": "pso"}, r"optimizer must be one of \('ga', 'cmaes'\), got 'pso'"),
+        ({"optimizer": "cmaes", "population": 2}, "population must be >= 3 with CMA-ES, got 2"),
+        ({"cmaes_sigma0": 0.0}, r"cmaes_sigma0 must be in \(0, 1\], got 0.0"),
     ],
 )
 def test_bad_config_values_are_named(kwargs: dict[str, Any], match: str) -> None:
@@ -196,3 +204,23 @@ def test_init_from_a_file_keeps_it_and_rejects_other_rules(tmp_path: Path) -> No
     path = save(other, tmp_path / "other.json")
     with pytest.raises(ValueError, match="must have the template's rules"):
         initial_population(LearnerConfig(init=str(path)))
+
+
+def test_a_template_with_other_set_counts_is_learned(tmp_path: Path) -> None:
+    h = handcrafted_actor()
+    theta = InputVariable.from_breakpoints("theta", -1.6, 1.6, ("Right", "Left"), (-0.3, 0.3))
+    output = h.output
+    rules = np.array([[output.index_of("right_turn")] * 3, [output.index_of("left_turn")] * 3])
+    template = FuzzyActor((theta, h.inputs[1]), output, rules)
+    with pytest.raises(ValueError, match="handcrafted_critic needs 3 x 3 sets, got 2 x 3"):
+        train(
+            LearnerConfig(generations=1, seed=0, **TINY), tmp_path / "no_critic", template=template
+        )
+    critic = FuzzyCritic.constant(template.inputs, 0.05)
+    config = LearnerConfig(generations=2, seed=0, **TINY)
+    result = train(config, tmp_path / "run", template=template, critic=critic)
+    saved = load_actor(result.best_actor_path)
+    assert [v.n_sets for v in saved.inputs] == [2, 3] and saved.rules == template.rules
+    assert result.critic.n_rules == 6
+    with pytest.raises(CheckpointError, match="its template differs"):
+        train(config, tmp_path / "run", resume=True)  # the default template is another run

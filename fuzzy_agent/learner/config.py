@@ -46,7 +46,7 @@ class LearnerConfig:
     generations: int = 40
     """Maximum number of generations (>= 1)."""
     population: int = 10
-    """Individuals per generation, p (>= 2)."""
+    """Individuals per generation, p (>= 2; >= 3 with CMA-ES)."""
     seed: int = 0
     """Run seed (>= 0); every random draw of the run derives from it."""
     budget_steps: int | None = 50_000
@@ -101,6 +101,8 @@ class LearnerConfig:
         _check_choice("fitness", self.fitness, FITNESS_KINDS)
         _check_choice("td_form", self.td_form, TD_FORMS)
         _check_choice("optimizer", self.optimizer, OPTIMIZER_KINDS)
+        if self.optimizer == "cmaes" and self.population < 3:
+            raise ValueError(f"population must be >= 3 with CMA-ES, got {self.population}")
         if not isinstance(self.init, str) or not self.init:
             raise ValueError(
                 f"init must be one of {INIT_KINDS} or an actor JSON path, got {self.init!r}"

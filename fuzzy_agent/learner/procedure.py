@@ -120,7 +120,7 @@ def make_optimizer(config: LearnerConfig, template: FuzzyActor) -> Optimizer:
         mean = initial.mean(axis=0) if config.init == "random" else initial[0]
         return CMAESOptimizer(
             template,
-            repair(template, mean),
+            mean,
             seed,
             population=config.population,
             sigma0=config.cmaes_sigma0,
