@@ -1,28 +1,42 @@
 """A short example of the AHC learner's Python API (well under a minute on one core).
 
-Trains the fuzzy controller from random initial actors for a few generations,
-evaluates the best one on the shared held-out protocol and loads it back as a
-policy. Run: ``python examples/train_fuzzy_ahc.py [RUN_DIR]``.
+Trains the fuzzy controller from random initial actors for a few generations with the
+paper's GA or with CMA-ES, evaluates the best one on the shared held-out protocol and
+loads it back as a policy. Run:
+``python examples/train_fuzzy_ahc.py [RUN_DIR] [--optimizer ga|cmaes] [--generations N]``.
 """
 
 from __future__ import annotations
 
-import sys
+import argparse
 import tempfile
 from pathlib import Path
 
 from envs.evaluation import evaluate_policy
 from fuzzy_agent import LearnerConfig, load_policy, train
+from fuzzy_agent.learner import OPTIMIZER_KINDS
 
 
 def main() -> None:
-    run_dir = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(tempfile.mkdtemp()) / "ahc"
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run_dir", nargs="?", type=Path, help="default: a temporary folder")
+    parser.add_argument("--optimizer", choices=OPTIMIZER_KINDS, default="ga")
+    parser.add_argument("--generations", type=int, default=5)
+    args = parser.parse_args()
+    run_dir = args.run_dir or Path(tempfile.mkdtemp()) / "ahc"
     config = LearnerConfig(
-        generations=5, population=6, trials=1, seed=0, fitness="return", budget_steps=10_000
+        generations=args.generations,
+        population=6,
+        trials=1,
+        seed=0,
+        fitness="return",
+        budget_steps=10_000,
+        optimizer=args.optimizer,
     )
     result = train(config, run_dir, progress=True)
     print(
-        f"{result.generations} generations, {result.env_steps} env steps, {result.wall_time:.0f} s"
+        f"{config.optimizer}: {result.generations} generations, {result.env_steps} env steps, "
+        f"{result.wall_time:.0f} s"
     )
     print("best controller:", result.best_actor_path)
     policy = load_policy(result.best_actor_path)  # obs [theta, d] -> command index

@@ -100,3 +100,20 @@ def test_handcrafted_controller_example_runs() -> None:
     result = run_example("examples/handcrafted_controller.py", "--episodes", "2", "--seed", "0")
     assert result.returncode == 0, result.stderr
     assert "success rate: 100.0%" in result.stdout  # the handcrafted controller's figure
+
+
+def test_inputs_and_commands_are_the_envs() -> None:
+    pytest.importorskip("mujoco")
+    import gymnasium as gym
+
+    import envs  # noqa: F401  (registers the env)
+    from envs import spec
+
+    env = gym.make(spec.ENV_ID)
+    actor = handcrafted_actor()
+    space = env.observation_space
+    ranges = [(v.minimum, v.maximum) for v in actor.inputs]
+    assert ranges == [pytest.approx(pair, rel=1e-6) for pair in zip(space.low, space.high)]
+    assert actor.output.names == spec.COMMAND_NAMES
+    assert actor.output.n_singletons == env.action_space.n
+    env.close()

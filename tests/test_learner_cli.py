@@ -97,3 +97,16 @@ def test_cmaes_from_the_cli_equals_the_api_run(tmp_path: Path) -> None:
     api = train(config, tmp_path / "api")
     assert (tmp_path / "cli" / "actor.json").read_text() == api.best_actor_path.read_text()
     assert json.loads((tmp_path / "cli" / "config.json").read_text()) == config.to_dict()
+
+
+def test_the_example_trains_with_cmaes(tmp_path: Path) -> None:
+    script = Path(__file__).resolve().parents[1] / "examples" / "train_fuzzy_ahc.py"
+    result = subprocess.run(
+        [sys.executable, str(script), str(tmp_path / "ahc"), "--optimizer", "cmaes",
+         "--generations", "2"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert "cmaes: 2 generations" in result.stdout and "success_rate" in result.stdout
+    checkpoint = json.loads((tmp_path / "ahc" / "checkpoint.json").read_text())
+    assert checkpoint["optimizer"]["kind"] == "cmaes"

@@ -224,3 +224,33 @@ def test_a_template_with_other_set_counts_is_learned(tmp_path: Path) -> None:
     assert result.critic.n_rules == 6
     with pytest.raises(CheckpointError, match="its template differs"):
         train(config, tmp_path / "run", resume=True)  # the default template is another run
+
+
+def test_return_fitness_is_the_envs_absorbing_return() -> None:
+    """The fitness equals the absorbing return re-derived on the "terminate" env."""
+    import gymnasium as gym
+
+    from envs import spec
+    from fuzzy_agent.learner.trials import TrialRunner, TrialSetup, TrialTask
+
+    actor, critic = handcrafted_actor(), handcrafted_critic()
+    setup = TrialSetup(actor, critic.inputs, 0.1, 0.9, 0.7, "paper")
+    seeds = (11, 12, 13, 14)
+    runner = TrialRunner(setup)
+    result = runner.run(TrialTask(tuple(actor.parameters), tuple(critic.consequents), seeds))
+    runner.close()
+    env = gym.make(spec.ENV_ID, episode_ending="terminate")
+    gamma = spec.DEFAULT_GAMMA
+    for seed, fitness in zip(seeds, result.fitness_returns, strict=True):
+        observation, _ = env.reset(seed=seed)
+        score, discount, done = 0.0, 1.0, False
+        while not done:
+            observation, reward, terminated, truncated, info = env.step(actor.command(observation))
+            score += discount * float(reward)
+            discount *= gamma
+            done = terminated or truncated
+        assert info["is_success"] and not info["fell"]  # every trial pays the bonus
+        score += discount * float(reward) / (1.0 - gamma)
+        assert fitness == pytest.approx(score, rel=1e-15, abs=0.0)
+    env.close()
+    assert result.successes == len(seeds)
