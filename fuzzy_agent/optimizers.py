@@ -3,7 +3,7 @@ r"""Optimisers of the actor's genes behind one ask/tell interface.
 An :class:`Optimizer` proposes a generation and is told its fitness, one generation at
 a time (higher fitness is better)::
 
-    optimizer = GeneticOptimizer(template, initial_population, seed, ...)
+    optimizer = GeneticOptimizer(template, seed, initial=population, ...)
     while not done:
         genes = optimizer.ask()          # (population, n_genes), every row a valid actor
         optimizer.tell(fitness(genes))   # (population,) finite values
@@ -55,14 +55,6 @@ from fuzzy_agent.genetic import check_probability, mutation_sigmas, next_generat
 from fuzzy_agent.terms import FloatArray
 
 
-def _seed_to_dict(seed: np.random.SeedSequence) -> dict[str, Any]:
-    return {"entropy": int(seed.entropy), "spawn_key": [int(k) for k in seed.spawn_key]}  # type: ignore[arg-type]
-
-
-def _seed_from_dict(data: dict[str, Any]) -> np.random.SeedSequence:
-    return np.random.SeedSequence(int(data["entropy"]), spawn_key=tuple(data["spawn_key"]))
-
-
 def _check_fitness(fitness: ArrayLike, size: int) -> FloatArray:
     f = np.asarray(fitness, dtype=np.float64)
     if f.shape != (size,) or not np.all(np.isfinite(f)):
@@ -72,6 +64,10 @@ def _check_fitness(fitness: ArrayLike, size: int) -> FloatArray:
 
 class Optimizer(abc.ABC):
     """Ask/tell search over gene vectors (see the module docstring).
+
+    Subclasses implement :meth:`ask`, :meth:`tell`, :meth:`settings` (their keyword
+    arguments) and :meth:`progress` / :meth:`restore` (what changes as they run); the
+    state round trip is shared.
 
     Args:
         template: The encoding actor (ranges, set counts); genes are its parameters.
@@ -111,17 +107,44 @@ class Optimizer(abc.ABC):
         """
 
     @abc.abstractmethod
+    def settings(self) -> dict[str, Any]:
+        """The JSON-safe keyword arguments that rebuild this optimiser (with template, seed)."""
+
+    @abc.abstractmethod
+    def progress(self) -> dict[str, Any]:
+        """The JSON-safe part of the state that changes from generation to generation."""
+
+    @abc.abstractmethod
+    def restore(self, progress: dict[str, Any], generation: int) -> None:
+        """Continue from :meth:`progress` output after ``generation`` generations."""
+
     def state_dict(self) -> dict[str, Any]:
         """JSON-safe state; :func:`optimizer_from_state_dict` restores it exactly."""
+        return {
+            "kind": self.kind,
+            "seed": {
+                "entropy": int(self.seed.entropy),  # type: ignore[arg-type]
+                "spawn_key": [int(k) for k in self.seed.spawn_key],
+            },
+            "generation": self.generation,
+            "settings": self.settings(),
+            "progress": self.progress(),
+        }
 
     @classmethod
-    @abc.abstractmethod
     def from_state_dict(cls, state: dict[str, Any], template: FuzzyActor) -> Optimizer:
         """Rebuild from :meth:`state_dict` output and the same template.
 
         Raises:
             ValueError: If the state is malformed or does not fit the template.
+            KeyError: If a part of the state is missing.
         """
+        seed = np.random.SeedSequence(
+            int(state["seed"]["entropy"]), spawn_key=tuple(state["seed"]["spawn_key"])
+        )
+        optimizer = cls(template, seed, **state["settings"])
+        optimizer.restore(state["progress"], int(state["generation"]))
+        return optimizer
 
 
 class GeneticOptimizer(Optimizer):
@@ -129,8 +152,8 @@ class GeneticOptimizer(Optimizer):
 
     Args:
         template: The encoding actor.
-        initial: Generation 0, ``(population, n_genes)`` valid genes.
         seed: Seed sequence of the GA draws.
+        initial: Generation 0, ``(population, n_genes)`` valid genes.
         p_c: Crossover probability per parent pair.
         p_m: Mutation probability per gene.
         sigma_fraction: Mutation standard deviation as a fraction of each gene's range.
@@ -142,31 +165,35 @@ class GeneticOptimizer(Optimizer):
     def __init__(
         self,
         template: FuzzyActor,
-        initial: ArrayLike,
         seed: np.random.SeedSequence,
         *,
+        initial: ArrayLike,
         p_c: float,
         p_m: float,
         sigma_fraction: float,
         elite: int,
     ) -> None:
         super().__init__(template, seed)
-        population = np.array(initial, dtype=np.float64)
-        if population.ndim != 2 or population.shape[1] != template.parameters.size:
-            raise ValueError(
-                f"initial population must be (population, {template.parameters.size}), "
-                f"got {population.shape}"
-            )
-        for row in population:
-            template.with_parameters(row)  # raises on an invalid actor
+        self.initial = self._valid_population(initial)
+        self.population = self.initial.copy()
         check_probability("p_c", p_c)
         check_probability("p_m", p_m)
-        if not 0 <= elite < population.shape[0]:
-            raise ValueError(f"elite must be in 0..{population.shape[0] - 1}, got {elite}")
-        self.population = population
+        if not 0 <= elite < self.population.shape[0]:
+            raise ValueError(f"elite must be in 0..{self.population.shape[0] - 1}, got {elite}")
         self.p_c, self.p_m, self.elite = p_c, p_m, elite
         self.sigma_fraction = sigma_fraction
         self._sigma = mutation_sigmas(template, sigma_fraction)
+
+    def _valid_population(self, genes: ArrayLike) -> FloatArray:
+        population = np.array(genes, dtype=np.float64)
+        n_genes = self.template.parameters.size
+        if population.ndim != 2 or population.shape[1] != n_genes:
+            raise ValueError(
+                f"initial population must be (population, {n_genes}), got {population.shape}"
+            )
+        for row in population:
+            self.template.with_parameters(row)  # raises on an invalid actor
+        return population
 
     def ask(self) -> FloatArray:  # noqa: D102
         return self.population.copy()
@@ -185,31 +212,23 @@ class GeneticOptimizer(Optimizer):
         )
         self.generation += 1
 
-    def state_dict(self) -> dict[str, Any]:  # noqa: D102
+    def settings(self) -> dict[str, Any]:  # noqa: D102
         return {
-            "kind": self.kind,
-            "seed": _seed_to_dict(self.seed),
-            "generation": self.generation,
-            "population": [[float(v) for v in row] for row in self.population],
+            "initial": [[float(v) for v in row] for row in self.initial],
             "p_c": self.p_c,
             "p_m": self.p_m,
             "sigma_fraction": self.sigma_fraction,
             "elite": self.elite,
         }
 
-    @classmethod
-    def from_state_dict(cls, state: dict[str, Any], template: FuzzyActor) -> GeneticOptimizer:  # noqa: D102
-        optimizer = cls(
-            template,
-            state["population"],
-            _seed_from_dict(state["seed"]),
-            p_c=float(state["p_c"]),
-            p_m=float(state["p_m"]),
-            sigma_fraction=float(state["sigma_fraction"]),
-            elite=int(state["elite"]),
-        )
-        optimizer.generation = int(state["generation"])
-        return optimizer
+    def progress(self) -> dict[str, Any]:  # noqa: D102
+        return {"population": [[float(v) for v in row] for row in self.population]}
+
+    def restore(self, progress: dict[str, Any], generation: int) -> None:  # noqa: D102
+        population = self._valid_population(progress["population"])
+        if population.shape != self.population.shape:
+            raise ValueError(f"population shape {population.shape} != {self.population.shape}")
+        self.population, self.generation = population, generation
 
 
 class _Normal:
@@ -220,7 +239,7 @@ class _Normal:
 
     def __call__(self, *shape: int) -> FloatArray:
         if self.generator is None:
-            raise RuntimeError("CMA-ES drew a random number outside ask()")
+            raise RuntimeError("CMA-ES drew a random number outside ask() and tell()")
         return self.generator.standard_normal(shape)
 
 
@@ -229,8 +248,8 @@ class CMAESOptimizer(Optimizer):
 
     Args:
         template: The encoding actor.
-        mean: Initial distribution mean :math:`m_0` (``n_genes``; repaired first).
         seed: Seed sequence of the sampling draws.
+        mean: Initial distribution mean :math:`m_0` (``n_genes``; repaired first).
         population: Samples per generation, :math:`\lambda` (>= 3, as ``cma`` requires).
         sigma0: Initial step size :math:`\sigma_0` as a fraction of each gene's range, in (0, 1].
     """
@@ -240,9 +259,9 @@ class CMAESOptimizer(Optimizer):
     def __init__(
         self,
         template: FuzzyActor,
-        mean: ArrayLike,
         seed: np.random.SeedSequence,
         *,
+        mean: ArrayLike,
         population: int,
         sigma0: float,
     ) -> None:
@@ -308,38 +327,27 @@ class CMAESOptimizer(Optimizer):
         """The current mean :math:`m_g` in gene units (not repaired)."""
         return self._low + np.asarray(self._es.mean) * (self._high - self._low)
 
-    def state_dict(self) -> dict[str, Any]:  # noqa: D102
+    def settings(self) -> dict[str, Any]:  # noqa: D102
         return {
-            "kind": self.kind,
-            "seed": _seed_to_dict(self.seed),
-            "generation": self.generation,
-            "mean0": [float(v) for v in self.mean0],
+            "mean": [float(v) for v in self.mean0],
             "population": self.population_size,
             "sigma0": self.sigma0,
-            "told": self.told,
-            "cma_version": self._version,
         }
 
-    @classmethod
-    def from_state_dict(cls, state: dict[str, Any], template: FuzzyActor) -> CMAESOptimizer:  # noqa: D102
-        optimizer = cls(
-            template,
-            state["mean0"],
-            _seed_from_dict(state["seed"]),
-            population=int(state["population"]),
-            sigma0=float(state["sigma0"]),
-        )
-        if state["cma_version"] != optimizer._version:
+    def progress(self) -> dict[str, Any]:  # noqa: D102
+        return {"told": self.told, "cma_version": self._version}
+
+    def restore(self, progress: dict[str, Any], generation: int) -> None:  # noqa: D102
+        if progress["cma_version"] != self._version:
             raise ValueError(
-                f"the state was written with cma {state['cma_version']}, this is cma "
-                f"{optimizer._version}: CMA-ES cannot be restored exactly"
+                f"the state was written with cma {progress['cma_version']}, this is cma "
+                f"{self._version}: CMA-ES cannot be restored exactly"
             )
-        told: Sequence[Sequence[float]] = state["told"]
-        if int(state["generation"]) != len(told):
-            raise ValueError(f"generation {state['generation']} != {len(told)} told generations")
-        for fitness in told:
-            optimizer.tell(fitness)
-        return optimizer
+        told: Sequence[Sequence[float]] = progress["told"]
+        if generation != len(told) or self.generation != 0:
+            raise ValueError(f"generation {generation} != {len(told)} told generations")
+        for fitness in told:  # replaying is exact: the same draws and the same updates
+            self.tell(fitness)
 
 
 OPTIMIZERS: dict[str, type[Optimizer]] = {

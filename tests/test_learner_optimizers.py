@@ -34,11 +34,11 @@ def random_population(size: int, n: int = 0) -> np.ndarray:
 def make(kind: str, n: int = 0, size: int = 6) -> Optimizer:
     if kind == "ga":
         return GeneticOptimizer(
-            TEMPLATE, random_population(size), seed(n), p_c=0.7, p_m=0.3, sigma_fraction=0.1,
-            elite=1,
+            TEMPLATE, seed(n), initial=random_population(size), p_c=0.7, p_m=0.3,
+            sigma_fraction=0.1, elite=1,
         )  # fmt: skip
     return CMAESOptimizer(
-        TEMPLATE, random_population(size).mean(axis=0), seed(n), population=size, sigma0=0.2
+        TEMPLATE, seed(n), mean=random_population(size).mean(axis=0), population=size, sigma0=0.2
     )
 
 
@@ -118,7 +118,7 @@ def test_it_optimises_a_known_target(kind: str) -> None:
 def test_ga_is_the_paper_generation_step() -> None:
     population = random_population(6)
     optimizer = GeneticOptimizer(
-        TEMPLATE, population, seed(3), p_c=0.7, p_m=0.3, sigma_fraction=0.1, elite=1
+        TEMPLATE, seed(3), initial=population, p_c=0.7, p_m=0.3, sigma_fraction=0.1, elite=1
     )
     fitness = closeness(population)
     optimizer.tell(fitness)
@@ -147,10 +147,14 @@ def test_bad_states_and_arguments_are_named() -> None:
     with pytest.raises(ValueError, match="kind must be one of"):
         optimizer_from_state_dict({"kind": "pso"}, TEMPLATE)
     state = make("cmaes").state_dict()
-    state["cma_version"] = "0.0"
+    state["progress"]["cma_version"] = "0.0"
     with pytest.raises(ValueError, match="cannot be restored exactly"):
         optimizer_from_state_dict(state, TEMPLATE)
     with pytest.raises(ValueError, match="sigma0 must be in"):
-        CMAESOptimizer(TEMPLATE, TARGET, seed(), population=6, sigma0=2.0)
+        CMAESOptimizer(TEMPLATE, seed(), mean=TARGET, population=6, sigma0=2.0)
+    with pytest.raises(ValueError, match="CMA-ES population must be an integer >= 3, got 2"):
+        CMAESOptimizer(TEMPLATE, seed(), mean=TARGET, population=2, sigma0=0.2)
     with pytest.raises(ValueError, match="initial population must be"):
-        GeneticOptimizer(TEMPLATE, TARGET, seed(), p_c=0.5, p_m=0.5, sigma_fraction=0.1, elite=0)
+        GeneticOptimizer(
+            TEMPLATE, seed(), initial=TARGET, p_c=0.5, p_m=0.5, sigma_fraction=0.1, elite=0
+        )

@@ -120,15 +120,15 @@ def make_optimizer(config: LearnerConfig, template: FuzzyActor) -> Optimizer:
         mean = initial.mean(axis=0) if config.init == "random" else initial[0]
         return CMAESOptimizer(
             template,
-            mean,
             seed,
+            mean=mean,
             population=config.population,
             sigma0=config.cmaes_sigma0,
         )
     return GeneticOptimizer(
         template,
-        initial,
         seed,
+        initial=initial,
         p_c=config.p_c,
         p_m=config.p_m,
         sigma_fraction=config.sigma_fraction,
