@@ -34,7 +34,8 @@ Two implementations:
   :math:`\tilde z_k` (the genes actually evaluated). CMA-ES is told the repaired points
   :math:`\tilde z_k` with :math:`-f_k` (``cma`` minimises, and uses only the ranking):
   the distribution learns from what was evaluated, not from a point that would decode
-  to another actor. Points that ``ask`` did not generate are clipped by ``cma`` to a
+  to another actor (and genes that repair pins, such as a shoulder's outer ends, take
+  the same value in every told point, so their variance shrinks away). Points that ``ask`` did not generate are clipped by ``cma`` to a
   plausible Mahalanobis step length, the package's recommended handling of repaired
   solutions. Its state is restored by replaying the told fitness (deterministic, and
   JSON-safe; needs the same ``cma`` version).
