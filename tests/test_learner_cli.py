@@ -110,3 +110,20 @@ def test_the_example_trains_with_cmaes(tmp_path: Path) -> None:
     assert "cmaes: 2 generations" in result.stdout and "success_rate" in result.stdout
     checkpoint = json.loads((tmp_path / "ahc" / "checkpoint.json").read_text())
     assert checkpoint["optimizer"]["kind"] == "cmaes"
+
+
+def test_train_with_a_template_and_critic_from_files(tmp_path: Path) -> None:
+    from fuzzy_agent import FuzzyActor, FuzzyCritic, InputVariable, load_actor
+
+    h = handcrafted_actor()
+    theta = InputVariable.from_breakpoints("theta", -1.6, 1.6, ("Right", "Left"), (-0.3, 0.3))
+    rules = [[h.output.index_of("right_turn")] * 3, [h.output.index_of("left_turn")] * 3]
+    template = FuzzyActor((theta, h.inputs[1]), h.output, rules)
+    save(template, tmp_path / "template.json")
+    save(FuzzyCritic.constant(template.inputs, 0.05), tmp_path / "critic.json")
+    args = ["--population", "3", "--trials", "1", "--generations", "1", "--budget-steps", "None"]
+    args += ["--template", "template.json", "--critic", "critic.json", "--no-progress"]
+    result = run("train", *args, "--run-dir", "run", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    learned = load_actor(tmp_path / "run" / "actor.json")
+    assert [v.n_sets for v in learned.inputs] == [2, 3] and learned.rules == template.rules

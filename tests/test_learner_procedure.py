@@ -139,6 +139,10 @@ def test_checkpoint_errors_are_clear(tmp_path: Path) -> None:
         train(config, run_dir)
     with pytest.raises(CheckpointError, match=r"different run \(seed: checkpoint 0 vs now 1"):
         train(LearnerConfig(generations=2, seed=1, **TINY), run_dir, resume=True)
+    saved = json.loads((run_dir / "checkpoint.json").read_text())
+    (run_dir / "checkpoint.json").write_text(json.dumps({**saved, "version": 1}))
+    with pytest.raises(CheckpointError, match="has version 1; this code reads version 2"):
+        train(config, run_dir, resume=True)
     (run_dir / "checkpoint.json").write_text('{"format": "fuzzy_agent.ahc_checkpoint", "vers')
     with pytest.raises(CheckpointError, match="corrupted"):
         train(config, run_dir, resume=True)
