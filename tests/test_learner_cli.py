@@ -7,7 +7,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-from fuzzy_agent import handcrafted_actor, save
+import pytest
+
+from envs.evaluation import evaluate_policy
+from fuzzy_agent import handcrafted_actor, load_policy, save
 
 
 def run(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
@@ -21,7 +24,7 @@ def run(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
 
 
 def test_train_resume_and_evaluate(tmp_path: Path) -> None:
-    common = ["--population", "3", "--seed", "1", "--budget", "none", "--init", "handcrafted"]
+    common = ["--population", "3", "--seed", "1", "--budget-steps", "None", "--init", "handcrafted"]
     common += ["--trials", "1", "--eval-every", "1", "--eval-episodes", "2", "--no-progress"]
     first = run("train", "--generations", "1", *common, "--run-dir", "run", cwd=tmp_path)
     assert first.returncode == 0, first.stderr
@@ -43,7 +46,8 @@ def test_train_resume_and_evaluate(tmp_path: Path) -> None:
     )
     assert evaluated.returncode == 0, evaluated.stderr
     summary = json.loads(evaluated.stdout)
-    assert summary["episodes"] == 2.0 and 0.0 <= summary["success_rate"] <= 1.0
+    in_process = evaluate_policy(load_policy(run_dir / "actor.json"), n_episodes=2).summary()
+    assert summary == pytest.approx(in_process, nan_ok=True)
 
 
 def test_evaluate_prints_the_protocol_figures(tmp_path: Path) -> None:
@@ -58,9 +62,68 @@ def test_bad_arguments_exit_with_a_clear_message(tmp_path: Path) -> None:
     bad = run("train", "--population", "1", "--run-dir", "r", cwd=tmp_path)
     assert bad.returncode == 2 and "population must be >= 2, got 1" in bad.stderr
     bad = run("train", "--fitness", "reward", cwd=tmp_path)
-    assert bad.returncode == 2 and "invalid choice: 'reward'" in bad.stderr
+    assert bad.returncode == 2 and "invalid choice 'reward'" in bad.stderr
     bad = run("train", "--run-dir", "nothing", "--resume", cwd=tmp_path)
     assert bad.returncode == 2 and "no checkpoint" in bad.stderr
     bad = run("evaluate", "missing.json", cwd=tmp_path)
     assert bad.returncode == 2 and "missing.json" in bad.stderr
     assert not (tmp_path / "r").exists()
+
+
+def test_cli_defaults_are_the_api_defaults() -> None:
+    import tyro
+
+    from fuzzy_agent.cli import Command, Train
+    from fuzzy_agent.learner import LearnerConfig
+
+    command = tyro.cli(Command, args=["train"])
+    assert isinstance(command, Train) and command.config == LearnerConfig()
+    assert command.config.eval_every == 0
+
+
+def test_cmaes_from_the_cli_equals_the_api_run(tmp_path: Path) -> None:
+    from fuzzy_agent.learner import LearnerConfig, train
+
+    args = ["--optimizer", "cmaes", "--population", "3", "--trials", "1", "--generations", "2"]
+    args += ["--seed", "4", "--budget-steps", "None", "--init", "handcrafted", "--no-progress"]
+    result = run("train", *args, "--run-dir", "cli", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    checkpoint = json.loads((tmp_path / "cli" / "checkpoint.json").read_text())
+    assert checkpoint["optimizer"]["kind"] == "cmaes" and len(checkpoint["rows"]) == 2
+    config = LearnerConfig(
+        optimizer="cmaes", population=3, trials=1, generations=2, seed=4, budget_steps=None,
+        init="handcrafted",
+    )  # fmt: skip
+    api = train(config, tmp_path / "api")
+    assert (tmp_path / "cli" / "actor.json").read_text() == api.best_actor_path.read_text()
+    assert json.loads((tmp_path / "cli" / "config.json").read_text()) == config.to_dict()
+
+
+def test_the_example_trains_with_cmaes(tmp_path: Path) -> None:
+    script = Path(__file__).resolve().parents[1] / "examples" / "train_fuzzy_ahc.py"
+    result = subprocess.run(
+        [sys.executable, str(script), str(tmp_path / "ahc"), "--optimizer", "cmaes",
+         "--generations", "2"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert "cmaes: 2 generations" in result.stdout and "success_rate" in result.stdout
+    checkpoint = json.loads((tmp_path / "ahc" / "checkpoint.json").read_text())
+    assert checkpoint["optimizer"]["kind"] == "cmaes"
+
+
+def test_train_with_a_template_and_critic_from_files(tmp_path: Path) -> None:
+    from fuzzy_agent import FuzzyActor, FuzzyCritic, InputVariable, load_actor
+
+    h = handcrafted_actor()
+    theta = InputVariable.from_breakpoints("theta", -1.6, 1.6, ("Right", "Left"), (-0.3, 0.3))
+    rules = [[h.output.index_of("right_turn")] * 3, [h.output.index_of("left_turn")] * 3]
+    template = FuzzyActor((theta, h.inputs[1]), h.output, rules)
+    save(template, tmp_path / "template.json")
+    save(FuzzyCritic.constant(template.inputs, 0.05), tmp_path / "critic.json")
+    args = ["--population", "3", "--trials", "1", "--generations", "1", "--budget-steps", "None"]
+    args += ["--template", "template.json", "--critic", "critic.json", "--no-progress"]
+    result = run("train", *args, "--run-dir", "run", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    learned = load_actor(tmp_path / "run" / "actor.json")
+    assert [v.n_sets for v in learned.inputs] == [2, 3] and learned.rules == template.rules
