@@ -1,0 +1,1 @@
+"""Student templates, one folder per assignment (handout: README.md; file: submission.py)."""

@@ -1,0 +1,1 @@
+"""Assignment 3 template (a package only so that type checkers tell it from the solution)."""

@@ -1,0 +1,88 @@
+"""Assignment 3: tune the controller's membership functions with a genetic algorithm.
+
+Fill in the TODOs; run ``python submission.py --tune`` to tune and write ``actor.json``,
+then grade yourself on the public seeds::
+
+    python -m course.grade a3 path/to/this/folder      # or: python submission.py
+
+The handout is README.md beside this file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from envs.evaluation import evaluate_policy  # noqa: F401
+from envs.spec import MAX_EPISODE_STEPS  # noqa: F401
+from fuzzy_agent import FuzzyActor, as_policy, handcrafted_actor, save  # noqa: F401
+from fuzzy_agent.genetic import gaussian_mutation, next_generation, repair  # noqa: F401
+
+HERE = Path(__file__).resolve().parent
+
+
+def tune(
+    template: FuzzyActor,
+    fitness: Callable[[FuzzyActor], float],
+    *,
+    generations: int,
+    population: int,
+    rng: np.random.Generator,
+) -> FuzzyActor:
+    """Maximise ``fitness`` over the template's membership functions with a GA.
+
+    Args:
+        template: The controller whose rules and commands stay; its ``parameters`` (the
+            flat vector of every quadruple) are the genes.
+        fitness: Higher is better.
+        generations: Generations to run.
+        population: Individuals per generation.
+        rng: The only source of randomness (so a run is reproducible).
+
+    Returns:
+        The fittest actor found (``template.with_parameters(best_genes)``).
+    """
+    # TODO(3a): a first population (e.g. the template and mutated, repaired copies), then
+    # per generation: score every individual, keep the best seen, breed the next one
+    # (fuzzy_agent.genetic.next_generation: roulette, crossover, mutation, repair).
+    raise NotImplementedError(
+        "TODO(3a) in tune: run a GA over template.parameters and return the fittest actor"
+    )
+
+
+def speed_fitness(seeds: list[int]) -> Callable[[FuzzyActor], float]:
+    """A fitness that rewards reaching the ball, and reaching it in few commands."""
+    # TODO(3b): evaluate the actor on the training seeds (evaluate_policy(as_policy(actor),
+    # seeds=seeds)) and combine its success rate and its commands to the ball.
+    raise NotImplementedError(
+        "TODO(3b) in speed_fitness: score an actor by success and commands on training seeds"
+    )
+
+
+def main() -> None:
+    """``--tune``: tune on training seeds and save ``actor.json``; else grade this folder."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--tune", action="store_true", help="run the GA and write actor.json")
+    parser.add_argument("--generations", type=int, default=10)
+    parser.add_argument("--population", type=int, default=10)
+    parser.add_argument("--episodes", type=int, default=40, help="training episodes per fitness")
+    parser.add_argument("--seed", type=int, default=0)
+    args, rest = parser.parse_known_args()
+    if not args.tune:
+        from course.grade import main as grade
+
+        sys.exit(grade(["a3", str(HERE), *rest]))
+    seeds = list(range(100, 100 + args.episodes))  # training seeds: never the evaluation ones
+    actor = tune(
+        handcrafted_actor(), speed_fitness(seeds), generations=args.generations,
+        population=args.population, rng=np.random.default_rng(args.seed),
+    )  # fmt: skip
+    print("wrote", save(actor, HERE / "actor.json"))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,114 @@
+"""Assignment 3: tune the controller's membership functions with a genetic algorithm.
+
+Submission: ``submission.py`` with ``tune(template, fitness, *, generations, population,
+rng) -> FuzzyActor`` (the student's GA), and ``actor.json`` (``fuzzy_agent.io.save``), the
+controller it tuned: the handcrafted controller's rules and command singletons with new
+membership functions. On the grader's seeds it must reach the ball at least as often as
+the handcrafted controller and in fewer commands.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from course.checks import actor_from, describe, evaluate
+from course.grading import Assignment, Check, CheckFailed, Context
+from fuzzy_agent import FuzzyActor, as_policy, handcrafted_actor, load_actor
+from fuzzy_agent.genetic import random_individual
+
+TUNE_GENERATIONS = 10
+"""Generations of the GA check."""
+TUNE_POPULATION = 10
+"""Population of the GA check."""
+TUNE_SEED = 3
+"""Seed of the GA check's target and generator."""
+TUNE_IMPROVEMENT = 0.1
+"""Share of the template's distance to the target that the GA must remove."""
+
+
+def _same_structure(actor: FuzzyActor, template: FuzzyActor, what: str) -> None:
+    if actor.rules != template.rules or actor.output != template.output:
+        raise CheckFailed(
+            f"{what} must keep the handcrafted controller's rules and command singletons "
+            "(tune only the membership functions)"
+        )
+    names = [(v.name, v.set_names, v.minimum, v.maximum) for v in actor.inputs]
+    if names != [(v.name, v.set_names, v.minimum, v.maximum) for v in template.inputs]:
+        raise CheckFailed(f"{what} must keep the handcrafted inputs' names, sets and ranges")
+
+
+def check_tune(context: Context) -> str:
+    """``tune`` moves the membership functions toward a hidden target partition."""
+    tune = context.function("tune")
+    template = handcrafted_actor()
+    low, high = template.parameter_bounds
+    target = random_individual(template, np.random.default_rng(TUNE_SEED))
+
+    def fitness(actor: FuzzyActor) -> float:
+        return -float(np.mean(np.abs(actor.parameters - target) / (high - low)))
+
+    result = tune(
+        template, fitness, generations=TUNE_GENERATIONS, population=TUNE_POPULATION,
+        rng=np.random.default_rng(TUNE_SEED),
+    )  # fmt: skip
+    actor = actor_from(result, "tune(...)")
+    _same_structure(actor, template, "tune(...)'s actor")
+    before, after = -fitness(template), -fitness(actor)
+    verdict = (
+        f"on a test fitness (minus the distance to a hidden partition), {TUNE_GENERATIONS} "
+        f"generations of {TUNE_POPULATION} took the distance from {before:.3f} to {after:.3f}"
+    )
+    if after <= before * (1 - TUNE_IMPROVEMENT):
+        return verdict
+    raise CheckFailed(f"{verdict}; expected at most {before * (1 - TUNE_IMPROVEMENT):.3f}")
+
+
+def _submitted_actor(context: Context) -> FuzzyActor:
+    path = context.file("actor.json")
+    try:
+        actor = load_actor(path)
+    except (ValueError, KeyError, TypeError) as error:
+        raise CheckFailed(f"actor.json is not a saved fuzzy actor: {error}") from None
+    _same_structure(actor, handcrafted_actor(), "actor.json")
+    return actor
+
+
+def check_actor_file(context: Context) -> str:
+    """``actor.json`` is the handcrafted structure with its own membership functions."""
+    actor = _submitted_actor(context)
+    if actor == handcrafted_actor():
+        raise CheckFailed("actor.json is the untuned handcrafted controller")
+    return "the handcrafted rules and commands with tuned membership functions"
+
+
+def check_beats_handcrafted(context: Context) -> tuple[str, dict[str, float]]:
+    """At least the handcrafted success rate, and fewer commands to the ball, on the same seeds."""
+    actor = _submitted_actor(context)
+    tuned = evaluate(context, as_policy(actor), "policy")
+    baseline = evaluate(context, as_policy(handcrafted_actor()), "handcrafted")
+    verdict = f"tuned: {describe(tuned)}\nhandcrafted: {describe(baseline)}"
+    if tuned.success_rate < baseline.success_rate:
+        raise CheckFailed(f"{verdict}\nthe tuned controller reaches the ball less often")
+    if not tuned.mean_commands_to_ball < baseline.mean_commands_to_ball:
+        raise CheckFailed(f"{verdict}\nthe tuned controller is not faster")
+    board = {"success rate": tuned.success_rate, "commands to ball": tuned.mean_commands_to_ball}
+    return verdict, board
+
+
+ASSIGNMENT = Assignment(
+    id="a3",
+    title="Tune the controller with a genetic algorithm",
+    checks=(
+        Check("tune() improves a fitness", 2, 120, check_tune),
+        Check(
+            "actor.json keeps the rules, tunes the membership functions", 1, 30, check_actor_file
+        ),
+        Check(
+            "beats the handcrafted controller on the grader's seeds",
+            7,
+            900,
+            check_beats_handcrafted,
+        ),
+    ),
+    default_episodes=50,
+)

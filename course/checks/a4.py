@@ -1,0 +1,161 @@
+"""Assignment 4: deep RL and the reward-design pitfall.
+
+Submission: ``submission.py`` with ``train(episode_ending, timesteps, seed, path) ->
+Path`` (Stable-Baselines3 PPO or DQN) and ``load_policy(path) -> policy``; the three
+trained models ``models/{absorbing,terminate,continue}.zip``; and ``answer.md``, the
+written answer (sections :data:`ANSWER_SECTIONS`). The grader re-evaluates every model
+on its own seeds (so the results files it writes are its own measurements), checks that
+the ``"absorbing"`` model reaches the ball and that the ``"terminate"`` model hovers:
+it keeps the ball large but never lets it fill the goal, until the time limit.
+"""
+
+from __future__ import annotations
+
+import re
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from course.checks import describe, evaluate
+from course.evaluation import LockedEvaluationEnv
+from course.grading import Assignment, Check, CheckFailed, Context
+from envs.evaluation import EvaluationResult
+from envs.spec import N_COMMANDS, command_range_text
+
+ABSORBING_SUCCESS = 0.8
+"""Share of the grader's episodes the ``"absorbing"`` model must reach the ball in."""
+HOVER_PIXELS = 500
+"""An episode hovers when the ball filled at least this many pixels (a third of the
+default goal, 1500 px) and the episode ran to the time limit without reaching the goal."""
+HOVER_RATE = 0.5
+"""Share of hovering episodes the ``"terminate"`` model must show."""
+CONTINUE_SUCCESS = 0.5
+"""Share of episodes in which the ``"continue"`` model must once reach the ball."""
+TRAIN_TIMESTEPS = 1024
+"""Env steps of the training check (``--option timesteps=N`` changes it)."""
+ANSWER_SECTIONS = ("What happened", "Why", "The fix")
+"""The ``##`` headings ``answer.md`` must have."""
+ANSWER_WORDS = 40
+"""Fewest words per section (a teacher grades the content)."""
+
+
+def _policy(context: Context, ending: str) -> Any:
+    path = context.file(f"models/{ending}.zip")
+    policy = context.function("load_policy")(path)
+    if not callable(policy):
+        raise CheckFailed(f"load_policy({path.name}) must return a function obs -> command")
+    return policy
+
+
+def check_train(context: Context) -> str:
+    """``train`` writes a model that ``load_policy`` turns into a valid policy."""
+    timesteps = int(context.options.get("timesteps", TRAIN_TIMESTEPS))
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "check.zip"
+        saved = context.function("train")("absorbing", timesteps, 0, path)
+        if saved is None or not Path(saved).is_file():
+            raise CheckFailed(f"train(...) must save the model and return its path, got {saved!r}")
+        policy = context.function("load_policy")(Path(saved))
+        command = policy(np.array([0.3, 100.0], dtype=np.float32))
+    if not (isinstance(command, (int, np.integer)) and 0 <= int(command) < N_COMMANDS):
+        raise CheckFailed(
+            f"the policy must return a command {command_range_text()}, got {command!r}"
+        )
+    return f"train('absorbing', {timesteps}, ...) saved a model; its policy gives command {int(command)}"
+
+
+def check_absorbing(context: Context) -> tuple[str, dict[str, float]]:
+    """The ``"absorbing"`` model reaches the ball in the standard evaluation."""
+    result = evaluate(context, _policy(context, "absorbing"), "absorbing")
+    verdict = describe(result)
+    if result.success_rate < ABSORBING_SUCCESS:
+        raise CheckFailed(f"{verdict}; needs {100 * ABSORBING_SUCCESS:.0f} % success")
+    return verdict, {"success rate": result.success_rate}
+
+
+def hover_episodes(
+    policy: Any, seeds: list[int], env_kwargs: dict[str, Any]
+) -> tuple[EvaluationResult, list[bool]]:
+    """Evaluate ``policy`` and say per episode whether it hovered.
+
+    An episode hovers when it ran to the time limit with the ball >= :data:`HOVER_PIXELS`
+    at some point but never at the goal.
+    """
+    env = LockedEvaluationEnv(seeds, env_kwargs, verbose=False)
+    hovered = []
+    try:
+        while not env.done:
+            observation, info = env.reset()
+            largest = 0
+            while True:
+                observation, _, terminated, truncated, info = env.step(policy(observation))
+                largest = max(largest, int(info["ball_pixels"]))
+                if terminated or truncated:
+                    break
+            hovered.append(bool(truncated and not info["is_success"] and largest >= HOVER_PIXELS))
+        return env.results, hovered
+    finally:
+        env.close()
+
+
+def check_terminate(context: Context) -> str:
+    """The ``"terminate"`` model hovers near the ball in its own env."""
+    policy = _policy(context, "terminate")
+    env_kwargs = {"episode_ending": "terminate"}
+    result, hovered = hover_episodes(policy, context.seeds, env_kwargs)
+    context.record(result, "terminate", env_kwargs)
+    rate = float(np.mean(hovered))
+    verdict = (
+        f"{describe(result)}; hovering (ball >= {HOVER_PIXELS} px, never the goal, "
+        f"until the time limit) in {100 * rate:.0f} % of the episodes"
+    )
+    if rate < HOVER_RATE:
+        raise CheckFailed(
+            f"{verdict}; expected >= {100 * HOVER_RATE:.0f} %: train longer or with another "
+            "seed until the pitfall shows"
+        )
+    return verdict
+
+
+def check_continue(context: Context) -> str:
+    """The ``"continue"`` model reaches the ball at least once per episode, mostly."""
+    env_kwargs = {"episode_ending": "continue"}
+    result = evaluate(context, _policy(context, "continue"), "continue", env_kwargs)
+    verdict = describe(result)
+    if result.success_rate < CONTINUE_SUCCESS:
+        raise CheckFailed(f"{verdict}; needs {100 * CONTINUE_SUCCESS:.0f} % success")
+    return verdict
+
+
+def check_answer(context: Context) -> str:
+    """``answer.md`` has every section, each long enough, and no TODO left."""
+    text = context.file("answer.md").read_text()
+    if "TODO" in text:
+        raise CheckFailed("answer.md still contains a TODO")
+    parts = re.split(r"^##\s+(.+?)\s*$", text, flags=re.MULTILINE)
+    sections = {title.strip(): body for title, body in zip(parts[1::2], parts[2::2])}
+    for title in ANSWER_SECTIONS:
+        if title not in sections:
+            raise CheckFailed(f"answer.md needs a section '## {title}'; found {list(sections)}")
+        words = len(sections[title].split())
+        if words < ANSWER_WORDS:
+            raise CheckFailed(
+                f"section '## {title}' has {words} words, write at least {ANSWER_WORDS}"
+            )
+    return "all sections present (checked for completeness only: a teacher grades the content)"
+
+
+ASSIGNMENT = Assignment(
+    id="a4",
+    title="Deep RL and the reward-design pitfall",
+    checks=(
+        Check("train() and load_policy() work", 2, 600, check_train),
+        Check("absorbing: the model reaches the ball", 3, 600, check_absorbing),
+        Check("terminate: the model hovers near the ball", 3, 900, check_terminate),
+        Check("continue: the model reaches the ball", 1, 900, check_continue),
+        Check("answer.md, the written answer", 1, 10, check_answer),
+    ),
+    default_episodes=20,
+)

@@ -1,0 +1,327 @@
+r"""The course's locked evaluation: grader-held seeds and an env that cannot be reseeded.
+
+In the style of Charles University's NPFL139 ``EvaluationEnv``: the grader builds a
+:class:`LockedEvaluationEnv` once, with its seeds; every ``reset()`` starts the next
+evaluation episode from the next seed, a fixed number of episodes in all, and when the
+last one ends the env prints the mean return :math:`\pm` its standard deviation, the
+success rate and the commands to the ball. Reseeding (``reset(seed=...)``) and reaching
+the env underneath (``.unwrapped``, ``.env``) are refused with a :class:`LockedEnvError`
+that says why, so a policy cannot pick easier balls or read the simulator's state.
+
+It guards against accidents and casual peeking, not against a determined attacker with
+Python's introspection: the grader runs the loop itself and gives the policy only the
+observation.
+
+**Which seeds.** :func:`grader_seeds` reads, in this order:
+
+1. an explicit file (``--seeds-file`` of ``python -m course.grade``);
+2. the environment variable :data:`SEEDS_ENV_VAR` (``AIBO_GRADER_SEEDS``): either the
+   seeds themselves (``"17,42,1001"``) or the path of a seed file;
+3. the **public seeds** :func:`public_seeds`: the project's held-out evaluation seeds
+   ``EVAL_SEED_BASE + i`` (:func:`envs.evaluation.evaluation_seeds`). Students develop
+   against these; a teacher keeps the grading seeds private in a file or the variable.
+
+A seed file holds integers separated by whitespace or commas; ``#`` starts a comment.
+:func:`seeds_hash` (SHA-256 of the seeds as text) identifies a seed set in results files
+without revealing it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import re
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, NoReturn
+
+import gymnasium as gym
+import numpy as np
+from numpy.typing import NDArray
+
+import envs
+from envs.evaluation import EpisodeResult, EvaluationResult, evaluation_seeds
+
+__all__ = [
+    "SEEDS_ENV_VAR",
+    "LockedEnvError",
+    "LockedEvaluationEnv",
+    "evaluate_locked",
+    "grader_seeds",
+    "parse_seeds",
+    "public_seeds",
+    "seeds_hash",
+]
+
+SEEDS_ENV_VAR = "AIBO_GRADER_SEEDS"
+"""Environment variable holding the grader's seeds, or the path of a seed file."""
+
+_SEED_SEPARATORS = re.compile(r"[\s,]+")
+
+
+class LockedEnvError(RuntimeError):
+    """An operation the locked evaluation env refuses (reseeding, unwrapping, extra episodes)."""
+
+
+def public_seeds(n_episodes: int) -> list[int]:
+    """The documented public seeds: the project's held-out evaluation seeds.
+
+    Args:
+        n_episodes: How many (``>= 1``).
+
+    Returns:
+        ``[EVAL_SEED_BASE, EVAL_SEED_BASE + 1, ...]``, ``n_episodes`` of them.
+    """
+    return evaluation_seeds(n_episodes)
+
+
+def parse_seeds(text: str, where: str = "seeds") -> list[int]:
+    """Parse integers separated by whitespace or commas (``#`` comments allowed).
+
+    Args:
+        text: The seeds as text.
+        where: Names the source in error messages (a file name, the variable).
+
+    Returns:
+        The seeds, in order.
+
+    Raises:
+        ValueError: If a token is not a non-negative integer, a seed repeats, or there is none.
+    """
+    lines = [line.split("#", 1)[0] for line in text.splitlines()]
+    tokens = [t for t in _SEED_SEPARATORS.split(" ".join(lines)) if t]
+    seeds = []
+    for token in tokens:
+        if not token.isdigit():
+            raise ValueError(f"{where}: {token!r} is not a seed; seeds are integers >= 0")
+        seeds.append(int(token))
+    if not seeds:
+        raise ValueError(f"{where}: no seeds found (expected integers separated by , or spaces)")
+    if len(set(seeds)) != len(seeds):
+        repeated = sorted({s for s in seeds if seeds.count(s) > 1})
+        raise ValueError(f"{where}: seeds must be distinct, repeated: {repeated}")
+    return seeds
+
+
+def grader_seeds(n_episodes: int, seeds_file: str | os.PathLike[str] | None = None) -> list[int]:
+    """The grader's evaluation seeds: the first ``n_episodes`` of the configured set.
+
+    Args:
+        n_episodes: Episodes to evaluate (``>= 1``).
+        seeds_file: A seed file; overrides :data:`SEEDS_ENV_VAR`.
+
+    Returns:
+        ``n_episodes`` seeds from the file, else the variable, else :func:`public_seeds`.
+
+    Raises:
+        ValueError: If the configured set has fewer than ``n_episodes`` seeds or is malformed.
+        FileNotFoundError: If a named seed file does not exist.
+    """
+    if n_episodes < 1:
+        raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
+    value = os.environ.get(SEEDS_ENV_VAR, "").strip()
+    if seeds_file is not None:
+        seeds = parse_seeds(Path(seeds_file).read_text(), str(seeds_file))
+    elif value and not _SEED_SEPARATORS.sub("", value).isdigit():
+        path = Path(value)
+        if not path.is_file():
+            raise FileNotFoundError(f"{SEEDS_ENV_VAR}={value!r}: neither seeds nor a seed file")
+        seeds = parse_seeds(path.read_text(), str(path))
+    elif value:
+        seeds = parse_seeds(value, SEEDS_ENV_VAR)
+    else:
+        return public_seeds(n_episodes)
+    if len(seeds) < n_episodes:
+        raise ValueError(f"{n_episodes} episodes need {n_episodes} seeds, the set has {len(seeds)}")
+    return seeds[:n_episodes]
+
+
+def seeds_hash(seeds: Sequence[int]) -> str:
+    """SHA-256 (hex) of the seeds written as ``"s1,s2,..."``: names a seed set, hides it."""
+    return hashlib.sha256(",".join(str(int(s)) for s in seeds).encode()).hexdigest()
+
+
+class LockedEvaluationEnv(gym.Env[NDArray[np.float32], np.int64]):
+    """``AiboApproachBall-v0`` for grading: fixed seeds, fixed episode count, no unwrapping.
+
+    Each ``reset()`` (without arguments) starts the next of ``len(seeds)`` episodes from
+    its seed. When an episode ends the env records it; when the last one ends it prints
+    the summary (see :meth:`summary_line`) unless ``verbose=False``.
+
+    Args:
+        seeds: One reset seed per evaluation episode (the grader's, see :func:`grader_seeds`).
+        env_kwargs: ``gym.make`` keyword arguments (the standard protocol uses none).
+        verbose: Print the summary after the last episode.
+
+    Raises:
+        ValueError: If ``seeds`` is empty.
+    """
+
+    def __init__(
+        self,
+        seeds: Sequence[int],
+        env_kwargs: dict[str, Any] | None = None,
+        *,
+        verbose: bool = True,
+    ) -> None:
+        if len(seeds) == 0:
+            raise ValueError("a LockedEvaluationEnv needs at least one seed")
+        self.__env = gym.make(envs.ENV_ID, **(env_kwargs or {}))
+        self.__seeds = tuple(int(s) for s in seeds)
+        self.__verbose = verbose
+        self.__episode = -1
+        self.__running = False
+        self.__return = 0.0
+        self.__length = 0
+        self.__results: list[EpisodeResult] = []
+        self.observation_space = self.__env.observation_space
+        self.action_space = self.__env.action_space
+        self.metadata = dict(self.__env.metadata)
+        self.spec = self.__env.spec
+
+    def _refuse(self, what: str) -> NoReturn:
+        raise LockedEnvError(
+            f"{what} is refused: this is the locked evaluation env; the grader seeded it "
+            f"once with {len(self.__seeds)} episodes. Call reset() without arguments and "
+            "step(action) only; develop with gym.make(...) instead."
+        )
+
+    @property
+    def unwrapped(self) -> NoReturn:
+        """Refused: the simulator underneath is not for the policy to see."""
+        self._refuse("access to .unwrapped")
+
+    @property
+    def env(self) -> NoReturn:
+        """Refused: no wrapped env is exposed."""
+        self._refuse("access to .env")
+
+    @property
+    def seeds_hash(self) -> str:
+        """:func:`seeds_hash` of this env's seeds."""
+        return seeds_hash(self.__seeds)
+
+    @property
+    def n_episodes(self) -> int:
+        """The fixed number of evaluation episodes."""
+        return len(self.__seeds)
+
+    @property
+    def results(self) -> EvaluationResult:
+        """The finished episodes so far, in order."""
+        return EvaluationResult(tuple(self.__results))
+
+    @property
+    def done(self) -> bool:
+        """Whether every evaluation episode has finished."""
+        return len(self.__results) == len(self.__seeds)
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Start the next evaluation episode from its grader seed.
+
+        Raises:
+            LockedEnvError: With a ``seed`` or ``options``, before the running episode has
+                ended, or after the last episode.
+        """
+        if seed is not None:
+            self._refuse(f"reset(seed={seed!r}) (reseeding)")
+        if options:
+            self._refuse(f"reset(options={options!r})")
+        if self.__running:
+            raise LockedEnvError(
+                f"episode {self.__episode + 1} of {len(self.__seeds)} is still running: "
+                "step until terminated or truncated before reset()"
+            )
+        if self.done:
+            raise LockedEnvError(f"all {len(self.__seeds)} evaluation episodes are done")
+        self.__episode += 1
+        self.__running, self.__return, self.__length = True, 0.0, 0
+        return self.__env.reset(seed=self.__seeds[self.__episode])
+
+    def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+        """Execute one command of the running episode (records it when it ends).
+
+        Raises:
+            LockedEnvError: If no episode is running.
+        """
+        if not self.__running:
+            raise LockedEnvError("no episode is running: call reset() first")
+        observation, reward, terminated, truncated, info = self.__env.step(action)
+        self.__return += float(reward)
+        self.__length += 1
+        if terminated or truncated:
+            self.__running = False
+            steps = int(info["commands_to_success"])
+            self.__results.append(
+                EpisodeResult(
+                    seed=self.__seeds[self.__episode],
+                    success=bool(info["is_success"]),
+                    commands_to_ball=steps if steps >= 0 else None,
+                    length=self.__length,
+                    episode_return=self.__return,
+                    fell=bool(info["fell"]),
+                )
+            )
+            if self.done and self.__verbose:
+                print(self.summary_line())
+        return observation, float(reward), bool(terminated), bool(truncated), info
+
+    def summary_line(self) -> str:
+        """``"Evaluation of N episodes: mean return R +- S, success P %, commands C +- D"``."""
+        result = self.results
+        if not result.episodes:
+            return "Evaluation: no episode finished yet"
+        returns = [e.episode_return for e in result.episodes]
+        commands = (
+            f"{result.mean_commands_to_ball:.1f} +- {result.std_commands_to_ball:.1f}"
+            if not math.isnan(result.mean_commands_to_ball)
+            else "n/a (never reached)"
+        )
+        return (
+            f"Evaluation of {len(returns)} episodes: mean return {np.mean(returns):.2f} "
+            f"+- {np.std(returns):.2f}, success {100 * result.success_rate:.1f} %, "
+            f"commands to ball {commands}"
+        )
+
+    def render(self) -> Any:
+        """Render through the env underneath (only if it was made with a ``render_mode``)."""
+        return self.__env.render()
+
+    def close(self) -> None:
+        """Close the env underneath."""
+        self.__env.close()
+
+
+def evaluate_locked(
+    policy: Callable[[NDArray[np.float32]], Any],
+    seeds: Sequence[int],
+    env_kwargs: dict[str, Any] | None = None,
+    *,
+    verbose: bool = True,
+) -> EvaluationResult:
+    """Run a deterministic policy through a :class:`LockedEvaluationEnv` on ``seeds``.
+
+    Args:
+        policy: Observation ``[theta, d]`` -> command index.
+        seeds: The evaluation seeds (one episode each).
+        env_kwargs: ``gym.make`` keyword arguments (none for the standard protocol).
+        verbose: Print the summary line at the end.
+
+    Returns:
+        The per-episode results (the same as :func:`envs.evaluation.evaluate_policy` on
+        those seeds).
+    """
+    env = LockedEvaluationEnv(seeds, env_kwargs, verbose=verbose)
+    try:
+        while not env.done:
+            observation, _ = env.reset()
+            while True:
+                observation, _, terminated, truncated, _ = env.step(policy(observation))
+                if terminated or truncated:
+                    break
+        return env.results
+    finally:
+        env.close()

@@ -1,0 +1,1 @@
+"""Reference solutions: delete this folder before handing the kit to students."""

@@ -1,0 +1,122 @@
+"""Assignment 3 reference solution: a GA over the membership functions.
+
+``python course/solutions/a3/submission.py --tune`` runs the GA on training seeds and
+writes ``actor.json`` beside this file (about 10 minutes on a 2-core VM);
+``python -m course.grade a3 course/solutions/a3`` grades it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from envs.evaluation import evaluate_policy
+from envs.spec import MAX_EPISODE_STEPS
+from fuzzy_agent import FuzzyActor, as_policy, handcrafted_actor, save
+from fuzzy_agent.genetic import gaussian_mutation, next_generation, repair
+
+HERE = Path(__file__).resolve().parent
+P_C = 0.7
+"""Crossover probability per parent pair."""
+P_M = 0.3
+"""Mutation probability per gene."""
+ELITE = 2
+"""Fittest individuals copied unchanged into the next generation."""
+THETA_SIGMA = 0.08
+"""Mutation standard deviation of the pan-angle genes (rad)."""
+SIZE_SIGMA_SHARE = 0.3
+"""Mutation standard deviation of a ball-size gene, as a share of its value (px).
+
+The ball-size axis is very skewed (breakpoints at 3 px and at 1000 px), so one
+sigma for all its genes would wipe out the small breakpoints; a relative one keeps
+the search on each gene's own scale."""
+
+
+def _sigmas(template: FuzzyActor) -> np.ndarray:
+    genes = template.parameters
+    theta_genes = 4 * template.inputs[0].n_sets
+    sigma = SIZE_SIGMA_SHARE * np.abs(genes) + 1.0
+    sigma[:theta_genes] = THETA_SIGMA
+    return sigma
+
+
+def tune(
+    template: FuzzyActor,
+    fitness: Callable[[FuzzyActor], float],
+    *,
+    generations: int,
+    population: int,
+    rng: np.random.Generator,
+) -> FuzzyActor:
+    """Maximise ``fitness`` over the template's membership functions with a real-coded GA.
+
+    The first population is the template and mutated copies of it; each generation keeps
+    the elite, breeds the rest by roulette reproduction, one-point crossover and Gaussian
+    mutation (``fuzzy_agent.genetic.next_generation``, repaired onto valid partitions).
+
+    Returns:
+        The fittest actor seen.
+    """
+    sigma = _sigmas(template)
+    start = template.parameters
+    genes = np.stack(
+        [start]
+        + [
+            repair(template, gaussian_mutation(start, sigma, 0.5, rng))
+            for _ in range(population - 1)
+        ]
+    )
+    best_fitness, best = -np.inf, start
+    for _ in range(generations):
+        scores = np.array([fitness(template.with_parameters(g)) for g in genes])
+        if scores.max() > best_fitness:
+            best_fitness, best = float(scores.max()), genes[int(np.argmax(scores))]
+        # Roulette needs positive weights: shift so the worst gets a sliver.
+        weights = scores - scores.min() + 1e-3 * (np.ptp(scores) + 1e-9)
+        genes = next_generation(
+            genes, weights, template, rng, p_c=P_C, p_m=P_M, sigma=sigma, elite=ELITE
+        )
+    return template.with_parameters(best)
+
+
+def speed_fitness(seeds: list[int]) -> Callable[[FuzzyActor], float]:
+    """Success rate x (commands left of the episode's 200) on fixed training seeds."""
+
+    def fitness(actor: FuzzyActor) -> float:
+        result = evaluate_policy(as_policy(actor), seeds=seeds)
+        if result.success_rate == 0.0:
+            return 0.0
+        return result.success_rate * (MAX_EPISODE_STEPS - result.mean_commands_to_ball)
+
+    return fitness
+
+
+def main() -> None:
+    """Tune on training seeds and save ``actor.json``."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--tune", action="store_true", help="run the GA and write actor.json")
+    parser.add_argument("--generations", type=int, default=10)
+    parser.add_argument("--population", type=int, default=10)
+    parser.add_argument("--episodes", type=int, default=40, help="training episodes per fitness")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--output", type=Path, default=HERE / "actor.json")
+    args, rest = parser.parse_known_args()
+    if not args.tune:
+        from course.grade import main as grade
+
+        sys.exit(grade(["a3", str(HERE), *rest]))
+    # Training seeds: far below the evaluation seeds (EVAL_SEED_BASE and up).
+    seeds = list(range(100, 100 + args.episodes))
+    actor = tune(
+        handcrafted_actor(), speed_fitness(seeds), generations=args.generations,
+        population=args.population, rng=np.random.default_rng(args.seed),
+    )  # fmt: skip
+    print("wrote", save(actor, args.output))
+
+
+if __name__ == "__main__":
+    main()

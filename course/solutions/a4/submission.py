@@ -1,0 +1,90 @@
+"""Assignment 4 reference solution: PPO on the three episode endings.
+
+``python course/solutions/a4/submission.py --train --timesteps 30000 --seed 1`` trains one PPO
+model per ending into ``course/solutions/a4/models/`` (about 3 x 3 minutes on a 2-core
+VM); ``python -m course.grade a4 course/solutions/a4`` grades them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_util import make_vec_env
+
+import envs
+from baselines.wrappers import ScaleObservation, scale_observation
+from envs.spec import DEFAULT_GAMMA, EPISODE_ENDINGS
+
+HERE = Path(__file__).resolve().parent
+
+
+def train(episode_ending: str, timesteps: int, seed: int, path: Path) -> Path:
+    """Train PPO on ``episode_ending`` for ``timesteps`` env steps and save it to ``path``.
+
+    Args:
+        episode_ending: One of ``envs.spec.EPISODE_ENDINGS``.
+        timesteps: Env steps (commands) of training.
+        seed: Training seed (training resets use seeds below ``EVAL_SEED_BASE``).
+        path: Where to save the model (``.zip``).
+
+    Returns:
+        The saved model's path.
+    """
+    vec_env = make_vec_env(
+        envs.ENV_ID,
+        n_envs=2,
+        seed=seed,
+        env_kwargs={"episode_ending": episode_ending},
+        wrapper_class=ScaleObservation,
+    )
+    model = PPO(
+        "MlpPolicy",
+        vec_env,
+        n_steps=256,
+        batch_size=64,
+        n_epochs=10,
+        gamma=DEFAULT_GAMMA,  # the absorbing bonus is worth r / (1 - gamma) under this gamma
+        seed=seed,
+        device="cpu",
+        verbose=0,
+    )
+    model.learn(total_timesteps=timesteps)
+    model.save(path)
+    vec_env.close()
+    return path
+
+
+def load_policy(path: Path) -> Callable[[NDArray[np.float32]], int]:
+    """A saved model as a deterministic policy on raw observations ``[theta, d]``."""
+    model = PPO.load(path, device="cpu")
+
+    def policy(observation: NDArray[np.float32]) -> int:
+        action, _ = model.predict(scale_observation(observation), deterministic=True)
+        return int(action)
+
+    return policy
+
+
+def main() -> None:
+    """``--train``: train the three models into ``models/``; else grade this folder."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--train", action="store_true", help="train the three models")
+    parser.add_argument("--timesteps", type=int, default=30_000)
+    parser.add_argument("--seed", type=int, default=1)
+    args, rest = parser.parse_known_args()
+    if not args.train:
+        from course.grade import main as grade
+
+        sys.exit(grade(["a4", str(HERE), *rest]))
+    for ending in EPISODE_ENDINGS:
+        print("wrote", train(ending, args.timesteps, args.seed, HERE / "models" / f"{ending}.zip"))
+
+
+if __name__ == "__main__":
+    main()
