@@ -1,7 +1,7 @@
 """The autograder: ``python -m course.grade ASSIGNMENT SUBMISSION``.
 
 Runs the assignment's checks on a submission folder (see :mod:`course.grading`), prints
-the human summary and writes ``gradescope_results.json`` and the results files into
+the human summary and writes ``gradescope.json`` and the results files into
 ``--output-dir`` (default ``grading/``). Exit code 0 when every check passed, 1
 otherwise, 2 on bad arguments. Evaluation seeds: ``--seeds-file``, else
 ``AIBO_GRADER_SEEDS``, else the public seeds.
@@ -62,7 +62,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ValueError, FileNotFoundError) as error:
         parser.error(str(error))
     print(report.summary())
-    gradescope = args.gradescope or args.output_dir / "gradescope_results.json"
+    gradescope = args.gradescope or args.output_dir / "gradescope.json"
     write_text_atomic(gradescope, json.dumps(report.gradescope(), indent=2) + "\n")
     for path in (gradescope, *report.results_files):
         print(f"wrote {path}")

@@ -5,7 +5,7 @@ within its own time limit, and prints a human summary: one line per check with i
 points, then the total. Two machine-readable outputs land in ``--output-dir`` (default
 ``grading/``):
 
-- ``gradescope_results.json``: Gradescope's autograder format (``--gradescope PATH``
+- ``gradescope.json``: Gradescope's autograder format (``--gradescope PATH``
   writes it elsewhere, e.g. ``/autograder/results/results.json``);
 - ``{assignment}_{name}_results.json`` (one per evaluation the checks ran): the results
   files of :mod:`course.results`, which :mod:`course.leaderboard` ranks.

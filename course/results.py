@@ -166,6 +166,8 @@ def results_problems(record: Any) -> list[str]:
     """
     if not isinstance(record, dict):
         return [f"a results file holds one JSON object, got {type(record).__name__}"]
+    if record.get("format") != RESULTS_FORMAT:
+        return [f"'format' must be {RESULTS_FORMAT!r}, got {record.get('format')!r}"]
     problems = []
     for key, kind in {**_REQUIRED, **_NULLABLE}.items():
         if key not in record:
@@ -179,8 +181,6 @@ def results_problems(record: Any) -> list[str]:
             problems.append(f"{key!r} must be {_type_name(kind)}, got {value!r}")
     if problems:
         return problems
-    if record["format"] != RESULTS_FORMAT:
-        problems.append(f"'format' must be {RESULTS_FORMAT!r}, got {record['format']!r}")
     if record["version"] != RESULTS_VERSION:
         problems.append(f"'version' {record['version']} is not supported (only {RESULTS_VERSION})")
     if not 0.0 <= record["success_rate"] <= 1.0:

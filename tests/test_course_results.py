@@ -95,6 +95,9 @@ def test_bad_records_are_explained(change: dict[str, object], problem: str, tmp_
 
 
 def test_missing_keys_and_non_objects() -> None:
+    assert results_problems({"score": 1}) == [
+        "'format' must be 'aibo-approach-ball.results', got None"
+    ]
     assert results_problems([1]) == ["a results file holds one JSON object, got list"]
     record = make_results(_result(), name="x", seeds_sha256="0" * 64)
     del record["env_version"]
