@@ -1,0 +1,58 @@
+site_name: AIBO approach-the-ball
+site_description: Gu & Hu (IFAC 2002) as a Gymnasium benchmark, a fuzzy actor-critic learner, SB3 baselines and an RL course kit.
+docs_dir: docs
+site_dir: build/site  # build/ is git-ignored
+hooks:
+  - tools/mkdocs_hooks.py
+# Built offline: no web fonts, no external scripts (formulas stay as LaTeX text).
+theme:
+  name: material
+  font: false
+  features:
+    - navigation.sections
+    - content.code.copy
+markdown_extensions:
+  - tables
+  - admonition
+  - toc:
+      permalink: true
+  - pymdownx.superfences
+  - pymdownx.arithmatex:
+      generic: true
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: google
+            show_source: false
+            show_root_heading: true
+            members_order: source
+            show_if_no_docstring: false
+            filters: ["!^_"]
+nav:
+  - Home: index.md
+  - Environments:
+      - AiboApproachBall-v0: envs/aibo_approach_ball.md
+  - Fuzzy core: fuzzy.md
+  - The learner: learner.md
+  - Baselines: baselines.md
+  - Results:
+      - Episode endings: episode_endings.md
+      - Comparison, full preset: results/full/summary.md
+      - Comparison, quick preset: results/quick/summary.md
+      - Benchmarks: benchmarks.md
+  - Course:
+      - Overview: course/index.md
+      - "1: a fuzzy controller by hand": course/a1.md
+      - "2: the fuzzy critic": course/a2.md
+      - "3: tuning with a GA": course/a3.md
+      - "4: the reward-design pitfall": course/a4.md
+  - API:
+      - envs: api/envs.md
+      - fuzzy_agent core: api/fuzzy_core.md
+      - fuzzy_agent learner: api/learner.md
+      - course: api/course.md
