@@ -27,6 +27,8 @@ plugins:
         python:
           paths: [.]
           options:
+            extensions:
+              - tools/griffe_rst.py:RestructuredTextToMarkdown
             docstring_style: google
             show_source: false
             show_root_heading: true

@@ -73,6 +73,7 @@ def test_browser_renders_page_without_errors_or_dead_links(site: Path, page: str
     assert console == [], console
     for text in PAGES[page]:
         assert text in dom, f"{text!r} missing from {page}"
+    assert ":math:`" not in dom and ".. math::" not in dom and ":class:`" not in dom
     base = (site / page).parent
     for link in re.findall(r'(?:href|src)="([^"#?]+)', dom):
         parsed = urlparse(link)

@@ -67,9 +67,9 @@ def main() -> None:
     """``--tune``: tune on training seeds and save ``actor.json``; else grade this folder."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--tune", action="store_true", help="run the GA and write actor.json")
-    parser.add_argument("--generations", type=int, default=10)
-    parser.add_argument("--population", type=int, default=10)
-    parser.add_argument("--episodes", type=int, default=40, help="training episodes per fitness")
+    parser.add_argument("--generations", type=int, default=8)
+    parser.add_argument("--population", type=int, default=8)
+    parser.add_argument("--episodes", type=int, default=24, help="training episodes per fitness")
     parser.add_argument("--seed", type=int, default=0)
     args, rest = parser.parse_known_args()
     if not args.tune:
