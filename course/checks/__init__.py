@@ -40,6 +40,11 @@ def describe(result: EvaluationResult) -> str:
     return f"success {100 * result.success_rate:.1f} % ({wins}/{n}), {speed}, {result.falls} falls"
 
 
+def board(result: EvaluationResult) -> dict[str, float]:
+    """The figures a passed evaluation puts on Gradescope's leaderboard."""
+    return {"success rate": result.success_rate, "commands to ball": result.mean_commands_to_ball}
+
+
 def actor_from(value: object, what: str) -> FuzzyActor:
     """Check that ``value`` is a :class:`FuzzyActor` that gives a command for an observation."""
     if not isinstance(value, FuzzyActor):

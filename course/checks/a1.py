@@ -11,7 +11,7 @@ import gymnasium as gym
 import numpy as np
 
 import envs
-from course.checks import actor_from, describe, evaluate
+from course.checks import actor_from, board, describe, evaluate
 from course.grading import Assignment, Check, CheckFailed, Context
 from envs.spec import N_COMMANDS
 from fuzzy_agent import as_policy, handcrafted_actor
@@ -65,8 +65,7 @@ def check_success(context: Context) -> tuple[str, dict[str, float]]:
     verdict = describe(result)
     if result.success_rate < PASS_SUCCESS:
         raise CheckFailed(f"{verdict}; the pass mark is {100 * PASS_SUCCESS:.0f} % success")
-    board = {"success rate": result.success_rate, "commands to ball": result.mean_commands_to_ball}
-    return verdict, board
+    return verdict, board(result)
 
 
 ASSIGNMENT = Assignment(

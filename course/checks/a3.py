@@ -9,11 +9,15 @@ the handcrafted controller and in fewer commands.
 
 from __future__ import annotations
 
+import argparse
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
 import numpy as np
 
-from course.checks import actor_from, describe, evaluate
+from course.checks import actor_from, board, describe, evaluate
 from course.grading import Assignment, Check, CheckFailed, Context
-from fuzzy_agent import FuzzyActor, as_policy, handcrafted_actor, load_actor
+from fuzzy_agent import FuzzyActor, as_policy, handcrafted_actor, load_actor, save
 from fuzzy_agent.genetic import random_individual
 
 TUNE_GENERATIONS = 10
@@ -22,6 +26,8 @@ TUNE_POPULATION = 10
 """Population of the GA check."""
 TUNE_SEED = 3
 """Seed of the GA check's target and generator."""
+TRAINING_SEED_START = 100
+"""First reset seed of the tuning episodes (far below the evaluation seeds)."""
 TUNE_IMPROVEMENT = 0.1
 """Share of the template's distance to the target that the GA must remove."""
 
@@ -91,8 +97,7 @@ def check_beats_handcrafted(context: Context) -> tuple[str, dict[str, float]]:
         raise CheckFailed(f"{verdict}\nthe tuned controller reaches the ball less often")
     if not tuned.mean_commands_to_ball < baseline.mean_commands_to_ball:
         raise CheckFailed(f"{verdict}\nthe tuned controller is not faster")
-    board = {"success rate": tuned.success_rate, "commands to ball": tuned.mean_commands_to_ball}
-    return verdict, board
+    return verdict, board(tuned)
 
 
 ASSIGNMENT = Assignment(
@@ -112,3 +117,42 @@ ASSIGNMENT = Assignment(
     ),
     default_episodes=50,
 )
+
+
+def tune_main(
+    submission_file: str,
+    tune: Callable[..., FuzzyActor],
+    speed_fitness: Callable[[list[int]], Callable[[FuzzyActor], float]],
+    argv: Sequence[str] | None = None,
+) -> int:
+    """The command line of a submission: ``--tune`` writes ``actor.json``, else grade it.
+
+    Args:
+        submission_file: The submission's ``__file__``; ``actor.json`` goes beside it.
+        tune: The submission's GA.
+        speed_fitness: Makes the fitness from the training seeds.
+        argv: Arguments (default ``sys.argv[1:]``); unknown ones go to the grader.
+
+    Returns:
+        The exit code.
+    """
+    from course.grade import main as grade
+
+    folder = Path(submission_file).resolve().parent
+    parser = argparse.ArgumentParser(description="Assignment 3: tune, or grade this folder.")
+    parser.add_argument("--tune", action="store_true", help="run the GA and write actor.json")
+    parser.add_argument("--generations", type=int, default=8)
+    parser.add_argument("--population", type=int, default=8)
+    parser.add_argument("--episodes", type=int, default=24, help="training episodes per fitness")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--output", type=Path, default=folder / "actor.json")
+    args, rest = parser.parse_known_args(argv)
+    if not args.tune:
+        return grade(["a3", str(folder), *rest])
+    seeds = list(range(TRAINING_SEED_START, TRAINING_SEED_START + args.episodes))
+    actor = tune(
+        handcrafted_actor(), speed_fitness(seeds), generations=args.generations,
+        population=args.population, rng=np.random.default_rng(args.seed),
+    )  # fmt: skip
+    print("wrote", save(actor, args.output))
+    return 0

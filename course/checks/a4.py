@@ -11,8 +11,10 @@ it keeps the ball large but never lets it fill the goal, until the time limit.
 
 from __future__ import annotations
 
+import argparse
 import re
 import tempfile
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +24,7 @@ from course.checks import describe, evaluate
 from course.evaluation import LockedEvaluationEnv
 from course.grading import Assignment, Check, CheckFailed, Context
 from envs.evaluation import EvaluationResult
-from envs.spec import N_COMMANDS, command_range_text
+from envs.spec import EPISODE_ENDINGS, N_COMMANDS, command_range_text
 
 ABSORBING_SUCCESS = 0.8
 """Share of the grader's episodes the ``"absorbing"`` model must reach the ball in."""
@@ -159,3 +161,33 @@ ASSIGNMENT = Assignment(
     ),
     default_episodes=20,
 )
+
+
+def train_main(
+    submission_file: str, train: Callable[..., Path], argv: Sequence[str] | None = None
+) -> int:
+    """The command line of a submission: ``--train`` trains the models, else grade it.
+
+    Args:
+        submission_file: The submission's ``__file__``; models go to ``models/`` beside it.
+        train: The submission's ``train(episode_ending, timesteps, seed, path)``.
+        argv: Arguments (default ``sys.argv[1:]``); unknown ones go to the grader.
+
+    Returns:
+        The exit code.
+    """
+    from course.grade import main as grade
+
+    folder = Path(submission_file).resolve().parent
+    parser = argparse.ArgumentParser(description="Assignment 4: train, or grade this folder.")
+    parser.add_argument("--train", action="store_true", help="train the three models")
+    parser.add_argument("--timesteps", type=int, default=30_000)
+    parser.add_argument("--seed", type=int, default=1)
+    args, rest = parser.parse_known_args(argv)
+    if not args.train:
+        return grade(["a4", str(folder), *rest])
+    for ending in EPISODE_ENDINGS:
+        print(
+            "wrote", train(ending, args.timesteps, args.seed, folder / "models" / f"{ending}.zip")
+        )
+    return 0

@@ -10,10 +10,8 @@ The handout is README.md beside this file.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from collections.abc import Callable
-from pathlib import Path
 
 import numpy as np
 
@@ -21,8 +19,6 @@ from envs.evaluation import evaluate_policy  # noqa: F401
 from envs.spec import MAX_EPISODE_STEPS  # noqa: F401
 from fuzzy_agent import FuzzyActor, as_policy, handcrafted_actor, save  # noqa: F401
 from fuzzy_agent.genetic import gaussian_mutation, next_generation, repair  # noqa: F401
-
-HERE = Path(__file__).resolve().parent
 
 
 def tune(
@@ -63,26 +59,7 @@ def speed_fitness(seeds: list[int]) -> Callable[[FuzzyActor], float]:
     )
 
 
-def main() -> None:
-    """``--tune``: tune on training seeds and save ``actor.json``; else grade this folder."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--tune", action="store_true", help="run the GA and write actor.json")
-    parser.add_argument("--generations", type=int, default=8)
-    parser.add_argument("--population", type=int, default=8)
-    parser.add_argument("--episodes", type=int, default=24, help="training episodes per fitness")
-    parser.add_argument("--seed", type=int, default=0)
-    args, rest = parser.parse_known_args()
-    if not args.tune:
-        from course.grade import main as grade
-
-        sys.exit(grade(["a3", str(HERE), *rest]))
-    seeds = list(range(100, 100 + args.episodes))  # training seeds: never the evaluation ones
-    actor = tune(
-        handcrafted_actor(), speed_fitness(seeds), generations=args.generations,
-        population=args.population, rng=np.random.default_rng(args.seed),
-    )  # fmt: skip
-    print("wrote", save(actor, HERE / "actor.json"))
-
-
 if __name__ == "__main__":
-    main()
+    from course.checks.a3 import tune_main
+
+    sys.exit(tune_main(__file__, tune, speed_fitness))

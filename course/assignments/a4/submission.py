@@ -10,7 +10,6 @@ The handout is README.md beside this file.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -22,9 +21,7 @@ from stable_baselines3.common.env_util import make_vec_env  # noqa: F401
 
 import envs  # noqa: F401
 from baselines.wrappers import ScaleObservation, scale_observation  # noqa: F401
-from envs.spec import DEFAULT_GAMMA, EPISODE_ENDINGS  # noqa: F401
-
-HERE = Path(__file__).resolve().parent
+from envs.spec import DEFAULT_GAMMA  # noqa: F401
 
 
 def train(episode_ending: str, timesteps: int, seed: int, path: Path) -> Path:
@@ -56,20 +53,7 @@ def load_policy(path: Path) -> Callable[[NDArray[np.float32]], int]:
     )
 
 
-def main() -> None:
-    """``--train``: train the three models into ``models/``; else grade this folder."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--train", action="store_true", help="train the three models")
-    parser.add_argument("--timesteps", type=int, default=30_000)
-    parser.add_argument("--seed", type=int, default=1)
-    args, rest = parser.parse_known_args()
-    if not args.train:
-        from course.grade import main as grade
-
-        sys.exit(grade(["a4", str(HERE), *rest]))
-    for ending in EPISODE_ENDINGS:
-        print("wrote", train(ending, args.timesteps, args.seed, HERE / "models" / f"{ending}.zip"))
-
-
 if __name__ == "__main__":
-    main()
+    from course.checks.a4 import train_main
+
+    sys.exit(train_main(__file__, train))

@@ -12,7 +12,6 @@ nine rules allow (most commands are forward steps toward a far ball);
 
 from __future__ import annotations
 
-import argparse
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -21,7 +20,7 @@ import numpy as np
 
 from envs.evaluation import evaluate_policy
 from envs.spec import MAX_EPISODE_STEPS
-from fuzzy_agent import FuzzyActor, as_policy, handcrafted_actor, save
+from fuzzy_agent import FuzzyActor, as_policy
 from fuzzy_agent.genetic import gaussian_mutation, next_generation, repair
 
 HERE = Path(__file__).resolve().parent
@@ -100,28 +99,7 @@ def speed_fitness(seeds: list[int]) -> Callable[[FuzzyActor], float]:
     return fitness
 
 
-def main() -> None:
-    """Tune on training seeds and save ``actor.json``."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--tune", action="store_true", help="run the GA and write actor.json")
-    parser.add_argument("--generations", type=int, default=8)
-    parser.add_argument("--population", type=int, default=8)
-    parser.add_argument("--episodes", type=int, default=24, help="training episodes per fitness")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--output", type=Path, default=HERE / "actor.json")
-    args, rest = parser.parse_known_args()
-    if not args.tune:
-        from course.grade import main as grade
-
-        sys.exit(grade(["a3", str(HERE), *rest]))
-    # Training seeds: far below the evaluation seeds (EVAL_SEED_BASE and up).
-    seeds = list(range(100, 100 + args.episodes))
-    actor = tune(
-        handcrafted_actor(), speed_fitness(seeds), generations=args.generations,
-        population=args.population, rng=np.random.default_rng(args.seed),
-    )  # fmt: skip
-    print("wrote", save(actor, args.output))
-
-
 if __name__ == "__main__":
-    main()
+    from course.checks.a3 import tune_main
+
+    sys.exit(tune_main(__file__, tune, speed_fitness))

@@ -7,7 +7,6 @@ VM); ``python -m course.grade a4 course/solutions/a4`` grades them.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -19,9 +18,7 @@ from stable_baselines3.common.env_util import make_vec_env
 
 import envs
 from baselines.wrappers import ScaleObservation, scale_observation
-from envs.spec import DEFAULT_GAMMA, EPISODE_ENDINGS
-
-HERE = Path(__file__).resolve().parent
+from envs.spec import DEFAULT_GAMMA
 
 
 def train(episode_ending: str, timesteps: int, seed: int, path: Path) -> Path:
@@ -71,20 +68,7 @@ def load_policy(path: Path) -> Callable[[NDArray[np.float32]], int]:
     return policy
 
 
-def main() -> None:
-    """``--train``: train the three models into ``models/``; else grade this folder."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--train", action="store_true", help="train the three models")
-    parser.add_argument("--timesteps", type=int, default=30_000)
-    parser.add_argument("--seed", type=int, default=1)
-    args, rest = parser.parse_known_args()
-    if not args.train:
-        from course.grade import main as grade
-
-        sys.exit(grade(["a4", str(HERE), *rest]))
-    for ending in EPISODE_ENDINGS:
-        print("wrote", train(ending, args.timesteps, args.seed, HERE / "models" / f"{ending}.zip"))
-
-
 if __name__ == "__main__":
-    main()
+    from course.checks.a4 import train_main
+
+    sys.exit(train_main(__file__, train))
