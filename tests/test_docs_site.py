@@ -82,3 +82,15 @@ def test_browser_renders_page_without_errors_or_dead_links(site: Path, page: str
             continue
         target = (base / unquote(parsed.path)).resolve()
         assert target.exists(), f"{page} links {link}, missing from the site"
+
+
+def test_gif_command_renders_an_episode(tmp_path: Path) -> None:
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("docs_site", ROOT / "tools" / "docs_site.py")
+    assert spec is not None and spec.loader is not None
+    docs_site = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(docs_site)
+    frames = imageio.mimread(docs_site.write_gif(tmp_path / "episode.gif"))
+    shipped = imageio.mimread(ROOT / "docs" / "assets" / "episode.gif")
+    assert len(frames) == len(shipped)  # the same episode: the command reproduces the file

@@ -82,7 +82,14 @@ def tune(
         # Roulette needs positive weights: shift so the worst gets a sliver.
         weights = scores - scores.min() + 1e-3 * (np.ptp(scores) + 1e-9)
         genes = next_generation(
-            genes, weights, template, rng, p_c=P_C, p_m=P_M, sigma=sigma, elite=ELITE
+            genes,
+            weights,
+            template,
+            rng,
+            p_c=P_C,
+            p_m=P_M,
+            sigma=sigma,
+            elite=min(ELITE, population - 1),
         )
     return template.with_parameters(best)
 
