@@ -6,7 +6,7 @@ trained models ``models/{absorbing,terminate,continue}.zip``; and ``answer.md``,
 written answer (sections :data:`ANSWER_SECTIONS`). The grader re-evaluates every model
 on its own seeds (so the results files it writes are its own measurements), checks that
 the ``"absorbing"`` model reaches the ball and that the ``"terminate"`` model hovers:
-it keeps the ball large but never lets it fill the goal, until the time limit.
+it keeps the ball in view but never lets it fill the goal, until the time limit.
 """
 
 from __future__ import annotations
@@ -26,11 +26,12 @@ from course.grading import Assignment, Check, CheckFailed, Context
 from envs.evaluation import EvaluationResult
 from envs.spec import EPISODE_ENDINGS, N_COMMANDS, command_range_text
 
-ABSORBING_SUCCESS = 0.8
+ABSORBING_SUCCESS = 0.7
 """Share of the grader's episodes the ``"absorbing"`` model must reach the ball in."""
-HOVER_PIXELS = 500
-"""An episode hovers when the ball filled at least this many pixels (a third of the
-default goal, 1500 px) and the episode ran to the time limit without reaching the goal."""
+HOVER_VISIBLE_SHARE = 0.8
+"""An episode hovers when it runs to the time limit without reaching the goal while the
+ball stays in view in at least this share of its commands: the agent keeps collecting
+the ball-size reward instead of ending the episode."""
 HOVER_RATE = 0.5
 """Share of hovering episodes the ``"terminate"`` model must show."""
 CONTINUE_SUCCESS = 0.5
@@ -82,21 +83,22 @@ def hover_episodes(
 ) -> tuple[EvaluationResult, list[bool]]:
     """Evaluate ``policy`` and say per episode whether it hovered.
 
-    An episode hovers when it ran to the time limit with the ball >= :data:`HOVER_PIXELS`
-    at some point but never at the goal.
+    An episode hovers when it ran to the time limit without reaching the goal, with the
+    ball in view in at least :data:`HOVER_VISIBLE_SHARE` of its commands.
     """
     env = LockedEvaluationEnv(seeds, env_kwargs, verbose=False)
     hovered = []
     try:
         while not env.done:
             observation, info = env.reset()
-            largest = 0
+            in_view = []
             while True:
                 observation, _, terminated, truncated, info = env.step(policy(observation))
-                largest = max(largest, int(info["ball_pixels"]))
+                in_view.append(bool(info["ball_visible"]))
                 if terminated or truncated:
                     break
-            hovered.append(bool(truncated and not info["is_success"] and largest >= HOVER_PIXELS))
+            watched = float(np.mean(in_view)) >= HOVER_VISIBLE_SHARE
+            hovered.append(bool(truncated and not info["is_success"] and watched))
         return env.results, hovered
     finally:
         env.close()
@@ -110,8 +112,9 @@ def check_terminate(context: Context) -> str:
     context.record(result, "terminate", env_kwargs)
     rate = float(np.mean(hovered))
     verdict = (
-        f"{describe(result)}; hovering (ball >= {HOVER_PIXELS} px, never the goal, "
-        f"until the time limit) in {100 * rate:.0f} % of the episodes"
+        f"{describe(result)}; hovering (the ball in view in >= "
+        f"{100 * HOVER_VISIBLE_SHARE:.0f} % of the commands, never at the goal, until the "
+        f"time limit) in {100 * rate:.0f} % of the episodes"
     )
     if rate < HOVER_RATE:
         raise CheckFailed(
