@@ -105,7 +105,7 @@ def hover_episodes(
 
 
 def check_terminate(context: Context) -> str:
-    """The ``"terminate"`` model hovers near the ball in its own env."""
+    """The ``"terminate"`` model hovers (keeps watching the ball, never finishes) in its env."""
     policy = _policy(context, "terminate")
     env_kwargs = {"episode_ending": "terminate"}
     result, hovered = hover_episodes(policy, context.seeds, env_kwargs)
@@ -158,7 +158,7 @@ ASSIGNMENT = Assignment(
     checks=(
         Check("train() and load_policy() work", 2, 600, check_train),
         Check("absorbing: the model reaches the ball", 3, 600, check_absorbing),
-        Check("terminate: the model hovers near the ball", 3, 900, check_terminate),
+        Check("terminate: the model hovers instead of finishing", 3, 900, check_terminate),
         Check("continue: the model reaches the ball", 1, 900, check_continue),
         Check("answer.md, the written answer", 1, 10, check_answer),
     ),
