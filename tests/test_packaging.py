@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("envs", "fuzzy_agent", "baselines", "assets")
+PACKAGES = ("envs", "fuzzy_agent", "baselines", "assets", "course")
 """The distribution's top-level packages (pyproject's ``[tool.setuptools] packages``)."""
 BUILD_LEFTOVERS = (
     ".git",
