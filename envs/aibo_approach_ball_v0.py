@@ -35,6 +35,7 @@ __all__ = [
     "RENDER_MODES",
     "RESET_OPTIONS",
     "AiboApproachBallEnv",
+    "OBSERVATION_MODES",
     "EpisodeEnding",
     "ResetNeededError",
     "available_render_modes",
@@ -44,6 +45,8 @@ RENDER_MODES: tuple[str, ...] = ("human", "rgb_array")
 """Every render mode the env implements (``human`` needs a display)."""
 RENDER_CAMERAS: tuple[str, ...] = ("overview", "field", "robot", "side_by_side")
 RESET_OPTIONS: tuple[str, ...] = ("ball_xy",)
+OBSERVATION_MODES: tuple[str, ...] = ("state", "pixels", "pixels_pan", "rgb")
+"""Every ``observation_mode``: ``[theta, d]``, the ball mask, mask and pan, the RGB view."""
 PHYSICS_TIMESTEPS: tuple[float, ...] = (0.0025, 0.005)
 """Timesteps the gait is calibrated and fall-tested for (the control period is 10 ms)."""
 
@@ -57,7 +60,11 @@ def available_render_modes() -> list[str]:
     return [m for m in RENDER_MODES if m != "human" or display_unavailable_reason() is None]
 
 
-class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
+Observation = NDArray[np.float32] | NDArray[np.uint8] | dict[str, NDArray[Any]]
+"""What ``reset`` and ``step`` return: its form depends on ``observation_mode``."""
+
+
+class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
     r"""An AIBO-sized quadruped walks up to a ball it sees with its own camera.
 
     ## Description
@@ -100,6 +107,23 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
     and by obstacles included) and needs no OpenGL. The image size is the head camera's
     `resolution` in the model (`assets/aibo.xml`); a scene with another resolution gets
     the matching upper bound of `d` and reward scale (`goal_ball_pixels` must then fit).
+
+    That is `observation_mode="state"` (the default). The other modes show the robot's
+    view instead, as images of the camera's size (H = 60 rows, W = 88 columns for the
+    shipped model), channel-last as Stable-Baselines3's `CnnPolicy` expects:
+
+    | `observation_mode` | Observation | Needs OpenGL |
+    |--------------------|-------------|--------------|
+    | `"state"` | `[theta, d]` as above | no |
+    | `"pixels"` | `Box(0, 255, (H, W, 1), uint8)`: the ball mask, 255 where the ball is the first thing a pixel's ray hits, else 0 | no |
+    | `"pixels_pan"` | `Dict(image=` the mask above`, pan=Box(-1.6, 1.6, (1,), float32))`, for SB3's `MultiInputPolicy` | no |
+    | `"rgb"` | `Box(0, 255, (H, W, 3), uint8)`: the head camera rendered by MuJoCo | yes |
+
+    The mask comes from the very rays that count `d`, so `mask.sum() / 255 == d` holds
+    exactly (`info["ball_pixels"]` keeps `d` in every mode). The mask alone does not
+    say where the head points: the tracker keeps the ball centred, so after the ball is
+    lost the image is blank and only `"pixels_pan"` still says where it was last seen.
+    The reward, the episodes and `info` are the same in every mode.
 
     ## Rewards
 
@@ -172,6 +196,7 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
     | `render_mode` | str or None | `None` | `"rgb_array"` or `"human"` (needs a display), see Rendering. |
     | `render_camera` | str | `"side_by_side"` | `"overview"`, `"field"`, `"robot"` or `"side_by_side"` (overview and robot's eye). |
     | `width`, `height` | int | `480`, `360` | Size of the rendered overview frame (16-1280 x 16-960). |
+    | `observation_mode` | str | `"state"` | `"state"`, `"pixels"`, `"pixels_pan"` or `"rgb"`, see Observation Space. |
 
     Every argument is checked strictly (:mod:`envs.validation`): a count must be an
     integer (not 1.5, not `True`), a flag a bool (not `"no"`), a range a pair of numbers
@@ -215,12 +240,13 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         render_camera: str = "side_by_side",
         width: int = 480,
         height: int = 360,
+        observation_mode: str = "state",
     ) -> None:
         EzPickle.__init__(
             self, xml_file, episode_ending, gamma, goal_ball_pixels, ball_distance_range,
             ball_bearing_range, num_obstacles, head_updates_per_command, tracker_gain,
             physics_timestep, randomize_dynamics, fall_tilt, healthy_height_range,
-            render_mode, render_camera, width, height,
+            render_mode, render_camera, width, height, observation_mode,
         )  # fmt: skip
         # Every argument is checked (envs.validation) before the model is loaded, except
         # those bounded by the model: the task checks goal_ball_pixels (at most the
@@ -249,6 +275,9 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         self._render_camera = check_choice("render_camera", render_camera, RENDER_CAMERAS)
         self._width = check_int("width", width, 16, 1280)
         self._height = check_int("height", height, 16, 960)
+        self._observation_mode = check_choice(
+            "observation_mode", observation_mode, OBSERVATION_MODES
+        )
         if render_mode == "human" and (reason := display_unavailable_reason()) is not None:
             # Checked before anything touches GLFW, which would end the process.
             raise RuntimeError(
@@ -289,13 +318,21 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
 
         self.action_space = spaces.Discrete(spec.N_COMMANDS)
         low = (-spec.PAN_LIMIT, 0.0)
-        self.observation_space = spaces.Box(
+        state_space = spaces.Box(
             low=np.array(low, dtype=np.float32),
             high=np.array(spec.observation_high(self.head.camera.pixels), dtype=np.float32),
             dtype=np.float32,
         )
+        self.observation_space = self._mode_space(state_space)
         self.observation_structure = {name: i for i, name in enumerate(spec.OBSERVATION_NAMES)}
-        """Index of each named element in the observation."""
+        """Index of each named element in the state observation (``observation_mode="state"``)."""
+        camera = self.head.camera
+        # The ray cast fills this buffer only in the mask modes; None keeps "state" as fast.
+        self._mask: NDArray[np.uint8] | None = (
+            np.zeros((camera.height, camera.width), dtype=np.uint8)
+            if self._observation_mode in ("pixels", "pixels_pan")
+            else None
+        )
 
         self._view: BallView = NOT_VISIBLE
         self._commands = 0
@@ -327,6 +364,11 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         return self.task.goal_ball_pixels
 
     @property
+    def observation_mode(self) -> str:
+        """What the observation shows: "state", "pixels", "pixels_pan" or "rgb"."""
+        return self._observation_mode
+
+    @property
     def episode_ending(self) -> str:
         """How an episode ends at the ball: "absorbing", "terminate" or "continue"."""
         return self.task.episode_ending
@@ -334,7 +376,7 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
     # -- Gymnasium API ------------------------------------------------------------------
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+    ) -> tuple[Observation, dict[str, Any]]:
         """Stand the robot at the centre and place the ball (and obstacles) at random.
 
         Args:
@@ -362,7 +404,7 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         self._fell = False
         self._view = self.head.look(data)
         self._run_ticks(self._settle_targets, self._settle_track_ticks, None)
-        self._view = self.head.look(data)
+        self._view = self.head.look(data, self._mask)
         if self.task.goal_reached(self._view.pixels):
             self._commands_to_success = 0
         self._reset_needed = ""
@@ -370,7 +412,7 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
             self.render()
         return self._observation(), self._info(self.task.no_reward())
 
-    def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+    def step(self, action: Any) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
         """Execute one walking command (one gait cycle) and look for the ball.
 
         Raises:
@@ -384,7 +426,7 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         self._run_ticks(
             self.walker.step_targets[command], self._head_update_ticks, self.tick_callback
         )
-        self._view = self.head.look(self.data)
+        self._view = self.head.look(self.data, self._mask)
         self._commands += 1
 
         reached = self.task.goal_reached(self._view.pixels)
@@ -467,9 +509,31 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         height = self.walker.torso_height(self.data)
         return self.walker.torso_tilt(self.data) > self._fall_tilt or not low <= height <= high
 
-    def _observation(self) -> NDArray[np.float32]:
+    def _mode_space(self, state_space: spaces.Box) -> spaces.Space[Any]:
+        """The observation space of ``observation_mode`` (``state_space`` for "state")."""
+        mode, camera = self._observation_mode, self.head.camera
+        if mode == "state":
+            return state_space
+        channels = 3 if mode == "rgb" else 1
+        image = spaces.Box(0, 255, (camera.height, camera.width, channels), dtype=np.uint8)
+        if mode != "pixels_pan":
+            return image
+        pan = spaces.Box(-spec.PAN_LIMIT, spec.PAN_LIMIT, (1,), dtype=np.float32)
+        return spaces.Dict({"image": image, "pan": pan})
+
+    def _observation(self) -> Observation:
         pan = max(-spec.PAN_LIMIT, min(spec.PAN_LIMIT, self.head.pan(self.data)))
-        return np.array([pan, self._view.pixels], dtype=np.float32)
+        mode = self._observation_mode
+        if mode == "state":
+            return np.array([pan, self._view.pixels], dtype=np.float32)
+        if mode == "rgb":
+            camera = self.head.camera
+            return self._render_rgb(camera.width, camera.height, C.HEAD_CAMERA)
+        assert self._mask is not None  # set for both mask modes
+        image = self._mask[:, :, None].copy()
+        if mode == "pixels":
+            return image
+        return {"image": image, "pan": np.array([pan], dtype=np.float32)}
 
     def _info(self, reward_terms: dict[str, float]) -> dict[str, Any]:
         data = self.data

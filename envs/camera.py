@@ -159,7 +159,12 @@ class BallCamera:
             return None
         return x, y
 
-    def observe(self, data: mujoco.MjData, force_cast: bool = False) -> BallView:
+    def observe(
+        self,
+        data: mujoco.MjData,
+        force_cast: bool = False,
+        mask: NDArray[np.uint8] | None = None,
+    ) -> BallView:
         """Count the ball's pixels in the camera's current image.
 
         Args:
@@ -167,10 +172,21 @@ class BallCamera:
                 up to date.
             force_cast: Cast every candidate ray through the scene even when the broad
                 phase finds no possible occluder (for tests).
+            mask: Optional ``(height, width)`` uint8 array, filled in place with the ball
+                mask of this frame: 255 where the ball is the first thing hit, else 0, in
+                image order (row 0 at the top, column 0 at the left). The same rays make
+                the count, so ``mask.sum() // 255 == pixels``.
 
         Returns:
             The ball's pixel count and mean image offset.
         """
+        if mask is not None:
+            if mask.shape != (self.height, self.width) or mask.dtype != np.uint8:
+                raise ValueError(
+                    f"mask must be a uint8 array of shape {(self.height, self.width)}, "
+                    f"got {mask.dtype} {mask.shape}"
+                )
+            mask.fill(0)
         local, distance = self._ball_in_camera(data)
         depth = -float(local[2])
         if depth <= -self.ball_radius or distance <= self.ball_radius:
@@ -207,6 +223,11 @@ class BallCamera:
             if not seen.any():
                 return NOT_VISIBLE
             xs, ys = xs[seen], ys[seen]
+            if mask is not None:
+                hits[hits] = seen
+        if mask is not None:
+            # Rays run bottom row first (y up); the image has its top row first.
+            mask[::-1][r0:r1, c0:c1] = np.where(hits.reshape(r1 - r0, c1 - c0), 255, 0)
         return BallView(int(xs.size), float(xs.mean()), float(ys.mean()))
 
     def _suspect_rays(

@@ -10,6 +10,8 @@ the pan angle.
 from __future__ import annotations
 
 import mujoco
+import numpy as np
+from numpy.typing import NDArray
 
 from envs import constants as C
 from envs.camera import BallCamera, BallView, HeadTracker
@@ -40,17 +42,19 @@ class Head:
         """Whether the last full look saw the ball (then :meth:`reaim` follows it)."""
         return self._locked
 
-    def look(self, data: mujoco.MjData) -> BallView:
+    def look(self, data: mujoco.MjData, mask: NDArray[np.uint8] | None = None) -> BallView:
         """Take a camera frame; if it shows the ball, aim the head at it.
 
         Args:
             data: Simulation state (positions are brought up to date here).
+            mask: Optional ``(height, width)`` uint8 array that receives the frame's ball
+                mask (see :meth:`envs.camera.BallCamera.observe`).
 
         Returns:
             The ball's pixel count and image offset in this frame.
         """
         self._update_camera(data)
-        view = self.camera.observe(data)
+        view = self.camera.observe(data, mask=mask)
         self._locked = view.visible
         if view.visible:
             self._aim(data, view.offset_x, view.offset_y)
