@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pickle
 import re
 import subprocess
 import sys
@@ -213,3 +214,10 @@ def test_ppo_pixels_example_trains_and_evaluates(tmp_path: Path) -> None:
     assert result.returncode == 0, result.stderr
     assert "trained 256 steps (seed 0)" in result.stdout
     assert "held-out 2 episodes: success" in result.stdout
+
+
+def test_pixel_mode_survives_pickling() -> None:
+    """EzPickle records observation_mode (vector envs and SB3 copy envs this way)."""
+    env = pickle.loads(pickle.dumps(AiboApproachBallEnv(observation_mode="pixels_pan")))
+    assert env.observation_mode == "pixels_pan"
+    assert isinstance(env.observation_space, gym.spaces.Dict)
