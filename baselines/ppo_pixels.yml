@@ -8,9 +8,10 @@
 #
 # How chosen: not tuned. ppo.yml's rollout and optimisation settings, so the two rows of
 # the comparison differ in the observation and the network only. Measured on a busy
-# 2-core VM, 2026-12-16, `python examples/ppo_pixels.py --timesteps 10000 --seed 0`
-# (100 held-out episodes): 43 % success, 142 commands to the ball, 387 s of training;
-# the [theta, d] agent of ppo.yml is past 90 % by about 4k steps. One seed, 10k steps:
+# 2-core VM, 2026-12-16, `python examples/ppo_pixels.py --timesteps 10000 --seed S`
+# (100 held-out episodes): seed 0 43 % success (142 commands to the ball, 387 s of
+# training), seed 1 4 % (162 commands, 479 s);
+# the [theta, d] agent of ppo.yml is past 90 % by about 4k steps. Two seeds, 10k steps:
 # an indication, not a measurement; the comparison's row is the measurement.
 AiboApproachBall-v0:
   n_timesteps: 30000
