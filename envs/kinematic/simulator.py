@@ -1,0 +1,362 @@
+"""The kinematic twin's batch simulator: state arrays of ``n`` episodes stepped together.
+
+One :class:`TwinBatch` holds every env's state as ``(n,)`` arrays and steps them all with
+one pass of NumPy operations (:mod:`envs.kinematic.model` describes the model). The
+vector env and the single env (``n = 1``) are thin Gymnasium faces of this class.
+
+Randomness is per env: each env has its own ``np.random.Generator`` (Gymnasium's
+``np_random``) and draws, at reset, exactly what the MuJoCo env draws (dynamics,
+ball, obstacles, in the same order, so the same seed puts the ball and the obstacles
+in the same places), then the twin's own gait noise for the whole episode. So env ``i``
+of a batch reset with seed ``s`` plays exactly the episode the single env plays after
+``reset(seed=s)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from types import SimpleNamespace
+from typing import Any, cast
+
+import numpy as np
+from numpy.typing import NDArray
+
+from envs.kinematic import model as M
+from envs.spec import CAMERA_PIXELS, MAX_EPISODE_STEPS, N_COMMANDS, EpisodeEnding
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+@dataclass(frozen=True)
+class TaskSettings:
+    """The task options of a twin batch (same meaning as the MuJoCo env's kwargs)."""
+
+    episode_ending: EpisodeEnding
+    """``"absorbing"``, ``"terminate"`` or ``"continue"``."""
+    gamma: float
+    """Discount of the absorbing value."""
+    goal_ball_pixels: int
+    """Ball size that counts as reaching the ball."""
+    ball_distance_range: tuple[float, float]
+    """Start distance of the ball (m)."""
+    ball_bearing_range: tuple[float, float]
+    """Start bearing of the ball (rad)."""
+    num_obstacles: int
+    """Obstacles on the field."""
+    randomize_dynamics: bool
+    """Per-episode gait bias as measured under MuJoCo's domain randomisation."""
+    head_updates_per_command: int
+    """Tracker updates per command."""
+    tracker_gain: float
+    """Share of the angular error the tracker corrects per update."""
+
+
+def sample_obstacles(
+    rng: np.random.Generator, count: int, half_size: float, ball_xy: FloatArray
+) -> FloatArray:
+    """Obstacle positions, drawn by the MuJoCo env's own ``Field.sample_obstacles``.
+
+    It only reads the field's size, so the twin calls it on a stand-in field: a seed gives
+    the same obstacles in both envs.
+    """
+    from envs.arena import Field
+
+    field = cast(Field, SimpleNamespace(half_size=half_size))
+    return Field.sample_obstacles(field, rng, count, np.zeros(2), ball_xy)
+
+
+class TwinBatch:
+    """``n`` kinematic-twin episodes stepped together.
+
+    Args:
+        n: Number of envs.
+        settings: Task options.
+        calibration: The fitted model (default: the shipped calibration file).
+    """
+
+    def __init__(self, n: int, settings: TaskSettings, calibration: M.Calibration | None = None) -> None:
+        self.n = int(n)
+        self.settings = settings
+        self.cal = cal = calibration if calibration is not None else M.load_calibration()
+        self.geometry = cal.geometry
+        self.rngs: list[np.random.Generator] = [np.random.default_rng() for _ in range(n)]
+        # Gait: mean and Cholesky factor per command (nominal or randomised dynamics).
+        if settings.randomize_dynamics:
+            mean, within, between = cal.random_gait_mean, cal.random_within_cov, cal.random_between_cov
+        else:
+            mean, within, between = cal.gait_mean, cal.gait_cov, np.zeros_like(cal.gait_cov)
+        jitter = 1e-12 * np.eye(3)
+        self._gait_mean = mean
+        self._gait_chol = np.linalg.cholesky(within + jitter)
+        self._bias_chol = np.linalg.cholesky(between + jitter)
+        # Head servo responses over the command's and the settle's update intervals.
+        self._cmd_bounds = M.update_ticks(settings.head_updates_per_command)
+        self._settle_bounds = list(range(0, M.SETTLE_TICKS + 1, 2))
+        self._pan_cmd = M.segment_responses(cal.pan, self._cmd_bounds, M.TICKS_PER_COMMAND)
+        self._tilt_cmd = M.segment_responses(cal.tilt, self._cmd_bounds, M.TICKS_PER_COMMAND)
+        self._pan_settle = M.segment_responses(cal.pan, self._settle_bounds, M.SETTLE_TICKS)
+        self._tilt_settle = M.segment_responses(cal.tilt, self._settle_bounds, M.SETTLE_TICKS)
+        self._progress = M.eased(np.array(self._cmd_bounds[1:-1]) / M.TICKS_PER_COMMAND)
+        z = np.zeros(n)
+        self.x, self.y, self.yaw = z.copy(), z.copy(), z.copy()
+        self.pan, self.pan_rate, self.tilt, self.tilt_rate = z.copy(), z.copy(), z.copy(), z.copy()
+        self.pan_target, self.tilt_target = z.copy(), z.copy()
+        self.ball_x, self.ball_y, self.ball_vx, self.ball_vy = z.copy(), z.copy(), z.copy(), z.copy()
+        self.obstacles = np.zeros((n, settings.num_obstacles, 2))
+        self.pixels = np.zeros(n, dtype=np.int64)
+        self.offset_x, self.offset_y = z.copy(), z.copy()
+        self.commands = np.zeros(n, dtype=np.int64)
+        self.commands_to_success = np.full(n, -1, dtype=np.int64)
+        self.fell = np.zeros(n, dtype=bool)
+        self._bias = np.zeros((n, N_COMMANDS, 3))
+        self._noise = np.zeros((n, MAX_EPISODE_STEPS, 3))
+        self._index = np.arange(n)
+        self.reward_ball_size = z.copy()
+        self.reward_terminal_bonus = z.copy()
+
+    # -- reset ------------------------------------------------------------------------------
+    def seed(self, index: int, rng: np.random.Generator) -> None:
+        """Give env ``index`` its generator."""
+        self.rngs[index] = rng
+
+    def reset(self, indices: NDArray[np.intp], ball_xy: FloatArray | None = None) -> None:
+        """Start new episodes in the envs ``indices`` (robot at the centre, ball placed).
+
+        Args:
+            indices: Which envs to reset.
+            ball_xy: Optional ``(len(indices), 2)`` ball positions instead of random ones.
+        """
+        s, g = self.settings, self.geometry
+        for row, i in enumerate(indices):
+            rng = self.rngs[i]
+            if s.randomize_dynamics:  # the MuJoCo env's draws, in its order
+                rng.uniform(0.4, 1.2)
+                rng.uniform(0.8, 1.2)
+                rng.uniform(0.7, 1.3, size=12)
+            if ball_xy is None:
+                distance = rng.uniform(*s.ball_distance_range)
+                bearing = rng.uniform(*s.ball_bearing_range)
+                xy = distance * np.array([math.cos(bearing), math.sin(bearing)])
+            else:
+                xy = np.asarray(ball_xy[row], dtype=float)
+            self.ball_x[i], self.ball_y[i] = xy
+            self.obstacles[i] = sample_obstacles(rng, s.num_obstacles, g.field_half_size, xy)
+            if s.randomize_dynamics:
+                self._bias[i] = np.einsum("cij,cj->ci", self._bias_chol, rng.standard_normal((N_COMMANDS, 3)))
+            self._noise[i] = rng.standard_normal((MAX_EPISODE_STEPS, 3))
+        idx = np.asarray(indices)
+        for array in (self.x, self.y, self.yaw, self.pan, self.pan_rate, self.tilt_rate,
+                      self.pan_target, self.ball_vx, self.ball_vy):  # fmt: skip
+            array[idx] = 0.0
+        self.tilt[idx] = self.tilt_target[idx] = g.home_tilt
+        self.commands[idx] = 0
+        self.fell[idx] = False
+        self.reward_ball_size[idx] = self.reward_terminal_bonus[idx] = 0.0
+        self._settle(idx)
+        self.commands_to_success[idx] = np.where(self.pixels[idx] >= s.goal_ball_pixels, 0, -1)
+
+    def _settle(self, idx: NDArray[np.intp]) -> None:
+        """The reset's look, 0.1 s of standing with the head tracking, and a last look."""
+        x, y, yaw = self.x[idx], self.y[idx], self.yaw[idx]
+        head = self._look(idx, x, y, yaw, self.pan[idx], self.tilt[idx])
+        locked = head[0] > 0
+        pan = np.stack([self.pan[idx], self.pan_rate[idx]])
+        tilt = np.stack([self.tilt[idx], self.tilt_rate[idx]])
+        pan_t, tilt_t = head[1], head[2]
+        for seg_p, seg_t in zip(self._pan_settle, self._tilt_settle):
+            pan = seg_p.a @ pan + seg_p.b[:, None] * pan_t
+            tilt = seg_t.a @ tilt + seg_t.b[:, None] * (tilt_t + self.cal.tilt.sag)
+            pan_t, tilt_t = self._reaim(locked, x, y, yaw, pan[0], tilt[0], pan_t, tilt_t, idx)
+        self._store_head(idx, pan, tilt, pan_t, tilt_t)
+        self._finish_look(idx, x, y, yaw)
+
+    # -- step -------------------------------------------------------------------------------
+    def step(
+        self,
+        actions: IntArray,
+        active: NDArray[np.bool_] | None = None,
+        displacement: FloatArray | None = None,
+    ) -> None:
+        """Execute one command in every env (or in the ``active`` ones only).
+
+        Updates the state, ``pixels``, ``commands_to_success``, ``fell`` and the reward
+        terms ``reward_ball_size`` and ``reward_terminal_bonus``.
+
+        Args:
+            actions: ``(n,)`` command indices.
+            active: Optional mask of the envs to step.
+            displacement: Optional ``(n, 3)`` torso displacements to replay instead of
+                drawing them (the calibration replays MuJoCo's to fit the head).
+        """
+        idx = self._index if active is None else np.flatnonzero(active)
+        if idx.size == 0:
+            return
+        act = np.asarray(actions)[idx] if active is not None else np.asarray(actions)
+        s, cal = self.settings, self.cal
+        n_cmd = self.commands[idx]
+        over = n_cmd >= MAX_EPISODE_STEPS
+        if over.any():  # stepped past the time limit without a TimeLimit: fresh draws
+            for i in idx[over]:
+                self._noise[i] = self.rngs[i].standard_normal((MAX_EPISODE_STEPS, 3))
+        z = self._noise[idx, n_cmd % MAX_EPISODE_STEPS]
+        disp = self._gait_mean[act] + np.einsum("nij,nj->ni", self._gait_chol[act], z)
+        if s.randomize_dynamics:
+            disp += self._bias[idx, act]
+        if displacement is not None:
+            disp = np.asarray(displacement, dtype=float)[idx]
+        x0, y0, yaw0 = self.x[idx], self.y[idx], self.yaw[idx]
+        cos0, sin0 = np.cos(yaw0), np.sin(yaw0)
+        locked = self.pixels[idx] > 0
+        pan = np.stack([self.pan[idx], self.pan_rate[idx]])
+        tilt = np.stack([self.tilt[idx], self.tilt_rate[idx]])
+        pan_t, tilt_t = self.pan_target[idx], self.tilt_target[idx]
+        dyaw = disp[:, 2]
+        sag = cal.tilt.sag
+        last = len(self._pan_cmd) - 1
+        for k, (seg_p, seg_t) in enumerate(zip(self._pan_cmd, self._tilt_cmd)):
+            pan = seg_p.a @ pan + seg_p.b[:, None] * pan_t + seg_p.g[:, None] * dyaw
+            tilt = seg_t.a @ tilt + seg_t.b[:, None] * (tilt_t + sag)
+            if k == last:
+                break
+            p = self._progress[k]
+            lx, ly = disp[:, 0] * p, disp[:, 1] * p
+            xk, yk = x0 + cos0 * lx - sin0 * ly, y0 + sin0 * lx + cos0 * ly
+            pan_t, tilt_t = self._reaim(locked, xk, yk, yaw0 + dyaw * p, pan[0], tilt[0], pan_t, tilt_t, idx)
+        self._store_head(idx, pan, tilt, pan_t, tilt_t)
+        x1 = x0 + cos0 * disp[:, 0] - sin0 * disp[:, 1]
+        y1 = y0 + sin0 * disp[:, 0] + cos0 * disp[:, 1]
+        yaw1 = yaw0 + dyaw
+        x1, y1 = self._collide_obstacles(idx, x1, y1)
+        self.x[idx], self.y[idx], self.yaw[idx] = x1, y1, yaw1
+        self._move_ball(idx, x1, y1, yaw1)
+        fell = self._hits_wall(x1, y1, yaw1)
+        self._finish_look(idx, x1, y1, yaw1)
+        self.commands[idx] += 1
+        pixels = self.pixels[idx]
+        reached = pixels >= s.goal_ball_pixels
+        first = reached & (self.commands_to_success[idx] < 0)
+        self.commands_to_success[idx] = np.where(first, self.commands[idx], self.commands_to_success[idx])
+        self.fell[idx] = fell
+        ball_term = pixels / CAMERA_PIXELS
+        self.reward_ball_size[idx] = ball_term
+        if s.episode_ending == "absorbing":
+            bonus = np.where(reached & ~fell, ball_term / (1.0 - s.gamma) - ball_term, 0.0)
+        else:
+            bonus = np.zeros(idx.size)
+        self.reward_terminal_bonus[idx] = bonus
+
+    def terminated(self) -> NDArray[np.bool_]:
+        """Which envs' episodes ended after their last step (fall, or the ball reached)."""
+        if self.settings.episode_ending == "continue":
+            return self.fell.copy()
+        return self.fell | (self.pixels >= self.settings.goal_ball_pixels)
+
+    # -- pieces -----------------------------------------------------------------------------
+    def _look(self, idx: NDArray[np.intp], x: FloatArray, y: FloatArray, yaw: FloatArray,
+              pan: FloatArray, tilt: FloatArray) -> tuple[IntArray, FloatArray, FloatArray]:  # fmt: skip
+        """Full look: pixels, and the new targets (the old ones where the ball is not seen)."""
+        camera = M.camera_pose(self.geometry, x, y, yaw, pan, tilt)
+        obstacles = self.obstacles[idx] if self.settings.num_obstacles else None
+        pixels, ox, oy = M.ball_pixels(self.cal, camera, self.ball_x[idx], self.ball_y[idx], obstacles)
+        self.offset_x[idx], self.offset_y[idx] = ox, oy
+        seen = pixels > 0
+        pan_t, tilt_t = self._aim(pan, tilt, ox, oy)
+        return (pixels, np.where(seen, pan_t, self.pan_target[idx]),
+                np.where(seen, tilt_t, self.tilt_target[idx]))  # fmt: skip
+
+    def _finish_look(self, idx: NDArray[np.intp], x: FloatArray, y: FloatArray, yaw: FloatArray) -> None:
+        pixels, pan_t, tilt_t = self._look(idx, x, y, yaw, self.pan[idx], self.tilt[idx])
+        self.pixels[idx] = pixels
+        self.pan_target[idx], self.tilt_target[idx] = pan_t, tilt_t
+
+    def _aim(self, pan: FloatArray, tilt: FloatArray, ox: FloatArray, oy: FloatArray) -> tuple[FloatArray, FloatArray]:
+        gain = self.settings.tracker_gain
+        lo, hi = self.geometry.tilt_range
+        return M.clip_pan(pan - gain * np.arctan(ox)), np.clip(tilt - gain * np.arctan(oy), lo, hi)
+
+    def _reaim(self, locked: NDArray[np.bool_], x: FloatArray, y: FloatArray, yaw: FloatArray,
+               pan: FloatArray, tilt: FloatArray, pan_t: FloatArray, tilt_t: FloatArray,
+               idx: NDArray[np.intp]) -> tuple[FloatArray, FloatArray]:  # fmt: skip
+        """Between full looks, follow the locked ball by projecting its centre."""
+        camera = M.camera_pose(self.geometry, x, y, yaw, pan, tilt)
+        ox, oy, inside = M.locate(camera, self.geometry, self.ball_x[idx], self.ball_y[idx])
+        new_p, new_t = self._aim(pan, tilt, ox, oy)
+        follow = locked & inside
+        return np.where(follow, new_p, pan_t), np.where(follow, new_t, tilt_t)
+
+    def _store_head(self, idx: NDArray[np.intp], pan: FloatArray, tilt: FloatArray,
+                    pan_t: FloatArray, tilt_t: FloatArray) -> None:  # fmt: skip
+        lo, hi = self.geometry.tilt_range
+        self.pan[idx], self.pan_rate[idx] = M.clip_pan(pan[0]), pan[1]
+        self.tilt[idx], self.tilt_rate[idx] = np.clip(tilt[0], lo, hi), tilt[1]
+        self.pan_target[idx], self.tilt_target[idx] = pan_t, tilt_t
+
+    def _collide_obstacles(self, idx: NDArray[np.intp], x: FloatArray, y: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """An obstacle stops the torso at the contact distance (the robot slides along it)."""
+        if not self.settings.num_obstacles:
+            return x, y
+        contact = self.cal.obstacle_contact
+        for k in range(self.settings.num_obstacles):
+            ox, oy = self.obstacles[idx, k, 0], self.obstacles[idx, k, 1]
+            dx, dy = x - ox, y - oy
+            dist = np.maximum(np.hypot(dx, dy), 1e-9)
+            push = np.where(dist < contact, contact / dist, 1.0)
+            x, y = ox + dx * push, oy + dy * push
+        return x, y
+
+    def _hits_wall(self, x: FloatArray, y: FloatArray, yaw: FloatArray) -> NDArray[np.bool_]:
+        """Whether a footprint corner is beyond the field's edge (a fall in MuJoCo)."""
+        half_length, half_width = self.geometry.footprint
+        c, s = np.abs(np.cos(yaw)), np.abs(np.sin(yaw))
+        edge = self.geometry.field_half_size
+        return (np.abs(x) + half_length * c + half_width * s >= edge) | (
+            np.abs(y) + half_length * s + half_width * c >= edge
+        )
+
+    def _move_ball(self, idx: NDArray[np.intp], x: FloatArray, y: FloatArray, yaw: FloatArray) -> None:
+        """Roll a kicked ball on, then kick it if the robot has walked into it."""
+        cal, g = self.cal, self.geometry
+        bx = self.ball_x[idx] + self.ball_vx[idx]
+        by = self.ball_y[idx] + self.ball_vy[idx]
+        vx, vy = self.ball_vx[idx] * cal.kick_decay, self.ball_vy[idx] * cal.kick_decay
+        fx, fy = M.body_frame(x, y, yaw, bx, by)
+        front, half_width = cal.ball_contact
+        kicked = (fx > 0.0) & (fx < front) & (np.abs(fy) < half_width)
+        c, s = np.cos(yaw), np.sin(yaw)
+        bx = np.where(kicked, x + c * cal.kick_distance - s * fy, bx)
+        by = np.where(kicked, y + s * cal.kick_distance + c * fy, by)
+        vx = np.where(kicked, c * cal.kick_speed, vx)
+        vy = np.where(kicked, s * cal.kick_speed, vy)
+        limit = g.field_half_size - g.ball_radius
+        stop_x, stop_y = np.abs(bx) > limit, np.abs(by) > limit
+        self.ball_x[idx], self.ball_y[idx] = np.clip(bx, -limit, limit), np.clip(by, -limit, limit)
+        self.ball_vx[idx] = np.where(stop_x, 0.0, vx)
+        self.ball_vy[idx] = np.where(stop_y, 0.0, vy)
+
+    # -- views ------------------------------------------------------------------------------
+    def observations(self) -> NDArray[np.float32]:
+        """``(n, 2)`` observations ``[theta, d]``."""
+        return np.stack([M.clip_pan(self.pan), self.pixels.astype(float)], axis=1).astype(np.float32)
+
+    def infos(self) -> dict[str, Any]:
+        """The MuJoCo env's ``info`` keys that the twin has, as ``(n,)`` arrays."""
+        dx, dy = self.ball_x - self.x, self.ball_y - self.y
+        bearing = np.arctan2(dy, dx) - self.yaw
+        return {
+            "reward_ball_size": self.reward_ball_size.copy(),
+            "reward_terminal_bonus": self.reward_terminal_bonus.copy(),
+            "ball_visible": self.pixels > 0,
+            "ball_pixels": self.pixels.copy(),
+            "head_pan": self.pan.copy(),
+            "head_tilt": self.tilt.copy(),
+            "ball_distance": np.hypot(dx, dy),
+            "ball_bearing": np.remainder(bearing + math.pi, 2.0 * math.pi) - math.pi,
+            "x": self.x.copy(),
+            "y": self.y.copy(),
+            "yaw": self.yaw.copy(),
+            "is_success": self.commands_to_success >= 0,
+            "commands_to_success": self.commands_to_success.copy(),
+            "commands": self.commands.copy(),
+            "fell": self.fell.copy(),
+        }

@@ -1,0 +1,151 @@
+"""``AiboApproachBallKinematic-v0`` as a native, batched ``gymnasium.vector.VectorEnv``.
+
+::
+
+    import gymnasium as gym
+    import envs  # noqa: F401
+
+    vec = gym.make_vec("AiboApproachBallKinematic-v0", num_envs=4096,
+                       vectorization_mode="vector_entry_point")
+    obs, info = vec.reset(seed=0)   # env i is seeded with 0 + i
+
+Autoreset follows Gymnasium 1.x's default, next-step mode: the step after an env's
+episode ends ignores that env's action and returns its reset observation with reward 0
+and ``terminated = truncated = False``. Env ``i`` seeded with ``s`` plays exactly the
+episode the single env (:mod:`envs.kinematic.env`) plays after ``reset(seed=s)``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+from numpy.typing import NDArray
+
+from envs.kinematic import model as M
+from envs.kinematic.options import TwinOptions, observation_space, validate_actions
+from envs.kinematic.simulator import TwinBatch
+from envs.spec import MAX_EPISODE_STEPS, N_COMMANDS
+
+
+class AiboApproachBallKinematicVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.int64], NDArray[Any]]):
+    """A batch of ``num_envs`` kinematic twins of ``AiboApproachBall-v0``.
+
+    Same observation, action, reward (and its ``info`` terms), episode endings, success
+    and time limit as the MuJoCo env; see :class:`envs.kinematic.env.AiboApproachBallKinematicEnv`
+    for the model and the kwargs.
+
+    Args:
+        num_envs: Batch size.
+        max_episode_steps: Commands after which an episode is truncated.
+        render_mode: ``"rgb_array"`` (a top-down frame of env 0) or None.
+        calibration: A fitted model (default: the shipped calibration file).
+        **kwargs: Task options, as :class:`envs.kinematic.options.TwinOptions`.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 2, "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        max_episode_steps: int = MAX_EPISODE_STEPS,
+        render_mode: str | None = None,
+        calibration: M.Calibration | None = None,
+        **kwargs: Any,
+    ) -> None:
+        options = TwinOptions(**kwargs)
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        if isinstance(max_episode_steps, bool) or not isinstance(max_episode_steps, (int, np.integer)) or max_episode_steps < 1:
+            raise ValueError(f"max_episode_steps must be a positive integer, got {max_episode_steps!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {tuple(self.metadata['render_modes'])} or None, got {render_mode!r}")
+        self.num_envs = int(num_envs)
+        self.max_episode_steps = int(max_episode_steps)
+        self.render_mode = render_mode
+        self.options = options
+        self.batch = TwinBatch(self.num_envs, options.settings(), calibration)
+        self.single_observation_space = observation_space()
+        self.single_action_space = spaces.Discrete(N_COMMANDS)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._autoreset = np.zeros(self.num_envs, dtype=bool)
+        self._seeded = False
+
+    def reset(
+        self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Reset all envs (or those in ``options["reset_mask"]``).
+
+        Args:
+            seed: An int seeds env ``i`` with ``seed + i``; a list seeds each env; None
+                keeps the generators (seeding them from entropy the first time).
+            options: ``{"reset_mask": bool array}`` resets only some envs;
+                ``{"ball_xy": (x, y) or (n, 2)}`` places the ball.
+        """
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        ball = options.pop("ball_xy", None)
+        if options:
+            raise ValueError(f"unknown reset options {sorted(options)}; allowed: ('ball_xy', 'reset_mask')")
+        if mask is None:
+            mask = np.ones(self.num_envs, dtype=bool)
+        mask = np.asarray(mask)
+        if mask.shape != (self.num_envs,) or mask.dtype != np.bool_:
+            raise ValueError(f"options['reset_mask'] must be a bool array of shape ({self.num_envs},), got {mask!r}")
+        seeds: Sequence[int | None]
+        if seed is None:
+            seeds = [None] * self.num_envs if not self._seeded else []
+        elif isinstance(seed, (int, np.integer)):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed must be an int, None or {self.num_envs} seeds, got {len(seeds)}")
+        for i, s in enumerate(seeds):
+            self.batch.seed(i, seeding.np_random(s)[0])
+        self._seeded = True
+        indices = np.flatnonzero(mask)
+        ball_xy = None
+        if ball is not None:
+            ball_xy = np.broadcast_to(self.options.check_ball_xy(ball, self.batch.geometry), (self.num_envs, 2))[indices]
+        self.batch.reset(indices, ball_xy)
+        self._autoreset[indices] = False
+        return self.batch.observations(), self._infos()
+
+    def step(
+        self, actions: Any
+    ) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]]:
+        """Execute one command in every env (the envs whose episode ended last step reset)."""
+        acts = validate_actions(actions, self.num_envs)
+        restart = self._autoreset
+        batch = self.batch
+        if restart.any():
+            batch.reset(np.flatnonzero(restart))
+        stepped = ~restart
+        batch.step(acts, stepped if restart.any() else None)
+        terminated = batch.terminated() & stepped
+        truncated = (batch.commands >= self.max_episode_steps) & stepped & ~terminated
+        reward = np.where(stepped, batch.reward_ball_size + batch.reward_terminal_bonus, 0.0)
+        self._autoreset = terminated | truncated
+        return batch.observations(), reward, terminated, truncated, self._infos()
+
+    def render(self) -> NDArray[np.uint8] | None:
+        """A top-down frame of env 0 (``rgb_array``)."""
+        if self.render_mode is None:
+            return None
+        from envs.kinematic.render import top_down
+
+        return top_down(self.batch, 0)
+
+    def _infos(self) -> dict[str, Any]:
+        infos = self.batch.infos()
+        every = np.ones(self.num_envs, dtype=bool)
+        for key in list(infos):
+            infos[f"_{key}"] = every
+        return infos
