@@ -49,3 +49,15 @@ def __getattr__(name: str) -> Any:
 
         return AiboApproachBallEnv
     raise AttributeError(f"module 'envs' has no attribute {name!r}")
+
+
+KINEMATIC_ENV_ID = "AiboApproachBallKinematic-v0"
+"""The kinematic twin of ``AiboApproachBall-v0`` (``envs.kinematic``; MuJoCo is not stepped)."""
+
+if KINEMATIC_ENV_ID not in registry:
+    register(
+        id=KINEMATIC_ENV_ID,
+        entry_point="envs.kinematic.env:AiboApproachBallKinematicEnv",
+        vector_entry_point="envs.kinematic.vector_env:AiboApproachBallKinematicVectorEnv",
+        max_episode_steps=MAX_EPISODE_STEPS,
+    )

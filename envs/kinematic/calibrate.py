@@ -36,9 +36,10 @@ from envs import constants as C
 from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
 from envs.files import write_text_atomic
 from envs.kinematic import model as M
+from envs.kinematic.options import TwinOptions
 from envs.kinematic.simulator import TaskSettings, TwinBatch
 from envs.scripted import greedy_policy
-from envs.spec import CAMERA_PIXELS, DEFAULT_GAMMA, N_COMMANDS
+from envs.spec import CAMERA_PIXELS, N_COMMANDS
 
 FloatArray = NDArray[np.float64]
 PARKED_BALL_XY = (3.7, 3.7)
@@ -68,14 +69,7 @@ QUICK = CalibrationConfig(gait_commands=300, head_episodes=8, camera_samples=600
 
 def default_settings(**overrides: Any) -> TaskSettings:
     """The MuJoCo env's default task options as twin settings."""
-    values: dict[str, Any] = {
-        "episode_ending": "absorbing", "gamma": DEFAULT_GAMMA, "goal_ball_pixels": 1500,
-        "ball_distance_range": (0.5, 3.0), "ball_bearing_range": (-math.pi, math.pi),
-        "num_obstacles": 0, "randomize_dynamics": False, "head_updates_per_command": 4,
-        "tracker_gain": 1.0,
-    }  # fmt: skip
-    values.update(overrides)
-    return TaskSettings(**values)
+    return TwinOptions(**overrides).settings()
 
 
 # -- 1. geometry -------------------------------------------------------------------------------
@@ -97,10 +91,13 @@ def measure_geometry(env: AiboApproachBallEnv) -> M.Geometry:
         neck_offset=tuple(float(v) for v in model.body("neck").pos),  # type: ignore[arg-type]
         head_offset=float(model.body(C.HEAD_BODY).pos[2]),
         camera_offset=(float(camera.pos[0]), float(camera.pos[2])),
-        focal=float(env.camera.focal),
+        focal=float(env.head.camera.focal),
         tilt_range=(float(tilt_joint.range[0]), float(tilt_joint.range[1])),
-        home_tilt=float(home.qpos[env.walker.tilt_qpos_adr]),
-        footprint=(float(torso.size[0]), float(np.abs(C.HIP_POSITIONS[:, 1]).max() + C.FOOT_RADIUS)),
+        home_tilt=float(home.qpos[env.head.tilt_qpos_adr]),
+        footprint=(
+            float(torso.size[0]),
+            float(np.abs(C.HIP_POSITIONS[:, 1]).max() + C.FOOT_RADIUS),
+        ),
     )
 
 
@@ -143,7 +140,11 @@ def gait_statistics(
     The between-episode part is the covariance of the episodes' means minus what the
     within-episode noise alone would give them (clipped to be positive semi-definite).
     """
-    mean, within, between = np.zeros((N_COMMANDS, 3)), np.zeros((N_COMMANDS, 3, 3)), np.zeros((N_COMMANDS, 3, 3))
+    mean, within, between = (
+        np.zeros((N_COMMANDS, 3)),
+        np.zeros((N_COMMANDS, 3, 3)),
+        np.zeros((N_COMMANDS, 3, 3)),
+    )
     for c in range(N_COMMANDS):
         samples = [m[k == c] for m, k in zip(moves, commands)]
         allc = np.concatenate(samples)
@@ -173,7 +174,7 @@ class HeadRecord:
 def record_head(config: CalibrationConfig) -> HeadRecord:
     """Greedy episodes (every fourth command random) with the head's full state recorded."""
     env = AiboApproachBallEnv()
-    walker, data = env.walker, env.data
+    walker, head, data = env.walker, env.head, env.data
     pan_dof = int(env.model.joint(C.HEAD_PAN).dofadr[0])
     tilt_dof = int(env.model.joint(C.HEAD_TILT).dofadr[0])
     rng = np.random.default_rng(config.seed + 1)
@@ -182,10 +183,10 @@ def record_head(config: CalibrationConfig) -> HeadRecord:
         x, y, yaw = walker.planar_pose(data)
         ball = env.field.ball_position(data)
         return {
-            "x": x, "y": y, "yaw": yaw, "pan": walker.pan(data), "tilt": walker.tilt(data),
+            "x": x, "y": y, "yaw": yaw, "pan": head.pan(data), "tilt": head.tilt(data),
             "pan_rate": float(data.qvel[pan_dof]), "tilt_rate": float(data.qvel[tilt_dof]),
-            "pan_target": float(data.ctrl[walker.pan_actuator]),
-            "tilt_target": float(data.ctrl[walker.tilt_actuator]),
+            "pan_target": float(data.ctrl[head.pan_actuator]),
+            "tilt_target": float(data.ctrl[head.tilt_actuator]),
             "ball_x": float(ball[0]), "ball_y": float(ball[1]), "pixels": float(env._view.pixels),
         }  # fmt: skip
 
@@ -253,7 +254,9 @@ def fit_servos(base: M.Calibration, record: HeadRecord) -> tuple[M.Calibration, 
                 trial = dataclasses.replace(cal, **{joint: servo})
                 scores.append(error(trial)[0 if joint == "pan" else 1])
             best = float(grid[int(np.argmin(scores))])
-            cal = dataclasses.replace(cal, **{joint: dataclasses.replace(getattr(cal, joint), **{name: best})})
+            cal = dataclasses.replace(
+                cal, **{joint: dataclasses.replace(getattr(cal, joint), **{name: best})}
+            )
     pan_rms, tilt_rms = error(cal)
     hold_pan, hold_tilt = sub.start["pan"], sub.start["tilt"]
     return cal, {
@@ -292,15 +295,18 @@ def record_camera(config: CalibrationConfig, geometry: M.Geometry) -> CameraReco
                          y + 0.16 * math.sin(yaw) + distance * math.sin(bearing)])  # fmt: skip
         obstacle = np.array(PARKED_OBSTACLE)
         if index % 3 == 0 and distance > 0.5:
-            obstacle = ball + (rng.uniform(0.25, 0.9) * distance) * np.array(
-                [-math.cos(bearing), -math.sin(bearing)]
-            ) + rng.normal(0.0, 0.08, size=2)
-        data.qpos[walker.pan_qpos_adr], data.qpos[walker.tilt_qpos_adr] = pan, tilt
+            obstacle = (
+                ball
+                + (rng.uniform(0.25, 0.9) * distance)
+                * np.array([-math.cos(bearing), -math.sin(bearing)])
+                + rng.normal(0.0, 0.08, size=2)
+            )
+        data.qpos[env.head.pan_qpos_adr], data.qpos[env.head.tilt_qpos_adr] = pan, tilt
         env.field.place_ball(data, ball)
         env.field.place_obstacles(data, obstacle[None])
         mujoco.mj_kinematics(model, data)
         mujoco.mj_camlight(model, data)
-        view = env.camera.observe(data)
+        view = env.head.camera.observe(data)
         rows.append([x, y, yaw, pan, tilt, ball[0], ball[1]])
         obstacles.append(obstacle)
         pixels.append(view.pixels)
@@ -323,7 +329,9 @@ def twin_areas(calibration: M.Calibration, record: CameraRecord) -> FloatArray:
     return pixels / 1e6
 
 
-def fit_pixels(calibration: M.Calibration, record: CameraRecord) -> tuple[M.Calibration, dict[str, float]]:
+def fit_pixels(
+    calibration: M.Calibration, record: CameraRecord
+) -> tuple[M.Calibration, dict[str, float]]:
     """Least-squares ``d = k1 A + k0 sqrt(A)`` on the poses both cameras see the ball in."""
     area = twin_areas(calibration, record)
     both = (area > 0) & (record.pixels > 0)
@@ -340,8 +348,12 @@ def fit_pixels(calibration: M.Calibration, record: CameraRecord) -> tuple[M.Cali
         "camera_samples": float(record.pixels.size),
         "visibility_agreement": float(np.mean(seen_mj == seen_twin)),
         "visibility_agreement_with_obstacle": float(np.mean((seen_mj == seen_twin)[occluded])),
-        "pixels_median_abs_rel_error_ge20px": float(np.median(np.abs(twin[big] - record.pixels[big]) / record.pixels[big])),
-        "pixels_mean_rel_error_ge20px": float(np.mean((twin[big] - record.pixels[big]) / record.pixels[big])),
+        "pixels_median_abs_rel_error_ge20px": float(
+            np.median(np.abs(twin[big] - record.pixels[big]) / record.pixels[big])
+        ),
+        "pixels_mean_rel_error_ge20px": float(
+            np.mean((twin[big] - record.pixels[big]) / record.pixels[big])
+        ),
         "pixels_mean_abs_error": float(np.mean(np.abs(twin[both] - record.pixels[both]))),
     }
 
@@ -360,7 +372,7 @@ def measure_contacts() -> dict[str, Any]:
     kicks, speeds, decays, before, after = [], [], [], [], []
     for lateral in (-0.03, 0.0, 0.03):
         _, info = env.reset(seed=0, options={"ball_xy": (0.6, lateral)})
-        track = []
+        track: list[float] = []
         for _ in range(12):
             previous = info
             ball0 = env.field.ball_position(env.data)[:2]
@@ -381,7 +393,9 @@ def measure_contacts() -> dict[str, Any]:
                 track.append(moved)
         if len(track) >= 3:
             speeds.append(float(np.mean(track[1:3])))
-            decays.append(float(np.clip(np.mean(np.array(track[2:]) / np.array(track[1:-1])), 0.0, 1.0)))
+            decays.append(
+                float(np.clip(np.mean(np.array(track[2:]) / np.array(track[1:-1])), 0.0, 1.0))
+            )
     fell_at = -1
     _, info = env.reset(seed=0, options={"ball_xy": PARKED_BALL_XY})
     for command in range(70):
@@ -449,7 +463,9 @@ def calibrate(config: CalibrationConfig = CalibrationConfig()) -> M.Calibration:
 def main(argv: list[str] | None = None) -> None:
     """Run the calibration and write the file."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--output", type=Path, default=DEFAULT_OUTPUT, help="calibration file to write")
+    parser.add_argument(
+        "--output", type=Path, default=DEFAULT_OUTPUT, help="calibration file to write"
+    )
     parser.add_argument("--quick", action="store_true", help="a small measurement (seconds)")
     parser.add_argument("--seed", type=int, default=0, help="seed of all measurements")
     args = parser.parse_args(argv)

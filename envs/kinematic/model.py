@@ -282,9 +282,14 @@ def _corner_areas(a: FloatArray, b: FloatArray, radius: FloatArray) -> FloatArra
 
 
 def disc_rectangle_area(
-    cx: FloatArray, cy: FloatArray, radius: FloatArray, x0: FloatArray, x1: FloatArray,
-    y0: FloatArray, y1: FloatArray,
-) -> FloatArray:  # fmt: skip
+    cx: FloatArray,
+    cy: FloatArray,
+    radius: FloatArray,
+    x0: FloatArray | float,
+    x1: FloatArray | float,
+    y0: FloatArray | float,
+    y1: FloatArray | float,
+) -> FloatArray:
     r"""Exact area of a disc inside an axis-aligned rectangle (0 for an empty rectangle).
 
     By inclusion-exclusion over the four corner regions,
@@ -327,6 +332,18 @@ def ball_disc(
     return right * scale, up * scale, np.where(valid, radius, 0.0), valid
 
 
+def image_area(cx: FloatArray, cy: FloatArray, radius: FloatArray) -> FloatArray:
+    """Area of the discs inside the image; the exact clipping only for discs on the border."""
+    inside = (np.abs(cx) + radius <= HALF_WIDTH_PX) & (np.abs(cy) + radius <= HALF_HEIGHT_PX)
+    outside = (np.abs(cx) - radius >= HALF_WIDTH_PX) | (np.abs(cy) - radius >= HALF_HEIGHT_PX)
+    area = np.where(inside, math.pi * radius * radius, 0.0)
+    border = np.flatnonzero(~inside & ~outside & (radius > 0.0))
+    if border.size:
+        area[border] = disc_rectangle_area(cx[border], cy[border], radius[border],
+                                           -HALF_WIDTH_PX, HALF_WIDTH_PX, -HALF_HEIGHT_PX, HALF_HEIGHT_PX)  # fmt: skip
+    return area
+
+
 def ball_pixels(
     calibration: Calibration, camera: CameraPose, ball_x: FloatArray, ball_y: FloatArray,
     obstacles: FloatArray | None,
@@ -346,8 +363,7 @@ def ball_pixels(
     geometry = calibration.geometry
     right, up, depth = camera.to_camera(ball_x, ball_y, geometry.ball_radius)
     cx, cy, radius, valid = ball_disc(geometry, right, up, depth)
-    areas = [disc_rectangle_area(cx, cy, radius, -HALF_WIDTH_PX, HALF_WIDTH_PX,
-                                 -HALF_HEIGHT_PX, HALF_HEIGHT_PX)]  # fmt: skip
+    areas = [image_area(cx, cy, radius)]
     if obstacles is not None and obstacles.shape[1]:
         ball_range = np.sqrt(right * right + up * up + depth * depth)
         for index in range(obstacles.shape[1]):
@@ -375,7 +391,9 @@ def _occluded_area(
     f = geometry.focal
     cols = []
     for side in (-1.0, 1.0):  # silhouette edges at the ball's height
-        r_, _, d_ = camera.to_camera(ox - side * rad * uy, oy + side * rad * ux, geometry.ball_radius)
+        r_, _, d_ = camera.to_camera(
+            ox - side * rad * uy, oy + side * rad * ux, geometry.ball_radius
+        )
         cols.append(f * r_ / np.maximum(d_, 1e-9))
     tops = []
     for towards in (-1.0, 1.0):  # near and far points of the top rim

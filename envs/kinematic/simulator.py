@@ -23,21 +23,21 @@ import numpy as np
 from numpy.typing import NDArray
 
 from envs.kinematic import model as M
-from envs.spec import CAMERA_PIXELS, MAX_EPISODE_STEPS, N_COMMANDS, EpisodeEnding
+from envs.spec import MAX_EPISODE_STEPS, N_COMMANDS
+from envs.task import BallApproachTask
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
+Index = Any
+"""Rows of the batch: an index array, or a slice for all of them."""
+
 
 @dataclass(frozen=True)
 class TaskSettings:
     """The task options of a twin batch (same meaning as the MuJoCo env's kwargs)."""
 
-    episode_ending: EpisodeEnding
-    """``"absorbing"``, ``"terminate"`` or ``"continue"``."""
-    gamma: float
-    """Discount of the absorbing value."""
-    goal_ball_pixels: int
-    """Ball size that counts as reaching the ball."""
+    task: BallApproachTask
+    """Reward, termination and absorbing value (shared with the MuJoCo env)."""
     ball_distance_range: tuple[float, float]
     """Start distance of the ball (m)."""
     ball_bearing_range: tuple[float, float]
@@ -50,6 +50,10 @@ class TaskSettings:
     """Tracker updates per command."""
     tracker_gain: float
     """Share of the angular error the tracker corrects per update."""
+
+
+MAX_OBSTACLES = 3
+"""Obstacle bodies in the MuJoCo scene (``constants.OBSTACLE_BODIES``)."""
 
 
 def sample_obstacles(
@@ -75,7 +79,9 @@ class TwinBatch:
         calibration: The fitted model (default: the shipped calibration file).
     """
 
-    def __init__(self, n: int, settings: TaskSettings, calibration: M.Calibration | None = None) -> None:
+    def __init__(
+        self, n: int, settings: TaskSettings, calibration: M.Calibration | None = None
+    ) -> None:
         self.n = int(n)
         self.settings = settings
         self.cal = cal = calibration if calibration is not None else M.load_calibration()
@@ -83,7 +89,11 @@ class TwinBatch:
         self.rngs: list[np.random.Generator] = [np.random.default_rng() for _ in range(n)]
         # Gait: mean and Cholesky factor per command (nominal or randomised dynamics).
         if settings.randomize_dynamics:
-            mean, within, between = cal.random_gait_mean, cal.random_within_cov, cal.random_between_cov
+            mean, within, between = (
+                cal.random_gait_mean,
+                cal.random_within_cov,
+                cal.random_between_cov,
+            )
         else:
             mean, within, between = cal.gait_mean, cal.gait_cov, np.zeros_like(cal.gait_cov)
         jitter = 1e-12 * np.eye(3)
@@ -102,7 +112,12 @@ class TwinBatch:
         self.x, self.y, self.yaw = z.copy(), z.copy(), z.copy()
         self.pan, self.pan_rate, self.tilt, self.tilt_rate = z.copy(), z.copy(), z.copy(), z.copy()
         self.pan_target, self.tilt_target = z.copy(), z.copy()
-        self.ball_x, self.ball_y, self.ball_vx, self.ball_vy = z.copy(), z.copy(), z.copy(), z.copy()
+        self.ball_x, self.ball_y, self.ball_vx, self.ball_vy = (
+            z.copy(),
+            z.copy(),
+            z.copy(),
+            z.copy(),
+        )
         self.obstacles = np.zeros((n, settings.num_obstacles, 2))
         self.pixels = np.zeros(n, dtype=np.int64)
         self.offset_x, self.offset_y = z.copy(), z.copy()
@@ -143,7 +158,9 @@ class TwinBatch:
             self.ball_x[i], self.ball_y[i] = xy
             self.obstacles[i] = sample_obstacles(rng, s.num_obstacles, g.field_half_size, xy)
             if s.randomize_dynamics:
-                self._bias[i] = np.einsum("cij,cj->ci", self._bias_chol, rng.standard_normal((N_COMMANDS, 3)))
+                self._bias[i] = np.einsum(
+                    "cij,cj->ci", self._bias_chol, rng.standard_normal((N_COMMANDS, 3))
+                )
             self._noise[i] = rng.standard_normal((MAX_EPISODE_STEPS, 3))
         idx = np.asarray(indices)
         for array in (self.x, self.y, self.yaw, self.pan, self.pan_rate, self.tilt_rate,
@@ -154,9 +171,9 @@ class TwinBatch:
         self.fell[idx] = False
         self.reward_ball_size[idx] = self.reward_terminal_bonus[idx] = 0.0
         self._settle(idx)
-        self.commands_to_success[idx] = np.where(self.pixels[idx] >= s.goal_ball_pixels, 0, -1)
+        self.commands_to_success[idx] = np.where(self.pixels[idx] >= s.task.goal_ball_pixels, 0, -1)
 
-    def _settle(self, idx: NDArray[np.intp]) -> None:
+    def _settle(self, idx: Index) -> None:
         """The reset's look, 0.1 s of standing with the head tracking, and a last look."""
         x, y, yaw = self.x[idx], self.y[idx], self.yaw[idx]
         head = self._look(idx, x, y, yaw, self.pan[idx], self.tilt[idx])
@@ -189,20 +206,22 @@ class TwinBatch:
             displacement: Optional ``(n, 3)`` torso displacements to replay instead of
                 drawing them (the calibration replays MuJoCo's to fit the head).
         """
-        idx = self._index if active is None else np.flatnonzero(active)
-        if idx.size == 0:
+        rows = self._index if active is None else np.flatnonzero(active)
+        if rows.size == 0:
             return
-        act = np.asarray(actions)[idx] if active is not None else np.asarray(actions)
+        # A slice when every env steps: basic indexing is much cheaper than fancy.
+        idx: Any = slice(None) if active is None else rows
+        act = np.asarray(actions)[idx]
         s, cal = self.settings, self.cal
         n_cmd = self.commands[idx]
         over = n_cmd >= MAX_EPISODE_STEPS
         if over.any():  # stepped past the time limit without a TimeLimit: fresh draws
-            for i in idx[over]:
+            for i in rows[over]:
                 self._noise[i] = self.rngs[i].standard_normal((MAX_EPISODE_STEPS, 3))
-        z = self._noise[idx, n_cmd % MAX_EPISODE_STEPS]
+        z = self._noise[rows, n_cmd % MAX_EPISODE_STEPS]
         disp = self._gait_mean[act] + np.einsum("nij,nj->ni", self._gait_chol[act], z)
         if s.randomize_dynamics:
-            disp += self._bias[idx, act]
+            disp += self._bias[rows, act]
         if displacement is not None:
             disp = np.asarray(displacement, dtype=float)[idx]
         x0, y0, yaw0 = self.x[idx], self.y[idx], self.yaw[idx]
@@ -222,7 +241,9 @@ class TwinBatch:
             p = self._progress[k]
             lx, ly = disp[:, 0] * p, disp[:, 1] * p
             xk, yk = x0 + cos0 * lx - sin0 * ly, y0 + sin0 * lx + cos0 * ly
-            pan_t, tilt_t = self._reaim(locked, xk, yk, yaw0 + dyaw * p, pan[0], tilt[0], pan_t, tilt_t, idx)
+            pan_t, tilt_t = self._reaim(
+                locked, xk, yk, yaw0 + dyaw * p, pan[0], tilt[0], pan_t, tilt_t, idx
+            )
         self._store_head(idx, pan, tilt, pan_t, tilt_t)
         x1 = x0 + cos0 * disp[:, 0] - sin0 * disp[:, 1]
         y1 = y0 + sin0 * disp[:, 0] + cos0 * disp[:, 1]
@@ -234,50 +255,54 @@ class TwinBatch:
         self._finish_look(idx, x1, y1, yaw1)
         self.commands[idx] += 1
         pixels = self.pixels[idx]
-        reached = pixels >= s.goal_ball_pixels
+        task = s.task
+        reached = pixels >= task.goal_ball_pixels
         first = reached & (self.commands_to_success[idx] < 0)
-        self.commands_to_success[idx] = np.where(first, self.commands[idx], self.commands_to_success[idx])
+        self.commands_to_success[idx] = np.where(
+            first, self.commands[idx], self.commands_to_success[idx]
+        )
         self.fell[idx] = fell
-        ball_term = pixels / CAMERA_PIXELS
+        # The task's rule, applied elementwise (envs.task.BallApproachTask.step_reward).
+        ball_term = task.ball_size_reward(pixels)
         self.reward_ball_size[idx] = ball_term
-        if s.episode_ending == "absorbing":
-            bonus = np.where(reached & ~fell, ball_term / (1.0 - s.gamma) - ball_term, 0.0)
-        else:
-            bonus = np.zeros(idx.size)
-        self.reward_terminal_bonus[idx] = bonus
+        pays = reached & ~fell & task.rule.pays_absorbing_value
+        self.reward_terminal_bonus[idx] = np.where(pays, task.goal_value(ball_term), 0.0)
 
     def terminated(self) -> NDArray[np.bool_]:
         """Which envs' episodes ended after their last step (fall, or the ball reached)."""
-        if self.settings.episode_ending == "continue":
-            return self.fell.copy()
-        return self.fell | (self.pixels >= self.settings.goal_ball_pixels)
+        task = self.settings.task
+        return self.fell | (self.pixels >= task.goal_ball_pixels & task.rule.terminates_on_goal)
 
     # -- pieces -----------------------------------------------------------------------------
-    def _look(self, idx: NDArray[np.intp], x: FloatArray, y: FloatArray, yaw: FloatArray,
+    def _look(self, idx: Index, x: FloatArray, y: FloatArray, yaw: FloatArray,
               pan: FloatArray, tilt: FloatArray) -> tuple[IntArray, FloatArray, FloatArray]:  # fmt: skip
         """Full look: pixels, and the new targets (the old ones where the ball is not seen)."""
         camera = M.camera_pose(self.geometry, x, y, yaw, pan, tilt)
         obstacles = self.obstacles[idx] if self.settings.num_obstacles else None
-        pixels, ox, oy = M.ball_pixels(self.cal, camera, self.ball_x[idx], self.ball_y[idx], obstacles)
+        pixels, ox, oy = M.ball_pixels(
+            self.cal, camera, self.ball_x[idx], self.ball_y[idx], obstacles
+        )
         self.offset_x[idx], self.offset_y[idx] = ox, oy
         seen = pixels > 0
         pan_t, tilt_t = self._aim(pan, tilt, ox, oy)
         return (pixels, np.where(seen, pan_t, self.pan_target[idx]),
                 np.where(seen, tilt_t, self.tilt_target[idx]))  # fmt: skip
 
-    def _finish_look(self, idx: NDArray[np.intp], x: FloatArray, y: FloatArray, yaw: FloatArray) -> None:
+    def _finish_look(self, idx: Index, x: FloatArray, y: FloatArray, yaw: FloatArray) -> None:
         pixels, pan_t, tilt_t = self._look(idx, x, y, yaw, self.pan[idx], self.tilt[idx])
         self.pixels[idx] = pixels
         self.pan_target[idx], self.tilt_target[idx] = pan_t, tilt_t
 
-    def _aim(self, pan: FloatArray, tilt: FloatArray, ox: FloatArray, oy: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def _aim(
+        self, pan: FloatArray, tilt: FloatArray, ox: FloatArray, oy: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
         gain = self.settings.tracker_gain
         lo, hi = self.geometry.tilt_range
         return M.clip_pan(pan - gain * np.arctan(ox)), np.clip(tilt - gain * np.arctan(oy), lo, hi)
 
     def _reaim(self, locked: NDArray[np.bool_], x: FloatArray, y: FloatArray, yaw: FloatArray,
                pan: FloatArray, tilt: FloatArray, pan_t: FloatArray, tilt_t: FloatArray,
-               idx: NDArray[np.intp]) -> tuple[FloatArray, FloatArray]:  # fmt: skip
+               idx: Index) -> tuple[FloatArray, FloatArray]:  # fmt: skip
         """Between full looks, follow the locked ball by projecting its centre."""
         camera = M.camera_pose(self.geometry, x, y, yaw, pan, tilt)
         ox, oy, inside = M.locate(camera, self.geometry, self.ball_x[idx], self.ball_y[idx])
@@ -285,14 +310,16 @@ class TwinBatch:
         follow = locked & inside
         return np.where(follow, new_p, pan_t), np.where(follow, new_t, tilt_t)
 
-    def _store_head(self, idx: NDArray[np.intp], pan: FloatArray, tilt: FloatArray,
+    def _store_head(self, idx: Index, pan: FloatArray, tilt: FloatArray,
                     pan_t: FloatArray, tilt_t: FloatArray) -> None:  # fmt: skip
         lo, hi = self.geometry.tilt_range
         self.pan[idx], self.pan_rate[idx] = M.clip_pan(pan[0]), pan[1]
         self.tilt[idx], self.tilt_rate[idx] = np.clip(tilt[0], lo, hi), tilt[1]
         self.pan_target[idx], self.tilt_target[idx] = pan_t, tilt_t
 
-    def _collide_obstacles(self, idx: NDArray[np.intp], x: FloatArray, y: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def _collide_obstacles(
+        self, idx: Index, x: FloatArray, y: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
         """An obstacle stops the torso at the contact distance (the robot slides along it)."""
         if not self.settings.num_obstacles:
             return x, y
@@ -314,7 +341,7 @@ class TwinBatch:
             np.abs(y) + half_length * s + half_width * c >= edge
         )
 
-    def _move_ball(self, idx: NDArray[np.intp], x: FloatArray, y: FloatArray, yaw: FloatArray) -> None:
+    def _move_ball(self, idx: Index, x: FloatArray, y: FloatArray, yaw: FloatArray) -> None:
         """Roll a kicked ball on, then kick it if the robot has walked into it."""
         cal, g = self.cal, self.geometry
         bx = self.ball_x[idx] + self.ball_vx[idx]
@@ -337,7 +364,9 @@ class TwinBatch:
     # -- views ------------------------------------------------------------------------------
     def observations(self) -> NDArray[np.float32]:
         """``(n, 2)`` observations ``[theta, d]``."""
-        return np.stack([M.clip_pan(self.pan), self.pixels.astype(float)], axis=1).astype(np.float32)
+        return np.stack([M.clip_pan(self.pan), self.pixels.astype(float)], axis=1).astype(
+            np.float32
+        )
 
     def infos(self) -> dict[str, Any]:
         """The MuJoCo env's ``info`` keys that the twin has, as ``(n,)`` arrays."""

@@ -33,7 +33,9 @@ from envs.kinematic.simulator import TwinBatch
 from envs.spec import MAX_EPISODE_STEPS, N_COMMANDS
 
 
-class AiboApproachBallKinematicVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.int64], NDArray[Any]]):
+class AiboApproachBallKinematicVectorEnv(
+    VectorEnv[NDArray[np.float32], NDArray[np.int64], NDArray[Any]]
+):
     """A batch of ``num_envs`` kinematic twins of ``AiboApproachBall-v0``.
 
     Same observation, action, reward (and its ``info`` terms), episode endings, success
@@ -48,7 +50,11 @@ class AiboApproachBallKinematicVectorEnv(VectorEnv[NDArray[np.float32], NDArray[
         **kwargs: Task options, as :class:`envs.kinematic.options.TwinOptions`.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 2, "autoreset_mode": AutoresetMode.NEXT_STEP}
+    metadata = {
+        "render_modes": ["rgb_array"],
+        "render_fps": 2,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
 
     def __init__(
         self,
@@ -59,12 +65,24 @@ class AiboApproachBallKinematicVectorEnv(VectorEnv[NDArray[np.float32], NDArray[
         **kwargs: Any,
     ) -> None:
         options = TwinOptions(**kwargs)
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+        if (
+            isinstance(num_envs, bool)
+            or not isinstance(num_envs, (int, np.integer))
+            or num_envs < 1
+        ):
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
-        if isinstance(max_episode_steps, bool) or not isinstance(max_episode_steps, (int, np.integer)) or max_episode_steps < 1:
-            raise ValueError(f"max_episode_steps must be a positive integer, got {max_episode_steps!r}")
+        if (
+            isinstance(max_episode_steps, bool)
+            or not isinstance(max_episode_steps, (int, np.integer))
+            or max_episode_steps < 1
+        ):
+            raise ValueError(
+                f"max_episode_steps must be a positive integer, got {max_episode_steps!r}"
+            )
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {tuple(self.metadata['render_modes'])} or None, got {render_mode!r}")
+            raise ValueError(
+                f"render_mode must be one of {tuple(self.metadata['render_modes'])} or None, got {render_mode!r}"
+            )
         self.num_envs = int(num_envs)
         self.max_episode_steps = int(max_episode_steps)
         self.render_mode = render_mode
@@ -78,7 +96,10 @@ class AiboApproachBallKinematicVectorEnv(VectorEnv[NDArray[np.float32], NDArray[
         self._seeded = False
 
     def reset(
-        self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None
+        self,
+        *,
+        seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         """Reset all envs (or those in ``options["reset_mask"]``).
 
@@ -92,12 +113,16 @@ class AiboApproachBallKinematicVectorEnv(VectorEnv[NDArray[np.float32], NDArray[
         mask = options.pop("reset_mask", None)
         ball = options.pop("ball_xy", None)
         if options:
-            raise ValueError(f"unknown reset options {sorted(options)}; allowed: ('ball_xy', 'reset_mask')")
+            raise ValueError(
+                f"unknown reset options {sorted(options)}; allowed: ('ball_xy', 'reset_mask')"
+            )
         if mask is None:
             mask = np.ones(self.num_envs, dtype=bool)
         mask = np.asarray(mask)
         if mask.shape != (self.num_envs,) or mask.dtype != np.bool_:
-            raise ValueError(f"options['reset_mask'] must be a bool array of shape ({self.num_envs},), got {mask!r}")
+            raise ValueError(
+                f"options['reset_mask'] must be a bool array of shape ({self.num_envs},), got {mask!r}"
+            )
         seeds: Sequence[int | None]
         if seed is None:
             seeds = [None] * self.num_envs if not self._seeded else []
@@ -106,21 +131,31 @@ class AiboApproachBallKinematicVectorEnv(VectorEnv[NDArray[np.float32], NDArray[
         else:
             seeds = list(seed)
             if len(seeds) != self.num_envs:
-                raise ValueError(f"seed must be an int, None or {self.num_envs} seeds, got {len(seeds)}")
+                raise ValueError(
+                    f"seed must be an int, None or {self.num_envs} seeds, got {len(seeds)}"
+                )
         for i, s in enumerate(seeds):
             self.batch.seed(i, seeding.np_random(s)[0])
         self._seeded = True
         indices = np.flatnonzero(mask)
         ball_xy = None
         if ball is not None:
-            ball_xy = np.broadcast_to(self.options.check_ball_xy(ball, self.batch.geometry), (self.num_envs, 2))[indices]
+            ball_xy = np.broadcast_to(
+                self.options.check_ball_xy(ball, self.batch.geometry), (self.num_envs, 2)
+            )[indices]
         self.batch.reset(indices, ball_xy)
         self._autoreset[indices] = False
         return self.batch.observations(), self._infos()
 
     def step(
         self, actions: Any
-    ) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]]:
+    ) -> tuple[
+        NDArray[np.float32],
+        NDArray[np.float64],
+        NDArray[np.bool_],
+        NDArray[np.bool_],
+        dict[str, Any],
+    ]:
         """Execute one command in every env (the envs whose episode ended last step reset)."""
         acts = validate_actions(actions, self.num_envs)
         restart = self._autoreset
@@ -135,7 +170,7 @@ class AiboApproachBallKinematicVectorEnv(VectorEnv[NDArray[np.float32], NDArray[
         self._autoreset = terminated | truncated
         return batch.observations(), reward, terminated, truncated, self._infos()
 
-    def render(self) -> NDArray[np.uint8] | None:
+    def render(self) -> NDArray[np.uint8] | None:  # type: ignore[override]
         """A top-down frame of env 0 (``rgb_array``)."""
         if self.render_mode is None:
             return None

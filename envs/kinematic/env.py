@@ -1,0 +1,162 @@
+"""``AiboApproachBallKinematic-v0``: the single env, the ``n = 1`` case of the twin's batch."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from numpy.typing import NDArray
+
+from envs.aibo_approach_ball_v0 import ResetNeededError
+from envs.kinematic import model as M
+from envs.kinematic.options import RESET_OPTIONS, TwinOptions, check_action, observation_space
+from envs.kinematic.simulator import TwinBatch
+from envs.spec import N_COMMANDS, OBSERVATION_NAMES
+from envs.validation import check_choice
+
+_ONE = np.zeros(1, dtype=np.intp)
+
+
+class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
+    r"""A kinematic twin of ``AiboApproachBall-v0``, fitted to it, thousands of times faster.
+
+    ## Description
+
+    The same task as ``AiboApproachBall-v0`` (walk up to a ball seen only through the
+    head camera's pan angle and pixel count), with the MuJoCo physics and ray-cast camera
+    replaced by a model fitted to them (``python -m envs.kinematic.calibrate``; see
+    :mod:`envs.kinematic.model` and ``docs/twin.md``): each command's displacement drawn
+    from its measured distribution, second-order head servos driven by the same tracker,
+    the ball's pixels from its projected disc clipped by the image border and the
+    obstacles, walls that make the robot fall, obstacles that stop it, a ball that is
+    kicked when walked into. No MuJoCo stepping and no OpenGL.
+
+    ## Action and Observation Spaces
+
+    As ``AiboApproachBall-v0``: ``Discrete(5)`` commands, and ``Box([-1.6, 0], [1.6, 5280])``
+    observations ``[theta, d]``.
+
+    ## Rewards, Episode End
+
+    As ``AiboApproachBall-v0`` (the same :class:`envs.task.BallApproachTask`): reward
+    ``d / 5280`` plus the terminal bonus under ``"absorbing"``; terminated by a fall (a
+    wall) or, unless ``"continue"``, by the ball filling ``goal_ball_pixels``;
+    ``info["is_success"]`` and ``info["commands_to_success"]`` as there. Truncated by the
+    ``TimeLimit`` of ``gym.make`` (200 commands).
+
+    ## Starting State
+
+    As ``AiboApproachBall-v0``, with the same draws from ``np_random`` in the same order:
+    the same seed puts the ball (and the obstacles) in the same place in both envs.
+
+    ## Info
+
+    The MuJoCo env's keys except ``torso_tilt`` (the twin's torso is always level).
+
+    ## Arguments
+
+    | Parameter | Type | Default | Description |
+    |-----------|------|---------|-------------|
+    | `episode_ending` | str | `"absorbing"` | `"absorbing"`, `"terminate"` or `"continue"`. |
+    | `gamma` | float | `0.99` | Discount of the absorbing value. |
+    | `goal_ball_pixels` | int | `1500` | Ball size (px) that counts as reaching the ball. |
+    | `ball_distance_range` | (float, float) | `(0.5, 3.0)` | Start distance of the ball (m), within 0.2-3.5. |
+    | `ball_bearing_range` | (float, float) | `(-pi, pi)` | Start bearing of the ball (rad). |
+    | `num_obstacles` | int | `0` | Cylinders that can hide the ball and stop the robot (0-3). |
+    | `head_updates_per_command` | int | `4` | Tracker updates per command. |
+    | `tracker_gain` | float | `1.0` | Share of the angular error corrected per update. |
+    | `randomize_dynamics` | bool | `False` | Per-episode gait bias measured under MuJoCo's domain randomisation. |
+    | `render_mode` | str or None | `None` | `"rgb_array"`: a top-down frame. |
+    | `calibration` | Calibration or None | `None` | A fitted model (default: the shipped file). |
+
+    ## Version History
+    - v0: initial release (calibration file version 1).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
+
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        calibration: M.Calibration | None = None,
+        **kwargs: Any,
+    ) -> None:
+        self.options = TwinOptions(**kwargs)
+        if render_mode is not None:
+            check_choice("render_mode", render_mode, tuple(self.metadata["render_modes"]))
+        self.render_mode = render_mode
+        self.batch = TwinBatch(1, self.options.settings(), calibration)
+        """The simulator (one env)."""
+        self.action_space = spaces.Discrete(N_COMMANDS)
+        self.observation_space = observation_space()  # type: ignore[assignment]
+        self.observation_structure = {name: i for i, name in enumerate(OBSERVATION_NAMES)}
+        """Index of each named element in the observation."""
+        self._reset_needed = "step() was called before reset()"
+
+    @property
+    def gamma(self) -> float:
+        """The discount the absorbing value assumes."""
+        return self.options.gamma
+
+    @property
+    def goal_ball_pixels(self) -> int:
+        """Ball size that counts as having reached the ball."""
+        return self.options.goal_ball_pixels
+
+    @property
+    def episode_ending(self) -> str:
+        """How an episode ends at the ball."""
+        return self.options.episode_ending
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Stand the robot at the centre and place the ball (and obstacles) at random.
+
+        Args:
+            seed: Seeds ``np_random`` (only the first reset needs one).
+            options: ``{"ball_xy": (x, y)}`` puts the ball at a given field position.
+        """
+        unknown = set(options or {}) - set(RESET_OPTIONS)
+        if unknown:
+            raise ValueError(f"unknown reset options {sorted(unknown)}; allowed: {RESET_OPTIONS}")
+        ball = None
+        if options and "ball_xy" in options:
+            ball = self.options.check_ball_xy(options["ball_xy"], self.batch.geometry).reshape(1, 2)
+        super().reset(seed=seed)
+        self.batch.seed(0, self.np_random)
+        self.batch.reset(_ONE, ball)
+        self._reset_needed = ""
+        return self.batch.observations()[0], self._info()
+
+    def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+        """Execute one walking command.
+
+        Raises:
+            ResetNeededError: Before the first ``reset()`` and after a terminating step.
+        """
+        if self._reset_needed:
+            raise ResetNeededError(f"{self._reset_needed}; call reset() to start an episode")
+        command = check_action(action)
+        batch = self.batch
+        batch.step(np.array([command], dtype=np.int64))
+        terminated = bool(batch.terminated()[0])
+        if terminated:
+            why = "the robot fell" if batch.fell[0] else "the ball was reached"
+            self._reset_needed = f"step() was called after the episode terminated ({why})"
+        reward = float(batch.reward_ball_size[0] + batch.reward_terminal_bonus[0])
+        return batch.observations()[0], reward, terminated, False, self._info()
+
+    def render(self) -> NDArray[np.uint8] | None:
+        """A top-down frame of the field (``rgb_array``)."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
+            return None
+        from envs.kinematic.render import top_down
+
+        return top_down(self.batch, 0)
+
+    def _info(self) -> dict[str, Any]:
+        return {key: value[0].item() for key, value in self.batch.infos().items()}
