@@ -271,7 +271,7 @@ class TwinBatch:
     def terminated(self) -> NDArray[np.bool_]:
         """Which envs' episodes ended after their last step (fall, or the ball reached)."""
         task = self.settings.task
-        return self.fell | (self.pixels >= task.goal_ball_pixels & task.rule.terminates_on_goal)
+        return self.fell | ((self.pixels >= task.goal_ball_pixels) & task.rule.terminates_on_goal)
 
     # -- pieces -----------------------------------------------------------------------------
     def _look(self, idx: Index, x: FloatArray, y: FloatArray, yaw: FloatArray,

@@ -1,0 +1,222 @@
+"""The kinematic twin: API checks, vector semantics, seeding, shared errors, calibration."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import envs
+from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
+from envs.evaluation import evaluate_policy, evaluation_seeds, run_episode
+from envs.kinematic import calibrate as K
+from envs.kinematic import model as M
+from envs.kinematic.env import AiboApproachBallKinematicEnv
+from envs.kinematic.evaluation import evaluate_batched
+from envs.scripted import greedy_policy
+
+VEC = {"vectorization_mode": "vector_entry_point"}
+
+
+def test_gymnasium_and_sb3_checkers_pass():
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    check_env(gym.make(envs.KINEMATIC_ENV_ID).unwrapped, skip_render_check=False)
+    sb3_check_env(AiboApproachBallKinematicEnv(), warn=True)
+
+
+def test_vector_env_autoresets_on_the_next_step():
+    vec = gym.make_vec(envs.KINEMATIC_ENV_ID, num_envs=8, ball_distance_range=(0.5, 0.6), **VEC)
+    obs, _ = vec.reset(seed=3)
+    ended = np.zeros(8, dtype=bool)
+    for _ in range(60):
+        actions = np.array([greedy_policy(o) for o in obs])
+        obs, reward, terminated, truncated, info = vec.step(actions)
+        if ended.any():  # envs that ended last step were reset, not stepped
+            assert np.all(info["commands"][ended] == 0)
+            assert np.all(reward[ended] == 0.0)
+            assert not np.any(terminated[ended] | truncated[ended])
+            break
+        ended = terminated | truncated
+    assert ended.any(), "no episode ended: the autoreset step was never exercised"
+
+
+def test_time_limit_truncates_in_the_vector_env():
+    vec = gym.make_vec(envs.KINEMATIC_ENV_ID, num_envs=3, max_episode_steps=5, **VEC)
+    vec.reset(seed=0)
+    turn = np.full(3, 3)  # turning in place never reaches a distant ball in 5 commands
+    for step in range(5):
+        _, _, terminated, truncated, _ = vec.step(turn)
+    assert np.all(truncated) and not np.any(terminated)
+
+
+def _trajectory(num_envs: int, seed: int | list[int]) -> np.ndarray:
+    vec = gym.make_vec(envs.KINEMATIC_ENV_ID, num_envs=num_envs, randomize_dynamics=True, **VEC)
+    obs, _ = vec.reset(seed=seed)
+    rng = np.random.default_rng(0)
+    rows = [obs]
+    for _ in range(40):
+        obs, *_ = vec.step(rng.integers(0, 5, size=num_envs))
+        rows.append(obs)
+    return np.stack(rows)
+
+
+def test_same_seed_same_batch_trajectory_and_env_i_is_the_single_env():
+    first, again = _trajectory(4, 11), _trajectory(4, 11)
+    np.testing.assert_array_equal(first, again)
+    assert not np.array_equal(first, _trajectory(4, 12))
+    single = gym.make(envs.KINEMATIC_ENV_ID, randomize_dynamics=True)
+    obs, _ = single.reset(seed=13)  # env 2 of the batch seeded 11 has seed 13
+    rng = np.random.default_rng(0)
+    actions = [rng.integers(0, 5, size=4) for _ in range(40)]
+    rows = [obs]
+    for a in actions:
+        obs, *_ = single.step(int(a[2]))
+        rows.append(obs)
+    np.testing.assert_array_equal(np.stack(rows), first[:, 2])
+
+
+def test_same_seed_places_ball_and_obstacles_as_the_mujoco_env():
+    mujoco_env = AiboApproachBallEnv(num_obstacles=2, randomize_dynamics=True)
+    twin = AiboApproachBallKinematicEnv(num_obstacles=2, randomize_dynamics=True)
+    for seed in (0, 7):
+        _, info = mujoco_env.reset(seed=seed)
+        _, twin_info = twin.reset(seed=seed)
+        assert twin_info["ball_distance"] == pytest.approx(info["ball_distance"], abs=2e-3)
+        mocap = mujoco_env.data.mocap_pos[mujoco_env.field.obstacle_mocap[:2], :2]
+        np.testing.assert_allclose(twin.batch.obstacles[0], mocap)
+
+
+BAD_KWARGS = [
+    {"episode_ending": "sometimes"},
+    {"gamma": 1.0},
+    {"goal_ball_pixels": 0},
+    {"goal_ball_pixels": 1.5},
+    {"ball_distance_range": (2.0, 1.0)},
+    {"ball_distance_range": "12"},
+    {"ball_bearing_range": (-4.0, 0.0)},
+    {"num_obstacles": 4},
+    {"randomize_dynamics": "no"},
+    {"tracker_gain": 0.0},
+    {"head_updates_per_command": 0},
+]
+
+
+@pytest.mark.parametrize("kwargs", BAD_KWARGS, ids=lambda k: next(iter(k)))
+def test_bad_kwargs_get_the_mujoco_envs_error(kwargs):
+    with pytest.raises((TypeError, ValueError)) as expected:
+        AiboApproachBallEnv(**kwargs)
+    with pytest.raises(expected.type, match=None) as got:
+        AiboApproachBallKinematicEnv(**kwargs)
+    assert str(got.value) == str(expected.value)
+
+
+@pytest.mark.parametrize("action", [5, -1, 1.0, True, "0", np.array([1, 2]), np.array([0.5])])
+def test_bad_actions_get_the_mujoco_envs_error(action):
+    mujoco_env, twin = AiboApproachBallEnv(), AiboApproachBallKinematicEnv()
+    mujoco_env.reset(seed=0)
+    twin.reset(seed=0)
+    with pytest.raises((TypeError, ValueError)) as expected:
+        mujoco_env.step(action)
+    with pytest.raises(expected.type) as got:
+        twin.step(action)
+    assert str(got.value) == str(expected.value)
+
+
+def test_vector_env_refuses_bad_action_batches():
+    vec = gym.make_vec(envs.KINEMATIC_ENV_ID, num_envs=2, **VEC)
+    vec.reset(seed=0)
+    with pytest.raises(TypeError, match=r"shape \(2,\)"):
+        vec.step(np.array([0, 1, 2]))
+    with pytest.raises(ValueError, match=r"\[7\] are out of range"):
+        vec.step(np.array([0, 7]))
+
+
+def test_disc_rectangle_area_matches_a_fine_grid():
+    grid = np.linspace(-60.0, 60.0, 1201)
+    xs, ys = np.meshgrid(grid, grid)
+    cell = (grid[1] - grid[0]) ** 2
+    for cx, cy, radius, y0 in [
+        (40.0, 5.0, 12.0, -30.0),
+        (-10.0, 25.0, 30.0, -5.0),
+        (0.0, 0.0, 50.0, -30.0),
+    ]:
+        inside = (
+            ((xs - cx) ** 2 + (ys - cy) ** 2 <= radius**2)
+            & (np.abs(xs) <= 44)
+            & (ys >= y0)
+            & (ys <= 30)
+        )
+        area = M.disc_rectangle_area(
+            np.array([cx]), np.array([cy]), np.array([radius]), -44.0, 44.0, y0, 30.0
+        )
+        assert area[0] == pytest.approx(inside.sum() * cell, rel=0.01)
+
+
+def test_calibration_matches_a_fresh_mujoco_measurement():
+    """Gait means within 4 standard errors (+1 mm / 0.5 deg); pixel model on fresh poses."""
+    cal = M.load_calibration()
+    config = K.CalibrationConfig(gait_commands=250, camera_samples=200, seed=5)
+    moves, commands = K.measure_displacements(config, randomize=False)
+    mean, within, between = K.gait_statistics(moves, commands)
+    counts = np.array([sum((c == k).sum() for c in commands) for k in range(5)])
+    stderr = np.sqrt(np.diagonal(cal.gait_cov, axis1=1, axis2=2) / counts[:, None])
+    tolerance = 4.0 * stderr + np.array([0.001, 0.001, math.radians(0.5)])
+    assert np.all(np.abs(mean - cal.gait_mean) <= tolerance)
+    record = K.record_camera(config, cal.geometry)
+    _, fit = K.fit_pixels(cal, record)  # refit only to get the stats; compare with the shipped one
+    p = record.pose
+    camera = M.camera_pose(cal.geometry, p["x"], p["y"], p["yaw"], p["pan"], p["tilt"])
+    twin, _, _ = M.ball_pixels(cal, camera, p["ball_x"], p["ball_y"], record.obstacles)
+    assert np.mean((twin > 0) == (record.pixels > 0)) >= 0.95
+    big = (record.pixels >= 20) & (twin > 0)
+    assert np.median(np.abs(twin[big] - record.pixels[big]) / record.pixels[big]) <= 0.06
+
+
+def test_greedy_transfers_on_a_small_seed_set():
+    """The transfer table's greedy row, on 12 held-out seeds: same successes, commands within 12 %."""
+    seeds = evaluation_seeds(12)
+    mujoco_result = evaluate_policy(greedy_policy, seeds=seeds)
+    twin = gym.make(envs.KINEMATIC_ENV_ID)
+    twin_episodes = [run_episode(twin, greedy_policy, seed) for seed in seeds]
+    twin_success = np.mean([e.success for e in twin_episodes])
+    assert twin_success == pytest.approx(mujoco_result.success_rate, abs=0.09)
+    twin_commands = np.mean([e.commands_to_ball for e in twin_episodes if e.success])
+    assert twin_commands == pytest.approx(mujoco_result.mean_commands_to_ball, rel=0.12)
+
+
+def test_batched_evaluation_equals_episode_by_episode():
+    seeds = evaluation_seeds(6)
+    twin = gym.make(envs.KINEMATIC_ENV_ID)
+    one_by_one = [run_episode(twin, greedy_policy, seed) for seed in seeds]
+
+    def batch_greedy(obs: np.ndarray) -> np.ndarray:
+        return np.array([greedy_policy(o) for o in obs])
+
+    def turn_left(obs: np.ndarray) -> np.ndarray:
+        return np.full(len(obs), 3)
+
+    greedy_result, turning = evaluate_batched([batch_greedy, turn_left], seeds)
+    assert greedy_result.episodes == tuple(one_by_one)
+    assert turning.success_rate < greedy_result.success_rate
+
+
+def test_render_is_a_top_down_frame():
+    env = AiboApproachBallKinematicEnv(render_mode="rgb_array", num_obstacles=1)
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame is not None and frame.shape == (400, 400, 3) and frame.dtype == np.uint8
+    assert np.any(np.all(frame == (255, 115, 15), axis=-1))  # the ball is drawn
+
+
+def test_walking_into_a_wall_is_a_fall():
+    env = AiboApproachBallKinematicEnv(episode_ending="continue")
+    env.reset(seed=0, options={"ball_xy": (3.7, 3.7)})
+    for _ in range(70):
+        _, _, terminated, _, info = env.step(0)
+        if terminated:
+            break
+    assert info["fell"] and terminated and info["x"] > 3.7
