@@ -48,7 +48,7 @@ def test_time_limit_truncates_in_the_vector_env():
     vec = gym.make_vec(envs.KINEMATIC_ENV_ID, num_envs=3, max_episode_steps=5, **VEC)
     vec.reset(seed=0)
     turn = np.full(3, 3)  # turning in place never reaches a distant ball in 5 commands
-    for step in range(5):
+    for _ in range(5):
         _, _, terminated, truncated, _ = vec.step(turn)
     assert np.all(truncated) and not np.any(terminated)
 

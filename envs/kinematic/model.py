@@ -228,16 +228,29 @@ class CameraPose:
         return right, up, depth
 
 
+def cos_sin(angle: FloatArray | float) -> tuple[FloatArray, FloatArray]:
+    """Cosine and sine, evaluated in single precision.
+
+    NumPy's double-precision trigonometry is 5-7x slower than its single-precision one
+    (no SIMD); 1e-7 relative error is far below the model's own (angles are kept wrapped
+    to [-pi, pi], so the argument loses nothing either).
+    """
+    single = np.asarray(angle, dtype=np.float32)
+    return np.cos(single).astype(np.float64), np.sin(single).astype(np.float64)
+
+
 def camera_pose(
     geometry: Geometry, x: FloatArray, y: FloatArray, yaw: FloatArray, pan: FloatArray,
-    tilt: FloatArray,
+    tilt: FloatArray, yaw_cos_sin: tuple[FloatArray, FloatArray] | None = None,
 ) -> CameraPose:  # fmt: skip
-    """Head camera poses of a standing, level torso at ``(x, y, yaw)`` with head angles."""
-    cos_yaw, sin_yaw = np.cos(yaw), np.sin(yaw)
+    """Head camera poses of a standing, level torso at ``(x, y, yaw)`` with head angles.
+
+    ``yaw_cos_sin`` may pass ``cos_sin(yaw)`` when it is already known.
+    """
+    cos_yaw, sin_yaw = cos_sin(yaw) if yaw_cos_sin is None else yaw_cos_sin
     nx, _, nz = geometry.neck_offset
-    heading = yaw + pan
-    cos_h, sin_h = np.cos(heading), np.sin(heading)
-    cos_t, sin_t = np.cos(tilt), np.sin(tilt)
+    cos_h, sin_h = cos_sin(yaw + pan)
+    cos_t, sin_t = cos_sin(tilt)
     along, above = geometry.camera_offset
     reach = along * cos_t + above * sin_t  # camera ahead of the pan axis, horizontally
     pos = (
@@ -246,7 +259,7 @@ def camera_pose(
         geometry.torso_height + nz + geometry.head_offset - along * sin_t + above * cos_t,
     )
     forward = (cos_t * cos_h, cos_t * sin_h, -sin_t)
-    right = (sin_h, -cos_h, np.zeros_like(cos_h))
+    right = (sin_h, -cos_h, np.zeros(0))  # horizontal: to_camera ignores the z part
     up = (sin_t * cos_h, sin_t * sin_h, cos_t)
     return CameraPose(pos, forward, right, up)
 
@@ -485,7 +498,7 @@ def update_ticks(head_updates: int, ticks: int = TICKS_PER_COMMAND) -> list[int]
 
 def clip_pan(pan: FloatArray) -> FloatArray:
     """Pan targets within the joint's range."""
-    return np.clip(pan, -PAN_LIMIT, PAN_LIMIT)
+    return np.minimum(np.maximum(pan, -PAN_LIMIT), PAN_LIMIT)  # cheaper than np.clip
 
 
 def body_frame(

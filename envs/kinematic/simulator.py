@@ -156,7 +156,8 @@ class TwinBatch:
             else:
                 xy = np.asarray(ball_xy[row], dtype=float)
             self.ball_x[i], self.ball_y[i] = xy
-            self.obstacles[i] = sample_obstacles(rng, s.num_obstacles, g.field_half_size, xy)
+            if s.num_obstacles:
+                self.obstacles[i] = sample_obstacles(rng, s.num_obstacles, g.field_half_size, xy)
             if s.randomize_dynamics:
                 self._bias[i] = np.einsum(
                     "cij,cj->ci", self._bias_chol, rng.standard_normal((N_COMMANDS, 3))
@@ -181,10 +182,12 @@ class TwinBatch:
         pan = np.stack([self.pan[idx], self.pan_rate[idx]])
         tilt = np.stack([self.tilt[idx], self.tilt_rate[idx]])
         pan_t, tilt_t = head[1], head[2]
+        track = bool(locked.any())  # else the targets hold: no re-aim can change them
         for seg_p, seg_t in zip(self._pan_settle, self._tilt_settle):
             pan = seg_p.a @ pan + seg_p.b[:, None] * pan_t
             tilt = seg_t.a @ tilt + seg_t.b[:, None] * (tilt_t + self.cal.tilt.sag)
-            pan_t, tilt_t = self._reaim(locked, x, y, yaw, pan[0], tilt[0], pan_t, tilt_t, idx)
+            if track:
+                pan_t, tilt_t = self._reaim(locked, x, y, yaw, pan[0], tilt[0], pan_t, tilt_t, idx)
         self._store_head(idx, pan, tilt, pan_t, tilt_t)
         self._finish_look(idx, x, y, yaw)
 
@@ -219,35 +222,39 @@ class TwinBatch:
             for i in rows[over]:
                 self._noise[i] = self.rngs[i].standard_normal((MAX_EPISODE_STEPS, 3))
         z = self._noise[rows, n_cmd % MAX_EPISODE_STEPS]
-        disp = self._gait_mean[act] + np.einsum("nij,nj->ni", self._gait_chol[act], z)
+        chol = np.take(self._gait_chol, act, axis=0)
+        disp = np.take(self._gait_mean, act, axis=0) + np.einsum("nij,nj->ni", chol, z)
         if s.randomize_dynamics:
             disp += self._bias[rows, act]
         if displacement is not None:
             disp = np.asarray(displacement, dtype=float)[idx]
         x0, y0, yaw0 = self.x[idx], self.y[idx], self.yaw[idx]
-        cos0, sin0 = np.cos(yaw0), np.sin(yaw0)
+        cos0, sin0 = M.cos_sin(yaw0)
         locked = self.pixels[idx] > 0
         pan = np.stack([self.pan[idx], self.pan_rate[idx]])
         tilt = np.stack([self.tilt[idx], self.tilt_rate[idx]])
         pan_t, tilt_t = self.pan_target[idx], self.tilt_target[idx]
         dyaw = disp[:, 2]
         sag = cal.tilt.sag
+        # The torso's poses at the tracker's updates, all at once: (updates, n).
+        p = self._progress[:, None]
+        lx, ly = disp[:, 0] * p, disp[:, 1] * p
+        xs, ys = x0 + cos0 * lx - sin0 * ly, y0 + sin0 * lx + cos0 * ly
+        yaws = yaw0 + dyaw * p
+        cos_k, sin_k = M.cos_sin(yaws)
         last = len(self._pan_cmd) - 1
         for k, (seg_p, seg_t) in enumerate(zip(self._pan_cmd, self._tilt_cmd)):
             pan = seg_p.a @ pan + seg_p.b[:, None] * pan_t + seg_p.g[:, None] * dyaw
             tilt = seg_t.a @ tilt + seg_t.b[:, None] * (tilt_t + sag)
             if k == last:
                 break
-            p = self._progress[k]
-            lx, ly = disp[:, 0] * p, disp[:, 1] * p
-            xk, yk = x0 + cos0 * lx - sin0 * ly, y0 + sin0 * lx + cos0 * ly
             pan_t, tilt_t = self._reaim(
-                locked, xk, yk, yaw0 + dyaw * p, pan[0], tilt[0], pan_t, tilt_t, idx
+                locked, xs[k], ys[k], yaws[k], pan[0], tilt[0], pan_t, tilt_t, idx, (cos_k[k], sin_k[k])
             )
         self._store_head(idx, pan, tilt, pan_t, tilt_t)
         x1 = x0 + cos0 * disp[:, 0] - sin0 * disp[:, 1]
         y1 = y0 + sin0 * disp[:, 0] + cos0 * disp[:, 1]
-        yaw1 = yaw0 + dyaw
+        yaw1 = np.remainder(yaw0 + dyaw + math.pi, 2.0 * math.pi) - math.pi  # kept wrapped
         x1, y1 = self._collide_obstacles(idx, x1, y1)
         self.x[idx], self.y[idx], self.yaw[idx] = x1, y1, yaw1
         self._move_ball(idx, x1, y1, yaw1)
@@ -302,9 +309,10 @@ class TwinBatch:
 
     def _reaim(self, locked: NDArray[np.bool_], x: FloatArray, y: FloatArray, yaw: FloatArray,
                pan: FloatArray, tilt: FloatArray, pan_t: FloatArray, tilt_t: FloatArray,
-               idx: Index) -> tuple[FloatArray, FloatArray]:  # fmt: skip
+               idx: Index, yaw_cos_sin: tuple[FloatArray, FloatArray] | None = None,
+               ) -> tuple[FloatArray, FloatArray]:  # fmt: skip
         """Between full looks, follow the locked ball by projecting its centre."""
-        camera = M.camera_pose(self.geometry, x, y, yaw, pan, tilt)
+        camera = M.camera_pose(self.geometry, x, y, yaw, pan, tilt, yaw_cos_sin)
         ox, oy, inside = M.locate(camera, self.geometry, self.ball_x[idx], self.ball_y[idx])
         new_p, new_t = self._aim(pan, tilt, ox, oy)
         follow = locked & inside
