@@ -92,7 +92,9 @@ def main(argv: list[str] | None = None) -> None:
         (f"twin, native vector env, N = {args.num_envs}", batch, batch_wall),
     ]
     for name, cpu, wall in rows:
-        print(f"| {name} | {cpu:,.0f} | {cpu / mujoco:,.0f} | {wall:,.0f} | {wall / mujoco_wall:,.0f} |")
+        print(
+            f"| {name} | {cpu:,.0f} | {cpu / mujoco:,.0f} | {wall:,.0f} | {wall / mujoco_wall:,.0f} |"
+        )
     print(f"twin state memory: {bytes_per_env:,.0f} bytes per env")
 
 

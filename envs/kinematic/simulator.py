@@ -107,7 +107,8 @@ class TwinBatch:
         self._tilt_cmd = M.segment_responses(cal.tilt, self._cmd_bounds, M.TICKS_PER_COMMAND)
         self._pan_settle = M.segment_responses(cal.pan, self._settle_bounds, M.SETTLE_TICKS)
         self._tilt_settle = M.segment_responses(cal.tilt, self._settle_bounds, M.SETTLE_TICKS)
-        self._progress = M.eased(np.array(self._cmd_bounds[1:-1]) / M.TICKS_PER_COMMAND)
+        self._update_times = np.array(self._cmd_bounds[1:-1]) / M.TICKS_PER_COMMAND
+        self._progress = M.eased(self._update_times)
         z = np.zeros(n)
         self.x, self.y, self.yaw = z.copy(), z.copy(), z.copy()
         self.pan, self.pan_rate, self.tilt, self.tilt_rate = z.copy(), z.copy(), z.copy(), z.copy()
@@ -187,7 +188,8 @@ class TwinBatch:
             pan = seg_p.a @ pan + seg_p.b[:, None] * pan_t
             tilt = seg_t.a @ tilt + seg_t.b[:, None] * (tilt_t + self.cal.tilt.sag)
             if track:
-                pan_t, tilt_t = self._reaim(locked, x, y, yaw, pan[0], tilt[0], pan_t, tilt_t, idx)
+                ball = (self.ball_x[idx], self.ball_y[idx])
+                pan_t, tilt_t = self._reaim(locked, x, y, yaw, pan[0], tilt[0], pan_t, tilt_t, ball)
         self._store_head(idx, pan, tilt, pan_t, tilt_t)
         self._finish_look(idx, x, y, yaw)
 
@@ -243,14 +245,19 @@ class TwinBatch:
         yaws = yaw0 + dyaw * p
         cos_k, sin_k = M.cos_sin(yaws)
         last = len(self._pan_cmd) - 1
+        # A kicked ball rolls on during the command (uniformly: its decay is per command).
+        along = self._update_times[:, None]
+        ball_xs = self.ball_x[idx] + self.ball_vx[idx] * along
+        ball_ys = self.ball_y[idx] + self.ball_vy[idx] * along
         for k, (seg_p, seg_t) in enumerate(zip(self._pan_cmd, self._tilt_cmd)):
             pan = seg_p.a @ pan + seg_p.b[:, None] * pan_t + seg_p.g[:, None] * dyaw
             tilt = seg_t.a @ tilt + seg_t.b[:, None] * (tilt_t + sag)
             if k == last:
                 break
             pan_t, tilt_t = self._reaim(
-                locked, xs[k], ys[k], yaws[k], pan[0], tilt[0], pan_t, tilt_t, idx, (cos_k[k], sin_k[k])
-            )
+                locked, xs[k], ys[k], yaws[k], pan[0], tilt[0], pan_t, tilt_t,
+                (ball_xs[k], ball_ys[k]), (cos_k[k], sin_k[k]),
+            )  # fmt: skip
         self._store_head(idx, pan, tilt, pan_t, tilt_t)
         x1 = x0 + cos0 * disp[:, 0] - sin0 * disp[:, 1]
         y1 = y0 + sin0 * disp[:, 0] + cos0 * disp[:, 1]
@@ -309,11 +316,12 @@ class TwinBatch:
 
     def _reaim(self, locked: NDArray[np.bool_], x: FloatArray, y: FloatArray, yaw: FloatArray,
                pan: FloatArray, tilt: FloatArray, pan_t: FloatArray, tilt_t: FloatArray,
-               idx: Index, yaw_cos_sin: tuple[FloatArray, FloatArray] | None = None,
+               ball: tuple[FloatArray, FloatArray],
+               yaw_cos_sin: tuple[FloatArray, FloatArray] | None = None,
                ) -> tuple[FloatArray, FloatArray]:  # fmt: skip
         """Between full looks, follow the locked ball by projecting its centre."""
         camera = M.camera_pose(self.geometry, x, y, yaw, pan, tilt, yaw_cos_sin)
-        ox, oy, inside = M.locate(camera, self.geometry, self.ball_x[idx], self.ball_y[idx])
+        ox, oy, inside = M.locate(camera, self.geometry, ball[0], ball[1])
         new_p, new_t = self._aim(pan, tilt, ox, oy)
         follow = locked & inside
         return np.where(follow, new_p, pan_t), np.where(follow, new_t, tilt_t)
