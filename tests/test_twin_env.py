@@ -220,3 +220,25 @@ def test_walking_into_a_wall_is_a_fall():
         if terminated:
             break
     assert info["fell"] and terminated and info["x"] > 3.7
+
+
+def test_sb3_vec_env_adapter_resets_in_the_same_step_and_trains():
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from envs.kinematic.sb3 import TwinVecEnv
+
+    vec = TwinVecEnv(4, seed=0, ball_distance_range=(0.5, 0.6))
+    obs = vec.reset()
+    for _ in range(60):
+        obs, rewards, dones, infos = vec.step(np.array([greedy_policy(o) for o in obs]))
+        if dones.any():
+            i = int(np.flatnonzero(dones)[0])
+            assert infos[i]["terminal_observation"].shape == (2,)
+            assert infos[i]["commands"] >= 1 and not infos[i]["TimeLimit.truncated"]
+            assert vec.vector_env.batch.commands[i] == 0  # already reset
+            break
+    else:
+        pytest.fail("no episode ended")
+    model = PPO("MlpPolicy", VecMonitor(TwinVecEnv(4, seed=1)), n_steps=64, batch_size=64, seed=0)
+    model.learn(total_timesteps=256)
