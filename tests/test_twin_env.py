@@ -76,7 +76,9 @@ def test_same_seed_same_batch_trajectory_and_env_i_is_the_single_env():
     for a in actions:
         obs, *_ = single.step(int(a[2]))
         rows.append(obs)
-    np.testing.assert_array_equal(np.stack(rows), first[:, 2])
+    # Equal up to float32 rounding: NumPy's SIMD trigonometry rounds the last bit of a
+    # 1-element array differently from a 4096-element one.
+    np.testing.assert_allclose(np.stack(rows), first[:, 2], rtol=1e-5, atol=1e-4)
 
 
 def test_same_seed_places_ball_and_obstacles_as_the_mujoco_env():

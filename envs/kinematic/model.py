@@ -233,10 +233,10 @@ def cos_sin(angle: FloatArray | float) -> tuple[FloatArray, FloatArray]:
 
     NumPy's double-precision trigonometry is 5-7x slower than its single-precision one
     (no SIMD); 1e-7 relative error is far below the model's own (angles are kept wrapped
-    to [-pi, pi], so the argument loses nothing either).
+    to [-pi, pi], so the argument loses nothing either). Returns float32.
     """
     single = np.asarray(angle, dtype=np.float32)
-    return np.cos(single).astype(np.float64), np.sin(single).astype(np.float64)
+    return np.cos(single), np.sin(single)
 
 
 def camera_pose(
@@ -481,7 +481,10 @@ def segment_responses(
         zero = np.zeros(2)
         a = np.stack([run(np.array([1.0, 0.0]), 0.0, 0.0, t0, t1),
                       run(np.array([0.0, 1.0]), 0.0, 0.0, t0, t1)], axis=1)  # fmt: skip
-        out.append(SegmentResponse(a, run(zero, 1.0, 0.0, t0, t1), run(zero, 0.0, 1.0, t0, t1)))
+        b, g = run(zero, 1.0, 0.0, t0, t1), run(zero, 0.0, 1.0, t0, t1)
+        out.append(
+            SegmentResponse(a.astype(np.float32), b.astype(np.float32), g.astype(np.float32))
+        )
     return out
 
 

@@ -29,6 +29,10 @@ from envs.task import BallApproachTask
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 Index = Any
+DTYPE = np.float32
+"""The state's float type: single precision halves the memory traffic of every operation
+(and NumPy's single-precision trigonometry is several times faster); its 1e-7 relative
+error is far below the model's."""
 """Rows of the batch: an index array, or a slice for all of them."""
 
 
@@ -97,9 +101,9 @@ class TwinBatch:
         else:
             mean, within, between = cal.gait_mean, cal.gait_cov, np.zeros_like(cal.gait_cov)
         jitter = 1e-12 * np.eye(3)
-        self._gait_mean = mean
-        self._gait_chol = np.linalg.cholesky(within + jitter)
-        self._bias_chol = np.linalg.cholesky(between + jitter)
+        self._gait_mean = mean.astype(DTYPE)
+        self._gait_chol = np.linalg.cholesky(within + jitter).astype(DTYPE)
+        self._bias_chol = np.linalg.cholesky(between + jitter).astype(DTYPE)
         # Head servo responses over the command's and the settle's update intervals.
         self._cmd_bounds = M.update_ticks(settings.head_updates_per_command)
         self._settle_bounds = list(range(0, M.SETTLE_TICKS + 1, 2))
@@ -107,9 +111,9 @@ class TwinBatch:
         self._tilt_cmd = M.segment_responses(cal.tilt, self._cmd_bounds, M.TICKS_PER_COMMAND)
         self._pan_settle = M.segment_responses(cal.pan, self._settle_bounds, M.SETTLE_TICKS)
         self._tilt_settle = M.segment_responses(cal.tilt, self._settle_bounds, M.SETTLE_TICKS)
-        self._update_times = np.array(self._cmd_bounds[1:-1]) / M.TICKS_PER_COMMAND
-        self._progress = M.eased(self._update_times)
-        z = np.zeros(n)
+        self._update_times = (np.array(self._cmd_bounds[1:-1]) / M.TICKS_PER_COMMAND).astype(DTYPE)
+        self._progress = M.eased(self._update_times).astype(DTYPE)
+        z = np.zeros(n, dtype=DTYPE)
         self.x, self.y, self.yaw = z.copy(), z.copy(), z.copy()
         self.pan, self.pan_rate, self.tilt, self.tilt_rate = z.copy(), z.copy(), z.copy(), z.copy()
         self.pan_target, self.tilt_target = z.copy(), z.copy()
@@ -119,14 +123,14 @@ class TwinBatch:
             z.copy(),
             z.copy(),
         )
-        self.obstacles = np.zeros((n, settings.num_obstacles, 2))
+        self.obstacles = np.zeros((n, settings.num_obstacles, 2), dtype=DTYPE)
         self.pixels = np.zeros(n, dtype=np.int64)
         self.offset_x, self.offset_y = z.copy(), z.copy()
         self.commands = np.zeros(n, dtype=np.int64)
         self.commands_to_success = np.full(n, -1, dtype=np.int64)
         self.fell = np.zeros(n, dtype=bool)
-        self._bias = np.zeros((n, N_COMMANDS, 3))
-        self._noise = np.zeros((n, MAX_EPISODE_STEPS, 3))
+        self._bias = np.zeros((n, N_COMMANDS, 3), dtype=DTYPE)
+        self._noise = np.zeros((n, MAX_EPISODE_STEPS, 3), dtype=DTYPE)
         self._index = np.arange(n)
         self.reward_ball_size = z.copy()
         self.reward_terminal_bonus = z.copy()
@@ -163,7 +167,7 @@ class TwinBatch:
                 self._bias[i] = np.einsum(
                     "cij,cj->ci", self._bias_chol, rng.standard_normal((N_COMMANDS, 3))
                 )
-            self._noise[i] = rng.standard_normal((MAX_EPISODE_STEPS, 3))
+            self._noise[i] = rng.standard_normal((MAX_EPISODE_STEPS, 3), dtype=DTYPE)
         idx = np.asarray(indices)
         for array in (self.x, self.y, self.yaw, self.pan, self.pan_rate, self.tilt_rate,
                       self.pan_target, self.ball_vx, self.ball_vy):  # fmt: skip
@@ -222,7 +226,7 @@ class TwinBatch:
         over = n_cmd >= MAX_EPISODE_STEPS
         if over.any():  # stepped past the time limit without a TimeLimit: fresh draws
             for i in rows[over]:
-                self._noise[i] = self.rngs[i].standard_normal((MAX_EPISODE_STEPS, 3))
+                self._noise[i] = self.rngs[i].standard_normal((MAX_EPISODE_STEPS, 3), dtype=DTYPE)
         z = self._noise[rows, n_cmd % MAX_EPISODE_STEPS]
         chol = np.take(self._gait_chol, act, axis=0)
         disp = np.take(self._gait_mean, act, axis=0) + np.einsum("nij,nj->ni", chol, z)
