@@ -36,12 +36,12 @@ from envs import constants as C
 from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
 from envs.files import write_text_atomic
 from envs.kinematic import model as M
+from envs.kinematic.model import FloatArray
 from envs.kinematic.options import TwinOptions
 from envs.kinematic.simulator import TaskSettings, TwinBatch
 from envs.scripted import greedy_policy
 from envs.spec import CAMERA_PIXELS, N_COMMANDS
 
-FloatArray = NDArray[np.float64]
 PARKED_BALL_XY = (3.7, 3.7)
 """Ball position while the gait is measured (out of the way, as ``envs.gait_table``)."""
 DEFAULT_OUTPUT = Path(__file__).with_name(M.CALIBRATION_FILE)

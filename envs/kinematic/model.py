@@ -50,7 +50,8 @@ from numpy.typing import NDArray
 
 from envs.spec import CAMERA_HEIGHT, CAMERA_WIDTH, N_COMMANDS, PAN_LIMIT
 
-FloatArray = NDArray[np.float64]
+FloatArray = NDArray[np.floating[Any]]
+"""A float array (float32 in the batch, float64 in the fits)."""
 BoolArray = NDArray[np.bool_]
 
 CALIBRATION_FILE = "calibration_v1.json"

@@ -23,10 +23,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from envs.kinematic import model as M
+from envs.kinematic.model import FloatArray
 from envs.spec import MAX_EPISODE_STEPS, N_COMMANDS
 from envs.task import BallApproachTask
 
-FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 Index = Any
 DTYPE = np.float32
