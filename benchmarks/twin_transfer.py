@@ -3,9 +3,9 @@
 On the common held-out protocol (``envs.evaluation`` seeds, default settings), each policy
 runs on ``AiboApproachBall-v0`` and on ``AiboApproachBallKinematic-v0`` with the same
 seeds: the greedy script, the handcrafted fuzzy controller, a random policy (its own
-generator per episode, seeded by the episode's seed), and PPO trained on MuJoCo (SB3,
-``baselines/ppo.yml``'s settings, ``baselines.wrappers.ScaleObservation``; trained once
-and cached). Targets per policy (issue 12): success within 3 percentage points, mean
+generator per episode, seeded by the episode's seed), PPO trained on MuJoCo and PPO trained on the twin only
+(SB3, ``baselines/ppo.yml``'s settings, ``baselines.wrappers.ScaleObservation``; each
+trained once and cached under ``runs/twin_transfer/``). Targets per policy (issue 12): success within 3 percentage points, mean
 commands to the ball within 7 %.
 
 Also plots the ball's pixels of both envs for the same seeds: MuJoCo's greedy episode,
@@ -54,15 +54,15 @@ def random_factory(seed: int) -> Policy:
     return lambda observation: int(rng.integers(N_COMMANDS))
 
 
-def train_ppo(path: Path, steps: int, seed: int = 0) -> Policy:
-    """Train PPO on the MuJoCo env (or load ``path``) and return its greedy policy."""
+def train_ppo(path: Path, steps: int, env_id: str = envs.ENV_ID, seed: int = 0) -> Policy:
+    """Train PPO on ``env_id`` (or load ``path``) and return its deterministic policy."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
 
     if path.exists():
         model = PPO.load(path, device="cpu")
     else:
-        vec = make_vec_env(envs.ENV_ID, n_envs=2, seed=seed, wrapper_class=ScaleObservation)
+        vec = make_vec_env(env_id, n_envs=2, seed=seed, wrapper_class=ScaleObservation)
         model = PPO("MlpPolicy", vec, seed=seed, device="cpu", verbose=0, **PPO_SETTINGS)
         model.learn(total_timesteps=steps)
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -158,8 +158,14 @@ def main(argv: list[str] | None = None) -> None:
         "random": random_factory,
     }
     if not args.no_ppo:
+        steps = f"{args.ppo_steps // 1000}k steps"
         ppo = train_ppo(args.ppo_model, args.ppo_steps)
-        factories[f"PPO (MuJoCo, {args.ppo_steps // 1000}k steps)"] = lambda seed: ppo
+        factories[f"PPO trained on MuJoCo ({steps})"] = lambda seed: ppo
+        twin_model = args.ppo_model.with_name(
+            args.ppo_model.stem.replace("mujoco", "twin") + ".zip"
+        )
+        ppo_twin = train_ppo(twin_model, args.ppo_steps, envs.KINEMATIC_ENV_ID)
+        factories[f"PPO trained on the twin only ({steps})"] = lambda seed: ppo_twin
     lines = [
         f"Held-out seeds {seeds[0]}..{seeds[-1]} ({len(seeds)} episodes), default settings.",
         "",

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from gymnasium import spaces
@@ -109,25 +109,14 @@ def observation_space() -> spaces.Box:
 
 
 def check_action(action: Any) -> int:
-    """One command index, with the MuJoCo env's checks and messages."""
-    allowed = spec.command_range_text()
-    value = action
-    if isinstance(value, np.ndarray):
-        if value.size != 1 or not np.issubdtype(value.dtype, np.integer):
-            raise TypeError(
-                f"action must be an integer scalar in {allowed}, got an array of shape "
-                f"{value.shape} and dtype {value.dtype}"
-            )
-        value = value.reshape(()).item()
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise TypeError(
-            f"action must be an integer in {allowed}, got {action!r} ({type(action).__name__})"
-        )
-    if not 0 <= value < spec.N_COMMANDS:
-        raise ValueError(
-            f"action {value} is out of range; allowed: {allowed} ({', '.join(spec.COMMAND_NAMES)})"
-        )
-    return int(value)
+    """One command index, checked by the MuJoCo env's own check (same errors, same messages).
+
+    ``AiboApproachBallEnv._validate_action`` reads no state of its env, so it is called
+    unbound rather than copied (it belongs in :mod:`envs.validation`).
+    """
+    from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
+
+    return AiboApproachBallEnv._validate_action(cast(AiboApproachBallEnv, None), action)
 
 
 def validate_actions(actions: Any, num_envs: int) -> NDArray[np.int64]:
