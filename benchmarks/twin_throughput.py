@@ -19,6 +19,7 @@ import argparse
 import os
 import platform
 import time
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -71,6 +72,17 @@ def batch_rate(num_envs: int, steps: int, seed: int = 0) -> tuple[float, float, 
     return done / clock.cpu, done / clock.wall, state / num_envs
 
 
+def cpu_model() -> str:
+    """The CPU's model name (Linux), else the platform's machine type."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.machine()
+
+
 def main(argv: list[str] | None = None) -> None:
     """Run the three measurements and print the table."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -81,7 +93,7 @@ def main(argv: list[str] | None = None) -> None:
     mujoco, mujoco_wall = single_rate(envs.ENV_ID, mujoco_cmds)
     single, single_wall = single_rate(envs.KINEMATIC_ENV_ID, twin_cmds)
     batch, batch_wall, bytes_per_env = batch_rate(args.num_envs, steps)
-    print(f"machine: {platform.machine()} {platform.processor() or ''}, {os.cpu_count()} cores, "
+    print(f"machine: {cpu_model()}, {os.cpu_count()} cores, "
           f"python {platform.python_version()}, numpy {np.__version__}")  # fmt: skip
     print(f"load average: {os.getloadavg()[0]:.1f}")
     print("| env | commands per CPU s | x MuJoCo | commands per wall s | x MuJoCo |")
