@@ -57,3 +57,14 @@ def test_transfer_benchmark_runs(tmp_path):
 def test_population_example_runs():
     stdout = _run("examples/twin_population.py", "--population", "3", "--episodes", "4")
     assert "3 controllers x 4 episodes" in stdout and "handcrafted" in stdout
+
+
+def test_wheel_ships_the_twin_and_its_calibration(tmp_path):
+    import zipfile
+
+    command = [sys.executable, "-m", "pip", "--disable-pip-version-check", "--quiet", "wheel"]
+    command += ["--no-deps", "--no-build-isolation", "-w", str(tmp_path), str(ROOT)]
+    subprocess.run(command, check=True, capture_output=True, timeout=600)
+    (wheel,) = tmp_path.glob("aibo_approach_ball-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    assert {"envs/kinematic/calibration_v1.json", "envs/kinematic/vector_env.py"} <= names
