@@ -56,8 +56,11 @@ def random_factory(seed: int) -> Policy:
 
 def train_ppo(path: Path, steps: int, env_id: str = envs.ENV_ID, seed: int = 0) -> Policy:
     """Train PPO on ``env_id`` (or load ``path``) and return its deterministic policy."""
+    import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
+
+    torch.set_num_threads(1)  # a small MLP: threads only contend with the env
 
     if path.exists():
         model = PPO.load(path, device="cpu")
@@ -75,9 +78,11 @@ def train_ppo(path: Path, steps: int, env_id: str = envs.ENV_ID, seed: int = 0) 
     return policy
 
 
-def evaluate(env_id: str, factory: PolicyFactory, seeds: list[int]) -> EvaluationResult:
+def evaluate(
+    env_id: str, factory: PolicyFactory, seeds: list[int], **env_kwargs: Any
+) -> EvaluationResult:
     """One episode per seed of ``factory(seed)`` on ``env_id``."""
-    env = gym.make(env_id)
+    env = gym.make(env_id, **env_kwargs)
     try:
         return EvaluationResult(tuple(run_episode(env, factory(seed), seed) for seed in seeds))
     finally:
@@ -172,9 +177,16 @@ def main(argv: list[str] | None = None) -> None:
         "| policy | success MuJoCo | success twin | gap (pp) | commands MuJoCo | commands twin | gap | within targets |",
         "|---|---|---|---|---|---|---|---|",
     ]
-    for name, factory in factories.items():
-        real = evaluate(envs.ENV_ID, factory, seeds)
-        twin = evaluate(envs.KINEMATIC_ENV_ID, factory, seeds)
+    rows: list[tuple[str, PolicyFactory, dict[str, Any]]] = [
+        (n, f, {}) for n, f in factories.items()
+    ]
+    rows += [  # the randomised gait and the occlusion model, on the greedy script
+        ("greedy, randomize_dynamics=True", factories["greedy"], {"randomize_dynamics": True}),
+        ("greedy, num_obstacles=2", factories["greedy"], {"num_obstacles": 2}),
+    ]
+    for name, factory, kwargs in rows:
+        real = evaluate(envs.ENV_ID, factory, seeds, **kwargs)
+        twin = evaluate(envs.KINEMATIC_ENV_ID, factory, seeds, **kwargs)
         gap = twin.success_rate - real.success_rate
         rel = (twin.mean_commands_to_ball - real.mean_commands_to_ball) / real.mean_commands_to_ball
         ok = abs(gap) <= SUCCESS_TOLERANCE + 1e-9 and (

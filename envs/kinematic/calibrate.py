@@ -38,9 +38,9 @@ from envs.files import write_text_atomic
 from envs.kinematic import model as M
 from envs.kinematic.model import FloatArray
 from envs.kinematic.options import TwinOptions
-from envs.kinematic.simulator import TaskSettings, TwinBatch
+from envs.kinematic.simulator import CONTACT_MARGIN, TaskSettings, TwinBatch
 from envs.scripted import greedy_policy
-from envs.spec import CAMERA_PIXELS, N_COMMANDS
+from envs.spec import CAMERA_PIXELS, MAX_EPISODE_STEPS, N_COMMANDS
 
 PARKED_BALL_XY = (3.7, 3.7)
 """Ball position while the gait is measured (out of the way, as ``envs.gait_table``)."""
@@ -51,7 +51,7 @@ DEFAULT_OUTPUT = Path(__file__).with_name(M.CALIBRATION_FILE)
 class CalibrationConfig:
     """How much to measure."""
 
-    gait_commands: int = 2000
+    gait_commands: int = 3000
     """Random commands per dynamics setting."""
     gait_episode: int = 50
     """Commands between resets (episodes for the between-episode covariance)."""
@@ -59,11 +59,15 @@ class CalibrationConfig:
     """Greedy episodes whose head motion the servo fit replays."""
     camera_samples: int = 4000
     """Random camera poses for the pixel-count fit."""
+    obstacle_episodes: int = 30
+    """Greedy episodes among obstacles for the fall probability on contact."""
     seed: int = 0
     """Seed of everything measured."""
 
 
-QUICK = CalibrationConfig(gait_commands=300, head_episodes=8, camera_samples=600)
+QUICK = CalibrationConfig(
+    gait_commands=300, head_episodes=8, camera_samples=600, obstacle_episodes=6
+)
 """A small measurement (tests, ``--quick``)."""
 
 
@@ -119,10 +123,7 @@ def measure_displacements(
             command = int(rng.integers(N_COMMANDS))
             start = info
             _, _, terminated, _, info = env.step(command)
-            cos, sin = math.cos(start["yaw"]), math.sin(start["yaw"])
-            dx, dy = info["x"] - start["x"], info["y"] - start["y"]
-            dyaw = math.remainder(info["yaw"] - start["yaw"], math.tau)
-            rows.append([cos * dx + sin * dy, -sin * dx + cos * dy, dyaw])
+            rows.append(_body_displacement(start, info))
             cmds.append(command)
             if terminated:
                 break
@@ -158,6 +159,74 @@ def gait_statistics(
         values, vectors = np.linalg.eigh(raw)
         between[c] = (vectors * np.maximum(values, 0.0)) @ vectors.T
     return mean, within, between
+
+
+MIN_PAIR_SAMPLES = 12
+"""Pairs seen fewer times fall back to the command's overall statistics."""
+
+
+def pair_statistics(
+    moves: list[FloatArray], commands: list[NDArray[np.int64]], mean: FloatArray, cov: FloatArray,
+    remove_bias: bool = False,
+) -> tuple[FloatArray, FloatArray]:  # fmt: skip
+    """Mean and covariance of each command given the previous one, ``[previous, command]``.
+
+    With ``remove_bias`` each episode's own offset of each command (randomised dynamics)
+    is subtracted first, so what remains is the within-episode part.
+    """
+    pairs: list[list[FloatArray]] = [[] for _ in range(N_COMMANDS * N_COMMANDS)]
+    for move, cmd in zip(moves, commands):
+        sample = move.copy()
+        if remove_bias:
+            for c in np.unique(cmd):
+                sample[cmd == c] -= move[cmd == c].mean(axis=0) - mean[c]
+        for t in range(1, len(cmd)):
+            pairs[cmd[t - 1] * N_COMMANDS + cmd[t]].append(sample[t])
+    pair_mean = np.repeat(mean[None], N_COMMANDS, axis=0)
+    pair_cov = np.repeat(cov[None], N_COMMANDS, axis=0)
+    for index, rows in enumerate(pairs):
+        if len(rows) >= MIN_PAIR_SAMPLES:
+            p, c = divmod(index, N_COMMANDS)
+            pair_mean[p, c] = np.mean(rows, axis=0)
+            pair_cov[p, c] = np.cov(np.array(rows).T)
+    return pair_mean, pair_cov
+
+
+REPEATS = 40
+"""Commands per repeated-command run (a forward run stays 0.6 m inside the walls)."""
+
+
+def repeated_statistics(randomize: bool, seed: int) -> tuple[FloatArray, FloatArray]:
+    """Mean and covariance of each command repeated ``REPEATS`` times (its steady gait).
+
+    Random sequences mix in the command before the previous one; a command repeated is
+    far more regular (ten left turns in a row vary by under 1 mm), which is what keeps
+    MuJoCo's robot on the spot while it turns in place for 200 commands.
+    """
+    env = AiboApproachBallEnv(episode_ending="continue", randomize_dynamics=randomize)
+    mean, cov = np.zeros((N_COMMANDS, 3)), np.zeros((N_COMMANDS, 3, 3))
+    for command in range(N_COMMANDS):
+        _, info = env.reset(seed=seed + command, options={"ball_xy": PARKED_BALL_XY})
+        rows = []
+        for _ in range(REPEATS):
+            start = info
+            _, _, _, _, info = env.step(command)
+            rows.append(_body_displacement(start, info))
+        steady = np.array(rows[1:])
+        mean[command], cov[command] = steady.mean(axis=0), np.cov(steady.T)
+    env.close()
+    return mean, cov
+
+
+def _body_displacement(start: dict[str, Any], end: dict[str, Any]) -> list[float]:
+    """Torso displacement (forward, lateral, yaw) in the start frame."""
+    cos, sin = math.cos(start["yaw"]), math.sin(start["yaw"])
+    dx, dy = end["x"] - start["x"], end["y"] - start["y"]
+    return [
+        cos * dx + sin * dy,
+        -sin * dx + cos * dy,
+        math.remainder(end["yaw"] - start["yaw"], math.tau),
+    ]
 
 
 # -- 3. head -------------------------------------------------------------------------------
@@ -417,6 +486,36 @@ def measure_contacts() -> dict[str, Any]:
 C_FORWARD = 0
 
 
+FALL_DELAY = 3
+"""A fall within this many commands of a contact counts as caused by it."""
+
+
+def measure_obstacle_falls(config: CalibrationConfig, contact: float) -> dict[str, float]:
+    """Greedy episodes among two obstacles: how often a command in contact ends in a fall."""
+    env = AiboApproachBallEnv(num_obstacles=2)
+    contact_commands = falls = 0
+    for episode in range(config.obstacle_episodes):
+        obs, _ = env.reset(seed=config.seed * 1000 + episode)
+        centres = env.data.mocap_pos[env.field.obstacle_mocap[:2], :2].copy()
+        last_contact = -FALL_DELAY - 1
+        for command in range(MAX_EPISODE_STEPS):  # the bare env has no TimeLimit
+            obs, _, terminated, _, info = env.step(greedy_policy(obs))
+            gap = np.hypot(centres[:, 0] - info["x"], centres[:, 1] - info["y"]).min()
+            if gap < contact + CONTACT_MARGIN:
+                contact_commands += 1
+                last_contact = command
+            if terminated:
+                # Toppling takes a command or two, by when the torso has left the contact.
+                falls += bool(info["fell"]) and command - last_contact <= FALL_DELAY
+                break
+    env.close()
+    return {
+        "obstacle_contact_commands": float(contact_commands),
+        "obstacle_contact_falls": float(falls),
+        "obstacle_fall_probability": falls / max(contact_commands, 1),
+    }
+
+
 # -- all -------------------------------------------------------------------------------------
 def calibrate(config: CalibrationConfig = CalibrationConfig()) -> M.Calibration:
     """Measure everything and return the fitted calibration."""
@@ -424,9 +523,19 @@ def calibrate(config: CalibrationConfig = CalibrationConfig()) -> M.Calibration:
     probe = AiboApproachBallEnv()
     geometry = measure_geometry(probe)
     probe.close()
-    nominal = gait_statistics(*measure_displacements(config, randomize=False))
-    random = gait_statistics(*measure_displacements(config, randomize=True))
+    nominal_moves = measure_displacements(config, randomize=False)
+    random_moves = measure_displacements(config, randomize=True)
+    nominal = gait_statistics(*nominal_moves)
+    random = gait_statistics(*random_moves)
+    pairs = pair_statistics(*nominal_moves, nominal[0], nominal[1] + nominal[2])
+    random_pairs = pair_statistics(*random_moves, random[0], random[1], remove_bias=True)
+    for (pair_mean, pair_cov), randomize in ((pairs, False), (random_pairs, True)):
+        repeat_mean, repeat_cov = repeated_statistics(randomize, config.seed)
+        for command in range(N_COMMANDS):  # a command after itself: its steady gait
+            pair_mean[command, command] = repeat_mean[command]
+            pair_cov[command, command] = repeat_cov[command]
     contacts = measure_contacts()
+    obstacle_falls = measure_obstacle_falls(config, float(contacts["obstacle_contact"]))
     cal = M.Calibration(
         geometry=geometry,
         gait_mean=nominal[0],
@@ -434,11 +543,16 @@ def calibrate(config: CalibrationConfig = CalibrationConfig()) -> M.Calibration:
         random_gait_mean=random[0],
         random_within_cov=random[1],
         random_between_cov=random[2],
+        pair_mean=pairs[0],
+        pair_cov=pairs[1],
+        random_pair_mean=random_pairs[0],
+        random_pair_cov=random_pairs[1],
         pan=M.Servo(omega=40.0, zeta=0.5, yaw_coupling=0.1, sag=0.0),
         tilt=M.Servo(omega=40.0, zeta=0.5, yaw_coupling=0.0, sag=0.014),
         pixel_scale=1.0,
         pixel_offset=0.0,
         obstacle_contact=float(contacts["obstacle_contact"]),
+        obstacle_fall_probability=obstacle_falls["obstacle_fall_probability"],
         ball_contact=(float(contacts["ball_front"]), geometry.footprint[1] + geometry.ball_radius),
         kick_distance=float(contacts["kick_distance"]),
         kick_speed=float(contacts["kick_speed"]),
@@ -454,6 +568,7 @@ def calibrate(config: CalibrationConfig = CalibrationConfig()) -> M.Calibration:
         "camera_fit": camera_fit,
         "head_fit": head_fit,
         "wall_fall_command_forward_from_centre": contacts["wall_fall_command"],
+        "obstacle_falls": obstacle_falls,
         "seconds": round(time.perf_counter() - t0, 1),
         "image_pixels": CAMERA_PIXELS,
     }

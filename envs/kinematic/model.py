@@ -6,7 +6,9 @@ what it is fitted to (``python -m envs.kinematic.calibrate``):
 
 - **Gait.** A command moves the torso by a displacement
   :math:`(\Delta x, \Delta y, \Delta\psi)` in its own start frame, drawn from a
-  Gaussian :math:`\mathcal N(\mu_c, \Sigma_c)` per command (the gait table's samples).
+  Gaussian :math:`\mathcal N(\mu_{pc}, \Sigma_{pc})` per command ``c`` and previous
+  command ``p`` (the gait table's samples; the first command of an episode uses the
+  command's overall :math:`\mathcal N(\mu_c, \Sigma_c)`).
   With randomised dynamics each episode adds a bias
   :math:`b_c \sim \mathcal N(0, \Sigma^{\text{between}}_c)` to every command ``c``.
   Within a command the torso follows the same cosine-eased progress as the gait
@@ -31,7 +33,8 @@ what it is fitted to (``python -m envs.kinematic.calibrate``):
   fitted to the ray-cast camera.
 - **Walls and obstacles.** A torso footprint corner beyond the field's edge is a fall
   (in MuJoCo the robot topples over the wall). An obstacle stops the robot at a fitted
-  contact distance (in MuJoCo it slides around it).
+  contact distance (in MuJoCo it slides around it), and a command that ends in contact
+  is a fall with a fitted probability (in MuJoCo a third of the contacts topple it).
 - **Ball.** Walked into (inside the fitted contact box in front of the torso), the ball
   is kicked ahead at a fitted speed that decays per command; walls stop it.
 """
@@ -121,11 +124,20 @@ class Calibration:
         random_gait_mean: ``(5, 3)`` the same with randomised dynamics.
         random_within_cov: ``(5, 3, 3)`` covariance within an episode (randomised).
         random_between_cov: ``(5, 3, 3)`` covariance of the per-episode mean (randomised).
+        pair_mean: ``(5, 5, 3)`` mean displacement of command ``c`` after command ``p``,
+            ``[p, c]`` (nominal dynamics): most of a command's spread is how it follows
+            the previous one (ten left turns in a row vary by under 1 mm).
+        pair_cov: ``(5, 5, 3, 3)`` its covariance.
+        random_pair_mean: ``(5, 5, 3)`` the same with randomised dynamics (episode bias
+            removed).
+        random_pair_cov: ``(5, 5, 3, 3)`` its covariance.
         pan: Pan servo.
         tilt: Tilt servo.
         pixel_scale: :math:`k_1` of the pixel count.
         pixel_offset: :math:`k_0` of the pixel count.
         obstacle_contact: Closest torso-centre to obstacle-centre distance (m).
+        obstacle_fall_probability: Chance that a command ending in contact with an
+            obstacle ends in a fall.
         ball_contact: ``(front, half_width)`` of the box in front of the torso centre in
             which the ball is kicked (m, ball centre).
         kick_distance: Where a kicked ball lands ahead of the torso centre (m).
@@ -140,11 +152,16 @@ class Calibration:
     random_gait_mean: FloatArray
     random_within_cov: FloatArray
     random_between_cov: FloatArray
+    pair_mean: FloatArray
+    pair_cov: FloatArray
+    random_pair_mean: FloatArray
+    random_pair_cov: FloatArray
     pan: Servo
     tilt: Servo
     pixel_scale: float
     pixel_offset: float
     obstacle_contact: float
+    obstacle_fall_probability: float
     ball_contact: tuple[float, float]
     kick_distance: float
     kick_speed: float
@@ -179,8 +196,8 @@ def calibration_from_json(data: dict[str, Any]) -> Calibration:
         geometry[key] = tuple(geometry[key])
     arrays = {
         k: np.array(data[k], dtype=float)
-        for k in ("gait_mean", "gait_cov", "random_gait_mean")
-        + ("random_within_cov", "random_between_cov")
+        for k in ("gait_mean", "gait_cov", "random_gait_mean", "random_within_cov")
+        + ("random_between_cov", "pair_mean", "pair_cov", "random_pair_mean", "random_pair_cov")
     }
     return Calibration(
         geometry=Geometry(**geometry),
@@ -189,6 +206,7 @@ def calibration_from_json(data: dict[str, Any]) -> Calibration:
         pixel_scale=float(data["pixel_scale"]),
         pixel_offset=float(data["pixel_offset"]),
         obstacle_contact=float(data["obstacle_contact"]),
+        obstacle_fall_probability=float(data["obstacle_fall_probability"]),
         ball_contact=(float(data["ball_contact"][0]), float(data["ball_contact"][1])),
         kick_distance=float(data["kick_distance"]),
         kick_speed=float(data["kick_speed"]),

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from statistics import NormalDist
 from types import SimpleNamespace
 from typing import Any, cast
 
@@ -29,6 +30,11 @@ from envs.task import BallApproachTask
 
 IntArray = NDArray[np.int64]
 Index = Any
+NOISE = 4
+"""Standard normals drawn per command at reset: 3 for the gait, 1 for an obstacle fall."""
+CONTACT_MARGIN = 0.025
+"""A command ends in contact with an obstacle within this of the contact distance (m),
+as the calibration counts contacts."""
 DTYPE = np.float32
 """The state's float type: single precision halves the memory traffic of every operation
 (and NumPy's single-precision trigonometry is several times faster); its 1e-7 relative
@@ -93,17 +99,21 @@ class TwinBatch:
         self.rngs: list[np.random.Generator] = [np.random.default_rng() for _ in range(n)]
         # Gait: mean and Cholesky factor per command (nominal or randomised dynamics).
         if settings.randomize_dynamics:
-            mean, within, between = (
-                cal.random_gait_mean,
-                cal.random_within_cov,
-                cal.random_between_cov,
-            )
+            first = (cal.random_gait_mean, cal.random_within_cov)
+            pair = (cal.random_pair_mean, cal.random_pair_cov)
+            between = cal.random_between_cov
         else:
-            mean, within, between = cal.gait_mean, cal.gait_cov, np.zeros_like(cal.gait_cov)
+            first, pair = (cal.gait_mean, cal.gait_cov), (cal.pair_mean, cal.pair_cov)
+            between = np.zeros_like(cal.gait_cov)
         jitter = 1e-12 * np.eye(3)
+        # Rows [previous * 5 + command], then 5 rows for an episode's first command.
+        mean = np.concatenate([pair[0].reshape(-1, 3), first[0]])
+        cov = np.concatenate([pair[1].reshape(-1, 3, 3), first[1]])
         self._gait_mean = mean.astype(DTYPE)
-        self._gait_chol = np.linalg.cholesky(within + jitter).astype(DTYPE)
+        self._gait_chol = np.linalg.cholesky(cov + jitter).astype(DTYPE)
         self._bias_chol = np.linalg.cholesky(between + jitter).astype(DTYPE)
+        p_fall = min(max(cal.obstacle_fall_probability, 1e-9), 1.0 - 1e-9)
+        self._contact_fall_quantile = NormalDist().inv_cdf(p_fall)
         # Head servo responses over the command's and the settle's update intervals.
         self._cmd_bounds = M.update_ticks(settings.head_updates_per_command)
         self._settle_bounds = list(range(0, M.SETTLE_TICKS + 1, 2))
@@ -127,10 +137,12 @@ class TwinBatch:
         self.pixels = np.zeros(n, dtype=np.int64)
         self.offset_x, self.offset_y = z.copy(), z.copy()
         self.commands = np.zeros(n, dtype=np.int64)
+        self.previous = np.zeros(n, dtype=np.int64)
+        """The last command of each env (its gait depends on it)."""
         self.commands_to_success = np.full(n, -1, dtype=np.int64)
         self.fell = np.zeros(n, dtype=bool)
         self._bias = np.zeros((n, N_COMMANDS, 3), dtype=DTYPE)
-        self._noise = np.zeros((n, MAX_EPISODE_STEPS, 3), dtype=DTYPE)
+        self._noise = np.zeros((n, MAX_EPISODE_STEPS, NOISE), dtype=DTYPE)
         self._index = np.arange(n)
         self.reward_ball_size = z.copy()
         self.reward_terminal_bonus = z.copy()
@@ -167,7 +179,7 @@ class TwinBatch:
                 self._bias[i] = np.einsum(
                     "cij,cj->ci", self._bias_chol, rng.standard_normal((N_COMMANDS, 3))
                 )
-            self._noise[i] = rng.standard_normal((MAX_EPISODE_STEPS, 3), dtype=DTYPE)
+            self._noise[i] = rng.standard_normal((MAX_EPISODE_STEPS, NOISE), dtype=DTYPE)
         idx = np.asarray(indices)
         for array in (self.x, self.y, self.yaw, self.pan, self.pan_rate, self.tilt_rate,
                       self.pan_target, self.ball_vx, self.ball_vy):  # fmt: skip
@@ -226,10 +238,17 @@ class TwinBatch:
         over = n_cmd >= MAX_EPISODE_STEPS
         if over.any():  # stepped past the time limit without a TimeLimit: fresh draws
             for i in rows[over]:
-                self._noise[i] = self.rngs[i].standard_normal((MAX_EPISODE_STEPS, 3), dtype=DTYPE)
-        z = self._noise[rows, n_cmd % MAX_EPISODE_STEPS]
-        chol = np.take(self._gait_chol, act, axis=0)
-        disp = np.take(self._gait_mean, act, axis=0) + np.einsum("nij,nj->ni", chol, z)
+                self._noise[i] = self.rngs[i].standard_normal(
+                    (MAX_EPISODE_STEPS, NOISE), dtype=DTYPE
+                )
+        draws = self._noise[rows, n_cmd % MAX_EPISODE_STEPS]
+        z = draws[:, :3]
+        row = np.where(
+            n_cmd > 0, self.previous[idx] * N_COMMANDS + act, N_COMMANDS * N_COMMANDS + act
+        )
+        self.previous[idx] = act
+        chol = np.take(self._gait_chol, row, axis=0)
+        disp = np.take(self._gait_mean, row, axis=0) + np.einsum("nij,nj->ni", chol, z)
         if s.randomize_dynamics:
             disp += self._bias[rows, act]
         if displacement is not None:
@@ -266,10 +285,12 @@ class TwinBatch:
         x1 = x0 + cos0 * disp[:, 0] - sin0 * disp[:, 1]
         y1 = y0 + sin0 * disp[:, 0] + cos0 * disp[:, 1]
         yaw1 = np.remainder(yaw0 + dyaw + math.pi, 2.0 * math.pi) - math.pi  # kept wrapped
-        x1, y1 = self._collide_obstacles(idx, x1, y1)
+        x1, y1, contact = self._collide_obstacles(idx, x1, y1)
         self.x[idx], self.y[idx], self.yaw[idx] = x1, y1, yaw1
         self._move_ball(idx, x1, y1, yaw1)
         fell = self._hits_wall(x1, y1, yaw1)
+        if contact is not None:  # the 4th draw, a standard normal, below the quantile
+            fell |= contact & (draws[:, 3] < self._contact_fall_quantile)
         self._finish_look(idx, x1, y1, yaw1)
         self.commands[idx] += 1
         pixels = self.pixels[idx]
@@ -339,10 +360,23 @@ class TwinBatch:
 
     def _collide_obstacles(
         self, idx: Index, x: FloatArray, y: FloatArray
-    ) -> tuple[FloatArray, FloatArray]:
-        """An obstacle stops the torso at the contact distance (the robot slides along it)."""
+    ) -> tuple[FloatArray, FloatArray, NDArray[np.bool_] | None]:
+        """An obstacle stops the torso at the contact distance (the robot slides along it).
+
+        Returns the torso position and which envs ended in contact (None: no obstacles).
+        """
         if not self.settings.num_obstacles:
-            return x, y
+            return x, y, None
+        reach = self.cal.obstacle_contact
+        touching = np.zeros(x.shape, dtype=bool)
+        for k in range(self.settings.num_obstacles):
+            ox, oy = self.obstacles[idx, k, 0], self.obstacles[idx, k, 1]
+            dx, dy = x - ox, y - oy
+            dist = np.maximum(np.hypot(dx, dy), 1e-9)
+            touching |= dist < reach + CONTACT_MARGIN
+            push = np.where(dist < reach, reach / dist, 1.0)
+            x, y = ox + dx * push, oy + dy * push
+        return x, y, touching
         contact = self.cal.obstacle_contact
         for k in range(self.settings.num_obstacles):
             ox, oy = self.obstacles[idx, k, 0], self.obstacles[idx, k, 1]
