@@ -138,7 +138,7 @@ class TwinBatch:
         self.offset_x, self.offset_y = z.copy(), z.copy()
         self.commands = np.zeros(n, dtype=np.int64)
         self.previous = np.zeros(n, dtype=np.int64)
-        """The last command of each env (its gait depends on it)."""
+        """Each env's last command (its gait depends on it); ``N_COMMANDS`` before the first."""
         self.commands_to_success = np.full(n, -1, dtype=np.int64)
         self.fell = np.zeros(n, dtype=bool)
         self._bias = np.zeros((n, N_COMMANDS, 3), dtype=DTYPE)
@@ -186,6 +186,7 @@ class TwinBatch:
             array[idx] = 0.0
         self.tilt[idx] = self.tilt_target[idx] = g.home_tilt
         self.commands[idx] = 0
+        self.previous[idx] = N_COMMANDS
         self.fell[idx] = False
         self.reward_ball_size[idx] = self.reward_terminal_bonus[idx] = 0.0
         self._settle(idx)
@@ -243,9 +244,7 @@ class TwinBatch:
                 )
         draws = self._noise[rows, n_cmd % MAX_EPISODE_STEPS]
         z = draws[:, :3]
-        row = np.where(
-            n_cmd > 0, self.previous[idx] * N_COMMANDS + act, N_COMMANDS * N_COMMANDS + act
-        )
+        row = self.previous[idx] * N_COMMANDS + act  # previous = N_COMMANDS: first command
         self.previous[idx] = act
         chol = np.take(self._gait_chol, row, axis=0)
         disp = np.take(self._gait_mean, row, axis=0) + np.einsum("nij,nj->ni", chol, z)
