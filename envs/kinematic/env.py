@@ -64,7 +64,7 @@ class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
     | `goal_ball_pixels` | int | `1500` | Ball size (px) that counts as reaching the ball. |
     | `ball_distance_range` | (float, float) | `(0.5, 3.0)` | Start distance of the ball (m), within 0.2-3.5. |
     | `ball_bearing_range` | (float, float) | `(-pi, pi)` | Start bearing of the ball (rad). |
-    | `num_obstacles` | int | `0` | Cylinders that can hide the ball and stop the robot (0-3). |
+    | `num_obstacles` | int | `0` | Cylinders that can hide the ball, stop the robot or topple it (0-3). |
     | `head_updates_per_command` | int | `4` | Tracker updates per command. |
     | `tracker_gain` | float | `1.0` | Share of the angular error corrected per update. |
     | `randomize_dynamics` | bool | `False` | Per-episode gait bias measured under MuJoCo's domain randomisation. |
