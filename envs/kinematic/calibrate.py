@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from envs import constants as C
+from envs import spec
 from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
 from envs.files import write_text_atomic
 from envs.kinematic import model as M
@@ -356,7 +357,7 @@ def record_camera(config: CalibrationConfig, geometry: M.Geometry) -> CameraReco
     x, y, yaw = walker.planar_pose(data)
     rows, obstacles, pixels = [], [], []
     for index in range(config.camera_samples):
-        pan = rng.uniform(-C.PAN_LIMIT, C.PAN_LIMIT)
+        pan = rng.uniform(-spec.PAN_LIMIT, spec.PAN_LIMIT)
         tilt = rng.uniform(*geometry.tilt_range)
         distance = math.exp(rng.uniform(math.log(0.15), math.log(3.5)))
         bearing = yaw + pan + rng.uniform(-0.6, 0.6)
