@@ -24,7 +24,15 @@ from envs.head import Head
 from envs.rendering import OFFSCREEN_HINT, display_unavailable_reason
 from envs.spec import EPISODE_ENDINGS, EpisodeEnding
 from envs.task import DEFAULT_GOAL_BALL_PIXELS, BallApproachTask
-from envs.validation import check_bool, check_choice, check_float, check_int, check_range
+from envs.validation import (
+    ResetNeededError,
+    check_action,
+    check_bool,
+    check_choice,
+    check_float,
+    check_int,
+    check_range,
+)
 from envs.walker import AiboWalker
 
 __all__ = [
@@ -46,10 +54,6 @@ RENDER_CAMERAS: tuple[str, ...] = ("overview", "field", "robot", "side_by_side")
 RESET_OPTIONS: tuple[str, ...] = ("ball_xy",)
 PHYSICS_TIMESTEPS: tuple[float, ...] = (0.0025, 0.005)
 """Timesteps the gait is calibrated and fall-tested for (the control period is 10 ms)."""
-
-
-class ResetNeededError(gym.error.ResetNeeded, RuntimeError):
-    """``step()`` was called before ``reset()``, or after the episode terminated."""
 
 
 def available_render_modes() -> list[str]:
@@ -380,7 +384,7 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         """
         if self._reset_needed:
             raise ResetNeededError(f"{self._reset_needed}; call reset() to start an episode")
-        command = self._validate_action(action)
+        command = check_action(action)
         self._run_ticks(
             self.walker.step_targets[command], self._head_update_ticks, self.tick_callback
         )
@@ -494,27 +498,6 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
             "commands": self._commands,
             "fell": self._fell,
         }
-
-    def _validate_action(self, action: Any) -> int:
-        allowed = spec.command_range_text()
-        value = action
-        if isinstance(value, np.ndarray):
-            if value.size != 1 or not np.issubdtype(value.dtype, np.integer):
-                raise TypeError(
-                    f"action must be an integer scalar in {allowed}, got an array of shape "
-                    f"{value.shape} and dtype {value.dtype}"
-                )
-            value = value.reshape(()).item()
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-            raise TypeError(
-                f"action must be an integer in {allowed}, got {action!r} ({type(action).__name__})"
-            )
-        if not 0 <= value < spec.N_COMMANDS:
-            raise ValueError(
-                f"action {value} is out of range; allowed: {allowed} "
-                f"({', '.join(spec.COMMAND_NAMES)})"
-            )
-        return int(value)
 
     # -- domain randomisation -----------------------------------------------------------
     def _read_dynamics(self) -> dict[str, NDArray[np.float64]]:

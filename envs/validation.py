@@ -7,7 +7,7 @@ as 1, a string is never taken as a pair (``"12"`` is not ``(1.0, 2.0)``) and
 ``randomize_dynamics="no"`` is not true. A wrong type raises ``TypeError``, a right type
 with a wrong value ``ValueError`` (Python's convention).
 
-Pure Python and NumPy: no MuJoCo, no Gymnasium.
+No MuJoCo: the kinematic twin shares these checks without loading the physics.
 """
 
 from __future__ import annotations
@@ -17,9 +17,20 @@ import numbers
 from collections.abc import Sequence
 from typing import TypeVar
 
+import gymnasium as gym
 import numpy as np
 
-__all__ = ["check_bool", "check_choice", "check_float", "check_int", "check_range"]
+from envs import spec
+
+__all__ = [
+    "ResetNeededError",
+    "check_action",
+    "check_bool",
+    "check_choice",
+    "check_float",
+    "check_int",
+    "check_range",
+]
 
 T = TypeVar("T")
 
@@ -130,3 +141,37 @@ def check_choice(name: str, value: T, allowed: Sequence[T]) -> T:
     if isinstance(value, (str, numbers.Real)) and not _is_bool(value) and value in allowed:
         return value
     raise ValueError(f"{name} must be one of {tuple(allowed)}, got {value!r}")
+
+
+class ResetNeededError(gym.error.ResetNeeded, RuntimeError):
+    """``step()`` was called before ``reset()``, or after the episode terminated."""
+
+
+def check_action(action: object) -> int:
+    """One walking command: a Python or NumPy integer (or a one-element integer array).
+
+    Returns:
+        The command index, in ``0 .. spec.N_COMMANDS - 1``.
+
+    Raises:
+        TypeError: If ``action`` is not an integer scalar (a bool is not one).
+        ValueError: If it is out of range.
+    """
+    allowed = spec.command_range_text()
+    value = action
+    if isinstance(value, np.ndarray):
+        if value.size != 1 or not np.issubdtype(value.dtype, np.integer):
+            raise TypeError(
+                f"action must be an integer scalar in {allowed}, got an array of shape "
+                f"{value.shape} and dtype {value.dtype}"
+            )
+        value = value.reshape(()).item()
+    if _is_bool(value) or not isinstance(value, (int, np.integer)):
+        raise TypeError(
+            f"action must be an integer in {allowed}, got {action!r} ({type(action).__name__})"
+        )
+    if not 0 <= value < spec.N_COMMANDS:
+        raise ValueError(
+            f"action {value} is out of range; allowed: {allowed} ({', '.join(spec.COMMAND_NAMES)})"
+        )
+    return int(value)

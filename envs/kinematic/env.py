@@ -9,12 +9,11 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from envs.aibo_approach_ball_v0 import ResetNeededError
 from envs.kinematic import model as M
-from envs.kinematic.options import RESET_OPTIONS, TwinOptions, check_action, observation_space
+from envs.kinematic.options import RESET_OPTIONS, TwinOptions, observation_space
 from envs.kinematic.simulator import TwinBatch
 from envs.spec import N_COMMANDS, OBSERVATION_NAMES
-from envs.validation import check_choice
+from envs.validation import ResetNeededError, check_action, check_choice
 
 _ONE = np.zeros(1, dtype=np.intp)
 

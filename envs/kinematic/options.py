@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 from gymnasium import spaces
@@ -106,17 +106,6 @@ def observation_space() -> spaces.Box:
         high=np.array(high, dtype=np.float32),
         dtype=np.float32,
     )
-
-
-def check_action(action: Any) -> int:
-    """One command index, checked by the MuJoCo env's own check (same errors, same messages).
-
-    ``AiboApproachBallEnv._validate_action`` reads no state of its env, so it is called
-    unbound rather than copied (it belongs in :mod:`envs.validation`).
-    """
-    from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
-
-    return AiboApproachBallEnv._validate_action(cast(AiboApproachBallEnv, None), action)
 
 
 def validate_actions(actions: Any, num_envs: int) -> NDArray[np.int64]:
