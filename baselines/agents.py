@@ -9,33 +9,60 @@ A trainer receives a :class:`TrainRequest` and returns a :class:`TrainOutcome`. 
 contract:
 
 - write everything under ``request.run_dir`` (it may be deleted and rerun);
-- train only on reset seeds below :data:`envs.evaluation.EVAL_SEED_BASE`;
+- train only on reset seeds below :data:`envs.spec.EVAL_SEED_BASE`;
 - use at most ``request.budget`` env steps (commands), rounding up only to whole
   batches/rollouts, and report the number used;
 - every ``request.eval_freq`` env steps, evaluate with
   ``evaluate_policy(policy, n_episodes=request.eval_episodes)`` and write a learning-curve
   CSV with at least the columns ``env_steps``, ``success_rate``, ``mean_return`` (see
-  :data:`baselines.train.CURVE_FIELDS`), with a row at step 0 and one at the end;
-- be deterministic for a given seed, single-threaded (``torch.set_num_threads(1)``).
+  :data:`CURVE_FIELDS`), with a row at step 0 and one at the end;
+- be deterministic for a given seed, single-threaded (``torch.set_num_threads(1)``);
+- if ``request.resume`` and it can, continue the interrupted run in ``run_dir``.
 
-The fuzzy actor-critic learner is registered twice at the end of this module: as in the
-paper (fitness 1/TD error) and with the best measured alternative (return fitness).
+The agents are generated from tables: the fixed controllers, the fuzzy actor-critic
+learner twice (as in the paper, and with the best measured alternative), then one agent
+per entry of :data:`baselines.algos.ALGOS`. This module imports neither torch nor SB3.
 """
 
 from __future__ import annotations
 
-import hashlib
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
+from typing import Any, Literal
 
 import numpy as np
 
-from envs.evaluation import Policy
+from baselines.algos import ALGOS
+from baselines.experiment import read_csv_rows
+from envs.evaluation import Policy, evaluate_policy
+from envs.files import write_bytes_atomic, write_csv_atomic
+from envs.spec import ENV_ID, EVAL_SEED_BASE, N_COMMANDS
 
-N_COMMANDS = 5
-"""Size of the env's ``Discrete`` command space."""
+CURVE_FIELDS: tuple[str, ...] = (
+    "env_steps", "wall_time_s", "episodes", "success_rate", "mean_commands_to_ball",
+    "std_commands_to_ball", "mean_return", "falls",
+)  # fmt: skip
+"""Columns of a trainer's ``learning_curve.csv`` (one row per held-out evaluation)."""
+CURVE_FILE = "learning_curve.csv"
+"""The learning-curve file name in a run folder."""
+TRAINING_SEED_LIMIT = EVAL_SEED_BASE - 1000
+"""Run seeds are below this, so seeds ``seed + i`` of its training envs stay below
+:data:`envs.spec.EVAL_SEED_BASE` (up to 1000 envs per run)."""
+
+AgentKind = Literal["fixed", "fuzzy", "sb3"]
+"""What an agent is: a fixed controller, the fuzzy learner or an SB3 algorithm."""
+
+
+def check_training_seed(seed: int) -> None:
+    """Raise ``ValueError`` unless ``0 <= seed <`` :data:`TRAINING_SEED_LIMIT`."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < TRAINING_SEED_LIMIT:
+        raise ValueError(
+            f"seed must be an integer in [0, {TRAINING_SEED_LIMIT}) so training envs never use "
+            f"the held-out evaluation seeds (>= {EVAL_SEED_BASE}), got {seed!r}"
+        )
 
 
 @dataclass(frozen=True)
@@ -49,6 +76,8 @@ class TrainRequest:
         eval_freq: Env steps between periodic held-out evaluations.
         eval_episodes: Held-out episodes per periodic evaluation.
         verbose: 0 silent, 1 progress lines.
+        resume: ``run_dir`` holds an interrupted run of this request: continue it if the
+            trainer can (else it starts over).
     """
 
     seed: int
@@ -57,6 +86,7 @@ class TrainRequest:
     eval_freq: int
     eval_episodes: int
     verbose: int = 1
+    resume: bool = False
 
 
 @dataclass(frozen=True)
@@ -89,11 +119,11 @@ class AgentSpec:
         load_policy: Returns the agent's policy for a run folder and seed. Functions must
             be module-level (specs are pickled into worker processes).
         train: Trains one run; None for fixed controllers (nothing to train).
+        kind: What it is; presets give budgets per kind (or per name).
         default_budget: Env-step budget when a preset names none (learners only).
         seeded: Whether the seed changes the agent; a deterministic fixed controller is
             run once, with seed 0, whatever the seeds of the comparison.
-        fingerprint: Returns a short digest of the agent's configuration (e.g. of its
-            hyperparameter file); a stored result with another digest is rerun.
+        resumable: Its trainer continues an interrupted run (``TrainRequest.resume``).
     """
 
     name: str
@@ -101,9 +131,10 @@ class AgentSpec:
     description: str
     load_policy: PolicyLoader
     train: Trainer | None = None
+    kind: AgentKind = "fixed"
     default_budget: int = 0
     seeded: bool = True
-    fingerprint: Callable[[], str] | None = None
+    resumable: bool = False
 
     @property
     def is_learner(self) -> bool:
@@ -139,10 +170,14 @@ def load_handcrafted_policy(run_dir: Path, seed: int) -> Policy:
     return policy
 
 
-# --- Stable-Baselines3 learners --------------------------------------------------------
+# --- Stable-Baselines3 learners: one per entry of baselines.algos.ALGOS -------------------
 
 
-def _train_sb3(algo: str, request: TrainRequest) -> TrainOutcome:
+def train_sb3(algo: str, request: TrainRequest) -> TrainOutcome:
+    """Train SB3 ``algo`` with ``baselines/<algo>.yml`` (see :func:`baselines.train.train`).
+
+    SB3 runs cannot resume; an interrupted one starts over.
+    """
     from baselines.train import Args, train
 
     result = train(
@@ -160,40 +195,114 @@ def _train_sb3(algo: str, request: TrainRequest) -> TrainOutcome:
     return TrainOutcome(env_steps=result.env_steps, learning_curve=result.learning_curve_path)
 
 
-def train_dqn(request: TrainRequest) -> TrainOutcome:
-    """Train SB3 DQN with ``baselines/dqn.yml`` (see :func:`baselines.train.train`)."""
-    return _train_sb3("dqn", request)
-
-
-def train_ppo(request: TrainRequest) -> TrainOutcome:
-    """Train SB3 PPO with ``baselines/ppo.yml`` (see :func:`baselines.train.train`)."""
-    return _train_sb3("ppo", request)
-
-
-def _file_digest(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()[:12]
-
-
-def dqn_fingerprint() -> str:
-    """Digest of the shipped ``baselines/dqn.yml``."""
-    from baselines.train import default_conf_file
-
-    return _file_digest(default_conf_file("dqn"))
-
-
-def ppo_fingerprint() -> str:
-    """Digest of the shipped ``baselines/ppo.yml``."""
-    from baselines.train import default_conf_file
-
-    return _file_digest(default_conf_file("ppo"))
-
-
 def load_sb3_policy(run_dir: Path, seed: int) -> Policy:
     """The deterministic policy of a finished :mod:`baselines.train` run folder."""
     del seed
     from baselines.train import load_policy
 
     return load_policy(run_dir)
+
+
+def sb3_agent(algo: str) -> AgentSpec:
+    """The comparison agent of SB3 algorithm ``algo`` (an entry of ``ALGOS``).
+
+    Its default budget is the ``n_timesteps`` of ``baselines/<algo>.yml``.
+    """
+    from baselines.hyperparams import load_hyperparams
+
+    entry = ALGOS[algo]
+    return AgentSpec(
+        name=algo,
+        label=entry.label,
+        description=f"{entry.package} {entry.label}, baselines/{algo}.yml, fixed "
+        "observation scaling",
+        load_policy=load_sb3_policy,
+        train=partial(train_sb3, algo),
+        kind="sb3",
+        default_budget=int(load_hyperparams(algo, ENV_ID)["n_timesteps"]),
+    )
+
+
+# --- the fuzzy actor-critic + GA learner (fuzzy_agent.learner) -------------------------
+
+FUZZY_GENERATION_CAP = 10_000
+"""Generations allowed to fuzzy runs: high enough that the env-step budget always binds."""
+FUZZY_ACTOR_FILE = "actor.json"
+"""The best controller in a fuzzy run folder."""
+_LEARNER_DIR = "learner"
+_CHECKPOINT = "checkpoint.json"  # the learner's checkpoint: present once a generation ended
+
+
+def fuzzy_population(budget: int) -> int:
+    """Population for an env-step budget: the learner's default 10, fewer for tiny budgets.
+
+    A generation starts only if its worst case (population x 2 trials x 200 commands)
+    fits the remaining budget; ``budget // 1000`` (3..10, above the 2 elites) leaves room
+    for a few.
+    """
+    return max(3, min(10, budget // 1000))
+
+
+def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> TrainOutcome:
+    """Train the fuzzy AHC learner; its learning curve on the shared env-step grid.
+
+    ``settings`` are :class:`fuzzy_agent.learner.LearnerConfig` fields (e.g. ``fitness``,
+    ``td_form``, ``init``); the request gives the seed and budget, the population follows
+    the budget (:func:`fuzzy_population`).
+
+    The learner evaluates nothing itself here; after every generation whose cumulative
+    env steps pass the next multiple of ``request.eval_freq``, the best controller so far
+    is evaluated on the held-out protocol and the point is labelled with that multiple
+    (generations end at varying step counts, so the grid makes seeds comparable; a point
+    can be up to one generation late). The curve is written after every point, so a
+    resumed run (the learner's checkpoint) keeps the points it had.
+    """
+    from fuzzy_agent.learner import LearnerConfig, as_policy, train
+
+    config = LearnerConfig(
+        generations=FUZZY_GENERATION_CAP,
+        population=fuzzy_population(request.budget),
+        seed=request.seed,
+        budget_steps=request.budget,
+        **settings,
+    )
+    curve = request.run_dir / CURVE_FILE
+    learner_dir = request.run_dir / _LEARNER_DIR
+    resume = request.resume and (learner_dir / _CHECKPOINT).is_file() and curve.is_file()
+    rows: list[dict[str, Any]] = read_csv_rows(curve) if resume else []
+    started = time.perf_counter() - (float(rows[-1]["wall_time_s"]) if rows else 0.0)
+    next_point = [int(rows[-1]["env_steps"]) + request.eval_freq if rows else request.eval_freq]
+
+    def on_generation(row: dict[str, object], best: object) -> None:
+        steps = int(row["env_steps"])  # type: ignore[call-overload]
+        if steps < next_point[0]:
+            return
+        point = request.eval_freq * (steps // request.eval_freq)
+        next_point[0] = point + request.eval_freq
+        result = evaluate_policy(as_policy(best), n_episodes=request.eval_episodes)  # type: ignore[arg-type]
+        rows.append({"env_steps": point, "wall_time_s": round(time.perf_counter() - started, 3),
+                     **result.summary(), "episodes": len(result.episodes)})  # fmt: skip
+        write_csv_atomic(curve, rows, CURVE_FIELDS)
+        if request.verbose:
+            print(f"  fuzzy_ahc seed {request.seed}: {point} steps, held-out success "
+                  f"{100 * result.success_rate:.0f} %", flush=True)  # fmt: skip
+
+    if not resume and learner_dir.exists():
+        import shutil
+
+        shutil.rmtree(learner_dir)
+    outcome = train(config, learner_dir, resume=resume, callback=on_generation)
+    write_bytes_atomic(request.run_dir / FUZZY_ACTOR_FILE, outcome.best_actor_path.read_bytes())
+    write_csv_atomic(curve, rows, CURVE_FIELDS)
+    return TrainOutcome(env_steps=outcome.env_steps, learning_curve=curve)
+
+
+def load_fuzzy_ahc_policy(run_dir: Path, seed: int) -> Policy:
+    """The best controller of a finished fuzzy AHC run folder."""
+    del seed
+    from fuzzy_agent.learner import load_policy
+
+    return load_policy(run_dir / FUZZY_ACTOR_FILE)
 
 
 # --- the registry ----------------------------------------------------------------------
@@ -229,166 +338,37 @@ def get_agent(name: str) -> AgentSpec:
     """The registered agent ``name``.
 
     Raises:
-        KeyError: With the registered and planned names if there is none.
+        KeyError: With the registered names if there is none.
     """
-    if name in AGENTS:
-        return AGENTS[name]
-    if name in PLANNED_AGENTS:
-        raise KeyError(f"agent {name!r} is not available yet: {PLANNED_AGENTS[name]}")
-    raise KeyError(f"unknown agent {name!r}; registered: {', '.join(AGENTS)}")
+    if name not in AGENTS:
+        raise KeyError(f"unknown agent {name!r}; registered: {', '.join(AGENTS)}")
+    return AGENTS[name]
 
 
-register_agent(
-    AgentSpec(
-        name="random",
-        label="Random",
-        description="uniformly random commands (a floor: what no learning gives)",
-        load_policy=load_random_policy,
-    )
-)
-register_agent(
-    AgentSpec(
-        name="handcrafted",
-        label="Handcrafted FLC",
-        description="the paper's handcrafted fuzzy controller (fuzzy_agent.handcrafted)",
-        load_policy=load_handcrafted_policy,
-        seeded=False,
-    )
-)
-register_agent(
-    AgentSpec(
-        name="dqn",
-        label="DQN",
-        description="SB3 DQN, baselines/dqn.yml, fixed observation scaling",
-        load_policy=load_sb3_policy,
-        train=train_dqn,
-        default_budget=30_000,
-        fingerprint=dqn_fingerprint,
-    )
-)
-register_agent(
-    AgentSpec(
-        name="ppo",
-        label="PPO",
-        description="SB3 PPO, baselines/ppo.yml, fixed observation scaling",
-        load_policy=load_sb3_policy,
-        train=train_ppo,
-        default_budget=30_000,
-        fingerprint=ppo_fingerprint,
-    )
-)
+_FIXED = (
+    AgentSpec("random", "Random", "uniformly random commands (a floor: what no learning gives)",
+              load_random_policy),
+    AgentSpec("handcrafted", "Handcrafted FLC",
+              "the paper's handcrafted fuzzy controller (fuzzy_agent.handcrafted)",
+              load_handcrafted_policy, seeded=False),
+)  # fmt: skip
+# (name, label, description, LearnerConfig settings) of the fuzzy learner's two variants.
+_FUZZY = (
+    ("fuzzy_ahc_paper", "Fuzzy AHC (paper)",
+     "fuzzy actor-critic + GA as in the paper: fitness 1/TD error",
+     {"fitness": "td", "td_form": "paper"}),
+    ("fuzzy_ahc_best", "Fuzzy AHC (return fitness)",
+     "fuzzy actor-critic + GA with the return fitness (the best alternative)",
+     {"fitness": "return", "td_form": "paper"}),
+)  # fmt: skip
 
-# --- the fuzzy actor-critic + GA learner (fuzzy_agent.learner) -------------------------
-
-FUZZY_GENERATION_CAP = 10_000
-"""Generations allowed to fuzzy runs: high enough that the env-step budget always binds."""
-
-
-def _train_fuzzy_ahc(request: TrainRequest, fitness: str, td_form: str) -> TrainOutcome:
-    """Train the fuzzy AHC learner; its learning curve on the shared env-step grid.
-
-    The learner evaluates nothing itself here; after every generation whose cumulative
-    env steps pass the next multiple of ``request.eval_freq``, the best controller so far
-    is evaluated on the held-out protocol and the point is labelled with that multiple
-    (generations end at varying step counts, so the grid makes seeds comparable; a point
-    can be up to one generation late).
-    """
-    from baselines.train import CURVE_FIELDS, write_csv_atomic
-    from envs.evaluation import evaluate_policy
-    from fuzzy_agent.learner import LearnerConfig, as_policy, train
-
-    config = LearnerConfig(
-        generations=FUZZY_GENERATION_CAP,
-        population=fuzzy_population(request.budget),
-        seed=request.seed,
-        budget_steps=request.budget,
-        fitness=fitness,  # type: ignore[arg-type]
-        td_form=td_form,  # type: ignore[arg-type]
-    )
-    rows: list[dict[str, float]] = []
-    started = time.perf_counter()
-    next_point = [request.eval_freq]
-
-    def on_generation(row: dict[str, object], best: object) -> None:
-        steps = int(row["env_steps"])  # type: ignore[call-overload]
-        if steps < next_point[0]:
-            return
-        point = request.eval_freq * (steps // request.eval_freq)
-        next_point[0] = point + request.eval_freq
-        result = evaluate_policy(as_policy(best), n_episodes=request.eval_episodes)  # type: ignore[arg-type]
-        rows.append({"env_steps": point, "wall_time_s": time.perf_counter() - started,
-                     **result.summary()})  # fmt: skip
-        if request.verbose:
-            print(f"  fuzzy_ahc seed {request.seed}: {point} steps, held-out success "
-                  f"{100 * result.success_rate:.0f} %", flush=True)  # fmt: skip
-
-    outcome = train(config, request.run_dir / "learner", callback=on_generation)
-    (request.run_dir / FUZZY_ACTOR_FILE).write_bytes(outcome.best_actor_path.read_bytes())
-    curve = request.run_dir / "learning_curve.csv"
-    write_csv_atomic(curve, rows, CURVE_FIELDS)
-    return TrainOutcome(env_steps=outcome.env_steps, learning_curve=curve)
-
-
-FUZZY_ACTOR_FILE = "actor.json"
-
-
-def fuzzy_population(budget: int) -> int:
-    """Population for an env-step budget: the learner's default 10, fewer for tiny budgets.
-
-    A generation starts only if its worst case (population x 2 trials x 200 commands)
-    fits the remaining budget; ``budget // 1000`` (3..10, above the 2 elites) leaves room
-    for a few.
-    """
-    return max(3, min(10, budget // 1000))
-
-
-def train_fuzzy_ahc_paper(request: TrainRequest) -> TrainOutcome:
-    """The paper's learner: fitness 1 / TD error, TD(lambda) as printed (equation 8)."""
-    return _train_fuzzy_ahc(request, fitness="td", td_form="paper")
-
-
-def train_fuzzy_ahc_best(request: TrainRequest) -> TrainOutcome:
-    """The best measured alternative: return fitness (docs/learner.md), paper TD form."""
-    return _train_fuzzy_ahc(request, fitness="return", td_form="paper")
-
-
-def load_fuzzy_ahc_policy(run_dir: Path, seed: int) -> Policy:
-    """The best controller of a finished fuzzy AHC run folder."""
-    del seed
-    from fuzzy_agent.learner import load_policy
-
-    return load_policy(run_dir / FUZZY_ACTOR_FILE)
-
-
-def fuzzy_fingerprint() -> str:
-    """Digest of the learner's source: a changed learner reruns stored results."""
-    from fuzzy_agent import learner
-
-    return _file_digest(Path(learner.__file__))
-
-
-register_agent(
-    AgentSpec(
-        name="fuzzy_ahc_paper",
-        label="Fuzzy AHC (paper)",
-        description="fuzzy actor-critic + GA as in the paper: fitness 1/TD error",
-        load_policy=load_fuzzy_ahc_policy,
-        train=train_fuzzy_ahc_paper,
-        default_budget=50_000,
-        fingerprint=fuzzy_fingerprint,
-    )
-)
-register_agent(
-    AgentSpec(
-        name="fuzzy_ahc_best",
-        label="Fuzzy AHC (return fitness)",
-        description="fuzzy actor-critic + GA with the return fitness (the best alternative)",
-        load_policy=load_fuzzy_ahc_policy,
-        train=train_fuzzy_ahc_best,
-        default_budget=50_000,
-        fingerprint=fuzzy_fingerprint,
-    )
-)
-
-PLANNED_AGENTS: dict[str, str] = {}
-"""Agent slots reserved for agents not registered yet, with why (none at present)."""
+for _spec in _FIXED:
+    register_agent(_spec)
+for _name, _label, _description, _settings in _FUZZY:
+    register_agent(
+        AgentSpec(_name, _label, _description, load_fuzzy_ahc_policy,
+                  train=partial(train_fuzzy_ahc, _settings), kind="fuzzy",
+                  default_budget=50_000, resumable=True)
+    )  # fmt: skip
+for _algo in ALGOS:
+    register_agent(sb3_agent(_algo))

@@ -13,8 +13,8 @@
 # 30k steps, 50 held-out episodes) gave: lr 1e-4, batch 64, exploration over 20 % -> 90 %;
 # lr 2.5e-4, batch 64, target every 500 steps, exploration over 20 % -> 64 %. The first is
 # used below. Not a proper search: see docs/baselines.md.
-# gamma must equal the env's `gamma` kwarg (0.99, the default): the absorbing terminal
-# reward r / (1 - gamma) is the value of staying at the ball under that discount.
+# gamma must equal the env's `gamma` kwarg (envs.spec.DEFAULT_GAMMA; a test ties them): the
+# absorbing terminal reward r / (1 - gamma) is the value of staying at the ball under it.
 # n_timesteps is the documented training budget (see docs/baselines.md).
 AiboApproachBall-v0:
   n_timesteps: 30000

@@ -8,8 +8,8 @@
 # of this env (PPO reached 100 % held-out success at ~20k env steps with the absorbing
 # episode ending and this fixed observation scaling; raw observations were unstable):
 # 2 envs x 256 steps per rollout, minibatch 64, 10 epochs, SB3 defaults otherwise.
-# gamma must equal the env's `gamma` kwarg (0.99, the default): the absorbing terminal
-# reward r / (1 - gamma) is the value of staying at the ball under that discount.
+# gamma must equal the env's `gamma` kwarg (envs.spec.DEFAULT_GAMMA; a test ties them): the
+# absorbing terminal reward r / (1 - gamma) is the value of staying at the ball under it.
 # n_timesteps is the documented training budget (see docs/baselines.md for the measured
 # learning curves).
 AiboApproachBall-v0:

@@ -1,419 +1,523 @@
-"""Tables, plots and the text summary of a comparison (:mod:`baselines.compare`).
+"""The report of every experiment: tables, plots and the text summary.
 
-Statistics over seeds: each job's final evaluation gives one success rate, one mean
-commands-to-ball (over its successful episodes) and one mean return; an agent's figure is
-the mean over its seeds with a 95 % confidence interval ``mean +- t(0.975, n-1) s/sqrt(n)``
-(Student's t, ``s`` the sample standard deviation over seeds; none for one seed). The
-spread of commands-to-ball is the standard deviation over all successful episodes of all
-seeds. "Env steps to 90 %" is, per learner run, the first learning-curve point (periodic
-held-out evaluation) with a success rate of at least 90 %.
+:func:`write_report` takes the jobs and result records of :func:`baselines.experiment.
+run_jobs` and writes into the experiment folder ``summary.md``, ``summary.csv``,
+``runs.csv``, ``learning_curves.csv``, ``episodes.csv``, ``learning_curves.png``,
+``commands_to_ball.png`` and ``summary.txt``. Rows are the jobs' groups (agents,
+variants or modes).
+
+Statistics (:mod:`baselines.stats`): each job's final evaluation gives one success rate,
+one mean commands-to-ball (over its successful episodes) and one mean return.
+
+- **Success rate**: all final-evaluation episodes of a row pooled (every run has the same
+  number of episodes, so this is also the mean over runs), with the Wilson 95 % interval;
+  the range over runs is shown beside it, since runs of one learner can differ more than
+  episodes do.
+- **Commands to the ball** and **return**: the mean over runs with a Student t 95 %
+  interval over runs, clipped to what is possible (commands in ``[1, 200]``, returns
+  ``>= 0``); a commands figure from a row with under 50 % success names how many
+  successful episodes it rests on. The SD of commands is over all successful episodes.
+- **First >= 90 %**: per learner run, the first learning-curve point (periodic held-out
+  evaluation) with at least 90 % success; the median over the runs that got there, and
+  how many did. **Runs ending >= 90 %** counts the runs whose *final* evaluation is at
+  least 90 %.
+
+This module imports neither torch nor SB3 (matplotlib through its object API only).
 """
 
 from __future__ import annotations
 
-import csv
 import io
 import math
 import os
 import platform
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-from baselines.train import write_csv_atomic, write_text_atomic
+from baselines.experiment import (
+    EPISODE_FIELDS,
+    EPISODES_FILE,
+    Job,
+    job_dir,
+    read_csv_rows,
+)
+from baselines.stats import (
+    Interval,
+    curves_on_grid,
+    steps_to_threshold,
+    t_interval,
+    wilson_interval,
+)
+from envs.files import save_figure_atomic, write_csv_atomic, write_text_atomic
+from envs.spec import MAX_EPISODE_STEPS
 
-if TYPE_CHECKING:
-    from baselines.compare import Job, Preset
-
-# Two-sided 95 % Student t quantiles t(0.975, df), df = 1..30.
-_T_975 = (
-    12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
-    2.201, 2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
-    2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042,
-)  # fmt: skip
 SUCCESS_THRESHOLD = 0.9
+"""The success rate the "first >= 90 %" and "runs ending >= 90 %" columns count."""
+LOW_SUCCESS = 0.5
+"""Below this success rate a commands figure says how few episodes it rests on."""
+COMMANDS_BOUNDS = (1.0, float(MAX_EPISODE_STEPS))
+"""The possible range of commands to the ball."""
+RETURN_BOUNDS = (0.0, math.inf)
+"""The possible range of returns (every reward is >= 0)."""
 RUN_FIELDS = (
     "agent", "label", "seed", "status", "success_rate", "mean_commands_to_ball",
-    "std_commands_to_ball", "mean_return", "falls", "env_steps", "steps_to_90",
-    "wall_time_s", "error",
+    "std_commands_to_ball", "successful_episodes", "mean_return", "falls", "env_steps",
+    "steps_to_90", "wall_time_s", "error",
 )  # fmt: skip
 SUMMARY_FIELDS = (
-    "agent", "label", "runs", "failed", "success_rate", "success_rate_ci95",
-    "mean_commands_to_ball", "mean_commands_to_ball_ci95", "sd_commands_to_ball",
-    "mean_return", "mean_return_ci95", "env_steps", "steps_to_90_median",
-    "runs_reaching_90", "wall_time_s",
+    "agent", "label", "runs", "failed", "episodes", "success_rate", "success_rate_ci95_low",
+    "success_rate_ci95_high", "success_rate_min_run", "success_rate_max_run",
+    "mean_commands_to_ball", "mean_commands_to_ball_ci95_low", "mean_commands_to_ball_ci95_high",
+    "successful_episodes", "sd_commands_to_ball", "mean_return", "mean_return_ci95_low",
+    "mean_return_ci95_high", "env_steps", "steps_to_90_median", "runs_reached_90",
+    "runs_ending_90", "wall_time_s",
 )  # fmt: skip
-CURVE_FIELDS = ("agent", "seed", "env_steps", "success_rate", "mean_return",
-                "mean_commands_to_ball")  # fmt: skip
+CURVE_COLUMNS = ("agent", "seed", "env_steps", "success_rate", "mean_return",
+                 "mean_commands_to_ball")  # fmt: skip
+"""Columns of the report's ``learning_curves.csv`` (all runs, long format)."""
+EPISODE_COLUMNS = ("agent", "run_seed", *EPISODE_FIELDS)
+"""Columns of the report's ``episodes.csv`` (``seed`` is the held-out reset seed)."""
 
 
-def t_quantile_975(df: int) -> float:
-    """Student's t 97.5 % quantile for ``df`` degrees of freedom (1.96 beyond 30)."""
-    if df < 1:
-        raise ValueError(f"df must be >= 1, got {df}")
-    return _T_975[df - 1] if df <= len(_T_975) else 1.96
+@dataclass(frozen=True)
+class ReportInfo:
+    """What the report says about the experiment besides its results.
 
-
-def mean_ci95(values: Sequence[float]) -> tuple[float, float]:
-    """Mean and 95 % confidence half-width over ``values`` (NaNs dropped).
-
-    Returns:
-        ``(mean, half_width)``; the half-width is NaN for fewer than two values, the mean
-        NaN for none.
+    Attributes:
+        title: The Markdown title.
+        description: One paragraph on what was run.
+        settings: One paragraph of settings (seeds, budgets, evaluation).
+        command: The command line, for the record.
+        workers: Worker processes used.
+        wall_time_s: This invocation's wall time.
+        curve_episodes: Held-out episodes per learning-curve point.
+        left_out: Jobs of the experiment the report does not hold, to be named.
+        row_title: The heading of the tables' first column (what a row is).
     """
-    data = np.array([v for v in values if not math.isnan(v)], dtype=float)
-    if data.size == 0:
-        return math.nan, math.nan
-    if data.size == 1:
-        return float(data[0]), math.nan
-    half = t_quantile_975(data.size - 1) * float(data.std(ddof=1)) / math.sqrt(data.size)
-    return float(data.mean()), half
 
-
-def steps_to_threshold(curve: Sequence[dict[str, float]], threshold: float) -> int | None:
-    """Env steps of the first curve point with ``success_rate >= threshold`` (None if none)."""
-    for row in curve:
-        if row["success_rate"] >= threshold:
-            return int(row["env_steps"])
-    return None
-
-
-def read_csv(path: Path) -> list[dict[str, str]]:
-    """Rows of a CSV file."""
-    with path.open() as stream:
-        return list(csv.DictReader(stream))
+    title: str
+    description: str
+    settings: str
+    command: str | None = None
+    workers: int = 1
+    wall_time_s: float = math.nan
+    curve_episodes: int = 0
+    left_out: tuple[str, ...] = ()
+    row_title: str = "Agent"
 
 
 @dataclass
-class _AgentRows:
+class Run:
+    """One finished or failed job, as the report sees it."""
+
+    job: Job
+    record: dict[str, Any]
+    episodes: list[dict[str, Any]] = field(default_factory=list)
+    curve: list[dict[str, float]] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        """Whether the job finished."""
+        return self.record["status"] == "ok"
+
+    @property
+    def evaluation(self) -> dict[str, float]:
+        """Its final evaluation summary."""
+        return dict(self.record["evaluation"])
+
+    @property
+    def steps_to_90(self) -> int | None:
+        """Env steps of its first learning-curve point at >= 90 % (None if none)."""
+        steps = [row["env_steps"] for row in self.curve]
+        rates = [row["success_rate"] for row in self.curve]
+        return steps_to_threshold(steps, rates, SUCCESS_THRESHOLD)
+
+
+@dataclass
+class GroupSummary:
+    """The figures of one row (agent, variant or mode) over its runs."""
+
+    group: str
     label: str
-    is_learner: bool
-    runs: list[dict[str, Any]]
+    runs: list[Run]
     failed: int
-    curves: dict[int, list[dict[str, float]]]
-    commands: list[float]
+    success: Interval
+    commands: Interval
+    returns: Interval
+    successful_episodes: int
+    sd_commands: float
+    learner: bool
+
+    @property
+    def ok_runs(self) -> list[Run]:
+        """The finished runs."""
+        return [run for run in self.runs if run.ok]
+
+    def success_range(self) -> tuple[float, float]:
+        """Lowest and highest final success rate of a run (NaN if none)."""
+        rates = [run.evaluation["success_rate"] for run in self.ok_runs]
+        return (min(rates), max(rates)) if rates else (math.nan, math.nan)
+
+    def reached_90(self) -> list[int]:
+        """Env steps to the first >= 90 % point of the runs that got there."""
+        return [s for run in self.ok_runs if (s := run.steps_to_90) is not None]
+
+    def ending_90(self) -> int:
+        """Runs whose final evaluation is at >= 90 % success."""
+        return sum(run.evaluation["success_rate"] >= SUCCESS_THRESHOLD for run in self.ok_runs)
+
+    def mean_of(self, key: str) -> float:
+        """Mean over finished runs of a record entry (NaN if none)."""
+        values = [float(run.record[key]) for run in self.ok_runs]
+        return float(np.mean(values)) if values else math.nan
 
 
-def _fmt(value: float, digits: int = 1, percent: bool = False) -> str:
-    if value is None or (isinstance(value, float) and math.isnan(value)):
+def _load_run(output_dir: Path, job: Job, record: dict[str, Any]) -> Run:
+    run = Run(job, record)
+    if not run.ok:
+        return run
+    folder = job_dir(output_dir, job)
+    run.episodes = [{"agent": job.group, "run_seed": job.seed, **row}
+                    for row in read_csv_rows(folder / EPISODES_FILE)]  # fmt: skip
+    if record.get("learning_curve"):
+        run.curve = [{k: float(v) if v != "" else math.nan for k, v in row.items()}
+                     for row in read_csv_rows(folder / record["learning_curve"])]  # fmt: skip
+    return run
+
+
+def aggregate(
+    output_dir: Path, jobs: Sequence[Job], records: Sequence[dict[str, Any]]
+) -> list[GroupSummary]:
+    """The per-row figures of an experiment (module docstring), in the jobs' row order."""
+    runs: dict[str, list[Run]] = {}
+    for job, record in zip(jobs, records, strict=True):
+        runs.setdefault(job.group, []).append(_load_run(Path(output_dir), job, record))
+    summaries = []
+    for group, members in runs.items():
+        ok = [run for run in members if run.ok]
+        episodes = [e for run in ok for e in run.episodes]
+        successes = [e for e in episodes if e["success"] == "True"]
+        commands = [float(e["commands_to_ball"]) for e in successes]
+        summaries.append(
+            GroupSummary(
+                group=group,
+                label=members[0].job.label,
+                runs=members,
+                failed=len(members) - len(ok),
+                success=wilson_interval(len(successes), len(episodes)),
+                commands=t_interval(
+                    [run.evaluation["mean_commands_to_ball"] for run in ok], *COMMANDS_BOUNDS
+                ),
+                returns=t_interval([run.evaluation["mean_return"] for run in ok], *RETURN_BOUNDS),
+                successful_episodes=len(successes),
+                sd_commands=float(np.std(commands)) if commands else math.nan,
+                learner=any(run.curve for run in ok),
+            )
+        )
+    return summaries
+
+
+# --- formatting -----------------------------------------------------------------------
+
+
+def _fmt(value: float | None, digits: int = 1, percent: bool = False) -> str:
+    if value is None or math.isnan(value):
         return "n/a"
     return f"{100 * value:.{digits}f} %" if percent else f"{value:.{digits}f}"
 
 
-def _pm(mean: float, half: float, digits: int = 1, percent: bool = False) -> str:
-    text = _fmt(mean, digits, percent)
-    if text != "n/a" and not math.isnan(half):
-        text += " ± " + _fmt(half, digits, percent)
-    return text
+def _ci(interval: Interval, digits: int = 1, percent: bool = False) -> str:
+    """``value (low–high)``; the value alone when no interval exists (one run)."""
+    text = _fmt(interval.value, digits, percent)
+    if text == "n/a" or not interval.has_interval:
+        return text
+    scale = 100.0 if percent else 1.0
+    return f"{text} ({scale * interval.low:.{digits}f}–{scale * interval.high:.{digits}f})"
+
+
+def _commands_cell(value: str, success_rate: float, successful_episodes: int) -> str:
+    if value == "n/a":
+        return "n/a (no successful episode)"
+    if success_rate < LOW_SUCCESS:
+        plural = "s" if successful_episodes != 1 else ""
+        return f"{value} (only {successful_episodes} successful episode{plural})"
+    return value
+
+
+def _range_cell(low: float, high: float) -> str:
+    if low == high:
+        return _fmt(low, 0, True)
+    return f"{_fmt(low, 0, True)}–{_fmt(high, 0, True)}"
+
+
+def _first_90_cell(summary: GroupSummary) -> str:
+    if not summary.learner:
+        return "not trained"
+    reached = summary.reached_90()
+    runs = len(summary.ok_runs)
+    if not reached:
+        return f"never (0/{runs} runs)"
+    return f"{np.median(reached):.0f} ({len(reached)}/{runs} runs)"
+
+
+def _env_steps_cell(summary: GroupSummary) -> str:
+    return _fmt(summary.mean_of("env_steps"), 0) if summary.learner else "0 (fixed)"
+
+
+def _minutes(seconds: float) -> str:
+    return f"{seconds / 60.0:.1f} min"
+
+
+def _summary_row(s: GroupSummary) -> dict[str, Any]:
+    low, high = s.success_range()
+    reached = s.reached_90()
+    return {
+        "agent": s.group, "label": s.label, "runs": len(s.ok_runs), "failed": s.failed,
+        "episodes": s.success.n, "success_rate": s.success.value,
+        "success_rate_ci95_low": s.success.low, "success_rate_ci95_high": s.success.high,
+        "success_rate_min_run": low, "success_rate_max_run": high,
+        "mean_commands_to_ball": s.commands.value,
+        "mean_commands_to_ball_ci95_low": s.commands.low,
+        "mean_commands_to_ball_ci95_high": s.commands.high,
+        "successful_episodes": s.successful_episodes, "sd_commands_to_ball": s.sd_commands,
+        "mean_return": s.returns.value, "mean_return_ci95_low": s.returns.low,
+        "mean_return_ci95_high": s.returns.high, "env_steps": s.mean_of("env_steps"),
+        "steps_to_90_median": float(np.median(reached)) if reached else math.nan,
+        "runs_reached_90": len(reached) if s.learner else "",
+        "runs_ending_90": s.ending_90(), "wall_time_s": s.mean_of("wall_time_s"),
+    }  # fmt: skip
+
+
+def _run_row(run: Run) -> dict[str, Any]:
+    row: dict[str, Any] = {
+        "agent": run.job.group, "label": run.job.label, "seed": run.job.seed,
+        "status": run.record["status"], "wall_time_s": run.record.get("wall_time_s"),
+        "error": run.record.get("error", ""),
+    }  # fmt: skip
+    if run.ok:
+        e = run.evaluation
+        row.update(
+            success_rate=e["success_rate"], mean_commands_to_ball=e["mean_commands_to_ball"],
+            std_commands_to_ball=e["std_commands_to_ball"],
+            successful_episodes=round(e["success_rate"] * e["episodes"]),
+            mean_return=e["mean_return"], falls=int(e["falls"]),
+            env_steps=run.record["env_steps"], steps_to_90=run.steps_to_90 or "",
+        )  # fmt: skip
+    return row
+
+
+# --- writing --------------------------------------------------------------------------
 
 
 def write_report(
-    output_dir: Path,
-    preset: Preset,
+    output_dir: str | Path,
     jobs: Sequence[Job],
-    results: Sequence[dict[str, Any]],
-    command: str | None = None,
-    elapsed_s: float = math.nan,
-    workers: int = 1,
-) -> dict[str, Any]:
-    """Write the comparison's tables, plots and summary into ``output_dir``.
+    records: Sequence[dict[str, Any]],
+    info: ReportInfo,
+) -> list[GroupSummary]:
+    """Write the experiment's tables, plots and summary into ``output_dir``.
 
     Args:
-        output_dir: The results folder (jobs' folders are under ``runs/``).
-        preset: The comparison's preset.
-        jobs: Its jobs, in table order.
-        results: Their result records (see :func:`baselines.compare.run_job`).
-        command: The command line, for the record.
-        elapsed_s: Wall time of this invocation (excluding reused jobs).
-        workers: Worker processes used.
+        output_dir: The experiment folder (jobs' folders are under ``runs/``).
+        jobs: The jobs to report, in table order.
+        records: Their result records (:func:`baselines.experiment.execute`).
+        info: Title, settings and times.
 
     Returns:
-        The per-agent summary rows, by agent name.
+        The per-row summaries.
     """
-    agents: dict[str, _AgentRows] = {}
-    run_rows: list[dict[str, Any]] = []
-    curve_rows: list[dict[str, Any]] = []
-    episode_rows: list[dict[str, Any]] = []
-    for job, result in zip(jobs, results, strict=True):
-        entry = agents.setdefault(
-            job.agent.name, _AgentRows(job.agent.label, job.agent.is_learner, [], 0, {}, [])
-        )
-        row: dict[str, Any] = {
-            "agent": job.agent.name,
-            "label": job.agent.label,
-            "seed": job.seed,
-            "status": result["status"],
-            "wall_time_s": result.get("wall_time_s"),
-            "error": result.get("error", ""),
-        }
-        if result["status"] != "ok":
-            entry.failed += 1
-            run_rows.append(row)
-            continue
-        summary = result["evaluation"]
-        steps_90 = None
-        if result.get("learning_curve"):
-            curve = [
-                {k: float(v) for k, v in r.items()}
-                for r in read_csv(job.job_dir / result["learning_curve"])
-            ]
-            entry.curves[job.seed] = curve
-            steps_90 = steps_to_threshold(curve, SUCCESS_THRESHOLD)
-            curve_rows += [
-                {
-                    "agent": job.agent.name,
-                    "seed": job.seed,
-                    **{k: r[k] for k in CURVE_FIELDS[2:]},
-                    "env_steps": int(r["env_steps"]),
-                }
-                for r in curve
-            ]
-        episodes = read_csv(job.job_dir / "episodes.csv")
-        episode_rows += [{"agent": job.agent.name, **e} for e in episodes]
-        entry.commands += [float(e["commands_to_ball"]) for e in episodes if e["success"] == "True"]
-        row.update(
-            success_rate=summary["success_rate"],
-            mean_commands_to_ball=summary["mean_commands_to_ball"],
-            std_commands_to_ball=summary["std_commands_to_ball"],
-            mean_return=summary["mean_return"],
-            falls=int(summary["falls"]),
-            env_steps=result["env_steps"],
-            steps_to_90=steps_90 if steps_90 is not None else "",
-        )
-        entry.runs.append(row)
-        run_rows.append(row)
-
-    summaries: dict[str, dict[str, Any]] = {}
-    for name, entry in agents.items():
-        success = mean_ci95([r["success_rate"] for r in entry.runs])
-        commands = mean_ci95([r["mean_commands_to_ball"] for r in entry.runs])
-        returns = mean_ci95([r["mean_return"] for r in entry.runs])
-        reached = [r["steps_to_90"] for r in entry.runs if r["steps_to_90"] != ""]
-        summaries[name] = {
-            "agent": name,
-            "label": entry.label,
-            "runs": len(entry.runs),
-            "failed": entry.failed,
-            "success_rate": success[0],
-            "success_rate_ci95": success[1],
-            "mean_commands_to_ball": commands[0],
-            "mean_commands_to_ball_ci95": commands[1],
-            "sd_commands_to_ball": float(np.std(entry.commands)) if entry.commands else math.nan,
-            "mean_return": returns[0],
-            "mean_return_ci95": returns[1],
-            "env_steps": float(np.mean([r["env_steps"] for r in entry.runs]))
-            if entry.runs
-            else math.nan,
-            "steps_to_90_median": float(np.median(reached)) if reached else math.nan,
-            "runs_reaching_90": f"{len(reached)}/{len(entry.runs)}" if entry.is_learner else "",
-            "wall_time_s": float(np.mean([r["wall_time_s"] for r in entry.runs]))
-            if entry.runs
-            else math.nan,
-        }
-
-    write_csv_atomic(output_dir / "runs.csv", run_rows, RUN_FIELDS)
-    write_csv_atomic(output_dir / "summary.csv", list(summaries.values()), SUMMARY_FIELDS)
-    write_csv_atomic(output_dir / "learning_curves.csv", curve_rows, CURVE_FIELDS)
-    write_csv_atomic(
-        output_dir / "episodes.csv",
-        episode_rows,
-        ("agent", "seed", "success", "commands_to_ball", "length", "episode_return", "fell"),
-    )
-    _plot_learning_curves(output_dir / "learning_curves.png", agents, summaries, preset)
-    _plot_commands(output_dir / "commands_to_ball.png", agents)
-    text = _summary_text(preset, agents, summaries, run_rows)
-    write_text_atomic(output_dir / "summary.txt", text)
-    write_text_atomic(
-        output_dir / "summary.md",
-        _summary_markdown(preset, summaries, run_rows, text, command, elapsed_s, workers),
-    )
+    output = Path(output_dir)
+    summaries = aggregate(output, jobs, records)
+    runs = [run for s in summaries for run in s.runs]
+    write_csv_atomic(output / "runs.csv", [_run_row(r) for r in runs], RUN_FIELDS)
+    write_csv_atomic(output / "summary.csv", [_summary_row(s) for s in summaries], SUMMARY_FIELDS)
+    curve_rows = [
+        {"agent": run.job.group, "seed": run.job.seed,
+         **{k: row[k] for k in CURVE_COLUMNS[3:]}, "env_steps": int(row["env_steps"])}
+        for run in runs for row in run.curve
+    ]  # fmt: skip
+    write_csv_atomic(output / "learning_curves.csv", curve_rows, CURVE_COLUMNS)
+    episodes = [e for run in runs for e in run.episodes]
+    write_csv_atomic(output / "episodes.csv", episodes, EPISODE_COLUMNS)
+    plot_learning_curves(output / "learning_curves.png", summaries, info)
+    plot_commands(output / "commands_to_ball.png", summaries)
+    text = summary_text(summaries, info)
+    write_text_atomic(output / "summary.txt", text)
+    write_text_atomic(output / "summary.md", summary_markdown(summaries, info, text))
     return summaries
 
 
-def _aggregate_curves(
-    curves: dict[int, list[dict[str, float]]], key: str
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Mean, min and max over seeds at the env steps all seeds share."""
-    steps = sorted(set.intersection(*(set(r["env_steps"] for r in c) for c in curves.values())))
-    table = np.array(
-        [[next(r[key] for r in c if r["env_steps"] == s) for s in steps] for c in curves.values()]
-    )
-    return np.array(steps), table.mean(axis=0), table.min(axis=0), table.max(axis=0)
+def plot_learning_curves(path: Path, summaries: Sequence[GroupSummary], info: ReportInfo) -> None:
+    """Success rate and return against env steps: each run thin, the mean bold.
 
+    Runs are put on a common grid by :func:`baselines.stats.curves_on_grid` (a run keeps
+    its last value beyond its last point), so every learner has a mean line over its
+    whole range; fixed controllers are dashed lines at their final figures.
+    """
+    from matplotlib.figure import Figure
 
-def _plot_learning_curves(
-    path: Path, agents: dict[str, _AgentRows], summaries: dict[str, Any], preset: Preset
-) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    figure, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for index, (name, entry) in enumerate(agents.items()):
-        colour = colours[index % len(colours)]
-        for axis, key in zip(axes, ("success_rate", "mean_return"), strict=True):
-            if entry.is_learner and entry.curves:
-                steps, mean, low, high = _aggregate_curves(entry.curves, key)
-                scale = 100.0 if key == "success_rate" else 1.0
-                axis.plot(
-                    steps,
-                    scale * mean,
-                    color=colour,
-                    label=f"{entry.label} (n={len(entry.curves)})",
-                )
-                axis.fill_between(steps, scale * low, scale * high, color=colour, alpha=0.2)
-            elif not entry.is_learner and entry.runs:
-                value = summaries[name][key] * (100.0 if key == "success_rate" else 1.0)
-                axis.axhline(value, color=colour, linestyle="--", label=f"{entry.label} (fixed)")
+    figure = Figure(figsize=(12, 4.6), layout="constrained")
+    axes = figure.subplots(1, 2)
+    for index, s in enumerate(summaries):
+        colour = f"C{index % 10}"
+        for axis, key, scale in ((axes[0], "success_rate", 100.0), (axes[1], "mean_return", 1.0)):
+            runs = [run for run in s.ok_runs if run.curve]
+            if runs:
+                pairs = [([r["env_steps"] for r in run.curve], [r[key] for r in run.curve])
+                         for run in runs]  # fmt: skip
+                for steps, values in pairs:
+                    axis.plot(steps, scale * np.asarray(values), color=colour, alpha=0.25, lw=0.8)
+                grid, table = curves_on_grid(pairs)
+                axis.plot(grid, scale * table.mean(axis=0), color=colour, lw=2,
+                          label=f"{s.label} (mean of {len(runs)})")  # fmt: skip
+            elif s.ok_runs:
+                value = s.success.value if key == "success_rate" else s.returns.value
+                axis.axhline(scale * value, color=colour, ls="--", label=f"{s.label} (fixed)")
+    axes[0].axhline(100 * SUCCESS_THRESHOLD, color="grey", lw=0.5, ls=":")
     axes[0].set_ylabel("held-out success rate (%)")
-    axes[0].axhline(100 * SUCCESS_THRESHOLD, color="grey", linewidth=0.5, linestyle=":")
     axes[1].set_ylabel("held-out mean return")
     for axis in axes:
         axis.set_xlabel("env steps (commands)")
         axis.grid(alpha=0.3)
-    axes[0].legend(fontsize=8, loc="lower right")
+    figure.legend(*axes[0].get_legend_handles_labels(), loc="outside right center", fontsize=8)
     figure.suptitle(
-        f"AiboApproachBall-v0, preset {preset.name}: mean over seeds, band = min..max; "
-        f"{preset.eval_episodes} episodes per point",
+        f"{info.title.replace('`', '')}: thin lines = runs, bold = mean over runs; "
+        f"{info.curve_episodes} held-out episodes per point",
         fontsize=10,
     )
-    figure.tight_layout()
-    _save_figure(figure, path)
-    plt.close(figure)
+    save_figure_atomic(figure, path, dpi=110)
 
 
-def _plot_commands(path: Path, agents: dict[str, _AgentRows]) -> None:
-    import matplotlib
+def plot_commands(path: Path, summaries: Sequence[GroupSummary]) -> None:
+    """Box plots of commands to the ball over all successful final-evaluation episodes."""
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    figure, axis = plt.subplots(figsize=(7, 4))
-    names = list(agents)
-    data = [agents[n].commands if agents[n].commands else [math.nan] for n in names]
-    axis.boxplot(data, showmeans=True)
-    axis.set_xticks(range(1, len(names) + 1), [agents[n].label for n in names])
-    for position, name in enumerate(names, start=1):
-        axis.annotate(
-            f"n={len(agents[name].commands)}",
-            (position, 0),
-            xycoords=("data", "axes fraction"),
-            ha="center",
-            va="bottom",
-            fontsize=8,
-        )
-    axis.set_ylabel("commands to the ball (successful episodes)")
-    axis.set_title("Commands to the ball, all seeds' final evaluations", fontsize=10)
-    axis.grid(alpha=0.3, axis="y")
-    figure.tight_layout()
-    _save_figure(figure, path)
-    plt.close(figure)
-
-
-def _save_figure(figure: Any, path: Path) -> None:
-    temporary = path.with_name(f".{path.stem}.{os.getpid()}.tmp.png")
-    figure.savefig(temporary, dpi=110)
-    os.replace(temporary, path)
+    figure = Figure(figsize=(8, 0.55 * len(summaries) + 1.8), layout="constrained")
+    axis = figure.subplots()
+    data = [
+        [float(e["commands_to_ball"]) for run in s.ok_runs for e in run.episodes
+         if e["success"] == "True"] or [math.nan]
+        for s in summaries
+    ]  # fmt: skip
+    positions = np.arange(len(summaries), 0, -1)  # first row on top
+    axis.boxplot(data, positions=positions, orientation="horizontal", showmeans=True,
+                 meanprops={"marker": "^", "markerfacecolor": "C2", "markeredgecolor": "C2"},
+                 medianprops={"color": "C1"})  # fmt: skip
+    axis.set_yticks(positions, [f"{s.label} (n={s.successful_episodes})" for s in summaries])
+    axis.set_xlabel("commands to the ball (successful episodes of all runs)")
+    axis.set_title("Commands to the ball, final evaluations", fontsize=10)
+    axis.grid(alpha=0.3, axis="x")
+    axis.legend(
+        handles=[
+            Line2D([], [], color="C1", label="median"),
+            Line2D([], [], color="C2", marker="^", ls="none", label="mean"),
+        ],
+        loc="lower right",
+        fontsize=8,
+    )
+    save_figure_atomic(figure, path, dpi=110)
 
 
-def _summary_text(
-    preset: Preset,
-    agents: dict[str, _AgentRows],
-    summaries: dict[str, Any],
-    run_rows: list[dict[str, Any]],
-) -> str:
-    lines = [f"Preset {preset.name}: {preset.description}."]
-    for name, s in summaries.items():
-        if not agents[name].runs:
-            lines.append(f"- {s['label']}: no finished run ({s['failed']} failed).")
+def summary_text(summaries: Sequence[GroupSummary], info: ReportInfo) -> str:
+    """One line per row (what ``summary.txt`` holds)."""
+    lines = [info.description]
+    for s in summaries:
+        if not s.ok_runs:
+            lines.append(f"- {s.label}: no finished run ({s.failed} failed).")
             continue
+        commands = _commands_cell(_ci(s.commands), s.success.value, s.successful_episodes)
         text = (
-            f"- {s['label']}: success {_pm(s['success_rate'], s['success_rate_ci95'], 1, True)}"
-            f" over {s['runs']} run(s), "
-            f"{_pm(s['mean_commands_to_ball'], s['mean_commands_to_ball_ci95'])} commands to the"
-            f" ball, return {_pm(s['mean_return'], s['mean_return_ci95'], 2)}"
+            f"- {s.label}: success {_ci(s.success, 1, True)} over {len(s.ok_runs)} run(s), "
+            f"commands to the ball {commands}, return {_ci(s.returns, 2)}; "
+            f"{s.ending_90()}/{len(s.ok_runs)} runs end at >= 90 %"
         )
-        if agents[name].is_learner:
-            text += (
-                f"; {s['env_steps']:.0f} env steps; reached {100 * SUCCESS_THRESHOLD:.0f} %"
-                f" held-out success in {s['runs_reaching_90']} runs"
-            )
-            if not math.isnan(s["steps_to_90_median"]):
-                text += f" (median {s['steps_to_90_median']:.0f} env steps)"
-        if s["failed"]:
-            text += f"; {s['failed']} run(s) FAILED"
+        if s.learner:
+            text += f"; {_env_steps_cell(s)} env steps; first >= 90 %: {_first_90_cell(s)}"
+        if s.failed:
+            text += f"; {s.failed} run(s) FAILED"
         lines.append(text + ".")
-    failed = [r for r in run_rows if r["status"] != "ok"]
-    for row in failed:
-        lines.append(f"FAILED: {row['agent']} seed {row['seed']}: {row['error']}")
+    for run in (r for s in summaries for r in s.runs if not r.ok):
+        lines.append(f"FAILED: {run.job.title}: {run.record['error']}")
+    if info.left_out:
+        lines.append("Not in this report (not finished here): " + ", ".join(info.left_out) + ".")
     return "\n".join(lines) + "\n"
 
 
-def _summary_markdown(
-    preset: Preset,
-    summaries: dict[str, Any],
-    run_rows: list[dict[str, Any]],
-    text: str,
-    command: str | None,
-    elapsed_s: float,
-    workers: int,
-) -> str:
+def summary_markdown(summaries: Sequence[GroupSummary], info: ReportInfo, text: str) -> str:
+    """The whole ``summary.md``."""
+    runs = [run for s in summaries for run in s.runs]
+    compute = sum(float(r.record.get("wall_time_s") or 0.0) for r in runs)
     out = io.StringIO()
-    out.write(f"# Agent comparison on AiboApproachBall-v0 (preset `{preset.name}`)\n\n")
-    if command:
-        out.write(f"Command: `{command}`\n\n")
+    out.write(f"# {info.title}\n\n")
+    if info.command:
+        out.write(f"Command: `{info.command}`\n\n")
     out.write(
         f"Written {time.strftime('%Y-%m-%d %H:%M %Z')} on {platform.node() or 'unknown'} "
-        f"({os.cpu_count()} CPUs, {platform.platform()}), {workers} worker(s); "
-        f"this invocation took {_fmt(elapsed_s / 60.0)} min.\n\n"
+        f"({os.cpu_count()} CPUs, {platform.platform()}). **Compute time**: the jobs' own "
+        f"run times sum to {_minutes(compute)} (including jobs finished by earlier "
+        f"invocations and reused). **Wall time of this invocation**: "
+        f"{_minutes(info.wall_time_s)} with {info.workers} worker(s).\n\n"
     )
+    out.write(info.settings + "\n\n")
+    if info.left_out:
+        out.write("**Not in this report** (not finished in this folder with the current "
+                  "settings and code): " + ", ".join(info.left_out) + ".\n\n")  # fmt: skip
     out.write(
-        f"Seeds {list(preset.seeds)}; budgets {preset.budgets or 'agent defaults'} env steps; "
-        f"learning-curve evaluation every {preset.eval_freq} env steps on "
-        f"{preset.eval_episodes} held-out episodes; final evaluation on "
-        f"{preset.final_eval_episodes} held-out episodes (seeds from EVAL_SEED_BASE).\n\n"
+        f"| {info.row_title} | Runs | Success rate (95 % CI) | Success per run (min–max) "
+        "| Commands to ball (95 % CI) | SD commands | Mean return (95 % CI) | Env steps "
+        "| First ≥ 90 % at, env steps (median) | Runs ending ≥ 90 % | Compute / run |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
-    out.write(
-        "| Agent | Runs | Success rate | Commands to ball | SD commands | Mean return |"
-        " Env steps | Steps to 90 % (median) | Runs reaching 90 % | Wall time / run |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n"
-    )
-    for s in summaries.values():
-        runs = f"{s['runs']}" + (f" (+{s['failed']} failed)" if s["failed"] else "")
+    for s in summaries:
+        count = f"{len(s.ok_runs)}" + (f" (+{s.failed} failed)" if s.failed else "")
+        if not s.ok_runs:
+            out.write(f"| {s.label} | {count} | no finished run |" + " — |" * 8 + "\n")
+            continue
+        low, high = s.success_range()
+        commands = _commands_cell(_ci(s.commands), s.success.value, s.successful_episodes)
         out.write(
-            f"| {s['label']} | {runs} "
-            f"| {_pm(s['success_rate'], s['success_rate_ci95'], 1, True)} "
-            f"| {_pm(s['mean_commands_to_ball'], s['mean_commands_to_ball_ci95'])} "
-            f"| {_fmt(s['sd_commands_to_ball'])} "
-            f"| {_pm(s['mean_return'], s['mean_return_ci95'], 2)} "
-            f"| {_fmt(s['env_steps'], 0)} | {_fmt(s['steps_to_90_median'], 0)} "
-            f"| {s['runs_reaching_90']} | {_fmt(s['wall_time_s'], 0)} s |\n"
+            f"| {s.label} | {count} | {_ci(s.success, 1, True)} "
+            f"| {_range_cell(low, high)} | {commands} "
+            f"| {_fmt(s.sd_commands)} | {_ci(s.returns, 2)} | {_env_steps_cell(s)} "
+            f"| {_first_90_cell(s)} | {s.ending_90()}/{len(s.ok_runs)} "
+            f"| {_fmt(s.mean_of('wall_time_s'), 0)} s |\n"
         )
     out.write(
-        "\n± is a 95 % confidence interval over seeds (Student t); success rate, commands"
-        " and return are per-seed means of the final evaluation; SD commands is over all"
-        " successful episodes of all seeds; steps to 90 % is the first learning-curve"
-        " evaluation with at least 90 % success.\n\n"
+        "\nSuccess rate: all final-evaluation episodes of the row pooled, with the Wilson "
+        "95 % interval (episode-to-episode uncertainty; the range over runs beside it shows "
+        "how much runs differ). Commands to ball and mean return: mean over runs of each "
+        "run's final evaluation, with a Student t 95 % interval over runs clipped to the "
+        "possible range (commands 1–200, return >= 0); no interval for a single run. SD "
+        "commands: over all successful episodes. First ≥ 90 %: the first learning-curve "
+        "evaluation of a run with at least 90 % success, median over the runs that got "
+        "there. Runs ending ≥ 90 %: runs whose final evaluation is at least 90 %. "
+        "Compute / run: a job's own wall time.\n\n"
     )
     out.write("![learning curves](learning_curves.png)\n\n![commands](commands_to_ball.png)\n\n")
     out.write(
-        "## Per run\n\n| Agent | Seed | Status | Success | Commands | Return |"
-        " Env steps | Steps to 90 % | Wall time |\n|---|---|---|---|---|---|---|---|---|\n"
+        f"## Per run\n\n| {info.row_title} | Seed | Status | Success | Commands | Return | Env steps "
+        "| First ≥ 90 % at | Compute |\n|---|---|---|---|---|---|---|---|---|\n"
     )
-    for row in run_rows:
-        if row["status"] != "ok":
-            out.write(f"| {row['label']} | {row['seed']} | FAILED: {row['error']} | | | | | | |\n")
+    for run in runs:
+        if not run.ok:
+            out.write(f"| {run.job.label} | {run.job.seed} | FAILED: {run.record['error']} "
+                      "|" + " — |" * 6 + "\n")  # fmt: skip
             continue
+        e = run.evaluation
+        successes = round(e["success_rate"] * e["episodes"])
+        commands = _commands_cell(_fmt(e["mean_commands_to_ball"]), e["success_rate"], successes)
+        first = run.steps_to_90
+        first_text = str(first) if first is not None else ("never" if run.curve else "not trained")
         out.write(
-            f"| {row['label']} | {row['seed']} | ok | {_fmt(row['success_rate'], 0, True)} "
-            f"| {_fmt(row['mean_commands_to_ball'])} | {_fmt(row['mean_return'], 2)} "
-            f"| {row['env_steps']} | {row['steps_to_90'] or '-'} | {row['wall_time_s']:.0f} s |\n"
+            f"| {run.job.label} | {run.job.seed} | ok | {_fmt(e['success_rate'], 0, True)} "
+            f"| {commands} | {_fmt(e['mean_return'], 2)} | {run.record['env_steps']} "
+            f"| {first_text} | {run.record['wall_time_s']:.0f} s |\n"
         )
     out.write("\n## Summary\n\n" + text)
     return out.getvalue()

@@ -1,4 +1,4 @@
-"""Train one Stable-Baselines3 agent (DQN or PPO) on ``AiboApproachBall-v0``.
+"""Train one Stable-Baselines3 agent (an algorithm of ``baselines.algos.ALGOS``) on ``AiboApproachBall-v0``.
 
 Usage::
 
@@ -23,57 +23,36 @@ below ``EVAL_SEED_BASE``. Same seed, same arguments: same run (single-threaded C
 
 from __future__ import annotations
 
-import argparse
-import ast
-import csv
-import inspect
-import io
 import json
-import os
 import random
 import sys
 import time
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, fields
-from importlib import import_module, resources
+from dataclasses import asdict, dataclass
+from importlib import import_module
 from importlib.util import find_spec
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
-import yaml
-from stable_baselines3 import DQN, PPO
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 
-import envs
+from baselines.agents import CURVE_FIELDS, CURVE_FILE, check_training_seed
+from baselines.algos import ALGOS, algo_class
+from baselines.cli import fail, parse
+from baselines.hyperparams import ZOO_KEYS, load_hyperparams
 from baselines.wrappers import scale_observation
-from envs.evaluation import EVAL_SEED_BASE, EvaluationResult, Policy, evaluate_policy
-from fuzzy_agent.io import write_text_atomic
+from envs.evaluation import EvaluationResult, Policy, evaluate_policy
+from envs.files import atomic_path, write_csv_atomic, write_text_atomic
+from envs.spec import ENV_ID
 
-ALGOS: dict[str, type[BaseAlgorithm]] = {"dqn": DQN, "ppo": PPO}
-"""The SB3 algorithms this script trains, by command-line name."""
-CURVE_FIELDS: tuple[str, ...] = (
-    "env_steps",
-    "wall_time_s",
-    "episodes",
-    "success_rate",
-    "mean_commands_to_ball",
-    "std_commands_to_ball",
-    "mean_return",
-    "falls",
-)
-"""Columns of ``learning_curve.csv`` (one row per held-out evaluation)."""
 MONITOR_INFO_KEYWORDS: tuple[str, ...] = ("is_success", "commands_to_success")
 """``info`` entries the Monitor logs at the end of every training episode."""
 MODEL_FILE = "model.zip"
-CURVE_FILE = "learning_curve.csv"
 RUN_FILE = "run.json"
-# Keys of the RL Zoo format that are not algorithm constructor arguments.
-_ZOO_KEYS = ("n_timesteps", "policy", "n_envs", "env_wrapper", "monitor_kwargs", "env_kwargs")
-_UNSUPPORTED_ZOO_KEYS = ("normalize", "frame_stack", "vec_env_wrapper", "callback")
 
 
 @dataclass(frozen=True)
@@ -81,14 +60,14 @@ class Args:
     """Arguments of one training run (also the command-line options)."""
 
     algo: str = "ppo"
-    """SB3 algorithm: ``dqn`` or ``ppo``."""
+    """SB3 algorithm, a name of ``baselines.algos.ALGOS`` (dqn, ppo, a2c, qrdqn)."""
     timesteps: int | None = None
     """Training budget in env steps (commands); default: ``n_timesteps`` of the config."""
     seed: int = 0
     """Seed of Python, NumPy, PyTorch, the policy and the training envs (``seed + i``)."""
     output_dir: str = "runs"
     """Folder under which the run folder ``{env}__{algo}__{seed}`` is created."""
-    env_id: str = envs.ENV_ID
+    env_id: str = ENV_ID
     """Gymnasium env id (the key looked up in the hyperparameter file)."""
     conf_file: str | None = None
     """RL Zoo style YAML keyed by env id; default: ``baselines/{algo}.yml``."""
@@ -133,58 +112,6 @@ def run_name(env_id: str, algo: str, seed: int) -> str:
     return f"{env_id}__{algo}__{seed}"
 
 
-def default_conf_file(algo: str) -> Path:
-    """The shipped RL Zoo style hyperparameter file of ``algo``."""
-    return Path(str(resources.files("baselines").joinpath(f"{algo}.yml")))
-
-
-def load_hyperparams(algo: str, env_id: str, conf_file: str | Path | None = None) -> dict[str, Any]:
-    """Read the hyperparameters of ``algo`` on ``env_id`` from an RL Zoo style YAML file.
-
-    Args:
-        algo: ``dqn`` or ``ppo``.
-        env_id: The top-level key to read.
-        conf_file: The YAML file (default: :func:`default_conf_file`).
-
-    Returns:
-        The entry of ``env_id``, with a ``monitor_kwargs`` literal string parsed.
-
-    Raises:
-        FileNotFoundError: If the file does not exist.
-        KeyError: If it has no entry for ``env_id``.
-        ValueError: If the entry is not a mapping or uses RL Zoo keys this script does not
-            support.
-    """
-    path = Path(conf_file) if conf_file is not None else default_conf_file(algo)
-    if not path.is_file():
-        raise FileNotFoundError(f"hyperparameter file not found: {path}")
-    with path.open() as stream:
-        content = yaml.safe_load(stream) or {}
-    if env_id not in content:
-        raise KeyError(f"no hyperparameters for {env_id!r} in {path} (keys: {sorted(content)})")
-    entry = content[env_id]
-    if not isinstance(entry, dict):
-        raise ValueError(f"hyperparameters of {env_id!r} in {path} must be a mapping")
-    unsupported = sorted(key for key in _UNSUPPORTED_ZOO_KEYS if key in entry)
-    if unsupported:
-        raise ValueError(f"{path}: RL Zoo keys {unsupported} are not supported by baselines.train")
-    if isinstance(entry.get("policy_kwargs"), str):
-        raise ValueError(f"{path}: write policy_kwargs as a YAML mapping, not a Python string")
-    entry = dict(entry)
-    monitor_kwargs = entry.get("monitor_kwargs")
-    if isinstance(monitor_kwargs, str):
-        # The RL Zoo eval()s this string; accept only a plain literal here.
-        try:
-            monitor_kwargs = ast.literal_eval(monitor_kwargs)
-        except (ValueError, SyntaxError) as error:
-            raise ValueError(f"{path}: monitor_kwargs must be a Python dict literal") from error
-    if monitor_kwargs is not None and not isinstance(monitor_kwargs, dict):
-        raise ValueError(f"{path}: monitor_kwargs must be a mapping, got {monitor_kwargs!r}")
-    if monitor_kwargs is not None:
-        entry["monitor_kwargs"] = monitor_kwargs
-    return entry
-
-
 def _import_object(dotted: str) -> Any:
     module, _, name = dotted.rpartition(".")
     return getattr(import_module(module), name)
@@ -204,17 +131,8 @@ def load_policy(run_dir: str | Path) -> Policy:
     """Load the trained policy of a finished run folder (see :func:`make_policy`)."""
     run_dir = Path(run_dir)
     info = json.loads((run_dir / RUN_FILE).read_text())
-    model = ALGOS[info["args"]["algo"]].load(run_dir / MODEL_FILE, device="cpu")
+    model = algo_class(info["args"]["algo"]).load(run_dir / MODEL_FILE, device="cpu")
     return make_policy(model)
-
-
-def write_csv_atomic(path: Path, rows: Sequence[dict[str, Any]], columns: Sequence[str]) -> None:
-    """Write ``rows`` as a CSV with a header ``columns``, atomically."""
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=list(columns), lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(rows)
-    write_text_atomic(path, buffer.getvalue())
 
 
 class HeldOutEvalCallback(BaseCallback):
@@ -314,11 +232,7 @@ def validate_args(args: Args) -> None:
         raise ValueError(f"unknown algo {args.algo!r}; choose from {sorted(ALGOS)}")
     if args.timesteps is not None and args.timesteps < 1:
         raise ValueError(f"timesteps must be a positive number of env steps, got {args.timesteps}")
-    if not 0 <= args.seed < EVAL_SEED_BASE - 1000:
-        raise ValueError(
-            f"seed must be in [0, {EVAL_SEED_BASE - 1000}) so training envs never use the "
-            f"held-out evaluation seeds (>= {EVAL_SEED_BASE}), got {args.seed}"
-        )
+    check_training_seed(args.seed)
     if args.eval_episodes < 1:
         raise ValueError(f"eval_episodes must be >= 1, got {args.eval_episodes}")
     if args.final_eval_episodes < 0:
@@ -345,7 +259,7 @@ def train(args: Args) -> TrainResult:
     """
     validate_args(args)
     hyperparams = load_hyperparams(args.algo, args.env_id, args.conf_file)
-    algo_kwargs = {key: value for key, value in hyperparams.items() if key not in _ZOO_KEYS}
+    algo_kwargs = {key: value for key, value in hyperparams.items() if key not in ZOO_KEYS}
     if isinstance(algo_kwargs.get("train_freq"), list):
         algo_kwargs["train_freq"] = tuple(algo_kwargs["train_freq"])
     total_timesteps = int(args.timesteps or hyperparams["n_timesteps"])
@@ -379,7 +293,7 @@ def train(args: Args) -> TrainResult:
         monitor_dir=str(run_dir / "monitor"),
         monitor_kwargs=monitor_kwargs,
     )
-    model = ALGOS[args.algo](
+    model = algo_class(args.algo)(
         hyperparams.get("policy", "MlpPolicy"),
         vec_env,
         seed=args.seed,
@@ -399,9 +313,8 @@ def train(args: Args) -> TrainResult:
     model.learn(total_timesteps=total_timesteps, callback=callback, tb_log_name=name)
     vec_env.close()
 
-    partial = run_dir / f".model.{os.getpid()}.partial.zip"
-    model.save(partial)
-    os.replace(partial, run_dir / MODEL_FILE)
+    with atomic_path(run_dir / MODEL_FILE) as temporary:
+        model.save(temporary)
 
     final: dict[str, float] | None = None
     if args.final_eval_episodes > 0:
@@ -435,59 +348,16 @@ def train(args: Args) -> TrainResult:
     )
 
 
-def _field_docs(cls: type) -> dict[str, str]:
-    """The docstrings written under the fields of a dataclass (for ``--help``)."""
-    tree = ast.parse(inspect.getsource(cls))
-    body = tree.body[0].body if isinstance(tree.body[0], ast.ClassDef) else []
-    docs: dict[str, str] = {}
-    for statement, following in zip(body, body[1:], strict=False):
-        if (
-            isinstance(statement, ast.AnnAssign)
-            and isinstance(statement.target, ast.Name)
-            and isinstance(following, ast.Expr)
-            and isinstance(following.value, ast.Constant)
-            and isinstance(following.value.value, str)
-        ):
-            docs[statement.target.id] = following.value.value.replace("``", "'")
-    return docs
-
-
-def build_parser() -> argparse.ArgumentParser:
-    """The command-line parser: one option per :class:`Args` field."""
-    parser = argparse.ArgumentParser(
-        prog="python -m baselines.train",
-        description="Train DQN or PPO on AiboApproachBall-v0 with held-out evaluation.",
-    )
-    docs = _field_docs(Args)
-    defaults = Args()
-    for item in fields(Args):
-        option = "--" + item.name.replace("_", "-")
-        default = getattr(defaults, item.name)
-        help_text = f"{docs.get(item.name, '')} (default: {default})"
-        if item.name == "algo":
-            parser.add_argument(option, choices=sorted(ALGOS), default=default, help=help_text)
-        elif item.name == "tensorboard":
-            parser.add_argument(
-                option, action=argparse.BooleanOptionalAction, default=default, help=help_text
-            )
-        elif item.name in ("timesteps", "seed", "eval_freq", "eval_episodes",
-                           "final_eval_episodes", "verbose"):  # fmt: skip
-            parser.add_argument(option, type=int, default=default, help=help_text)
-        else:
-            parser.add_argument(option, type=str, default=default, help=help_text)
-    return parser
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry point; returns the exit status."""
-    parser = build_parser()
-    namespace = parser.parse_args(argv)
-    args = Args(**vars(namespace))
+    prog = "python -m baselines.train"
+    args = parse(Args, argv, prog, f"Train one SB3 agent ({', '.join(ALGOS)}) on {ENV_ID} "
+                 "with held-out evaluation.")  # fmt: skip
     try:
         validate_args(args)
         load_hyperparams(args.algo, args.env_id, args.conf_file)
     except (ValueError, KeyError, FileNotFoundError) as error:
-        parser.error(str(error).strip("'\""))
+        fail(prog, str(error).strip("'\""))
     train(args)
     return 0
 

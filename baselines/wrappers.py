@@ -1,13 +1,18 @@
 r"""The fixed observation scaling of the deep-RL baselines.
 
-The env observes ``[theta, d]``: the head pan angle in rad on ``[-1.6, 1.6]`` and the
-ball's size in pixels on ``[0, 5280]``, a very skewed axis (about 7 px at 2-3 m, 2000 px at
-the ball). Networks see instead
+The env observes ``[theta, d]``: the head pan angle in rad on
+``[-PAN_LIMIT, PAN_LIMIT]`` and the ball's size in pixels on ``[0, P]`` (``P`` the camera's
+pixel count, :data:`envs.spec.CAMERA_PIXELS` for the shipped model), a very skewed axis
+(about 7 px at 2-3 m, 2000 px at the ball). Networks see instead
 
 .. math::
 
-    \left[\frac{\theta}{1.6},\ \frac{\log(1 + d)}{\log(1 + 5280)}\right]
-    \in [-1, 1] \times [0, 1].
+    \left[\frac{\theta}{\theta_{\max}},\ \frac{\log(1 + d)}{\log(1 + P)}\right]
+    \in [-1, 1] \times [0, 1],
+
+where :math:`\theta_{\max}` and :math:`P` are the upper bounds of the env's observation
+space (:class:`ScaleObservation` reads them from the wrapped env, so a scene with another
+camera resolution scales right).
 
 A fixed transform was chosen over ``VecNormalize``: a feasibility study found both kept
 PPO stable (raw observations did not), and a fixed one has no running statistics to save,
@@ -16,7 +21,6 @@ load or freeze, so a saved model alone is the policy and its evaluation is deter
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import gymnasium as gym
@@ -24,34 +28,41 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import ArrayLike, NDArray
 
-PAN_LIMIT = 1.6
-"""Largest head pan angle (rad) the env reports."""
-IMAGE_PIXELS = 88 * 60
-"""Pixels of the robot's camera image: the largest ball size."""
-_LOG_PIXELS = math.log1p(IMAGE_PIXELS)
+from envs.spec import OBSERVATION_NAMES, observation_high
+
+_N_INPUTS = len(OBSERVATION_NAMES)
 
 
-def scale_observation(observation: ArrayLike) -> NDArray[np.float32]:
-    """Scale raw ``[theta, d]`` observations to ``[theta / 1.6, log1p(d) / log1p(5280)]``.
+def scale_observation(observation: ArrayLike, high: ArrayLike | None = None) -> NDArray[np.float32]:
+    """Scale raw ``[theta, d]`` observations to ``[theta / theta_max, log1p(d) / log1p(P)]``.
 
     Args:
         observation: One observation of shape ``(2,)`` or a batch of shape ``(n, 2)``.
+        high: The observation space's upper bounds ``[theta_max, P]`` (default:
+            :func:`envs.spec.observation_high`, the shipped model's).
 
     Returns:
         The scaled observation(s), float32, same shape, clipped to the scaled bounds.
+
+    Raises:
+        ValueError: If the last axis is not of size 2, or a bound is not positive.
     """
     raw = np.asarray(observation, dtype=np.float64)
-    if raw.shape[-1:] != (2,):
+    if raw.shape[-1:] != (_N_INPUTS,):
         raise ValueError(f"expected observations [theta, d] of shape (..., 2), got {raw.shape}")
-    theta = np.clip(raw[..., 0] / PAN_LIMIT, -1.0, 1.0)
-    size = np.clip(np.log1p(np.maximum(raw[..., 1], 0.0)) / _LOG_PIXELS, 0.0, 1.0)
+    pan_limit, pixels = np.asarray(observation_high() if high is None else high, dtype=np.float64)
+    if not (pan_limit > 0 and pixels > 0):
+        raise ValueError(f"observation bounds must be positive, got {[pan_limit, pixels]}")
+    theta = np.clip(raw[..., 0] / pan_limit, -1.0, 1.0)
+    size = np.clip(np.log1p(np.maximum(raw[..., 1], 0.0)) / np.log1p(pixels), 0.0, 1.0)
     return np.stack([theta, size], axis=-1).astype(np.float32)
 
 
 class ScaleObservation(gym.ObservationWrapper[NDArray[np.float32], Any, NDArray[np.float32]]):
     """Apply :func:`scale_observation` to every observation of an ``AiboApproachBall`` env.
 
-    The observation space becomes ``Box([-1, 0], [1, 1], float32)``. Used by
+    The scale comes from the wrapped env's observation space (its upper bounds), and the
+    observation space becomes ``Box([-1, 0], [1, 1], float32)``. Used by
     :mod:`baselines.train` and, through ``env_wrapper`` in the hyperparameter files, by the
     RL Zoo.
     """
@@ -60,12 +71,18 @@ class ScaleObservation(gym.ObservationWrapper[NDArray[np.float32], Any, NDArray[
         """Wrap ``env``.
 
         Args:
-            env: An env with the ``[theta, d]`` observation of ``AiboApproachBall-v0``.
+            env: An env with the ``[theta, d]`` ``Box`` observation of
+                ``AiboApproachBall-v0``.
+
+        Raises:
+            ValueError: If the observation space is not a ``(2,)`` box.
         """
         super().__init__(env)
-        shape = getattr(env.observation_space, "shape", None)
-        if shape != (2,):
-            raise ValueError(f"expected a (2,) observation space, got {env.observation_space}")
+        space = env.observation_space
+        if not isinstance(space, spaces.Box) or space.shape != (_N_INPUTS,):
+            raise ValueError(f"expected a (2,) Box observation space, got {space}")
+        self.high = np.asarray(space.high, dtype=np.float64)
+        """The raw observation space's upper bounds ``[theta_max, P]`` used for scaling."""
         self.observation_space = spaces.Box(
             low=np.array([-1.0, 0.0], dtype=np.float32),
             high=np.array([1.0, 1.0], dtype=np.float32),
@@ -74,4 +91,4 @@ class ScaleObservation(gym.ObservationWrapper[NDArray[np.float32], Any, NDArray[
 
     def observation(self, observation: NDArray[np.float32]) -> NDArray[np.float32]:
         """Scale one observation."""
-        return scale_observation(observation)
+        return scale_observation(observation, self.high)

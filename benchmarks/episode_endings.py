@@ -1,104 +1,134 @@
 """PPO on each ``episode_ending`` mode of AiboApproachBall-v0, evaluated on one protocol.
 
 Trains PPO (the shipped hyperparameters, ``baselines/ppo.yml``) with the env's
-``episode_ending`` set to "absorbing", "terminate" and "continue", several seeds each, and
-evaluates every final policy on the shared held-out protocol (``envs.evaluation``: 100
-episodes; success = the ball filled ``goal_ball_pixels``). Writes a Markdown table::
+``episode_ending`` set to each of :data:`envs.spec.EPISODE_ENDINGS`, several seeds each,
+and evaluates every final policy on the shared held-out protocol (``envs.evaluation``:
+100 episodes of the default env; success = the ball filled ``goal_ball_pixels``). Every
+(mode, seed) is a job of :mod:`baselines.experiment` (finished jobs are skipped, a changed
+config or code reruns) and the report is :mod:`baselines.report`'s, one row per mode::
 
     python benchmarks/episode_endings.py --timesteps 30000 --seeds 0 1 2 --output-dir runs/endings
 
-The table lands in ``{output-dir}/episode_endings.md`` (copied to docs/episode_endings.md).
+The table lands in ``{output-dir}/summary.md`` (summarised in docs/episode_endings.md).
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import os
-import platform
-import time
-from concurrent.futures import ProcessPoolExecutor
+import sys
+from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
-import numpy as np
 import yaml
 
-import envs
-from baselines.train import Args, default_conf_file, train
+from baselines.algos import default_conf_file
+from baselines.cli import fail, parse
+from baselines.experiment import Job, JobContext, JobOutput, LocalBackend, evaluate_into, run_jobs
+from baselines.report import ReportInfo, write_report
+from envs.files import write_text_atomic
+from envs.spec import ENV_ID, EPISODE_ENDINGS, EVAL_EPISODES
 
-MODES = ("absorbing", "terminate", "continue")
-
-
-def conf_for(mode: str, output_dir: Path) -> Path:
-    """A copy of the shipped PPO config with the env's ``episode_ending`` set to ``mode``."""
-    config = yaml.safe_load(default_conf_file("ppo").read_text())
-    config[envs.ENV_ID]["env_kwargs"] = {"episode_ending": mode}
-    path = output_dir / f"ppo_{mode}.yml"
-    path.write_text(yaml.safe_dump(config))
-    return path
+MIN_TIMESTEPS = 1000
+"""Smallest budget that gives a learning curve of a few points."""
 
 
-def run_one(job: tuple[str, int, int, str]) -> dict[str, float | str]:
-    """Train one (mode, seed) and return its final held-out evaluation."""
-    mode, seed, timesteps, output_dir = job
-    out = Path(output_dir)
-    run_dir = out / f"{mode}__ppo__{seed}"
-    finished = run_dir / "run.json"
-    if finished.is_file():  # rerunning skips finished runs
-        record = json.loads(finished.read_text())
-        if record.get("args", {}).get("timesteps") == timesteps:
-            summary = record["final_evaluation"]
-            return {"mode": mode, "seed": seed, "wall": record["wall_time_s"], **summary}
+@dataclass(frozen=True)
+class Study:
+    """Options of the episode-ending study (``python benchmarks/episode_endings.py --help``)."""
+
+    timesteps: int = 30_000
+    """PPO budget per run, in env steps."""
+    seeds: tuple[int, ...] = (0, 1, 2)
+    """Training seeds of every mode."""
+    modes: tuple[str, ...] = EPISODE_ENDINGS
+    """The training envs' episode endings (envs.spec.EPISODE_ENDINGS)."""
+    eval_episodes: int = 20
+    """Held-out episodes of each of the three learning-curve points (on the default env)."""
+    final_eval_episodes: int = EVAL_EPISODES
+    """Held-out episodes of each final evaluation (on the default env)."""
+    output_dir: Path = Path("runs/endings")
+    """The study's folder (jobs under runs/, the report at the top)."""
+    workers: int = 1
+    """Parallel training processes (results do not depend on it)."""
+
+
+def run_mode(config: Mapping[str, Any], context: JobContext) -> JobOutput:
+    """Train PPO with the env's ``episode_ending`` set to the mode, then evaluate it."""
+    from baselines.train import Args, load_policy, train
+
+    conf = yaml.safe_load(default_conf_file("ppo").read_text())
+    conf[ENV_ID]["env_kwargs"] = {"episode_ending": config["mode"]}
+    conf_file = write_text_atomic(context.job_dir / "ppo.yml", yaml.safe_dump(conf))
     result = train(
-        Args(
-            algo="ppo", timesteps=timesteps, seed=seed, conf_file=str(conf_for(mode, out)),
-            run_dir=str(run_dir), tensorboard=False, verbose=0,
-            eval_freq=timesteps // 3,
-        )
+        Args(algo="ppo", timesteps=config["timesteps"], seed=config["seed"],
+             conf_file=str(conf_file), run_dir=str(context.job_dir / "ppo"), tensorboard=False,
+             verbose=context.verbose, eval_freq=config["timesteps"] // 3,
+             eval_episodes=config["eval_episodes"], final_eval_episodes=0)
     )  # fmt: skip
-    assert result.final_evaluation is not None
-    return {"mode": mode, "seed": seed, "wall": result.wall_time_s, **result.final_evaluation}
+    evaluation = evaluate_into(load_policy(result.run_dir), context.job_dir,
+                               config["final_eval_episodes"])  # fmt: skip
+    curve = str(result.learning_curve_path.relative_to(context.job_dir))
+    return JobOutput(evaluation=evaluation, env_steps=result.env_steps, learning_curve=curve)
 
 
-def main() -> None:
-    """Run every (mode, seed) and print the table."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--timesteps", type=int, default=30_000, help="PPO budget per run")
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="training seeds")
-    parser.add_argument("--output-dir", type=Path, default=Path("runs/endings"))
-    parser.add_argument("--workers", type=int, default=1, help="parallel training processes")
-    args = parser.parse_args()
-    if args.timesteps < 1000:
-        parser.error(f"--timesteps must be >= 1000, got {args.timesteps}")
-    args.output_dir.mkdir(parents=True, exist_ok=True)
-    jobs = [(m, s, args.timesteps, str(args.output_dir)) for m in MODES for s in args.seeds]
-    start = time.time()
-    with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        rows = list(pool.map(run_one, jobs))
-    lines = [
-        f"PPO, {args.timesteps} env steps per run, seeds {args.seeds}; evaluation: 100 held-out "
-        "episodes of the default env (`envs.evaluation`).",
-        f"Machine: {platform.machine()}, {os.cpu_count()} cores; {time.strftime('%Y-%m-%d')}; "
-        f"this invocation took {time.time() - start:.0f} s with {args.workers} worker(s) "
-        "(runs finished by an earlier invocation are reused).",
-        "",
-        "| training `episode_ending` | success rate per seed | mean success | commands to ball (mean of seeds) | mean return |",
-        "|---|---|---|---|---|",
+def make_jobs(study: Study) -> list[Job]:
+    """One job per (mode, seed), modes in the order of ``study.modes``."""
+    return [
+        Job(
+            name=f"{mode}__ppo__{seed}",
+            group=mode,
+            label=f"`{mode}`" + (" (default)" if mode == EPISODE_ENDINGS[0] else ""),
+            seed=seed,
+            title=f"{mode} seed {seed}, {study.timesteps} steps",
+            runner=run_mode,
+            config={
+                "mode": mode,
+                "seed": seed,
+                "timesteps": study.timesteps,
+                "eval_episodes": study.eval_episodes,
+                "final_eval_episodes": study.final_eval_episodes,
+            },
+            cost=study.timesteps,
+        )  # fmt: skip
+        for mode in study.modes
+        for seed in study.seeds
     ]
-    for mode in MODES:
-        mine = [r for r in rows if r["mode"] == mode]
-        success = [float(r["success_rate"]) for r in mine]
-        commands = [float(r["mean_commands_to_ball"]) for r in mine]
-        returns = [float(r["mean_return"]) for r in mine]
-        per_seed = ", ".join(f"{100 * s:.0f} %" for s in success)
-        lines.append(
-            f"| `{mode}` | {per_seed} | {100 * np.mean(success):.0f} % | "
-            f"{np.nanmean(commands):.1f} | {np.mean(returns):.1f} |"
-        )
-    table = "\n".join(lines) + "\n"
-    (args.output_dir / "episode_endings.md").write_text(table)
-    print(table)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run every (mode, seed) and write the report; returns 1 if a job failed."""
+    prog = "python benchmarks/episode_endings.py"
+    study = parse(Study, argv, prog, (__doc__ or "").splitlines()[0])
+    if study.timesteps < MIN_TIMESTEPS:
+        fail(prog, f"--timesteps must be >= {MIN_TIMESTEPS}, got {study.timesteps}")
+    unknown = [m for m in study.modes if m not in EPISODE_ENDINGS]
+    if unknown:
+        fail(prog, f"unknown modes {unknown}; choose from {', '.join(EPISODE_ENDINGS)}")
+    jobs = make_jobs(study)
+    run = run_jobs(jobs, study.output_dir, LocalBackend(study.workers),
+                   description="episode endings")  # fmt: skip
+    write_report(
+        study.output_dir, jobs, run.records,
+        ReportInfo(
+            title="PPO on each episode ending of AiboApproachBall-v0",
+            description="PPO (baselines/ppo.yml) trained with each episode_ending, every "
+            "final policy evaluated on the default env's held-out protocol.",
+            settings=f"Seeds {list(study.seeds)}; {study.timesteps} env steps per run; "
+            f"learning curve every {study.timesteps // 3} env steps on {study.eval_episodes} "
+            f"held-out episodes, final evaluation on {study.final_eval_episodes}; all "
+            "evaluations on the default env (absorbing ending).",
+            command=" ".join([prog, *(argv if argv is not None else sys.argv[1:])]),
+            workers=study.workers, wall_time_s=run.wall_time_s,
+            curve_episodes=study.eval_episodes,
+            row_title="Training `episode_ending`",
+        ),
+    )  # fmt: skip
+    print(f"report: {study.output_dir / 'summary.md'}")
+    return 1 if run.failed else 0
 
 
 if __name__ == "__main__":
-    main()
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    sys.exit(main())

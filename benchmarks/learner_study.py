@@ -1,188 +1,223 @@
-"""Reproduce the AHC learner table of docs/learner.md.
+"""Reproduce the AHC learner table of docs/learner.md, on the experiment harness.
 
-Trains every variant on every training seed (50,000 env-step budget), evaluates the
-best controller on the shared held-out protocol (100 episodes, envs.evaluation), and
-also evaluates the handcrafted controller and random initial actors. Results go to
-``runs/learner_study/<variant>__<seed>/`` plus one ``evaluation.json`` per run;
-``--table`` prints the Markdown table from whatever has finished.
+Trains every variant of the fuzzy AHC learner on every training seed (50,000 env-step
+budget), evaluates the best controller on the shared held-out protocol (100 episodes,
+``envs.evaluation``), and also evaluates the handcrafted controller and random initial
+actors (generation 0, 4 per seed). The study is data (:class:`Study`, its variants a
+table); every run is a job of :mod:`baselines.experiment` (folder
+``runs/learner_study/runs/<variant>__<seed>/``; finished jobs are skipped, interrupted
+learner runs resume from their checkpoint, a changed config or code reruns), and the
+report is :mod:`baselines.report`'s (``summary.md`` with 95 % intervals, plots, CSVs).
 
 Usage (two processes at a time on a 2-core machine)::
 
-    python benchmarks/learner_study.py --variants paper textbook --seeds 0 1 2
-    python benchmarks/learner_study.py --variants return return_hc --seeds 0 1 2
-    python benchmarks/learner_study.py --baselines --seeds 0 1 2
-    python benchmarks/learner_study.py --table --figures
+    python benchmarks/learner_study.py --variants paper textbook --seeds 0 1 2 --workers 2
+    python benchmarks/learner_study.py --variants return return_hc --seeds 0 1 2 --workers 2
+    python benchmarks/learner_study.py --report-only      # the report from finished runs
 """
 
 from __future__ import annotations
 
-import argparse
-import json
-import math
+import os
 import shutil
-import time
+import sys
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
-import numpy as np
-
-from envs.evaluation import evaluate_policy
+from baselines.agents import TrainRequest, load_fuzzy_ahc_policy, train_fuzzy_ahc
+from baselines.cli import fail, parse
+from baselines.experiment import (
+    EPISODE_FIELDS,
+    EPISODES_FILE,
+    Job,
+    JobContext,
+    JobOutput,
+    LocalBackend,
+    collect_finished,
+    evaluate_into,
+    run_jobs,
+)
+from baselines.report import ReportInfo, write_report
+from envs.evaluation import EvaluationResult, evaluate_policy
+from envs.files import write_csv_atomic
 from fuzzy_agent import handcrafted_actor
-from fuzzy_agent.learner import LearnerConfig, as_policy, initial_population, train
+from fuzzy_agent.learner import LearnerConfig, as_policy, initial_population
 
-ROOT = Path("runs/learner_study")
-BUDGET = 50_000
-VARIANTS: dict[str, dict[str, object]] = {
-    "paper": {"fitness": "td", "td_form": "paper", "init": "random"},
-    "textbook": {"fitness": "td", "td_form": "textbook", "init": "random"},
-    "return": {"fitness": "return", "td_form": "paper", "init": "random"},
-    "return_hc": {"fitness": "return", "td_form": "paper", "init": "handcrafted"},
-}
-LABELS = {
-    "random": "random initial actors (generation 0, mean of 4 per seed)",
-    "handcrafted": "handcrafted controller",
-    "paper": "learned: td fitness (paper, 1 / mean abs TD error), paper TD form, random init",
-    "textbook": "learned: td fitness, textbook TD(lambda), random init",
-    "return": "learned: return fitness, random init",
-    "return_hc": "learned: return fitness, handcrafted init",
-}
-RANDOM_ACTORS_PER_SEED = 4
+VARIANTS: dict[str, tuple[str, dict[str, str]]] = {
+    "paper": ("learned: td fitness (paper, 1 / mean abs TD error), paper TD form, random init",
+              {"fitness": "td", "td_form": "paper", "init": "random"}),
+    "textbook": ("learned: td fitness, textbook TD(lambda), random init",
+                 {"fitness": "td", "td_form": "textbook", "init": "random"}),
+    "return": ("learned: return fitness, random init",
+               {"fitness": "return", "td_form": "paper", "init": "random"}),
+    "return_hc": ("learned: return fitness, handcrafted init",
+                  {"fitness": "return", "td_form": "paper", "init": "handcrafted"}),
+}  # fmt: skip
+"""The learner variants: (label, :class:`~fuzzy_agent.learner.LearnerConfig` settings)."""
 
 
-def evaluate(actor_policy: object) -> dict[str, float]:
-    return evaluate_policy(actor_policy, n_episodes=100).summary()  # type: ignore[arg-type]
+@dataclass(frozen=True)
+class Study:
+    """Options of the learner study (``python benchmarks/learner_study.py --help``)."""
+
+    variants: tuple[str, ...] = tuple(VARIANTS)
+    """Learner variants to run: paper, textbook, return, return_hc."""
+    seeds: tuple[int, ...] = (0, 1, 2)
+    """Training seeds of every variant (and of the random initial actors)."""
+    budget: int = 50_000
+    """Env-step budget of each learner run."""
+    eval_freq: int = 5000
+    """Env steps between held-out evaluations of the best controller (the learning curve)."""
+    eval_episodes: int = 20
+    """Held-out episodes per learning-curve point."""
+    final_eval_episodes: int = 100
+    """Held-out episodes of each final evaluation."""
+    random_actors: int = 4
+    """Random initial actors evaluated per seed (the "no learning" row)."""
+    baselines: bool = True
+    """Also evaluate the handcrafted controller and the random initial actors."""
+    output_dir: Path = Path("runs/learner_study")
+    """The study's folder (jobs under runs/, the report at the top)."""
+    workers: int = 1
+    """Parallel processes (results do not depend on it)."""
+    report_only: bool = False
+    """Run nothing: write the report from the finished runs."""
+    figures: Path | None = None
+    """Also copy the learning curves and each variant's seed-0 membership plot here."""
 
 
-def run_variant(name: str, seed: int) -> None:
-    run_dir = ROOT / f"{name}__{seed}"
-    out = run_dir / "evaluation.json"
-    if out.exists() or run_dir.exists():  # done, or in progress in another process
-        return
-    config = LearnerConfig(
-        generations=200, seed=seed, budget_steps=BUDGET, eval_every=10, **VARIANTS[name]
-    )  # type: ignore[arg-type]
-    result = train(config, run_dir)
-    summary = evaluate(as_policy(result.best_actor))
-    summary.update(
-        env_steps=result.env_steps, wall_time=result.wall_time, generations=result.generations
-    )
-    out.write_text(json.dumps(summary, indent=2))
-    print(name, seed, summary, flush=True)
+def run_learner(config: Mapping[str, Any], context: JobContext) -> JobOutput:
+    """Train one variant on one seed (resuming an interrupted run), then evaluate it."""
+    outcome = train_fuzzy_ahc(
+        config["settings"],
+        TrainRequest(seed=config["seed"], budget=config["budget"], run_dir=context.job_dir,
+                     eval_freq=config["eval_freq"], eval_episodes=config["eval_episodes"],
+                     verbose=context.verbose, resume=context.resume),
+    )  # fmt: skip
+    policy = load_fuzzy_ahc_policy(context.job_dir, config["seed"])
+    evaluation = evaluate_into(policy, context.job_dir, config["final_eval_episodes"])
+    assert outcome.learning_curve is not None
+    curve = str(outcome.learning_curve.relative_to(context.job_dir))
+    return JobOutput(evaluation=evaluation, env_steps=outcome.env_steps, learning_curve=curve)
 
 
-def run_baselines(seeds: list[int]) -> None:
-    out = ROOT / "handcrafted" / "evaluation.json"
-    if not out.exists():
-        out.parent.mkdir(parents=True, exist_ok=True)
-        started = time.perf_counter()
-        summary = evaluate(as_policy(handcrafted_actor()))
-        summary.update(env_steps=0, wall_time=time.perf_counter() - started)
-        out.write_text(json.dumps(summary, indent=2))
+def run_handcrafted(config: Mapping[str, Any], context: JobContext) -> JobOutput:
+    """Evaluate the handcrafted controller."""
+    policy = as_policy(handcrafted_actor())
+    return JobOutput(evaluate_into(policy, context.job_dir, config["final_eval_episodes"]))
+
+
+def run_random_actors(config: Mapping[str, Any], context: JobContext) -> JobOutput:
+    """Evaluate the first random initial actors of a seed; their episodes pooled."""
     template = handcrafted_actor()
-    for seed in seeds:
-        out = ROOT / f"random__{seed}" / "evaluation.json"
-        if out.exists():
-            continue
-        out.parent.mkdir(parents=True, exist_ok=True)
-        population = initial_population(LearnerConfig(seed=seed, init="random"), template)
-        rows = [
-            evaluate(as_policy(template.with_parameters(g)))
-            for g in population[:RANDOM_ACTORS_PER_SEED]
+    population = initial_population(LearnerConfig(seed=config["seed"], init="random"), template)
+    episodes = tuple(
+        episode
+        for genes in population[: config["actors"]]
+        for episode in evaluate_policy(
+            as_policy(template.with_parameters(genes)), n_episodes=config["final_eval_episodes"]
+        ).episodes
+    )
+    pooled = EvaluationResult(episodes=episodes)
+    write_csv_atomic(context.job_dir / EPISODES_FILE, pooled.to_records(), EPISODE_FIELDS)
+    return JobOutput(evaluation=pooled.summary())
+
+
+def make_jobs(study: Study) -> list[Job]:
+    """The study's jobs: baselines first, then variants x seeds."""
+    evaluation = {"final_eval_episodes": study.final_eval_episodes}
+    jobs: list[Job] = []
+    if study.baselines:
+        jobs.append(Job(name="handcrafted", group="handcrafted", label="handcrafted controller",
+                        seed=0, title="handcrafted controller", runner=run_handcrafted,
+                        config=evaluation))  # fmt: skip
+        jobs += [
+            Job(
+                name=f"random__{seed}",
+                group="random",
+                label=f"random initial actors (generation 0, {study.random_actors} per seed)",
+                seed=seed,
+                title=f"random actors seed {seed}",
+                runner=run_random_actors,
+                config={**evaluation, "seed": seed, "actors": study.random_actors},
+                cost=study.random_actors,
+            )  # fmt: skip
+            for seed in study.seeds
         ]
-        summary = {k: float(np.nanmean([r[k] for r in rows])) for k in rows[0]}
-        summary["best_success_rate"] = max(r["success_rate"] for r in rows)
-        summary.update(env_steps=0, wall_time=0.0)
-        out.write_text(json.dumps(summary, indent=2))
-        print("random", seed, summary, flush=True)
+    for name in study.variants:
+        label, settings = VARIANTS[name]
+        jobs += [
+            Job(
+                name=f"{name}__{seed}",
+                group=name,
+                label=label,
+                seed=seed,
+                title=f"{name} seed {seed}, {study.budget // 1000}k steps",
+                runner=run_learner,
+                config={
+                    **evaluation,
+                    "settings": settings,
+                    "seed": seed,
+                    "budget": study.budget,
+                    "eval_freq": study.eval_freq,
+                    "eval_episodes": study.eval_episodes,
+                },
+                cost=study.budget / 1000,
+                resumable=True,
+            )  # fmt: skip
+            for seed in study.seeds
+        ]
+    return jobs
 
 
-def table() -> str:
-    lines = [
-        "| agent | seeds | success rate | commands to ball | env steps | wall time (s) |",
-        "|---|---|---|---|---|---|",
-    ]
-    for name in ("random", "handcrafted", *VARIANTS):
-        files = (
-            sorted(ROOT.glob(f"{name}__*/evaluation.json"))
-            if name != "handcrafted"
-            else [ROOT / "handcrafted" / "evaluation.json"]
-        )
-        rows = [json.loads(f.read_text()) for f in files if f.exists()]
-        if not rows:
-            continue
-
-        def stat(key: str, fmt: str, rows: list[dict[str, float]] = rows) -> str:
-            values = np.array([r[key] for r in rows], dtype=float)
-            if len(values) == 1:
-                return format(values[0], fmt)
-            return f"{format(np.nanmean(values), fmt)} ± {format(np.nanstd(values), fmt)}"
-
-        per_seed = ", ".join(
-            f"{r['success_rate']:.0%}/{r['mean_commands_to_ball']:.1f}"
-            if not math.isnan(r["mean_commands_to_ball"])
-            else f"{r['success_rate']:.0%}/-"
-            for r in rows
-        )
-        lines.append(
-            f"| {LABELS[name]} | {len(rows)} ({per_seed}) | {stat('success_rate', '.2f')} | "
-            f"{stat('mean_commands_to_ball', '.1f')} | {stat('env_steps', '.0f')} | "
-            f"{stat('wall_time', '.0f')} |"
-        )
-    return "\n".join(lines)
-
-
-def figures(out_dir: Path = Path("docs/figures")) -> None:
-    """Learning curves of every variant (held-out points of the best-so-far controller)."""
-    import csv
-
-    from matplotlib.figure import Figure
-
-    figure = Figure(figsize=(11, 3.8), layout="constrained")
-    success_axis, commands_axis = figure.subplots(1, 2)
-    for k, name in enumerate(VARIANTS):
-        for log in sorted(ROOT.glob(f"{name}__*/log.csv")):
-            rows = [r for r in csv.DictReader(log.open()) if r["eval_success_rate"]]
-            steps = [int(r["env_steps"]) for r in rows]
-            label = name if log.parent.name.endswith("__0") else None
-            success_axis.plot(
-                steps, [float(r["eval_success_rate"]) for r in rows], f"C{k}.-", label=label
-            )
-            commands = [float(r["eval_mean_commands_to_ball"] or "nan") for r in rows]
-            commands_axis.plot(steps, commands, f"C{k}.-", label=label)
-    hand = json.loads((ROOT / "handcrafted" / "evaluation.json").read_text())
-    commands_axis.axhline(hand["mean_commands_to_ball"], color="k", ls="--", label="handcrafted")
-    commands_axis.axhline(0.9 * hand["mean_commands_to_ball"], color="k", ls=":", label="target")
-    success_axis.set_ylabel("held-out success (20 episodes)")
-    commands_axis.set_ylabel("held-out commands to ball")
-    for axis in (success_axis, commands_axis):
-        axis.set_xlabel("training env steps")
-        axis.legend(fontsize="small")
-    figure.suptitle("AHC learner: best-so-far controller every 10 generations, 3 seeds each")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    figure.savefig(out_dir / "learner_curves.png", dpi=110)
-    for name in VARIANTS:
-        source = ROOT / f"{name}__0" / "membership_comparison.png"
-        if source.exists():
-            shutil.copyfile(source, out_dir / f"learner_membership_{name}.png")
-
-
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--variants", nargs="*", default=[], choices=sorted(VARIANTS))
-    parser.add_argument("--seeds", nargs="*", type=int, default=[0, 1, 2])
-    parser.add_argument("--baselines", action="store_true")
-    parser.add_argument("--table", action="store_true")
-    parser.add_argument("--figures", action="store_true", help="write docs/figures/learner_*")
-    args = parser.parse_args()
-    if args.baselines:
-        run_baselines(args.seeds)
-    for seed in args.seeds:
-        for name in args.variants:
-            run_variant(name, seed)
-    if args.table:
-        print(table())
-    if args.figures:
-        figures()
+def main(argv: list[str] | None = None) -> int:
+    """Run the study (or only its report); returns 1 if a job failed."""
+    prog = "python benchmarks/learner_study.py"
+    study = parse(Study, argv, prog, (__doc__ or "").splitlines()[0])
+    unknown = [v for v in study.variants if v not in VARIANTS]
+    if unknown:
+        fail(prog, f"unknown variants {unknown}; choose from {', '.join(VARIANTS)}")
+    jobs = make_jobs(study)
+    failed = 0
+    wall = 0.0
+    if not study.report_only:
+        run = run_jobs(jobs, study.output_dir, LocalBackend(study.workers),
+                       description="learner study")  # fmt: skip
+        failed, wall = len(run.failed), run.wall_time_s
+    # The report covers every variant finished in the folder, not only this invocation's.
+    every = make_jobs(replace(study, variants=tuple(VARIANTS), baselines=True))
+    finished, records, missing = collect_finished(every, study.output_dir)
+    if not finished:
+        fail(prog, f"no finished run in {study.output_dir}")
+    write_report(
+        study.output_dir, finished, records,
+        ReportInfo(
+            title="Fuzzy AHC learner study",
+            description="The fuzzy actor-critic + GA learner's variants on AiboApproachBall-v0.",
+            settings=f"Seeds {list(study.seeds)}; {study.budget} env steps per learner run; "
+            f"learning curve: the best controller so far every {study.eval_freq} env steps on "
+            f"{study.eval_episodes} held-out episodes; final evaluation on "
+            f"{study.final_eval_episodes} held-out episodes (random actors: "
+            f"{study.random_actors} per seed, their episodes pooled).",
+            command=" ".join([prog, *(argv if argv is not None else sys.argv[1:])]),
+            workers=study.workers, wall_time_s=wall, curve_episodes=study.eval_episodes,
+            left_out=tuple(job.title for job in missing),
+        ),
+    )  # fmt: skip
+    print(f"report: {study.output_dir / 'summary.md'}")
+    if study.figures is not None:
+        study.figures.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(study.output_dir / "learning_curves.png",
+                        study.figures / "learner_curves.png")  # fmt: skip
+        for job in finished:
+            source = study.output_dir / "runs" / job.name / "learner" / "membership_comparison.png"
+            if job.seed == 0 and source.exists():
+                shutil.copyfile(source, study.figures / f"learner_membership_{job.group}.png")
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":
-    main()
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    sys.exit(main())

@@ -1,10 +1,8 @@
-"""Tests of baselines.compare / agents / report: the micro preset end to end."""
+"""Tests of baselines.compare / agents: presets, jobs and the micro preset end to end."""
 
 from __future__ import annotations
 
 import csv
-import json
-import math
 import subprocess
 import sys
 from pathlib import Path
@@ -14,11 +12,13 @@ import pytest
 
 from baselines import agents as agents_module
 from baselines.agents import AGENTS, AgentSpec, TrainOutcome, TrainRequest, get_agent
-from baselines.compare import FULL_LINEUP, PRESETS, Preset, main, make_jobs, run_comparison
-from baselines.report import mean_ci95, steps_to_threshold, t_quantile_975
+from baselines.algos import ALGOS
+from baselines.compare import PRESETS, Preset, load_presets, main, make_jobs, run_comparison
+from envs.spec import EVAL_SEED_BASE, N_COMMANDS
 
 REPO = Path(__file__).resolve().parents[1]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+LINEUP = ["random", "handcrafted", "fuzzy_ahc_paper", "fuzzy_ahc_best", *ALGOS]
 
 
 def compare_cli(*args: str) -> subprocess.CompletedProcess[str]:
@@ -27,7 +27,7 @@ def compare_cli(*args: str) -> subprocess.CompletedProcess[str]:
         capture_output=True,
         text=True,
         cwd=REPO,
-        timeout=300,
+        timeout=600,
         check=False,
     )
 
@@ -37,39 +37,14 @@ def read_rows(path: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(stream))
 
 
-# --- statistics ------------------------------------------------------------------------
-
-
-def test_mean_ci95_uses_student_t() -> None:
-    mean, half = mean_ci95([0.8, 0.9, 1.0])
-    assert mean == pytest.approx(0.9)
-    assert half == pytest.approx(4.303 * 0.1 / math.sqrt(3))
-    assert math.isnan(mean_ci95([0.5])[1])
-    assert math.isnan(mean_ci95([])[0])
-    assert mean_ci95([1.0, math.nan, 3.0])[0] == pytest.approx(2.0)
-    assert t_quantile_975(1) == pytest.approx(12.706)
-    assert t_quantile_975(100) == pytest.approx(1.96)
-
-
-def test_steps_to_threshold_is_first_crossing() -> None:
-    curve = [
-        {"env_steps": 0.0, "success_rate": 0.0},
-        {"env_steps": 2000.0, "success_rate": 0.95},
-        {"env_steps": 4000.0, "success_rate": 0.5},
-    ]
-    assert steps_to_threshold(curve, 0.9) == 2000
-    assert steps_to_threshold(curve, 0.99) is None
-
-
-# --- registry --------------------------------------------------------------------------
+# --- registry and presets --------------------------------------------------------------
 
 
 def test_registry_has_every_agent() -> None:
-    assert list(AGENTS)[:6] == [
-        "random", "handcrafted", "dqn", "ppo", "fuzzy_ahc_paper", "fuzzy_ahc_best"
-    ]  # fmt: skip
+    assert list(AGENTS) == LINEUP
+    assert {"a2c", "qrdqn"} <= set(AGENTS)
     assert AGENTS["ppo"].is_learner and not AGENTS["handcrafted"].is_learner
-    assert get_agent("fuzzy_ahc_paper").is_learner and get_agent("fuzzy_ahc_best").is_learner
+    assert get_agent("fuzzy_ahc_paper").resumable and not get_agent("dqn").resumable
     assert agents_module.fuzzy_population(50_000) == 10
     assert agents_module.fuzzy_population(2000) == 3
     with pytest.raises(KeyError, match="unknown agent 'sac'"):
@@ -87,57 +62,76 @@ def test_fixed_policies_return_valid_commands(tmp_path: Path) -> None:
     sequence = [policy_a(observation) for _ in range(50)]
     assert sequence == [policy_b(observation) for _ in range(50)]
     assert sequence != [other(observation) for _ in range(50)]
-    assert set(sequence) == {0, 1, 2, 3, 4}
+    assert set(sequence) == set(range(N_COMMANDS))
 
 
-def test_deterministic_agent_runs_once_seeded_agents_per_seed(tmp_path: Path) -> None:
-    preset = Preset(
-        name="t", description="t", agents=("handcrafted", "random", "ppo"), seeds=(0, 5)
+def test_presets_are_data_with_budgets_per_kind_and_name() -> None:
+    assert list(PRESETS) == ["micro", "quick", "full"]
+    micro, full = PRESETS["micro"], PRESETS["full"]
+    assert list(micro.agents) == LINEUP
+    assert micro.budget(AGENTS["dqn"]) == 256 and micro.budget(AGENTS["a2c"]) == 512
+    assert (
+        full.budget(AGENTS["qrdqn"]) == 30_000 and full.budget(AGENTS["fuzzy_ahc_best"]) == 50_000
     )
-    jobs = make_jobs(preset, tmp_path)
-    assert [(j.agent.name, j.seed, j.budget) for j in jobs] == [
-        ("handcrafted", 0, 0),
-        ("random", 0, 0),
-        ("random", 5, 0),
-        ("ppo", 0, AGENTS["ppo"].default_budget),
-        ("ppo", 5, AGENTS["ppo"].default_budget),
-    ]
+    assert full.budget(AGENTS["random"]) == 0
+
+
+def test_bad_preset_file_is_rejected(tmp_path: Path) -> None:
+    bad = tmp_path / "presets.yml"
+    bad.write_text("p:\n  description: d\n  agents: [random, sac]\n  seeds: [0]\n")
+    with pytest.raises(ValueError, match=r"unknown agents \['sac'\]"):
+        load_presets(bad)
+    bad.write_text("p:\n  description: d\n  seeds: [0]\n  budget: 5\n")
+    with pytest.raises(ValueError, match="budget"):
+        load_presets(bad)
+
+
+def test_deterministic_agent_runs_once_seeded_agents_per_seed() -> None:
+    preset = Preset(name="t", description="t", agents=("handcrafted", "random", "ppo"),
+                    seeds=(0, 5), budgets={"sb3": 1000})  # fmt: skip
+    jobs = make_jobs(preset)
+    assert [(j.group, j.seed, j.config["budget"]) for j in jobs] == [
+        ("handcrafted", 0, 0), ("random", 0, 0), ("random", 5, 0), ("ppo", 0, 1000),
+        ("ppo", 5, 1000),
+    ]  # fmt: skip
+    assert [j.title for j in jobs][2:4] == ["random seed 5, fixed", "ppo seed 0, 1k steps"]
+    assert jobs[0].name == "AiboApproachBall-v0__handcrafted__0"
+    with pytest.raises(ValueError, match="held-out evaluation seeds"):
+        make_jobs(Preset(name="t", description="t", agents=("random",), seeds=(EVAL_SEED_BASE,)))
 
 
 # --- the micro preset end to end -------------------------------------------------------
 
 
-def test_micro_preset_end_to_end_then_rerun_skips(tmp_path: Path) -> None:
+def test_micro_preset_end_to_end_rerun_skips_and_agents_merge(tmp_path: Path) -> None:
     out = tmp_path / "micro"
     completed = compare_cli("--preset", "micro", "--output-dir", str(out), "--workers", "2")
     assert completed.returncode == 0, completed.stderr[-3000:]
-    assert "[6/6]" in completed.stdout
+    assert "[8/8]" in completed.stdout
+    assert "qrdqn seed 0, 256 steps" in completed.stdout  # job names say agent and budget
+    assert "remaining" in completed.stderr  # the progress bar
 
     summary = {row["agent"]: row for row in read_rows(out / "summary.csv")}
-    assert list(summary) == list(FULL_LINEUP)
+    assert list(summary) == LINEUP
     assert float(summary["handcrafted"]["success_rate"]) >= 2 / 3
     assert float(summary["ppo"]["env_steps"]) == 512
     assert float(summary["dqn"]["env_steps"]) == 256
     assert float(summary["random"]["env_steps"]) == 0
-    assert summary["dqn"]["runs_reaching_90"] in ("0/1", "1/1")
-
     runs = read_rows(out / "runs.csv")
-    assert [(r["agent"], r["status"]) for r in runs] == [(a, "ok") for a in FULL_LINEUP]
+    assert [(r["agent"], r["status"]) for r in runs] == [(a, "ok") for a in LINEUP]
     for name in ("fuzzy_ahc_paper", "fuzzy_ahc_best"):  # budget respected, a curve point
         assert 0 < float(summary[name]["env_steps"]) <= 2400
     curves = read_rows(out / "learning_curves.csv")
-    assert {r["agent"] for r in curves} == {"dqn", "ppo", "fuzzy_ahc_paper", "fuzzy_ahc_best"}
+    assert {r["agent"] for r in curves} == set(LINEUP[2:])
     assert [r["env_steps"] for r in curves if r["agent"] == "ppo"] == ["0", "512"]
     episodes = read_rows(out / "episodes.csv")
-    assert len(episodes) == 6 * PRESETS["micro"].final_eval_episodes
-    assert all(int(e["seed"]) >= 1_000_000 for e in episodes)  # held-out seeds
-
+    assert len(episodes) == len(LINEUP) * PRESETS["micro"].final_eval_episodes
+    assert all(int(e["seed"]) >= EVAL_SEED_BASE for e in episodes)  # held-out seeds
     for name in ("learning_curves.png", "commands_to_ball.png"):
         data = (out / name).read_bytes()
         assert data.startswith(PNG_MAGIC) and len(data) > 5000
     markdown = (out / "summary.md").read_text()
-    assert "| Handcrafted FLC | 1 |" in markdown
-    assert "learning_curves.png" in markdown
+    assert "| Handcrafted FLC | 1 |" in markdown and "| QR-DQN | 1 |" in markdown
     assert "python -m baselines.compare --preset micro" in markdown
     assert "Handcrafted FLC: success" in (out / "summary.txt").read_text()
 
@@ -145,14 +139,22 @@ def test_micro_preset_end_to_end_then_rerun_skips(tmp_path: Path) -> None:
     stamp = result_file.stat().st_mtime_ns
     rerun = compare_cli("--preset", "micro", "--output-dir", str(out), "--workers", "2")
     assert rerun.returncode == 0, rerun.stderr[-3000:]
-    assert rerun.stdout.count("(finished before)") == 6
+    assert rerun.stdout.count("(finished before)") == len(LINEUP)
     assert result_file.stat().st_mtime_ns == stamp
 
-    # One worker gives the same results as two.
+    # --agents into the same folder: the report keeps the other agents' finished jobs.
+    merged = compare_cli("--preset", "micro", "--output-dir", str(out), "--agents", "random",
+                         "--force", "--verbose", "0")  # fmt: skip
+    assert merged.returncode == 0, merged.stderr[-3000:]
+    assert [r["agent"] for r in read_rows(out / "summary.csv")] == LINEUP
+    assert "Not in this report" not in (out / "summary.md").read_text()
+
+    # One worker, a fresh folder, two agents: the same results as two workers, and the
+    # report names what it leaves out.
     single = tmp_path / "single"
     completed = compare_cli(
         "--preset", "micro", "--output-dir", str(single), "--workers", "1",
-        "--agents", "random", "dqn", "--quiet",
+        "--agents", "random", "dqn", "--verbose", "0",
     )  # fmt: skip
     assert completed.returncode == 0, completed.stderr[-3000:]
     columns = ("success_rate", "mean_commands_to_ball", "mean_return", "env_steps")
@@ -160,7 +162,10 @@ def test_micro_preset_end_to_end_then_rerun_skips(tmp_path: Path) -> None:
     two = {r["agent"]: [r[c] for c in columns] for r in runs}
     assert one == {name: two[name] for name in ("random", "dqn")}
     dqn_curve = [r for r in curves if r["agent"] == "dqn"]
-    assert [r for r in read_rows(single / "learning_curves.csv")] == dqn_curve
+    assert read_rows(single / "learning_curves.csv") == dqn_curve
+    left_out = (single / "summary.md").read_text()
+    assert "**Not in this report**" in left_out and "ppo seed 0, 512 steps" in left_out
+    assert "not in the report" in completed.stdout
 
 
 # --- failures and reruns ---------------------------------------------------------------
@@ -181,20 +186,16 @@ def test_failed_job_is_reported_and_others_survive(tmp_path: Path) -> None:
     )
     agents_module.register_agent(broken, replace=True)
     try:
-        preset = Preset(
-            name="t",
-            description="t",
-            agents=("broken", "random"),
-            seeds=(0, 1),
-            final_eval_episodes=2,
-        )
-        results = run_comparison(preset, tmp_path, workers=2, verbose=0)
+        preset = Preset(name="t", description="t", agents=("broken", "random"), seeds=(0, 1),
+                        final_eval_episodes=2)  # fmt: skip
+        comparison = run_comparison(preset, tmp_path, workers=1, verbose=0)
     finally:
         del AGENTS["broken"]
-    assert [(r["agent"], r["seed"], r["status"]) for r in results] == [
+    records = comparison.records
+    assert [(r["group"], r["seed"], r["status"]) for r in records] == [
         ("broken", 0, "failed"), ("broken", 1, "failed"), ("random", 0, "ok"), ("random", 1, "ok")
     ]  # fmt: skip
-    assert "injected failure for seed 1" in results[1]["error"]
+    assert "injected failure for seed 1" in records[1]["error"]
     traceback_text = (
         tmp_path / "runs" / "AiboApproachBall-v0__broken__1" / "error.txt"
     ).read_text()
@@ -206,31 +207,30 @@ def test_failed_job_is_reported_and_others_survive(tmp_path: Path) -> None:
 
 
 def test_force_reruns_and_changed_settings_rerun(tmp_path: Path) -> None:
-    preset = Preset(
-        name="t", description="t", agents=("random",), seeds=(0,), final_eval_episodes=1
-    )
+    preset = Preset(name="t", description="t", agents=("random",), seeds=(0,),
+                    final_eval_episodes=1)  # fmt: skip
     run_comparison(preset, tmp_path, verbose=0)
     result_file = tmp_path / "runs" / "AiboApproachBall-v0__random__0" / "result.json"
     first = result_file.stat().st_mtime_ns
-    run_comparison(preset, tmp_path, verbose=0)
+    assert run_comparison(preset, tmp_path, verbose=0).run.reused == (
+        "AiboApproachBall-v0__random__0",
+    )
     assert result_file.stat().st_mtime_ns == first
     run_comparison(preset, tmp_path, verbose=0, force=True)
-    second = result_file.stat().st_mtime_ns
-    assert second != first
-    changed = Preset(
-        name="t", description="t", agents=("random",), seeds=(0,), final_eval_episodes=2
-    )
-    run_comparison(changed, tmp_path, verbose=0)
-    assert json.loads(result_file.read_text())["evaluation"]["episodes"] == 2.0
+    assert result_file.stat().st_mtime_ns != first
+    changed = Preset(name="t", description="t", agents=("random",), seeds=(0,),
+                     final_eval_episodes=2)  # fmt: skip
+    comparison = run_comparison(changed, tmp_path, verbose=0)
+    assert comparison.records[0]["evaluation"]["episodes"] == 2.0
 
 
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--preset", "huge"], "invalid choice: 'huge'"),
-        (["--agents", "sac"], "unknown agent 'sac'"),
+        (["--preset", "huge"], "unknown preset 'huge'; choose from micro, quick, full"),
+        (["--agents", "sac"], "unknown agent(s) ['sac']; preset quick has: random,"),
         (["--workers", "0"], "--workers must be >= 1"),
-        (["--seeds", "-1"], "seeds must be in"),
+        (["--seeds", "-1"], "held-out evaluation seeds"),
     ],
 )
 def test_bad_arguments_exit_with_clear_errors(
@@ -241,3 +241,10 @@ def test_bad_arguments_exit_with_clear_errors(
     assert exit_info.value.code == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_help_names_presets_and_agents_without_planned_slots() -> None:
+    completed = compare_cli("--help")
+    assert completed.returncode == 0
+    assert "--preset" in completed.stdout and "qrdqn" in completed.stdout
+    assert "planned" not in completed.stdout

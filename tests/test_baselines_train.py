@@ -15,8 +15,12 @@ import pytest
 
 import envs
 from baselines import train as train_module
-from baselines.train import CURVE_FIELDS, load_hyperparams, load_policy, main
+from baselines.agents import AGENTS, CURVE_FIELDS
+from baselines.algos import ALGOS, default_conf_file
+from baselines.hyperparams import load_hyperparams
+from baselines.train import load_policy, main
 from baselines.wrappers import ScaleObservation, scale_observation
+from envs.spec import CAMERA_PIXELS, DEFAULT_GAMMA, N_COMMANDS, PAN_LIMIT
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -54,6 +58,32 @@ def test_scale_observation_maps_bounds_and_log_size() -> None:
     assert scale_observation([0.0, 40.0]).shape == (2,)
 
 
+class _OtherCameraEnv(gym.Env[np.ndarray, int]):
+    """An env with the task's observation but a camera of 100 x 100 pixels."""
+
+    def __init__(self) -> None:
+        self.observation_space = gym.spaces.Box(
+            low=np.array([-PAN_LIMIT, 0.0], dtype=np.float32),
+            high=np.array([PAN_LIMIT, 10_000.0], dtype=np.float32),
+        )
+        self.action_space = gym.spaces.Discrete(N_COMMANDS)
+
+
+def test_wrapper_scales_by_the_env_observation_bounds() -> None:
+    """Another camera resolution: the wrapper's scale follows the env's bounds, no clipping."""
+    wrapper = ScaleObservation(_OtherCameraEnv())
+    scaled = wrapper.observation(np.array([PAN_LIMIT / 2, 10_000.0], dtype=np.float32))
+    np.testing.assert_allclose(scaled, [0.5, 1.0], atol=1e-6)
+    below = wrapper.observation(np.array([0.0, float(CAMERA_PIXELS)], dtype=np.float32))
+    assert below[1] == pytest.approx(math.log1p(CAMERA_PIXELS) / math.log1p(10_000), abs=1e-6)
+    assert below[1] < 1.0
+    shipped = ScaleObservation(gym.make(envs.ENV_ID))
+    try:
+        np.testing.assert_allclose(shipped.high, [PAN_LIMIT, CAMERA_PIXELS])
+    finally:
+        shipped.close()
+
+
 def test_scale_observation_rejects_wrong_shape() -> None:
     with pytest.raises(ValueError, match="shape"):
         scale_observation(np.zeros(3))
@@ -74,13 +104,22 @@ def test_wrapper_observations_lie_in_its_space() -> None:
 # --- hyperparameters -------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("algo", ["dqn", "ppo"])
+@pytest.mark.parametrize("algo", sorted(ALGOS))
 def test_shipped_hyperparams_are_zoo_format_with_env_gamma(algo: str) -> None:
     params = load_hyperparams(algo, envs.ENV_ID)
     assert params["env_wrapper"] == "baselines.wrappers.ScaleObservation"
     assert params["n_timesteps"] > 0
-    assert params["gamma"] == 0.99  # the env's default absorbing discount
+    assert params["gamma"] == DEFAULT_GAMMA  # the env's absorbing discount
     assert "is_success" in params["monitor_kwargs"]["info_keywords"]
+    assert "# How chosen:" in default_conf_file(algo).read_text()  # each file says how
+
+
+def test_every_algo_is_a_comparison_agent() -> None:
+    """One ALGOS entry plus one YAML file make an agent, its budget from the YAML."""
+    for algo in ALGOS:
+        agent = AGENTS[algo]
+        assert agent.kind == "sb3" and agent.label == ALGOS[algo].label
+        assert agent.default_budget == load_hyperparams(algo, envs.ENV_ID)["n_timesteps"]
 
 
 def test_load_hyperparams_errors(tmp_path: Path) -> None:
@@ -102,7 +141,7 @@ def test_load_hyperparams_errors(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--algo", "sac"], "invalid choice: 'sac'"),
+        (["--algo", "sac"], "unknown algo 'sac'; choose from ['a2c', 'dqn', 'ppo', 'qrdqn']"),
         (["--timesteps", "-5"], "timesteps must be a positive number"),
         (["--timesteps", "0"], "timesteps must be a positive number"),
         (["--conf-file", "/nonexistent/ppo.yml"], "hyperparameter file not found"),
@@ -155,7 +194,33 @@ def test_dqn_cli_run_writes_model_curve_monitor_and_tensorboard(tmp_path: Path) 
     policy = load_policy(run_dir)
     command = policy(np.array([0.3, 120.0], dtype=np.float32))
     assert isinstance(command, int)
-    assert 0 <= command < 5
+    assert 0 <= command < N_COMMANDS
+
+
+@pytest.mark.parametrize("algo", ["a2c", "qrdqn"])
+def test_new_algos_train_briefly_and_load(algo: str, tmp_path: Path) -> None:
+    completed = run_cli(
+        "-m", "baselines.train", "--algo", algo, "--timesteps", "256", "--seed", "1",
+        "--output-dir", str(tmp_path), "--eval-freq", "128", "--eval-episodes", "1",
+        "--final-eval-episodes", "1", "--no-tensorboard", "--verbose", "0",
+    )  # fmt: skip
+    assert completed.returncode == 0, completed.stderr[-3000:]
+    run_dir = tmp_path / f"AiboApproachBall-v0__{algo}__1"
+    info = json.loads((run_dir / "run.json").read_text())
+    assert info["args"]["algo"] == algo and info["env_steps"] >= 256
+    assert info["hyperparams"]["gamma"] == DEFAULT_GAMMA
+    rows = read_rows(run_dir / "learning_curve.csv")
+    assert int(rows[0]["env_steps"]) == 0 and int(rows[-1]["env_steps"]) == info["env_steps"]
+    policy = load_policy(run_dir)
+    assert 0 <= policy(np.array([0.3, 120.0], dtype=np.float32)) < N_COMMANDS
+
+
+def test_help_lists_the_config_fields() -> None:
+    completed = run_cli("-m", "baselines.train", "--help")
+    assert completed.returncode == 0
+    for option in ("--algo", "--timesteps", "--eval-freq", "--no-tensorboard"):
+        assert option in completed.stdout
+    assert "Held-out episodes per periodic evaluation" in completed.stdout
 
 
 def _tiny_ppo(tmp_path: Path, name: str) -> Path:

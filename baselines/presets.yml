@@ -1,0 +1,39 @@
+# Presets of `python -m baselines.compare --preset NAME` (data, not code).
+#
+# agents: "all" (every registered agent, in registry order) or a list of names.
+# budgets: env-step budget per agent kind (sb3, fuzzy) or per agent name (a name wins);
+#   an agent named in neither gets its default (for SB3: n_timesteps of its YAML).
+# eval_freq / eval_episodes: the learning curve (held-out evaluation every eval_freq env
+#   steps on eval_episodes episodes); final_eval_episodes: each job's final evaluation.
+micro:
+  description: >-
+    a smoke test of the whole pipeline (about 2 minutes): tiny budgets, a few evaluation
+    episodes; its numbers mean nothing
+  agents: all
+  seeds: [0]
+  budgets: {sb3: 512, dqn: 256, qrdqn: 256, fuzzy: 2400}
+  eval_freq: 256
+  eval_episodes: 2
+  final_eval_episodes: 3
+quick:
+  description: >-
+    the README's comparison (about 10 minutes with 2 workers on an idle 2-core machine,
+    twice that on a busy one): 3 seeds, 10k env steps per learner, 10-episode
+    learning-curve evaluations every 1k steps, 50-episode final evaluation
+  agents: all
+  seeds: [0, 1, 2]
+  budgets: {sb3: 10000, fuzzy: 10000}
+  eval_freq: 1000
+  eval_episodes: 10
+  final_eval_episodes: 50
+full:
+  description: >-
+    the documented comparison (about 2 hours of compute, an hour with 2 workers on a
+    2-core machine): 5 seeds, 30k env steps per SB3 learner and 50k per fuzzy learner,
+    20-episode learning-curve evaluations every 2k steps, 100-episode final evaluation
+  agents: all
+  seeds: [0, 1, 2, 3, 4]
+  budgets: {sb3: 30000, fuzzy: 50000}
+  eval_freq: 2000
+  eval_episodes: 20
+  final_eval_episodes: 100

@@ -1,0 +1,64 @@
+"""The learner study and the episode-ending study run briefly on the harness."""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import json
+import sys
+from pathlib import Path
+from types import ModuleType
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def load_benchmark(name: str) -> ModuleType:
+    spec = importlib.util.spec_from_file_location(name, REPO / "benchmarks" / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module  # the harness names runners by module
+    spec.loader.exec_module(module)
+    return module
+
+
+def summary_rows(path: Path) -> dict[str, dict[str, str]]:
+    with (path / "summary.csv").open() as stream:
+        return {row["agent"]: row for row in csv.DictReader(stream)}
+
+
+def test_learner_study_runs_resumes_and_reports(tmp_path: Path) -> None:
+    study = load_benchmark("learner_study")
+    argv = ["--variants", "return", "--seeds", "0", "--budget", "1200", "--eval-freq", "600",
+            "--eval-episodes", "1", "--final-eval-episodes", "2", "--random-actors", "1",
+            "--output-dir", str(tmp_path)]  # fmt: skip
+    assert study.main(argv) == 0
+    first = summary_rows(tmp_path)
+    assert list(first) == ["handcrafted", "random", "return"]
+    assert 0 < float(first["return"]["env_steps"]) <= 1200
+    assert (tmp_path / "runs" / "return__0" / "learner" / "checkpoint.json").is_file()
+
+    # An interrupted learner run (job.json and checkpoint, no result.json) resumes to the
+    # same result as the uninterrupted one.
+    result = tmp_path / "runs" / "return__0" / "result.json"
+    before = json.loads(result.read_text())
+    result.unlink()
+    assert study.main(argv) == 0
+    after = json.loads(result.read_text())
+    assert after["resumed"] is True
+    assert after["evaluation"] == before["evaluation"]
+    assert after["env_steps"] == before["env_steps"]
+    assert summary_rows(tmp_path)["return"]["success_rate"] == first["return"]["success_rate"]
+
+    # --report-only lists what is missing.
+    assert study.main([*argv, "--report-only"]) == 0
+    assert "paper seed 0, 1k steps" in (tmp_path / "summary.md").read_text()
+
+
+def test_episode_endings_runs_briefly(tmp_path: Path) -> None:
+    endings = load_benchmark("episode_endings")
+    argv = ["--timesteps", "1000", "--seeds", "0", "--modes", "terminate", "--eval-episodes",
+            "1", "--final-eval-episodes", "2", "--output-dir", str(tmp_path)]  # fmt: skip
+    assert endings.main(argv) == 0
+    rows = summary_rows(tmp_path)
+    assert list(rows) == ["terminate"] and rows["terminate"]["episodes"] == "2"
+    assert "| Training `episode_ending` | Runs |" in (tmp_path / "summary.md").read_text()

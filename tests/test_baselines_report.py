@@ -1,0 +1,115 @@
+"""Tests of baselines.report on a tiny hand-made set of jobs (no training)."""
+
+from __future__ import annotations
+
+import csv
+import stat
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from baselines.experiment import EPISODE_FIELDS, Job, JobContext, JobOutput, job_dir
+from baselines.report import ReportInfo, write_report
+from envs.files import write_csv_atomic
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def never_run(config: Mapping[str, Any], context: JobContext) -> JobOutput:
+    raise AssertionError("the report runs nothing")
+
+
+def add_run(
+    out: Path, group: str, seed: int, successes: list[int | None], curve: list[tuple[int, float]]
+) -> tuple[Job, dict[str, Any]]:
+    """A finished job whose episodes have these commands to the ball (None: failed)."""
+    job = Job(name=f"{group}__{seed}", group=group, label=group.upper(), seed=seed,
+              title=f"{group} seed {seed}", runner=never_run)  # fmt: skip
+    folder = job_dir(out, job)
+    episodes = [
+        {"seed": 1_000_000 + i, "success": c is not None, "commands_to_ball": c,
+         "length": c or 200, "episode_return": 40.0 if c else 1.0, "fell": False}
+        for i, c in enumerate(successes)
+    ]  # fmt: skip
+    write_csv_atomic(folder / "episodes.csv", episodes, EPISODE_FIELDS)
+    hits = [c for c in successes if c is not None]
+    record: dict[str, Any] = {
+        "status": "ok",
+        "evaluation": {
+            "episodes": float(len(successes)), "success_rate": len(hits) / len(successes),
+            "mean_commands_to_ball": sum(hits) / len(hits) if hits else float("nan"),
+            "std_commands_to_ball": 0.0, "mean_return": sum(e["episode_return"]
+            for e in episodes) / len(episodes), "falls": 0.0,
+        },
+        "env_steps": curve[-1][0] if curve else 0,
+        "learning_curve": "curve.csv" if curve else None,
+        "wall_time_s": 60.0,
+    }  # fmt: skip
+    if curve:
+        rows = [{"env_steps": s, "success_rate": r, "mean_return": 10 * r,
+                 "mean_commands_to_ball": 30.0} for s, r in curve]  # fmt: skip
+        write_csv_atomic(folder / "curve.csv", rows, list(rows[0]))
+    return job, record
+
+
+def test_report_on_a_tiny_set(tmp_path: Path) -> None:
+    runs = [
+        add_run(tmp_path, "fixed", 0, [20, 30, 25, 25], []),
+        # A learner whose seeds share no evaluation step; seed 0 reaches 90 % then drops.
+        add_run(tmp_path, "learner", 0, [30, None, None, 40], [(1000, 0.2), (3000, 0.95), (5000, 0.5)]),
+        add_run(tmp_path, "learner", 1, [30, 30, 30, 30], [(2000, 0.4), (4000, 1.0)]),
+        # A poor learner: one success in 8 episodes.
+        add_run(tmp_path, "poor", 0, [26, None, None, None], [(1000, 0.0), (5000, 0.25)]),
+        add_run(tmp_path, "poor", 1, [None] * 4, [(1000, 0.0), (5000, 0.0)]),
+    ]  # fmt: skip
+    failed_job = Job(name="broken__0", group="broken", label="BROKEN", seed=0, title="broken",
+                     runner=never_run)  # fmt: skip
+    jobs = [job for job, _ in runs] + [failed_job]
+    records = [record for _, record in runs] + [
+        {"status": "failed", "error": "RuntimeError: boom", "wall_time_s": 2.0}
+    ]
+    info = ReportInfo(title="Tiny", description="A tiny set.", settings="Seeds [0, 1].",
+                      workers=2, wall_time_s=30.0, curve_episodes=4,
+                      left_out=("other seed 0, 1k steps",))  # fmt: skip
+    summaries = write_report(tmp_path, jobs, records, info)
+
+    by_group = {s.group: s for s in summaries}
+    learner = by_group["learner"]
+    assert (learner.success.value, learner.success.n) == (0.75, 8)  # pooled episodes
+    assert (learner.success.low, learner.success.high) == pytest.approx((0.4093, 0.9285), abs=2e-4)
+    assert learner.reached_90() == [3000, 4000]
+    assert learner.ending_90() == 1  # seed 0 reached 95 % but ends at 50 %
+    assert by_group["poor"].commands.value == 26.0
+
+    markdown = (tmp_path / "summary.md").read_text()
+    table = [line for line in markdown.splitlines() if line.startswith("| ")]
+    assert "| LEARNER | 2 | 75.0 % (40.9–92.9) | 50 %–100 % |" in markdown
+    assert "3500 (2/2 runs) | 1/2 |" in markdown
+    assert "26.0 (only 1 successful episode)" in markdown
+    assert "| POOR | 2 | 12.5 % (2.2–47.1) |" in markdown
+    assert "| never (0/2 runs) | 0/2 |" in markdown and "| 5000 | never | 60 s |" in markdown
+    assert (
+        "| FIXED | 1 | 100.0 % (51.0–100.0) | 100 % | 25.0 | 3.5 | 40.00 | 0 (fixed) | not trained | 1/1 |"
+        in markdown
+    )
+    assert "| BROKEN | 0 (+1 failed) | no finished run | — |" in markdown
+    assert "| BROKEN | 0 | FAILED: RuntimeError: boom | — |" in markdown
+    assert all("|  |" not in line and "| |" not in line for line in table)  # no blank cells
+    assert "jobs' own run times sum to 5.0 min" in markdown
+    assert "Wall time of this invocation**: 0.5 min with 2 worker(s)" in markdown
+    assert "Not in this report" in markdown and "other seed 0, 1k steps" in markdown
+    assert "Wilson" in markdown and "Student t" in markdown
+
+    with (tmp_path / "summary.csv").open() as stream:
+        rows = {row["agent"]: row for row in csv.DictReader(stream)}
+    assert rows["learner"]["runs_ending_90"] == "1" and rows["learner"]["runs_reached_90"] == "2"
+    assert float(rows["learner"]["mean_commands_to_ball_ci95_low"]) == 1.0  # clipped
+    assert float(rows["learner"]["mean_return_ci95_low"]) == 0.0  # clipped
+    for name in ("learning_curves.png", "commands_to_ball.png"):
+        data = (tmp_path / name).read_bytes()
+        assert data.startswith(PNG_MAGIC) and len(data) > 5000
+    for name in ("summary.md", "summary.csv", "runs.csv", "learning_curves.png"):
+        mode = stat.S_IMODE((tmp_path / name).stat().st_mode)
+        assert mode & 0o044 == 0o044, f"{name} is not readable by others: {oct(mode)}"
