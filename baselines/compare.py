@@ -45,6 +45,7 @@ from baselines.experiment import (
     collect_finished,
     evaluate_into,
     run_jobs,
+    seeded_jobs,
 )
 from envs.spec import ENV_ID, MAX_EPISODE_STEPS
 
@@ -145,43 +146,35 @@ def run_agent_job(config: Mapping[str, Any], context: JobContext) -> JobOutput:
 def make_jobs(preset: Preset) -> list[Job]:
     """The jobs of a preset, in table order (agents as listed, then seeds).
 
+    A job is named ``{env}__{agent}__{seed}`` and titled with its budget, e.g.
+    ``"ppo seed 0, 10k steps"``.
+
     Raises:
         KeyError: For an agent name that is not registered.
         ValueError: For seeds that could reach the held-out evaluation seeds.
     """
+    for seed in preset.seeds:
+        check_training_seed(seed)
     jobs: list[Job] = []
     for name in preset.agents:
         agent = get_agent(name)
-        for seed in preset.seeds if agent.seeded else (0,):
-            check_training_seed(seed)
-            budget = preset.budget(agent)
-            learner = agent.is_learner
-            points = budget // preset.eval_freq + 1 if learner else 0
-            jobs.append(
-                Job(
-                    name=f"{ENV_ID}__{agent.name}__{seed}",
-                    group=agent.name,
-                    label=agent.label,
-                    seed=seed,
-                    title=f"{agent.name} seed {seed}, "
-                    + (f"{_steps_text(budget)} steps" if learner else "fixed"),
-                    runner=run_agent_job,
-                    config={
-                        "agent": agent.name,
-                        "seed": seed,
-                        "budget": budget,
-                        "eval_freq": preset.eval_freq if learner else None,
-                        "eval_episodes": preset.eval_episodes if learner else None,
-                        "final_eval_episodes": preset.final_eval_episodes,
-                    },
-                    # Env steps, counting evaluation episodes at half an episode each.
-                    cost=budget
-                    + MAX_EPISODE_STEPS
-                    / 2
-                    * (preset.final_eval_episodes + points * preset.eval_episodes),
-                    resumable=agent.resumable,
-                )  # fmt: skip
-            )
+        budget, learner = preset.budget(agent), agent.is_learner
+        points = budget // preset.eval_freq + 1 if learner else 0
+        config = {
+            "agent": agent.name,
+            "budget": budget,
+            "eval_freq": preset.eval_freq if learner else None,
+            "eval_episodes": preset.eval_episodes if learner else None,
+            "final_eval_episodes": preset.final_eval_episodes,
+        }
+        jobs += seeded_jobs(
+            agent.name, agent.label, preset.seeds if agent.seeded else (0,), run_agent_job,
+            config, title=f"{_steps_text(budget)} steps" if learner else "fixed",
+            # Env steps, counting evaluation episodes at half an episode each.
+            cost=budget + MAX_EPISODE_STEPS / 2 * (
+                preset.final_eval_episodes + points * preset.eval_episodes),
+            resumable=agent.resumable, prefix=f"{ENV_ID}__",
+        )  # fmt: skip
     return jobs
 
 

@@ -143,6 +143,39 @@ def read_csv_rows(path: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(stream))
 
 
+def seeded_jobs(
+    group: str,
+    label: str,
+    seeds: Sequence[int],
+    runner: Runner,
+    config: Mapping[str, Any],
+    *,
+    title: str,
+    cost: float = 1.0,
+    resumable: bool = False,
+    prefix: str = "",
+) -> list[Job]:
+    """The jobs of one row, one per seed.
+
+    Each is named ``{prefix}{group}__{seed}``, titled ``"{group} seed {seed}, {title}"``
+    and has ``config`` plus ``"seed"``.
+    """
+    return [
+        Job(
+            name=f"{prefix}{group}__{seed}",
+            group=group,
+            label=label,
+            seed=seed,
+            title=f"{group} seed {seed}, {title}",
+            runner=runner,
+            config={**config, "seed": seed},
+            cost=cost,
+            resumable=resumable,
+        )  # fmt: skip
+        for seed in seeds
+    ]
+
+
 # --- fingerprints ---------------------------------------------------------------------
 
 

@@ -14,7 +14,7 @@ one mean commands-to-ball (over its successful episodes) and one mean return.
   the range over runs is shown beside it, since runs of one learner can differ more than
   episodes do.
 - **Commands to the ball** and **return**: the mean over runs with a Student t 95 %
-  interval over runs, clipped to what is possible (commands in ``[1, 200]``, returns
+  interval over runs, clipped to what is possible (commands in ``[1, MAX_EPISODE_STEPS]``, returns
   ``>= 0``); a commands figure from a row with under 50 % success names how many
   successful episodes it rests on. The SD of commands is over all successful episodes.
 - **First >= 90 %**: per learner run, the first learning-curve point (periodic held-out
@@ -58,6 +58,7 @@ from envs.spec import MAX_EPISODE_STEPS
 
 SUCCESS_THRESHOLD = 0.9
 """The success rate the "first >= 90 %" and "runs ending >= 90 %" columns count."""
+_AT = f"≥ {100 * SUCCESS_THRESHOLD:.0f} %"  # how tables write "at least the threshold"
 LOW_SUCCESS = 0.5
 """Below this success rate a commands figure says how few episodes it rests on."""
 COMMANDS_BOUNDS = (1.0, float(MAX_EPISODE_STEPS))
@@ -435,10 +436,10 @@ def summary_text(summaries: Sequence[GroupSummary], info: ReportInfo) -> str:
         text = (
             f"- {s.label}: success {_ci(s.success, 1, True)} over {len(s.ok_runs)} run(s), "
             f"commands to the ball {commands}, return {_ci(s.returns, 2)}; "
-            f"{s.ending_90()}/{len(s.ok_runs)} runs end at >= 90 %"
+            f"{s.ending_90()}/{len(s.ok_runs)} runs end at {_AT}"
         )
         if s.learner:
-            text += f"; {_env_steps_cell(s)} env steps; first >= 90 %: {_first_90_cell(s)}"
+            text += f"; {_env_steps_cell(s)} env steps; first {_AT}: {_first_90_cell(s)}"
         if s.failed:
             text += f"; {s.failed} run(s) FAILED"
         lines.append(text + ".")
@@ -471,7 +472,7 @@ def summary_markdown(summaries: Sequence[GroupSummary], info: ReportInfo, text: 
     out.write(
         f"| {info.row_title} | Runs | Success rate (95 % CI) | Success per run (min–max) "
         "| Commands to ball (95 % CI) | SD commands | Mean return (95 % CI) | Env steps "
-        "| First ≥ 90 % at, env steps (median) | Runs ending ≥ 90 % | Compute / run |\n"
+        f"| First {_AT} at, env steps (median) | Runs ending {_AT} | Compute / run |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
     for s in summaries:
@@ -493,16 +494,17 @@ def summary_markdown(summaries: Sequence[GroupSummary], info: ReportInfo, text: 
         "95 % interval (episode-to-episode uncertainty; the range over runs beside it shows "
         "how much runs differ). Commands to ball and mean return: mean over runs of each "
         "run's final evaluation, with a Student t 95 % interval over runs clipped to the "
-        "possible range (commands 1–200, return >= 0); no interval for a single run. SD "
-        "commands: over all successful episodes. First ≥ 90 %: the first learning-curve "
-        "evaluation of a run with at least 90 % success, median over the runs that got "
-        "there. Runs ending ≥ 90 %: runs whose final evaluation is at least 90 %. "
+        f"possible range (commands {COMMANDS_BOUNDS[0]:.0f}–{COMMANDS_BOUNDS[1]:.0f}, return "
+        ">= 0); no interval for a single run. SD "
+        f"commands: over all successful episodes. First {_AT}: the first learning-curve "
+        f"evaluation of a run with success {_AT}, median over the runs that got "
+        f"there. Runs ending {_AT}: runs whose final evaluation is {_AT}. "
         "Compute / run: a job's own wall time.\n\n"
     )
     out.write("![learning curves](learning_curves.png)\n\n![commands](commands_to_ball.png)\n\n")
     out.write(
         f"## Per run\n\n| {info.row_title} | Seed | Status | Success | Commands | Return | Env steps "
-        "| First ≥ 90 % at | Compute |\n|---|---|---|---|---|---|---|---|---|\n"
+        f"| First {_AT} at | Compute |\n|---|---|---|---|---|---|---|---|---|\n"
     )
     for run in runs:
         if not run.ok:

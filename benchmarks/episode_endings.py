@@ -25,7 +25,15 @@ import yaml
 
 from baselines.algos import default_conf_file
 from baselines.cli import fail, parse
-from baselines.experiment import Job, JobContext, JobOutput, LocalBackend, evaluate_into, run_jobs
+from baselines.experiment import (
+    Job,
+    JobContext,
+    JobOutput,
+    LocalBackend,
+    evaluate_into,
+    run_jobs,
+    seeded_jobs,
+)
 from baselines.report import ReportInfo, write_report
 from envs.files import write_text_atomic
 from envs.spec import ENV_ID, EPISODE_ENDINGS, EVAL_EPISODES
@@ -75,25 +83,20 @@ def run_mode(config: Mapping[str, Any], context: JobContext) -> JobOutput:
 
 def make_jobs(study: Study) -> list[Job]:
     """One job per (mode, seed), modes in the order of ``study.modes``."""
+    config = {"timesteps": study.timesteps, "eval_episodes": study.eval_episodes,
+              "final_eval_episodes": study.final_eval_episodes}  # fmt: skip
     return [
-        Job(
-            name=f"{mode}__ppo__{seed}",
-            group=mode,
-            label=f"`{mode}`" + (" (default)" if mode == EPISODE_ENDINGS[0] else ""),
-            seed=seed,
-            title=f"{mode} seed {seed}, {study.timesteps} steps",
-            runner=run_mode,
-            config={
-                "mode": mode,
-                "seed": seed,
-                "timesteps": study.timesteps,
-                "eval_episodes": study.eval_episodes,
-                "final_eval_episodes": study.final_eval_episodes,
-            },
+        job
+        for mode in study.modes
+        for job in seeded_jobs(
+            mode,
+            f"`{mode}`" + (" (default)" if mode == EPISODE_ENDINGS[0] else ""),
+            study.seeds,
+            run_mode,
+            {**config, "mode": mode},
+            title=f"{study.timesteps} steps",
             cost=study.timesteps,
         )  # fmt: skip
-        for mode in study.modes
-        for seed in study.seeds
     ]
 
 

@@ -38,6 +38,7 @@ from baselines.experiment import (
     collect_finished,
     evaluate_into,
     run_jobs,
+    seeded_jobs,
 )
 from baselines.report import ReportInfo, write_report
 from envs.evaluation import EvaluationResult, evaluate_policy
@@ -133,42 +134,18 @@ def make_jobs(study: Study) -> list[Job]:
         jobs.append(Job(name="handcrafted", group="handcrafted", label="handcrafted controller",
                         seed=0, title="handcrafted controller", runner=run_handcrafted,
                         config=evaluation))  # fmt: skip
-        jobs += [
-            Job(
-                name=f"random__{seed}",
-                group="random",
-                label=f"random initial actors (generation 0, {study.random_actors} per seed)",
-                seed=seed,
-                title=f"random actors seed {seed}",
-                runner=run_random_actors,
-                config={**evaluation, "seed": seed, "actors": study.random_actors},
-                cost=study.random_actors,
-            )  # fmt: skip
-            for seed in study.seeds
-        ]
+        jobs += seeded_jobs(
+            "random", f"random initial actors (generation 0, {study.random_actors} per seed)",
+            study.seeds, run_random_actors, {**evaluation, "actors": study.random_actors},
+            title="random initial actors", cost=study.random_actors,
+        )  # fmt: skip
     for name in study.variants:
         label, settings = VARIANTS[name]
-        jobs += [
-            Job(
-                name=f"{name}__{seed}",
-                group=name,
-                label=label,
-                seed=seed,
-                title=f"{name} seed {seed}, {study.budget // 1000}k steps",
-                runner=run_learner,
-                config={
-                    **evaluation,
-                    "settings": settings,
-                    "seed": seed,
-                    "budget": study.budget,
-                    "eval_freq": study.eval_freq,
-                    "eval_episodes": study.eval_episodes,
-                },
-                cost=study.budget / 1000,
-                resumable=True,
-            )  # fmt: skip
-            for seed in study.seeds
-        ]
+        config = {**evaluation, "settings": settings, "budget": study.budget,
+                  "eval_freq": study.eval_freq, "eval_episodes": study.eval_episodes}  # fmt: skip
+        jobs += seeded_jobs(name, label, study.seeds, run_learner, config,
+                            title=f"{study.budget // 1000}k steps", cost=study.budget / 1000,
+                            resumable=True)  # fmt: skip
     return jobs
 
 
