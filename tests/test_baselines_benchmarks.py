@@ -40,13 +40,16 @@ def test_learner_study_runs_resumes_and_reports(tmp_path: Path) -> None:
     # An interrupted learner run (job.json and checkpoint, no result.json) resumes to the
     # same result as the uninterrupted one.
     result = tmp_path / "runs" / "return__0" / "result.json"
-    before = json.loads(result.read_text())
+    curve = tmp_path / "runs" / "return__0" / "learning_curve.csv"
+    before, curve_before = json.loads(result.read_text()), curve.read_text()
     result.unlink()
     assert study.main(argv) == 0
     after = json.loads(result.read_text())
     assert after["resumed"] is True
     assert after["evaluation"] == before["evaluation"]
     assert after["env_steps"] == before["env_steps"]
+    # Resumed, not rerun: the learning curve (with its wall times) was read back, not redone.
+    assert curve.read_text() == curve_before
     assert summary_rows(tmp_path)["return"]["success_rate"] == first["return"]["success_rate"]
 
     # --report-only lists what is missing.
