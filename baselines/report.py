@@ -450,6 +450,13 @@ def summary_text(summaries: Sequence[GroupSummary], info: ReportInfo) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _resumed_note(runs: Sequence[Run]) -> str:
+    resumed = sum(bool(run.record.get("resumed")) for run in runs)
+    if not resumed:
+        return ""
+    return f"; {resumed} job(s) resumed an interrupted run and count only their last session"
+
+
 def summary_markdown(summaries: Sequence[GroupSummary], info: ReportInfo, text: str) -> str:
     """The whole ``summary.md``."""
     runs = [run for s in summaries for run in s.runs]
@@ -462,7 +469,7 @@ def summary_markdown(summaries: Sequence[GroupSummary], info: ReportInfo, text: 
         f"Written {time.strftime('%Y-%m-%d %H:%M %Z')} on {platform.node() or 'unknown'} "
         f"({os.cpu_count()} CPUs, {platform.platform()}). **Compute time**: the jobs' own "
         f"run times sum to {_minutes(compute)} (including jobs finished by earlier "
-        f"invocations and reused). **Wall time of this invocation**: "
+        f"invocations and reused{_resumed_note(runs)}). **Wall time of this invocation**: "
         f"{_minutes(info.wall_time_s)} with {info.workers} worker(s).\n\n"
     )
     out.write(info.settings + "\n\n")
