@@ -37,6 +37,7 @@ import yaml
 from baselines.agents import AGENTS, AgentSpec, TrainRequest, check_training_seed, get_agent
 from baselines.cli import fail, parse
 from baselines.experiment import (
+    Backend,
     Job,
     JobContext,
     JobOutput,
@@ -205,6 +206,7 @@ def run_comparison(
     verbose: int = 1,
     command: str | None = None,
     agents: Sequence[str] | None = None,
+    backend: Backend | None = None,
 ) -> Comparison:
     """Run (or reuse) the jobs of ``preset`` and write the report.
 
@@ -217,6 +219,7 @@ def run_comparison(
         command: The command line to record in the report.
         agents: Run only these agents of the preset (default: all); the report adds the
             other agents' jobs that are finished in ``output_dir``.
+        backend: Where jobs run (default: ``LocalBackend(workers)``).
 
     Returns:
         The run, and what the report holds and leaves out.
@@ -227,7 +230,7 @@ def run_comparison(
     every = make_jobs(preset)
     wanted = set(agents) if agents is not None else set(preset.agents)
     selected = [job for job in every if job.group in wanted]
-    run = run_jobs(selected, output, LocalBackend(workers), force=force, verbose=verbose,
+    run = run_jobs(selected, output, backend or LocalBackend(workers), force=force, verbose=verbose,
                    description=f"preset {preset.name}")  # fmt: skip
     by_name = dict(zip((j.name for j in selected), run.records, strict=True))
     others, other_records, missing = collect_finished(

@@ -24,8 +24,8 @@ config and the source of all the code it can run (:func:`code_digest`). Then:
 - otherwise (never started, failed, or a changed config or code) the folder is emptied and
   the job runs from the start. ``force`` reruns everything.
 
-**Backends.** :class:`LocalBackend` runs jobs in this process or in a pool of spawned
-processes; a backend is anything with :meth:`Backend.map_unordered`, so a cluster backend
+**Backends.** :class:`LocalBackend` runs each job in a fresh spawned process (or, for
+debugging, in this process); a backend is anything with :meth:`Backend.map_unordered`, so a cluster backend
 is one class. Each job is single-threaded and seeded only by its own config, so results do
 not depend on the backend, the number of workers or the order jobs finish in.
 """
@@ -374,26 +374,43 @@ class Backend(Protocol):
 
 @dataclass(frozen=True)
 class LocalBackend:
-    """This machine: in this process (``workers=1``) or a pool of spawned processes.
+    """This machine: each job in a fresh spawned process, ``workers`` at a time.
+
+    A fresh process per job (``max_tasks_per_child=1``) keeps a job from seeing what an
+    earlier job left in its process: measured on 2026-12-16, SB3 runs of one seed gave
+    different results after other jobs in the same worker process (DQN seed 1 of the quick
+    preset: 96 % in a fresh process, 100 % after other jobs), so reused workers made results
+    depend on the scheduling.
 
     Attributes:
         workers: Worker processes (>= 1).
+        in_process: Run the jobs one by one in this process instead (``workers`` must be
+            1): for debugging, and for agents registered at run time. Results can then
+            depend on the jobs run before.
     """
 
     workers: int = 1
+    in_process: bool = False
 
     def __post_init__(self) -> None:
         if isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1:
             raise ValueError(f"workers must be an integer >= 1, got {self.workers!r}")
+        if self.in_process and self.workers != 1:
+            raise ValueError(f"in_process needs workers=1, got {self.workers}")
 
     def map_unordered(self, tasks: Sequence[Task]) -> Iterator[tuple[int, dict[str, Any]]]:
         """Run the tasks; a worker that dies fails its job only."""
-        if self.workers == 1 or len(tasks) <= 1:
+        if self.in_process:
             for index, task in enumerate(tasks):
                 yield index, _execute_task(task)
             return
+        if not tasks:
+            return
         context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=self.workers, mp_context=context) as pool:
+        # max_tasks_per_child exists from Python 3.11 (mypy checks against 3.10).
+        fresh: dict[str, Any] = {"max_tasks_per_child": 1} if sys.version_info >= (3, 11) else {}
+        pool_type: Any = ProcessPoolExecutor
+        with pool_type(max_workers=self.workers, mp_context=context, **fresh) as pool:
             futures: dict[Future[dict[str, Any]], int] = {
                 pool.submit(_execute_task, task): index for index, task in enumerate(tasks)
             }

@@ -9,14 +9,18 @@ import sys
 from pathlib import Path
 from types import ModuleType
 
+import pytest
+
 REPO = Path(__file__).resolve().parents[1]
 
 
-def load_benchmark(name: str) -> ModuleType:
+def load_benchmark(name: str, monkeypatch: pytest.MonkeyPatch) -> ModuleType:
+    # Jobs run in spawned processes, which import the runner's module by name.
+    monkeypatch.syspath_prepend(str(REPO / "benchmarks"))
     spec = importlib.util.spec_from_file_location(name, REPO / "benchmarks" / f"{name}.py")
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module  # the harness names runners by module
+    monkeypatch.setitem(sys.modules, name, module)  # the harness names runners by module
     spec.loader.exec_module(module)
     return module
 
@@ -26,8 +30,10 @@ def summary_rows(path: Path) -> dict[str, dict[str, str]]:
         return {row["agent"]: row for row in csv.DictReader(stream)}
 
 
-def test_learner_study_runs_resumes_and_reports(tmp_path: Path) -> None:
-    study = load_benchmark("learner_study")
+def test_learner_study_runs_resumes_and_reports(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    study = load_benchmark("learner_study", monkeypatch)
     argv = ["--variants", "return", "--seeds", "0", "--budget", "1200", "--eval-freq", "600",
             "--eval-episodes", "1", "--final-eval-episodes", "2", "--random-actors", "1",
             "--output-dir", str(tmp_path)]  # fmt: skip
@@ -57,8 +63,8 @@ def test_learner_study_runs_resumes_and_reports(tmp_path: Path) -> None:
     assert "paper seed 0, 1k steps" in (tmp_path / "summary.md").read_text()
 
 
-def test_episode_endings_runs_briefly(tmp_path: Path) -> None:
-    endings = load_benchmark("episode_endings")
+def test_episode_endings_runs_briefly(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    endings = load_benchmark("episode_endings", monkeypatch)
     argv = ["--timesteps", "1000", "--seeds", "0", "--modes", "terminate", "--eval-episodes",
             "1", "--final-eval-episodes", "2", "--output-dir", str(tmp_path)]  # fmt: skip
     assert endings.main(argv) == 0

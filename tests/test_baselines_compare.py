@@ -14,6 +14,7 @@ from baselines import agents as agents_module
 from baselines.agents import AGENTS, AgentSpec, TrainOutcome, TrainRequest, get_agent
 from baselines.algos import ALGOS
 from baselines.compare import PRESETS, Preset, load_presets, main, make_jobs, run_comparison
+from baselines.experiment import LocalBackend
 from envs.spec import EVAL_SEED_BASE, N_COMMANDS
 
 REPO = Path(__file__).resolve().parents[1]
@@ -188,7 +189,10 @@ def test_failed_job_is_reported_and_others_survive(tmp_path: Path) -> None:
     try:
         preset = Preset(name="t", description="t", agents=("broken", "random"), seeds=(0, 1),
                         final_eval_episodes=2)  # fmt: skip
-        comparison = run_comparison(preset, tmp_path, workers=1, verbose=0)
+        # In this process: the agent is registered here only.
+        comparison = run_comparison(
+            preset, tmp_path, verbose=0, backend=LocalBackend(1, in_process=True)
+        )
     finally:
         del AGENTS["broken"]
     records = comparison.records

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -142,6 +143,22 @@ def test_bad_jobs_and_backends_are_rejected(tmp_path: Path) -> None:
         run_jobs([make_job(1), make_job(1)], tmp_path, verbose=0)
     with pytest.raises(ValueError, match="workers must be an integer >= 1, got 0"):
         LocalBackend(workers=0)
+    with pytest.raises(ValueError, match="in_process needs workers=1"):
+        LocalBackend(workers=2, in_process=True)
+
+
+def pid_runner(config: Mapping[str, Any], context: JobContext) -> JobOutput:
+    (context.job_dir / "pid.txt").write_text(str(os.getpid()))
+    return JobOutput(evaluation=SUMMARY)
+
+
+def test_every_job_runs_in_a_fresh_process(tmp_path: Path) -> None:
+    """No job sees what an earlier one left in its process (results independent of order)."""
+    jobs = [Job(name=f"p{i}", group="g", label="G", seed=i, title=f"p {i}", runner=pid_runner)
+            for i in range(4)]  # fmt: skip
+    run_jobs(jobs, tmp_path, LocalBackend(workers=2), verbose=0)
+    pids = {(job_dir(tmp_path, job) / "pid.txt").read_text() for job in jobs}
+    assert len(pids) == 4 and str(os.getpid()) not in pids
 
 
 def test_writing_a_report_imports_no_torch() -> None:
