@@ -28,7 +28,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import ArrayLike, NDArray
 
-from envs.spec import OBSERVATION_NAMES, observation_high
+from envs.spec import OBSERVATION_NAMES, PAN_LIMIT, observation_high
 
 _N_INPUTS = len(OBSERVATION_NAMES)
 
@@ -81,7 +81,13 @@ class ScaleObservation(gym.ObservationWrapper[NDArray[np.float32], Any, NDArray[
         space = env.observation_space
         if not isinstance(space, spaces.Box) or space.shape != (_N_INPUTS,):
             raise ValueError(f"expected a (2,) Box observation space, got {space}")
-        self.high = np.asarray(space.high, dtype=np.float64)
+        pan_limit, pixels = (float(bound) for bound in space.high)
+        # The space is float32, and 1.6 is not a float32: scale by the task's exact pan
+        # limit when the space holds it, so training and evaluation (which scales by
+        # envs.spec) see bit-identical inputs.
+        if np.float32(pan_limit) == np.float32(PAN_LIMIT):
+            pan_limit = PAN_LIMIT
+        self.high = np.array([pan_limit, pixels])
         """The raw observation space's upper bounds ``[theta_max, P]`` used for scaling."""
         self.observation_space = spaces.Box(
             low=np.array([-1.0, 0.0], dtype=np.float32),

@@ -79,7 +79,12 @@ def test_wrapper_scales_by_the_env_observation_bounds() -> None:
     assert below[1] < 1.0
     shipped = ScaleObservation(gym.make(envs.ENV_ID))
     try:
-        np.testing.assert_allclose(shipped.high, [PAN_LIMIT, CAMERA_PIXELS])
+        # Exactly the task's bounds (not their float32 roundings): the wrapper used in
+        # training and scale_observation used in evaluation agree bit for bit.
+        assert shipped.high.tolist() == [PAN_LIMIT, CAMERA_PIXELS]
+        raw = np.array([[0.7, 1234.0], [-1.3, 17.0]], dtype=np.float32)
+        for row in raw:
+            assert shipped.observation(row).tobytes() == scale_observation(row).tobytes()
     finally:
         shipped.close()
 
