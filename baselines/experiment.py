@@ -377,10 +377,9 @@ class LocalBackend:
     """This machine: each job in a fresh spawned process, ``workers`` at a time.
 
     A fresh process per job (``max_tasks_per_child=1``) keeps a job from seeing what an
-    earlier job left in its process: measured on 2026-12-16, SB3 runs of one seed gave
-    different results after other jobs in the same worker process (DQN seed 1 of the quick
-    preset: 96 % in a fresh process, 100 % after other jobs), so reused workers made results
-    depend on the scheduling.
+    earlier job left in its process, so results cannot depend on the scheduling (the
+    2026-12-13 quick-preset PPO seed-1 run, made in a reused worker, could not be
+    reproduced by the same code in a fresh process on 2026-12-16).
 
     Attributes:
         workers: Worker processes (>= 1).
