@@ -30,6 +30,8 @@ generation is reproducible from its seed.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -37,6 +39,18 @@ from numpy.typing import ArrayLike, NDArray
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.terms import FloatArray
 from fuzzy_agent.variables import partition_from_breakpoints
+
+
+class Repairer(Protocol):
+    """Anything that projects a gene vector onto valid genes (an encoding)."""
+
+    def repair(self, genes: ArrayLike) -> FloatArray:
+        """Valid genes nearest to ``genes``."""
+        ...
+
+
+def _actor_repair(template: FuzzyActor) -> Callable[[ArrayLike], FloatArray]:
+    return lambda genes: repair(template, genes)
 
 
 def check_probability(name: str, value: float) -> None:
@@ -118,13 +132,86 @@ def roulette_select(fitness: ArrayLike, n: int, rng: np.random.Generator) -> NDA
     Raises:
         ValueError: On an empty, NaN or infinite fitness.
     """
-    f = np.asarray(fitness, dtype=np.float64)
-    if f.ndim != 1 or f.size == 0 or not np.all(np.isfinite(f)):
-        raise ValueError(f"fitness must be a non-empty 1-D array of finite values, got {f!r}")
+    f = _check_selection_fitness(fitness)
     weights = np.maximum(f, 0.0)
     total = weights.sum()
     p = weights / total if total > 0 else np.full(f.size, 1.0 / f.size)
     return rng.choice(f.size, size=n, p=p)
+
+
+SELECTION_KINDS: tuple[str, ...] = ("roulette", "rank", "tournament")
+"""The selectable reproduction rules of :func:`next_generation`."""
+
+
+def _check_selection_fitness(fitness: ArrayLike) -> FloatArray:
+    f = np.asarray(fitness, dtype=np.float64)
+    if f.ndim != 1 or f.size == 0 or not np.all(np.isfinite(f)):
+        raise ValueError(f"fitness must be a non-empty 1-D array of finite values, got {f!r}")
+    return f
+
+
+def rank_probabilities(fitness: ArrayLike) -> FloatArray:
+    r"""Linear-ranking selection probabilities :math:`P(i) = 2 r_i / (P (P + 1))`.
+
+    :math:`r_i` is individual :math:`i`'s rank from the worst (:math:`r = 1`) to the best
+    (:math:`r = P`), tied values sharing their mean rank. Only the order of the fitness
+    matters, so any fitness scale (negative, or with a large common offset) gives the
+    same odds; the best is :math:`P` times as likely as the worst.
+
+    Args:
+        fitness: One finite value per individual.
+
+    Returns:
+        The probabilities, summing to 1.
+    """
+    f = _check_selection_fitness(fitness)
+    order = np.argsort(f, kind="stable")
+    ranks = np.empty(f.size)
+    ranks[order] = np.arange(1, f.size + 1, dtype=np.float64)
+    for value in np.unique(f):  # ties share their mean rank
+        tied = f == value
+        ranks[tied] = ranks[tied].mean()
+    return ranks / ranks.sum()
+
+
+def rank_select(fitness: ArrayLike, n: int, rng: np.random.Generator) -> NDArray[np.int64]:
+    """Draw ``n`` indices with the linear-ranking probabilities of :func:`rank_probabilities`.
+
+    Args:
+        fitness: One finite value per individual.
+        n: Number of draws.
+        rng: Random source.
+
+    Returns:
+        Integer array of ``n`` indices.
+    """
+    return rng.choice(np.asarray(fitness).size, size=n, p=rank_probabilities(fitness))
+
+
+def tournament_select(
+    fitness: ArrayLike, n: int, rng: np.random.Generator, size: int = 2
+) -> NDArray[np.int64]:
+    r"""Draw ``n`` winners of tournaments of ``size`` individuals drawn with replacement.
+
+    The fittest entrant wins (the first drawn among equals). With distinct fitness and
+    :math:`r_i` the rank from the worst (1) to the best (:math:`P`),
+    :math:`P(i) = (r_i^k - (r_i - 1)^k) / P^k` for :math:`k` = ``size``.
+
+    Args:
+        fitness: One finite value per individual.
+        n: Number of draws.
+        rng: Random source.
+        size: Entrants per tournament, :math:`k \ge 1` (1: uniform).
+
+    Returns:
+        Integer array of ``n`` indices.
+    """
+    f = _check_selection_fitness(fitness)
+    if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 1:
+        raise ValueError(f"tournament size must be an integer >= 1, got {size!r}")
+    entrants = rng.integers(0, f.size, size=(n, size))
+    winners = entrants[np.arange(n), np.argmax(f[entrants], axis=1)]
+    return winners.astype(np.int64)
 
 
 def one_point_crossover(
@@ -172,25 +259,32 @@ def gaussian_mutation(
 def next_generation(
     population: ArrayLike,
     fitness: ArrayLike,
-    template: FuzzyActor,
+    template: FuzzyActor | Repairer,
     rng: np.random.Generator,
     *,
     p_c: float,
     p_m: float,
     sigma: ArrayLike,
     elite: int = 0,
+    selection: str = "roulette",
+    tournament_size: int = 2,
 ) -> FloatArray:
-    """Breed the next generation: elitism, roulette reproduction, crossover, mutation, repair.
+    """Breed the next generation: elitism, reproduction, crossover, mutation, repair.
 
     Args:
         population: ``(P, n)`` valid gene vectors.
         fitness: ``(P,)`` finite fitness values (higher is better).
-        template: Actor giving the encoding (ranges, set counts).
+        template: Actor giving the paper's encoding (ranges, set counts), or any
+            encoding with a ``repair(genes)`` method (:mod:`fuzzy_agent.encodings`).
         rng: Random source.
         p_c: Crossover probability per parent pair.
         p_m: Mutation probability per gene.
         sigma: Per-gene mutation standard deviations ``(n,)``.
         elite: Number of fittest individuals copied unchanged (``0 <= elite < P``).
+        selection: Reproduction rule, one of :data:`SELECTION_KINDS`: ``"roulette"`` (the
+            paper's, :func:`roulette_select`), ``"rank"`` (:func:`rank_select`) or
+            ``"tournament"`` (:func:`tournament_select`).
+        tournament_size: Entrants per tournament (``"tournament"`` only).
 
     Returns:
         ``(P, n)`` valid gene vectors.
@@ -204,17 +298,26 @@ def next_generation(
     check_probability("p_m", p_m)
     if not 0 <= elite < size:
         raise ValueError(f"elite must be in 0..{size - 1} (population {size}), got {elite}")
+    if selection not in SELECTION_KINDS:
+        raise ValueError(f"selection must be one of {SELECTION_KINDS}, got {selection!r}")
+    fix = template.repair if not isinstance(template, FuzzyActor) else _actor_repair(template)
     order = np.argsort(-f, kind="stable")
     children = [pop[i].copy() for i in order[:elite]]
     n_offspring = size - elite
-    parents = roulette_select(f, n_offspring + n_offspring % 2, rng)
+    n_parents = n_offspring + n_offspring % 2
+    if selection == "rank":
+        parents = rank_select(f, n_parents, rng)
+    elif selection == "tournament":
+        parents = tournament_select(f, n_parents, rng, tournament_size)
+    else:
+        parents = roulette_select(f, n_parents, rng)
     offspring: list[FloatArray] = []
     for k in range(0, parents.size, 2):
         a, b = pop[parents[k]], pop[parents[k + 1]]
         if rng.random() < p_c:
             a, b = one_point_crossover(a, b, rng)
-            a, b = repair(template, a), repair(template, b)
+            a, b = fix(a), fix(b)
         offspring.extend([a, b])
     for child in offspring[:n_offspring]:
-        children.append(repair(template, gaussian_mutation(child, sigma, p_m, rng)))
+        children.append(fix(gaussian_mutation(child, sigma, p_m, rng)))
     return np.stack(children)

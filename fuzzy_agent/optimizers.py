@@ -52,7 +52,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from fuzzy_agent.actor import FuzzyActor
-from fuzzy_agent.genetic import check_probability, mutation_sigmas, next_generation, repair
+from fuzzy_agent.encodings import Encoding, PaperEncoding, encoding_from_settings
+from fuzzy_agent.genetic import SELECTION_KINDS, check_probability, next_generation
 from fuzzy_agent.terms import FloatArray
 
 
@@ -148,17 +149,29 @@ class Optimizer(abc.ABC):
         return optimizer
 
 
+def _encoding(template: FuzzyActor, encoding: Encoding | dict[str, Any] | None) -> Encoding:
+    if isinstance(encoding, Encoding):
+        return encoding
+    return encoding_from_settings(template, encoding)
+
+
 class GeneticOptimizer(Optimizer):
     """The paper's real-coded GA (:func:`fuzzy_agent.genetic.next_generation`).
+
+    The GA breeds in the encoding's gene space (:mod:`fuzzy_agent.encodings`); :meth:`ask`
+    returns the decoded actor parameters.
 
     Args:
         template: The encoding actor.
         seed: Seed sequence of the GA draws.
-        initial: Generation 0, ``(population, n_genes)`` valid genes.
+        initial: Generation 0, ``(population, n_parameters)`` valid actor parameters.
         p_c: Crossover probability per parent pair.
         p_m: Mutation probability per gene.
-        sigma_fraction: Mutation standard deviation as a fraction of each gene's range.
+        sigma_fraction: Mutation standard deviation as a fraction of each gene's axis.
         elite: Fittest individuals copied unchanged (``0 <= elite < population``).
+        selection: ``"roulette"`` (the paper's), ``"rank"`` or ``"tournament"``.
+        tournament_size: Entrants per tournament (``"tournament"`` only, >= 1).
+        encoding: The gene encoding (or its settings; default: the paper's).
     """
 
     kind = "ga"
@@ -173,20 +186,31 @@ class GeneticOptimizer(Optimizer):
         p_m: float,
         sigma_fraction: float,
         elite: int,
+        selection: str = "roulette",
+        tournament_size: int = 2,
+        encoding: Encoding | dict[str, Any] | None = None,
     ) -> None:
         super().__init__(template, seed)
+        self.encoding = _encoding(template, encoding)
         self.initial = self._valid_population(initial)
-        self.population = self.initial.copy()
+        self.population = np.stack([self.encoding.encode(row) for row in self.initial])
+        if selection not in SELECTION_KINDS:
+            raise ValueError(f"selection must be one of {SELECTION_KINDS}, got {selection!r}")
+        if isinstance(tournament_size, bool) or not isinstance(tournament_size, int):
+            raise ValueError(f"tournament_size must be an integer >= 1, got {tournament_size!r}")
+        if tournament_size < 1:
+            raise ValueError(f"tournament_size must be an integer >= 1, got {tournament_size!r}")
+        self.selection, self.tournament_size = selection, tournament_size
         check_probability("p_c", p_c)
         check_probability("p_m", p_m)
         if not 0 <= elite < self.population.shape[0]:
             raise ValueError(f"elite must be in 0..{self.population.shape[0] - 1}, got {elite}")
         self.p_c, self.p_m, self.elite = p_c, p_m, elite
         self.sigma_fraction = sigma_fraction
-        self._sigma = mutation_sigmas(template, sigma_fraction)
+        self._sigma = self.encoding.sigmas(sigma_fraction)
 
-    def _valid_population(self, genes: ArrayLike) -> FloatArray:
-        population = np.array(genes, dtype=np.float64)
+    def _valid_population(self, parameters: ArrayLike) -> FloatArray:
+        population = np.array(parameters, dtype=np.float64)
         n_genes = self.template.parameters.size
         if population.ndim != 2 or population.shape[1] != n_genes:
             raise ValueError(
@@ -197,19 +221,23 @@ class GeneticOptimizer(Optimizer):
         return population
 
     def ask(self) -> FloatArray:  # noqa: D102
-        return self.population.copy()
+        if isinstance(self.encoding, PaperEncoding):
+            return self.population.copy()  # genes are the parameters
+        return np.stack([self.encoding.decode(row) for row in self.population])
 
     def tell(self, fitness: ArrayLike) -> None:  # noqa: D102
         f = _check_fitness(fitness, self.population.shape[0])
         self.population = next_generation(
             self.population,
             f,
-            self.template,
+            self.encoding,
             self.generator(self.generation),
             p_c=self.p_c,
             p_m=self.p_m,
             sigma=self._sigma,
             elite=self.elite,
+            selection=self.selection,
+            tournament_size=self.tournament_size,
         )
         self.generation += 1
 
@@ -220,15 +248,20 @@ class GeneticOptimizer(Optimizer):
             "p_m": self.p_m,
             "sigma_fraction": self.sigma_fraction,
             "elite": self.elite,
+            "selection": self.selection,
+            "tournament_size": self.tournament_size,
+            "encoding": self.encoding.settings(),
         }
 
     def progress(self) -> dict[str, Any]:  # noqa: D102
         return {"population": [[float(v) for v in row] for row in self.population]}
 
     def restore(self, progress: dict[str, Any], generation: int) -> None:  # noqa: D102
-        population = self._valid_population(progress["population"])
+        population = np.array(progress["population"], dtype=np.float64)
         if population.shape != self.population.shape:
             raise ValueError(f"population shape {population.shape} != {self.population.shape}")
+        for row in population:
+            self.encoding.decode(row)  # raises on genes that are not a valid actor
         self.population, self.generation = population, generation
 
 
@@ -250,9 +283,11 @@ class CMAESOptimizer(Optimizer):
     Args:
         template: The encoding actor.
         seed: Seed sequence of the sampling draws.
-        mean: Initial distribution mean :math:`m_0` (``n_genes``; repaired first).
+        mean: Initial distribution mean :math:`m_0`, as actor parameters (repaired first).
         population: Samples per generation, :math:`\lambda` (>= 3, as ``cma`` requires).
-        sigma0: Initial step size :math:`\sigma_0` as a fraction of each gene's range, in (0, 1].
+        sigma0: Initial step size :math:`\sigma_0` as a fraction of each gene's axis, in (0, 1].
+        encoding: The gene encoding (or its settings; default: the paper's); CMA-ES
+            searches its genes, scaled to [0, 1] by their bounds.
     """
 
     kind = "cmaes"
@@ -265,22 +300,24 @@ class CMAESOptimizer(Optimizer):
         mean: ArrayLike,
         population: int,
         sigma0: float,
+        encoding: Encoding | dict[str, Any] | None = None,
     ) -> None:
         import cma
 
         super().__init__(template, seed)
+        self.encoding = _encoding(template, encoding)
         start = np.array(mean, dtype=np.float64)
         if start.shape != template.parameters.shape:
             raise ValueError(
                 f"mean must have {template.parameters.size} genes, got shape {start.shape}"
             )
-        start = repair(template, start)
+        start = PaperEncoding(template).repair(start)
         if isinstance(population, bool) or not isinstance(population, int) or population < 3:
             raise ValueError(f"CMA-ES population must be an integer >= 3, got {population!r}")
         if not (math.isfinite(sigma0) and 0 < sigma0 <= 1):
             raise ValueError(f"sigma0 must be in (0, 1], got {sigma0!r}")
         self.mean0, self.population_size, self.sigma0 = start, population, float(sigma0)
-        self._low, self._high = template.parameter_bounds
+        self._low, self._high = self.encoding.bounds
         self._normal = _Normal()
         options = {
             "popsize": population,
@@ -291,7 +328,8 @@ class CMAESOptimizer(Optimizer):
             "verb_log": 0,  # no output files
             "verb_disp": 0,
         }
-        self._es = cma.CMAEvolutionStrategy(self._scale(start), self.sigma0, options)
+        genes0 = self.encoding.encode(start)
+        self._es = cma.CMAEvolutionStrategy(self._scale(genes0), self.sigma0, options)
         self._version = str(cma.__version__)
         self._asked: FloatArray | None = None
         self.told: list[list[float]] = []
@@ -308,12 +346,16 @@ class CMAESOptimizer(Optimizer):
             finally:
                 self._normal.generator = None
             genes = [self._low + np.asarray(z) * (self._high - self._low) for z in samples]
-            self._asked = np.stack([repair(self.template, x) for x in genes])
-        return self._asked.copy()
+            self._asked = np.stack([self.encoding.repair(x) for x in genes])
+        if isinstance(self.encoding, PaperEncoding):
+            return self._asked.copy()  # genes are the parameters
+        return np.stack([self.encoding.decode(x) for x in self._asked])
 
     def tell(self, fitness: ArrayLike) -> None:  # noqa: D102
         f = _check_fitness(fitness, self.population_size)
-        repaired = self.ask()
+        self.ask()
+        assert self._asked is not None
+        repaired = self._asked
         self._normal.generator = self.generator(self.generation)
         try:
             self._es.tell([self._scale(x) for x in repaired], (-f).tolist())
@@ -325,7 +367,7 @@ class CMAESOptimizer(Optimizer):
 
     @property
     def distribution_mean(self) -> FloatArray:
-        """The current mean :math:`m_g` in gene units (not repaired)."""
+        """The current mean :math:`m_g` in gene units of the encoding (not repaired)."""
         return self._low + np.asarray(self._es.mean) * (self._high - self._low)
 
     def settings(self) -> dict[str, Any]:  # noqa: D102
@@ -333,6 +375,7 @@ class CMAESOptimizer(Optimizer):
             "mean": [float(v) for v in self.mean0],
             "population": self.population_size,
             "sigma0": self.sigma0,
+            "encoding": self.encoding.settings(),
         }
 
     def progress(self) -> dict[str, Any]:  # noqa: D102

@@ -15,8 +15,11 @@ from fuzzy_agent.genetic import (
     next_generation,
     one_point_crossover,
     random_individual,
+    rank_probabilities,
+    rank_select,
     repair,
     roulette_select,
+    tournament_select,
 )
 
 TEMPLATE = handcrafted_actor()
@@ -120,6 +123,52 @@ def test_roulette_is_proportional_and_handles_non_positive_fitness() -> None:
         roulette_select([1.0, np.nan], 2, rng)
 
 
+def test_rank_selection_probabilities_by_hand() -> None:
+    # ranks from the worst: [3, 1, 2] -> P = 2 r / (P (P + 1)) = r / 6
+    np.testing.assert_allclose(rank_probabilities([3.0, 1.0, 2.0]), [3 / 6, 1 / 6, 2 / 6])
+    # ties share their mean rank: ranks [1.5, 1.5, 3] of a sum of 6
+    np.testing.assert_allclose(rank_probabilities([-4.0, -4.0, 7.0]), [0.25, 0.25, 0.5])
+    # only the order matters: a negative fitness with a large common offset, as "commands"
+    offset = rank_probabilities([-230.0, -225.0, -229.0, -226.0])
+    np.testing.assert_allclose(offset, [0.1, 0.4, 0.2, 0.3])
+    draws = rank_select([-230.0, -225.0, -229.0, -226.0], 40_000, np.random.default_rng(2))
+    np.testing.assert_allclose(np.bincount(draws) / draws.size, [0.1, 0.4, 0.2, 0.3], atol=0.01)
+
+
+def test_tournament_selection_by_hand() -> None:
+    fitness = [10.0, 30.0, 20.0, 40.0]  # ranks from the worst: 1, 3, 2, 4
+    rng = np.random.default_rng(3)
+    for k in (1, 2, 3):
+        draws = tournament_select(fitness, 40_000, rng, k)
+        ranks = np.array([1, 3, 2, 4])
+        expected = (ranks**k - (ranks - 1) ** k) / 4**k  # k = 2: [1, 5, 3, 7] / 16
+        np.testing.assert_allclose(
+            np.bincount(draws, minlength=4) / draws.size, expected, atol=0.01
+        )
+    # a tournament of 100 entrants (with replacement) practically always contains the best
+    assert set(tournament_select(fitness, 500, rng, 100).tolist()) == {3}
+    with pytest.raises(ValueError, match="tournament size must be an integer >= 1, got 0"):
+        tournament_select(fitness, 2, rng, 0)
+
+
+@pytest.mark.parametrize("selection", ["rank", "tournament"])
+def test_selection_pressure_in_a_generation(selection: str) -> None:
+    """Without crossover and mutation, children are copies of the selected parents."""
+    population = np.stack([random_individual(TEMPLATE, np.random.default_rng(k)) for k in range(4)])
+    fitness = np.array([-230.0, -225.0, -229.0, -226.0])  # negative: roulette would be uniform
+    counts = np.zeros(4)
+    for seed in range(1000):  # 4000 children: the shares' sd is <= 0.008
+        children = next_generation(
+            population, fitness, TEMPLATE, np.random.default_rng(seed), p_c=0.0, p_m=0.0,
+            sigma=SIGMA, selection=selection, tournament_size=2,
+        )  # fmt: skip
+        for child in children:
+            counts[np.flatnonzero((population == child).all(axis=1))[0]] += 1
+    shares = counts / counts.sum()
+    expected = [0.1, 0.4, 0.2, 0.3] if selection == "rank" else [1 / 16, 7 / 16, 3 / 16, 5 / 16]
+    np.testing.assert_allclose(shares, expected, atol=0.03)
+
+
 def test_generation_is_reproducible_from_its_seed() -> None:
     population = np.stack([random_individual(TEMPLATE, np.random.default_rng(k)) for k in range(6)])
     fitness = np.arange(6.0)
@@ -131,7 +180,12 @@ def test_generation_is_reproducible_from_its_seed() -> None:
 
 @pytest.mark.parametrize(
     ("kwargs", "match"),
-    [({"p_c": -0.1}, "p_c"), ({"p_m": 2.0}, "p_m"), ({"elite": 6}, "elite")],
+    [
+        ({"p_c": -0.1}, "p_c"),
+        ({"p_m": 2.0}, "p_m"),
+        ({"elite": 6}, "elite"),
+        ({"selection": "uniform"}, "selection must be one of"),
+    ],
 )
 def test_next_generation_rejects_bad_arguments(kwargs: dict[str, float], match: str) -> None:
     population = np.stack([TEMPLATE.parameters] * 6)

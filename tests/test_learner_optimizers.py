@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from fuzzy_agent import handcrafted_actor
+from fuzzy_agent.encodings import Encoding, FreeEncoding, PaperEncoding
 from fuzzy_agent.genetic import next_generation, random_individual
 from fuzzy_agent.optimizers import (
     CMAESOptimizer,
@@ -31,14 +32,27 @@ def random_population(size: int, n: int = 0) -> np.ndarray:
     return np.stack([random_individual(TEMPLATE, rng) for _ in range(size)])
 
 
+KINDS = ["ga", "cmaes", "ga-rank-free", "ga-tournament-freelog", "cmaes-freelog"]
+"""Optimiser, then optionally a GA selection rule and a free encoding (log: ball size on log1p)."""
+
+
+def encoding_of(kind: str) -> Encoding:
+    if kind.endswith("freelog"):
+        return FreeEncoding(TEMPLATE, [False, True])
+    return FreeEncoding(TEMPLATE) if kind.endswith("free") else PaperEncoding(TEMPLATE)
+
+
 def make(kind: str, n: int = 0, size: int = 6) -> Optimizer:
-    if kind == "ga":
+    encoding = encoding_of(kind)
+    if kind.startswith("ga"):
+        selection = kind.split("-")[1] if "-" in kind else "roulette"
         return GeneticOptimizer(
             TEMPLATE, seed(n), initial=random_population(size), p_c=0.7, p_m=0.3,
-            sigma_fraction=0.1, elite=1,
+            sigma_fraction=0.1, elite=1, selection=selection, encoding=encoding,
         )  # fmt: skip
+    mean = random_population(size).mean(axis=0)
     return CMAESOptimizer(
-        TEMPLATE, seed(n), mean=random_population(size).mean(axis=0), population=size, sigma0=0.2
+        TEMPLATE, seed(n), mean=mean, population=size, sigma0=0.2, encoding=encoding
     )
 
 
@@ -56,7 +70,7 @@ def run(optimizer: Optimizer, generations: int) -> list[np.ndarray]:
     return asked
 
 
-@pytest.mark.parametrize("kind", ["ga", "cmaes"])
+@pytest.mark.parametrize("kind", KINDS)
 def test_ask_gives_valid_genes_and_is_stable_until_tell(kind: str) -> None:
     optimizer = make(kind)
     for _ in range(3):
@@ -71,7 +85,7 @@ def test_ask_gives_valid_genes_and_is_stable_until_tell(kind: str) -> None:
     assert optimizer.generation == 3
 
 
-@pytest.mark.parametrize("kind", ["ga", "cmaes"])
+@pytest.mark.parametrize("kind", KINDS)
 def test_bad_fitness_is_refused(kind: str) -> None:
     optimizer = make(kind)
     with pytest.raises(ValueError, match="6 finite values"):
@@ -81,7 +95,7 @@ def test_bad_fitness_is_refused(kind: str) -> None:
     assert optimizer.generation == 0
 
 
-@pytest.mark.parametrize("kind", ["ga", "cmaes"])
+@pytest.mark.parametrize("kind", KINDS)
 def test_same_seed_same_search_and_no_global_random_state(kind: str) -> None:
     np.random.seed(1)  # noqa: NPY002  (the legacy global state, on purpose)
     first = run(make(kind), 4)
@@ -93,7 +107,7 @@ def test_same_seed_same_search_and_no_global_random_state(kind: str) -> None:
     assert not np.array_equal(first[-1], other[-1])
 
 
-@pytest.mark.parametrize("kind", ["ga", "cmaes"])
+@pytest.mark.parametrize("kind", KINDS)
 def test_state_dict_round_trip_continues_bit_for_bit(kind: str) -> None:
     uninterrupted = make(kind)
     run(uninterrupted, 3)
@@ -106,7 +120,7 @@ def test_state_dict_round_trip_continues_bit_for_bit(kind: str) -> None:
         np.testing.assert_array_equal(a, b)
 
 
-@pytest.mark.parametrize("kind", ["ga", "cmaes"])
+@pytest.mark.parametrize("kind", KINDS)
 def test_it_optimises_a_known_target(kind: str) -> None:
     optimizer = make(kind, size=10)
     asked = run(optimizer, 30)

@@ -84,3 +84,51 @@ class Archive:
         return Champion(
             np.array(chosen["genes"], dtype=np.float64), best_mean, int(chosen["count"])
         )
+
+
+def final_candidates(archive: Archive, champion: FloatArray, count: int) -> list[FloatArray]:
+    """The individuals the final validation re-evaluates: the champion, then the best means.
+
+    The champion (the best controller of the archive rule) comes first, so it is never
+    lost; then the other archived individuals by descending mean fitness (first appearance
+    on ties), ``count`` in all (fewer if the archive is smaller).
+
+    Args:
+        archive: The run's archive.
+        champion: The genes of the current best controller.
+        count: Candidates wanted (>= 1).
+
+    Returns:
+        Gene vectors, the champion first.
+    """
+    key = tuple(float(v) for v in champion)
+    means = [
+        (-entry["sum"] / entry["count"], k)
+        for k, entry in enumerate(archive.entries)
+        if tuple(entry["genes"]) != key
+    ]
+    chosen = [np.array(champion, dtype=np.float64)]
+    for _, k in sorted(means)[: max(count - 1, 0)]:
+        chosen.append(np.array(archive.entries[k]["genes"], dtype=np.float64))
+    return chosen
+
+
+def pick_final(scores: ArrayLike) -> int:
+    """The best-controller rule of the final validation: the highest validation fitness.
+
+    Ties go to the earlier candidate, so the champion (candidate 0) keeps its place
+    unless another candidate is strictly better on the validation seeds.
+
+    Args:
+        scores: One finite validation fitness per candidate, in candidate order.
+
+    Returns:
+        The index of the chosen candidate.
+
+    Raises:
+        ValueError: On an empty or non-finite score.
+    """
+    s = np.asarray(scores, dtype=np.float64)
+    if s.ndim != 1 or s.size == 0 or not np.all(np.isfinite(s)):
+        raise ValueError(f"scores must be a non-empty 1-D array of finite values, got {s!r}")
+    return int(np.argmax(s))  # argmax returns the first maximum

@@ -15,12 +15,15 @@ from typing import Any, Literal
 import numpy as np
 
 from envs import spec
-from fuzzy_agent.genetic import check_probability
+from fuzzy_agent.encodings import ENCODING_KINDS
+from fuzzy_agent.genetic import SELECTION_KINDS, check_probability
 from fuzzy_agent.td import TD_FORMS, TDForm, check_td_parameters
 
-FitnessKind = Literal["td", "return"]
-FITNESS_KINDS: tuple[str, ...] = ("td", "return")
+FitnessKind = Literal["td", "return", "commands"]
+FITNESS_KINDS: tuple[str, ...] = ("td", "return", "commands")
 """The selectable fitness functions (see :mod:`fuzzy_agent.learner`)."""
+SelectionKind = Literal["roulette", "rank", "tournament"]
+EncodingKind = Literal["paper", "free"]
 OptimizerKind = Literal["ga", "cmaes"]
 OPTIMIZER_KINDS: tuple[str, ...] = ("ga", "cmaes")
 """The selectable optimisers (:mod:`fuzzy_agent.optimizers`)."""
@@ -31,7 +34,10 @@ r"""The small constant in the ``"td"`` fitness :math:`1 / (\overline{|\varepsilo
 RETURN_FITNESS_GAMMA = spec.DEFAULT_GAMMA
 """Discount of the ``"return"`` fitness: the trial env's absorbing discount."""
 MAX_TRIAL_COMMANDS = spec.MAX_EPISODE_STEPS
-"""Commands per trial before the env's time limit truncates it."""
+"""Commands per trial before the env's time limit truncates it; the ``"commands"``
+fitness counts a failed trial (time limit or fall) as this many commands."""
+BALL_SIZE_INPUT = spec.OBSERVATION_NAMES.index("d")
+"""Index of the ball-size input (the one ``log_ball_size`` puts on a log axis)."""
 TRAINING_SEED_LIMIT = spec.EVAL_SEED_BASE
 """Training env seeds are below this (the held-out evaluation uses the seeds from it on)."""
 
@@ -54,7 +60,7 @@ class LearnerConfig:
     patience: int | None = None
     """Stop after this many generations without a new best generation fitness (None: never)."""
     fitness: FitnessKind = "return"
-    """"td" (the paper's 1 / mean |TD error|) or "return" (discounted absorbing return)."""
+    """"td" (the paper's 1 / mean |TD error|), "return" (discounted absorbing return) or "commands" (minus the mean commands to the ball, a failure counted as 200)."""
     td_form: TDForm = "paper"
     """Critic update: "paper" (equations 8, 9 as printed) or "textbook" TD(lambda)."""
     init: str = "random"
@@ -89,6 +95,18 @@ class LearnerConfig:
     """Search over the actor's genes: "ga" (the paper's genetic algorithm) or "cmaes" (CMA-ES)."""
     cmaes_sigma0: float = 0.2
     """CMA-ES: initial step size as a fraction of each gene's input range, in (0, 1]."""
+    selection: SelectionKind = "roulette"
+    """GA reproduction: "roulette" (the paper's; needs a positive fitness), "rank" (linear ranking) or "tournament"."""
+    tournament_size: int = 2
+    """GA: entrants per tournament with selection "tournament" (>= 1)."""
+    encoding: EncodingKind = "paper"
+    """Genes: "paper" (every quadruple, 24 genes, repaired) or "free" (only the free breakpoints, 8 genes)."""
+    log_ball_size: bool = False
+    """With encoding "free": the ball-size genes are log(1 + d) instead of pixels."""
+    final_candidates: int = 0
+    """After training, re-evaluate this many top archived individuals on validation seeds and keep the best (0: off)."""
+    validation_episodes: int = 40
+    """Episodes of that validation (training seeds, disjoint from the run's trial seeds)."""
 
     def __post_init__(self) -> None:
         _check_int("generations", self.generations, 1)
@@ -127,6 +145,20 @@ class LearnerConfig:
         _check_int("eval_every", self.eval_every, 0)
         _check_int("eval_episodes", self.eval_episodes, 1)
         _check_int("workers", self.workers, 1)
+        _check_choice("selection", self.selection, SELECTION_KINDS)
+        _check_int("tournament_size", self.tournament_size, 1)
+        _check_choice("encoding", self.encoding, ENCODING_KINDS)
+        if not isinstance(self.log_ball_size, bool):
+            raise ValueError(f"log_ball_size must be a bool, got {self.log_ball_size!r}")
+        if self.log_ball_size and self.encoding != "free":
+            raise ValueError(f"log_ball_size needs encoding 'free', got encoding {self.encoding!r}")
+        if self.optimizer == "ga" and self.selection == "roulette" and self.fitness == "commands":
+            raise ValueError(
+                "selection 'roulette' needs a positive fitness; fitness 'commands' is "
+                "negative: use selection 'rank' or 'tournament'"
+            )
+        _check_int("final_candidates", self.final_candidates, 0)
+        _check_int("validation_episodes", self.validation_episodes, 1)
         if self.budget_steps is not None and self.budget_steps < self.generation_worst_case:
             raise ValueError(
                 f"budget_steps={self.budget_steps} cannot fit one generation: its worst case "

@@ -22,23 +22,27 @@ from envs.files import write_csv_atomic, write_text_atomic
 from fuzzy_agent import io as fio
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
-from fuzzy_agent.genetic import gaussian_mutation, mutation_sigmas, random_individual, repair
+from fuzzy_agent.encodings import Encoding, FreeEncoding, PaperEncoding
+from fuzzy_agent.genetic import gaussian_mutation, repair
 from fuzzy_agent.handcrafted import handcrafted_actor, handcrafted_critic
+from fuzzy_agent.learner.archive import final_candidates, pick_final
 from fuzzy_agent.learner.checkpoint import (
     CheckpointError,
     TrainingState,
     load_checkpoint,
     save_checkpoint,
 )
-from fuzzy_agent.learner.config import LearnerConfig
+from fuzzy_agent.learner.config import BALL_SIZE_INPUT, LearnerConfig
 from fuzzy_agent.learner.trials import (
     SPAWN_INIT,
+    IndividualResult,
     TrialPool,
     TrialSetup,
     TrialTask,
     optimizer_seed,
     run_generator,
     trial_seeds,
+    validation_seeds,
 )
 from fuzzy_agent.optimizers import CMAESOptimizer, GeneticOptimizer, Optimizer
 from fuzzy_agent.policy import as_policy
@@ -70,6 +74,17 @@ Callback = Callable[[dict[str, Any], FuzzyActor], None]
 # --- setting a run up --------------------------------------------------------------------------
 
 
+def make_encoding(config: LearnerConfig, template: FuzzyActor) -> Encoding:
+    """The gene encoding ``config.encoding`` of the template (:mod:`fuzzy_agent.encodings`).
+
+    With ``log_ball_size`` the ball-size input (:data:`BALL_SIZE_INPUT`) is on a log axis.
+    """
+    if config.encoding == "free":
+        flags = [config.log_ball_size and k == BALL_SIZE_INPUT for k in range(len(template.inputs))]
+        return FreeEncoding(template, flags)
+    return PaperEncoding(template)
+
+
 def initial_population(config: LearnerConfig, template: FuzzyActor | None = None) -> FloatArray:
     """Generation 0 as a ``(population, genes)`` array (see ``LearnerConfig.init``).
 
@@ -84,9 +99,10 @@ def initial_population(config: LearnerConfig, template: FuzzyActor | None = None
         ValueError: If an init actor has other rules, output or set counts than the template.
     """
     template = template or handcrafted_actor()
+    encoding = make_encoding(config, template)
     rng = run_generator(config.seed, SPAWN_INIT)
     if config.init == "random":
-        return np.stack([random_individual(template, rng) for _ in range(config.population)])
+        return np.stack([encoding.decode(encoding.random(rng)) for _ in range(config.population)])
     start = template if config.init == "handcrafted" else fio.load_actor(config.init)
     counts = [v.n_sets for v in start.inputs]
     if (
@@ -98,13 +114,13 @@ def initial_population(config: LearnerConfig, template: FuzzyActor | None = None
             f"init actor {config.init!r} must have the template's rules, output and set "
             f"counts {[v.n_sets for v in template.inputs]} (only memberships are learned)"
         )
-    genes = repair(template, start.parameters)
-    sigma = mutation_sigmas(template, config.sigma_fraction)
+    genes = encoding.encode(repair(template, start.parameters))
+    sigma = encoding.sigmas(config.sigma_fraction)
     rows = [genes] + [
-        repair(template, gaussian_mutation(genes, sigma, config.p_m, rng))
+        encoding.repair(gaussian_mutation(genes, sigma, config.p_m, rng))
         for _ in range(config.population - 1)
     ]
-    return np.stack(rows)
+    return np.stack([encoding.decode(row) for row in rows])
 
 
 def make_optimizer(config: LearnerConfig, template: FuzzyActor) -> Optimizer:
@@ -116,6 +132,7 @@ def make_optimizer(config: LearnerConfig, template: FuzzyActor) -> Optimizer:
     """
     initial = initial_population(config, template)
     seed = optimizer_seed(config)
+    encoding = make_encoding(config, template)
     if config.optimizer == "cmaes":
         mean = initial.mean(axis=0) if config.init == "random" else initial[0]
         return CMAESOptimizer(
@@ -124,6 +141,7 @@ def make_optimizer(config: LearnerConfig, template: FuzzyActor) -> Optimizer:
             mean=mean,
             population=config.population,
             sigma0=config.cmaes_sigma0,
+            encoding=encoding,
         )
     return GeneticOptimizer(
         template,
@@ -133,6 +151,9 @@ def make_optimizer(config: LearnerConfig, template: FuzzyActor) -> Optimizer:
         p_m=config.p_m,
         sigma_fraction=config.sigma_fraction,
         elite=config.elite,
+        selection=config.selection,
+        tournament_size=config.tournament_size,
+        encoding=encoding,
     )
 
 
@@ -154,6 +175,7 @@ class TrainResult:
         stop_reason: ``"generations"``, ``"budget"`` or ``"patience"``.
         rows: The log rows (as in ``log.csv``).
         run_dir: The run directory.
+        validation: The final validation (``final_candidates > 0``), else None.
     """
 
     best_actor: FuzzyActor
@@ -166,6 +188,41 @@ class TrainResult:
     stop_reason: str
     rows: tuple[dict[str, Any], ...]
     run_dir: Path
+    validation: Validation | None = None
+
+
+@dataclass(frozen=True)
+class Validation:
+    """The final validation of the top archived individuals (``final_candidates > 0``).
+
+    Attributes:
+        seeds: The validation env seeds (training seeds no trial of the run used).
+        candidates: The candidates' genes, the archive's champion first.
+        fitness: Each candidate's fitness (the run's kind) over all validation episodes.
+        mean_commands: Each candidate's mean commands to the ball, a failure counted as 200.
+        success_rate: Each candidate's validation success rate.
+        chosen: Index of the chosen candidate (:func:`~fuzzy_agent.learner.archive.pick_final`).
+        env_steps: Env steps the validation used (not part of ``TrainResult.env_steps``).
+    """
+
+    seeds: tuple[int, ...]
+    candidates: tuple[FloatArray, ...]
+    fitness: tuple[float, ...]
+    mean_commands: tuple[float, ...]
+    success_rate: tuple[float, ...]
+    chosen: int
+    env_steps: int
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary (no genes)."""
+        return {
+            "seeds": list(self.seeds),
+            "fitness": list(self.fitness),
+            "mean_commands": list(self.mean_commands),
+            "success_rate": list(self.success_rate),
+            "chosen": self.chosen,
+            "env_steps": self.env_steps,
+        }
 
 
 def train(
@@ -224,6 +281,7 @@ def train(
         template, critic.inputs, config.beta, config.gamma, config.lam, config.td_form
     )
     bar = _progress_bar(config, state) if progress else None
+    validation: Validation | None = None
     try:
         with TrialPool(setup, config.workers) as pool:
             while (reason := stop_reason(config, state)) is None:
@@ -235,12 +293,45 @@ def train(
                 if bar is not None:
                     bar.update(1)
                     bar.set_postfix(best=f"{state.best_fitness:.4g}", steps=state.env_steps)
+            state.stop_reason = reason
+            save_checkpoint(checkpoint_path, state, config, template, critic)
+            if config.final_candidates:
+                validation = validate(state, config, pool)
     finally:
         if bar is not None:
             bar.close()
-    state.stop_reason = reason
-    save_checkpoint(checkpoint_path, state, config, template, critic)
-    return finish(config, directory, state, template, critic)
+    return finish(config, directory, state, template, critic, validation)
+
+
+def validate(state: TrainingState, config: LearnerConfig, pool: TrialPool) -> Validation:
+    r"""Re-evaluate the top archived individuals on validation seeds and choose the best.
+
+    The candidates (:func:`~fuzzy_agent.learner.archive.final_candidates`) are the
+    archive's champion and the ``final_candidates - 1`` other archived individuals with
+    the highest mean fitness; each runs the same ``validation_episodes`` episodes
+    (:func:`~fuzzy_agent.learner.trials.validation_seeds`, common random numbers) from the
+    final critic, and the one with the highest fitness of the run's kind over them is
+    chosen (ties: the earlier, so the champion stays unless beaten).
+    Deterministic: a resumed run validates to the same choice.
+    """
+    if state.best_genes is None:
+        raise CheckpointError("cannot validate before the first generation")
+    seeds = validation_seeds(config, state.generation)
+    candidates = final_candidates(state.archive, state.best_genes, config.final_candidates)
+    snapshot = tuple(state.consequents.tolist())
+    results: list[IndividualResult] = pool.map(
+        [TrialTask(tuple(genes.tolist()), snapshot, seeds) for genes in candidates]
+    )
+    fitness = tuple(r.fitness(config.fitness) for r in results)
+    return Validation(
+        seeds=seeds,
+        candidates=tuple(candidates),
+        fitness=fitness,
+        mean_commands=tuple(r.mean_commands for r in results),
+        success_rate=tuple(r.successes / r.trials for r in results),
+        chosen=pick_final(fitness),
+        env_steps=sum(r.steps for r in results),
+    )
 
 
 def run_generation(
@@ -330,11 +421,16 @@ def finish(
     state: TrainingState,
     template: FuzzyActor,
     critic: FuzzyCritic,
+    validation: Validation | None = None,
 ) -> TrainResult:
-    """Write the run directory's controllers, log, result and plots; return the result."""
+    """Write the run directory's controllers, log, result and plots; return the result.
+
+    With a ``validation``, its chosen candidate is the best controller (``actor.json``).
+    """
     if state.best_genes is None or state.initial_best_genes is None:
         raise CheckpointError(f"{directory}: the run has not completed a generation")
-    best = template.with_parameters(state.best_genes)
+    genes = state.best_genes if validation is None else validation.candidates[validation.chosen]
+    best = template.with_parameters(genes)
     initial = template.with_parameters(state.initial_best_genes)
     final_critic = FuzzyCritic(critic.inputs, state.consequents)
     actor_path = fio.save(best, directory / "actor.json")
@@ -352,6 +448,7 @@ def finish(
         stop_reason=state.stop_reason or "generations",
         rows=tuple(state.rows),
         run_dir=directory,
+        validation=validation,
     )
     summary = {
         "best_fitness": result.best_fitness,
@@ -361,6 +458,8 @@ def finish(
         "stop_reason": result.stop_reason,
         "best_actor": "actor.json",
     }
+    if validation is not None:
+        summary["validation"] = validation.to_dict()
     write_text_atomic(directory / "result.json", json.dumps(summary, indent=2) + "\n")
     try:
         from fuzzy_agent.plots import plot_membership_comparison, plot_run

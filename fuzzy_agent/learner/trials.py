@@ -30,6 +30,8 @@ from envs import spec
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
 from fuzzy_agent.learner.config import (
+    FITNESS_KINDS,
+    MAX_TRIAL_COMMANDS,
     RETURN_FITNESS_GAMMA,
     TD_FITNESS_EPSILON,
     TRAINING_SEED_LIMIT,
@@ -38,8 +40,9 @@ from fuzzy_agent.learner.config import (
 from fuzzy_agent.td import TDLearner
 from fuzzy_agent.variables import InputVariable
 
-SPAWN_INIT, SPAWN_OPTIMIZER, SPAWN_TRIAL = 0, 1, 2
-"""First spawn-key entries of the initial population, the optimiser and the trials."""
+SPAWN_INIT, SPAWN_OPTIMIZER, SPAWN_TRIAL, SPAWN_VALIDATION = 0, 1, 2, 3
+"""First spawn-key entries of the initial population, the optimiser, the trials and the
+final validation."""
 
 
 def run_generator(seed: int, *key: int) -> np.random.Generator:
@@ -65,14 +68,39 @@ def trial_seeds(config: LearnerConfig, generation: int, index: int) -> tuple[int
     """
     who = 0 if config.shared_trials else index
     return tuple(
-        int(
-            np.random.SeedSequence(
-                config.seed, spawn_key=(SPAWN_TRIAL, generation, who, k)
-            ).generate_state(1, np.uint64)[0]
-            % TRAINING_SEED_LIMIT
-        )
-        for k in range(config.trials)
+        _training_seed(config.seed, SPAWN_TRIAL, generation, who, k) for k in range(config.trials)
     )
+
+
+def _training_seed(seed: int, *key: int) -> int:
+    state = np.random.SeedSequence(seed, spawn_key=key).generate_state(1, np.uint64)[0]
+    return int(state % TRAINING_SEED_LIMIT)
+
+
+def validation_seeds(config: LearnerConfig, generations: int) -> tuple[int, ...]:
+    """The env seeds of the final validation: training seeds none of the run's trials used.
+
+    Seed ``k`` of the sequence is drawn from spawn key ``(3, k)`` (below
+    ``EVAL_SEED_BASE``, so never a held-out seed); a draw that some trial of the first
+    ``generations`` generations used, or that repeats an earlier draw, is skipped.
+
+    Args:
+        config: The run's config (``seed``, ``validation_episodes``, the trial settings).
+        generations: Generations the run has completed.
+
+    Returns:
+        ``config.validation_episodes`` distinct seeds.
+    """
+    who = 1 if config.shared_trials else config.population
+    used = {s for g in range(generations) for i in range(who) for s in trial_seeds(config, g, i)}
+    seeds: list[int] = []
+    k = 0
+    while len(seeds) < config.validation_episodes:
+        candidate = _training_seed(config.seed, SPAWN_VALIDATION, k)
+        k += 1
+        if candidate not in used and candidate not in seeds:
+            seeds.append(candidate)
+    return tuple(seeds)
 
 
 @dataclass(frozen=True)
@@ -98,15 +126,42 @@ class IndividualResult:
     abs_td_sum: float
     critic_delta: tuple[float, ...]
 
+    @property
+    def trials(self) -> int:
+        """Trials run."""
+        return len(self.returns)
+
+    @property
+    def mean_commands(self) -> float:
+        r"""Mean commands to the ball, a failure counted as :data:`MAX_TRIAL_COMMANDS`.
+
+        .. math::
+
+            \bar C = \frac{1}{K} \sum_{k=1}^{K} C_k, \qquad
+            C_k = \begin{cases} T_k & \text{trial } k \text{ reached the ball in } T_k
+            \text{ commands} \\ 200 & \text{it fell or hit the time limit} \end{cases}
+        """
+        failures = self.trials - self.successes
+        return (sum(self.commands_to_ball) + failures * MAX_TRIAL_COMMANDS) / self.trials
+
     def fitness(self, kind: str) -> float:
         r"""The individual's fitness of the given kind.
 
-        ``"td"``: :math:`f = 1 / (\overline{|\varepsilon|} + 10^{-3})`; ``"return"``: the
-        mean of :attr:`fitness_returns`.
+        - ``"td"``: :math:`f = 1 / (\overline{|\varepsilon|} + 10^{-3})`, the mean over all
+          steps of all trials;
+        - ``"return"``: the mean of :attr:`fitness_returns`;
+        - ``"commands"``: :math:`f = -\bar C` (:attr:`mean_commands`).
+
+        Raises:
+            ValueError: On an unknown kind.
         """
         if kind == "td":
             return 1.0 / (self.abs_td_sum / max(self.steps, 1) + TD_FITNESS_EPSILON)
-        return float(np.mean(self.fitness_returns))
+        if kind == "return":
+            return float(np.mean(self.fitness_returns))
+        if kind == "commands":
+            return -self.mean_commands
+        raise ValueError(f"fitness kind must be one of {FITNESS_KINDS}, got {kind!r}")
 
 
 @dataclass(frozen=True)
