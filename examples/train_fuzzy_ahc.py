@@ -2,8 +2,11 @@
 
 Trains the fuzzy controller from random initial actors for a few generations with the
 paper's GA or with CMA-ES, evaluates the best one on the shared held-out protocol and
-loads it back as a policy. Run:
-``python examples/train_fuzzy_ahc.py [RUN_DIR] [--optimizer ga|cmaes] [--generations N]``.
+loads it back as a policy. ``--speed`` gives the "Fuzzy GA, speed fitness" variant
+(docs/learner.md): fitness = minus the mean commands to the ball, rank selection, the
+free-breakpoint encoding with the ball size on a log axis, and a final validation of the
+top 3 candidates. Run:
+``python examples/train_fuzzy_ahc.py [RUN_DIR] [--optimizer ga|cmaes] [--generations N] [--speed]``.
 """
 
 from __future__ import annotations
@@ -22,22 +25,36 @@ def main() -> None:
     parser.add_argument("run_dir", nargs="?", type=Path, help="default: a temporary folder")
     parser.add_argument("--optimizer", choices=OPTIMIZER_KINDS, default="ga")
     parser.add_argument("--generations", type=int, default=5)
+    parser.add_argument("--speed", action="store_true", help="the speed-fitness GA variant")
     args = parser.parse_args()
     run_dir = args.run_dir or Path(tempfile.mkdtemp()) / "ahc"
+    speed = {
+        "fitness": "commands",
+        "selection": "rank",
+        "encoding": "free",
+        "log_ball_size": True,
+        "final_candidates": 3,
+        "validation_episodes": 10,
+    }
     config = LearnerConfig(
         generations=args.generations,
         population=6,
         trials=1,
         seed=0,
-        fitness="return",
         budget_steps=10_000,
         optimizer=args.optimizer,
+        **(speed if args.speed else {"fitness": "return"}),  # type: ignore[arg-type]
     )
     result = train(config, run_dir, progress=True)
     print(
         f"{config.optimizer}: {result.generations} generations, {result.env_steps} env steps, "
         f"{result.wall_time:.0f} s"
     )
+    if result.validation is not None:
+        v = result.validation
+        print(
+            f"validation: candidate {v.chosen} of {len(v.candidates)}, commands {v.mean_commands}"
+        )
     print("best controller:", result.best_actor_path)
     policy = load_policy(result.best_actor_path)  # obs [theta, d] -> command index
     print(evaluate_policy(policy, n_episodes=10).summary())

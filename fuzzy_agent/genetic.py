@@ -2,7 +2,9 @@ r"""The real-coded genetic algorithm of Gu & Hu (2002), section IV and figure 5.
 
 An individual is an actor's flat parameter vector
 (:attr:`~fuzzy_agent.actor.FuzzyActor.parameters`): every quadruple
-:math:`(a, b, c, d)` of every input set, :math:`4 (l_1 + l_2)` genes. The rule
+:math:`(a, b, c, d)` of every input set, :math:`4 (l_1 + l_2)` genes; or the gene
+vector of another encoding (:mod:`fuzzy_agent.encodings`, e.g. only the free
+breakpoints), passed to :func:`next_generation` in place of the template. The rule
 table and the command singletons are not genes.
 
 Operators, each followed by a **repair** onto valid partitions
@@ -14,6 +16,10 @@ every individual always decodes to a valid actor:
   :math:`P(i) = f_i^+ / \sum_j f_j^+` with :math:`f^+ = \max(f, 0)`; a
   non-positive fitness gets probability 0, and if every fitness is
   non-positive the draw is uniform. A NaN or infinite fitness raises.
+  Alternatives (``selection``): linear **rank** selection
+  :math:`P(i) = 2 r_i / (P (P + 1))` (:func:`rank_probabilities`) and **tournament**
+  selection of size :math:`k` (:func:`tournament_select`); both depend only on the
+  order of the fitness, so they work with a negative fitness or a large common offset.
 - **Crossover**: the roulette-selected parents (high fitness is selected more
   often) are paired in draw order; with probability :math:`p_c` a pair
   exchanges its tails after one cut point :math:`k \sim U\{1, n-1\}`.

@@ -9,9 +9,11 @@ a time (higher fitness is better)::
         optimizer.tell(fitness(genes))   # (population,) finite values
     state = optimizer.state_dict()       # JSON-safe; optimizer_from_state_dict(state, template)
 
-Genes are an actor's flat parameters (:attr:`~fuzzy_agent.actor.FuzzyActor.parameters`,
-every quadruple of every input set); :meth:`Optimizer.ask` always returns *repaired*
-genes (:func:`~fuzzy_agent.genetic.repair`), so each row decodes to a valid partition.
+Both optimisers search the genes of an encoding (:mod:`fuzzy_agent.encodings`: the
+paper's flat parameters, every quadruple of every input set, or only the free
+breakpoints); :meth:`Optimizer.ask` always returns the decoded, *repaired* actor
+parameters (:attr:`~fuzzy_agent.actor.FuzzyActor.parameters`), so each row is a valid
+partition whatever the encoding.
 
 **Randomness.** The draws of generation :math:`g` come from the Generator
 ``default_rng(SeedSequence(entropy, spawn_key=(*spawn_key, g)))`` of the optimiser's
@@ -24,7 +26,7 @@ Two implementations:
 
 - :class:`GeneticOptimizer` (``"ga"``): the paper's GA
   (:func:`~fuzzy_agent.genetic.next_generation`: elitism, roulette reproduction
-  :math:`P(i) = f_i^+ / \sum_j f_j^+`, one-point crossover with probability
+  :math:`P(i) = f_i^+ / \sum_j f_j^+` or rank or tournament selection, one-point crossover with probability
   :math:`p_c`, Gaussian mutation :math:`x_i \leftarrow x_i + \sigma_i \mathcal{N}(0, 1)`
   with probability :math:`p_m`, repair after every operator).
 - :class:`CMAESOptimizer` (``"cmaes"``): CMA-ES (Hansen's ``cma`` package) in the same

@@ -112,6 +112,39 @@ def test_the_example_trains_with_cmaes(tmp_path: Path) -> None:
     assert checkpoint["optimizer"]["kind"] == "cmaes"
 
 
+def test_the_example_trains_the_speed_variant(tmp_path: Path) -> None:
+    script = Path(__file__).resolve().parents[1] / "examples" / "train_fuzzy_ahc.py"
+    result = subprocess.run(
+        [sys.executable, str(script), str(tmp_path / "ahc"), "--speed", "--generations", "1"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert "validation: candidate" in result.stdout and "success_rate" in result.stdout
+    config = json.loads((tmp_path / "ahc" / "config.json").read_text())
+    assert (config["fitness"], config["selection"], config["encoding"]) == (
+        "commands", "rank", "free",
+    )  # fmt: skip
+    assert (
+        len(json.loads((tmp_path / "ahc" / "result.json").read_text())["validation"]["fitness"])
+        == 3
+    )
+
+
+def test_the_speed_options_from_the_cli(tmp_path: Path) -> None:
+    flags = ["--fitness", "commands", "--selection", "tournament", "--tournament-size", "3",
+             "--encoding", "free", "--log-ball-size", "--final-candidates", "2",
+             "--validation-episodes", "2", "--generations", "1", "--population", "3",
+             "--trials", "1", "--budget-steps", "None", "--init", "handcrafted", "--no-progress"]  # fmt: skip
+    done = run("train", *flags, "--run-dir", "run", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    config = json.loads((tmp_path / "run" / "config.json").read_text())
+    assert config["tournament_size"] == 3 and config["log_ball_size"] is True
+    validation = json.loads((tmp_path / "run" / "result.json").read_text())["validation"]
+    assert len(validation["seeds"]) == 2 and len(validation["fitness"]) == 2
+    bad = run("train", "--fitness", "commands", "--run-dir", "bad", cwd=tmp_path)
+    assert bad.returncode == 2 and "selection 'roulette' needs a positive fitness" in bad.stderr
+
+
 def test_train_with_a_template_and_critic_from_files(tmp_path: Path) -> None:
     from fuzzy_agent import FuzzyActor, FuzzyCritic, InputVariable, load_actor
 

@@ -25,6 +25,13 @@ Procedure (section IV of the paper), one *generation* at a time
      :data:`~fuzzy_agent.learner.config.RETURN_FITNESS_GAMMA`, where the step that
      reaches the ball pays :math:`r_{T-1} / (1 - \gamma_f)`: reaching the ball, and
      reaching it early, always pays more than hovering near it. Always :math:`\ge 0`.
+     Its goal term grows with the final ball size, so it also pays for a bigger last
+     frame, not only for speed.
+   - ``"commands"`` (speed-true): :math:`f = -\bar C`, minus the mean commands to the
+     ball over the trials, a failed trial (fall or time limit) counted as
+     :data:`~fuzzy_agent.learner.config.MAX_TRIAL_COMMANDS`
+     (:attr:`~fuzzy_agent.learner.trials.IndividualResult.mean_commands`); negative, so
+     it needs ``selection`` "rank" or "tournament" with the GA.
 
 4. The critic is merged deterministically: every individual of a generation
    starts from the same critic snapshot and learns its own copy; afterwards
@@ -42,7 +49,13 @@ a new best fitness.
 (:mod:`~fuzzy_agent.learner.checkpoint`) ends exactly like an uninterrupted one (the
 wall time aside). Training env seeds are below ``envs.spec.EVAL_SEED_BASE``.
 
-**Best controller**: :mod:`~fuzzy_agent.learner.archive` (no extra env steps).
+**Best controller**: :mod:`~fuzzy_agent.learner.archive` (no extra env steps); with
+``final_candidates`` > 0 the top archived individuals are then re-evaluated on
+``validation_episodes`` fresh training seeds and the best one is kept
+(:func:`~fuzzy_agent.learner.procedure.validate`).
+
+**Encoding** (``encoding``, :mod:`fuzzy_agent.encodings`): the paper's 24 quadruple
+genes, or only the free breakpoints (``"free"``, optionally with ``log_ball_size``).
 
 **Run directory**: ``config.json``, ``log.csv`` (one row per generation, see
 :data:`LOG_FIELDS`), ``checkpoint.json`` (written atomically every generation),
