@@ -52,12 +52,22 @@ def test_repair_makes_any_vector_valid_and_keeps_valid_ones(vector: np.ndarray) 
 
 @settings(max_examples=40, deadline=None)
 @given(seeds)
-def test_random_individuals_are_valid_and_differ(seed: int) -> None:
+def test_random_individuals_are_valid(seed: int) -> None:
     rng = np.random.default_rng(seed)
-    first, second = random_individual(TEMPLATE, rng), random_individual(TEMPLATE, rng)
-    assert_valid(first)
-    assert_valid(second)
-    assert not np.array_equal(first, second)
+    assert_valid(random_individual(TEMPLATE, rng))
+
+
+def test_random_individuals_are_sorted_uniform_breakpoints() -> None:
+    """The k-th of 4 sorted uniform draws on [-1.6, 1.6] has mean -1.6 + 3.2 k / 5."""
+    rng = np.random.default_rng(0)
+    theta = np.stack(
+        [
+            TEMPLATE.with_parameters(random_individual(TEMPLATE, rng)).inputs[0].breakpoints
+            for _ in range(2000)
+        ]
+    )
+    expected = [-1.6 + 3.2 * k / 5 for k in (1, 2, 3, 4)]  # -0.96, -0.32, 0.32, 0.96
+    np.testing.assert_allclose(theta.mean(axis=0), expected, atol=0.04)  # se ~0.012
 
 
 @settings(max_examples=60, deadline=None)
