@@ -181,16 +181,7 @@ def rank_probabilities(fitness: ArrayLike) -> FloatArray:
 
 
 def rank_select(fitness: ArrayLike, n: int, rng: np.random.Generator) -> NDArray[np.int64]:
-    """Draw ``n`` indices with the linear-ranking probabilities of :func:`rank_probabilities`.
-
-    Args:
-        fitness: One finite value per individual.
-        n: Number of draws.
-        rng: Random source.
-
-    Returns:
-        Integer array of ``n`` indices.
-    """
+    """:func:`roulette_select` (same arguments) with the odds of :func:`rank_probabilities`."""
     return rng.choice(np.asarray(fitness).size, size=n, p=rank_probabilities(fitness))
 
 
