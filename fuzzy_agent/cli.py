@@ -69,7 +69,7 @@ Command = (
 
 
 def run_train(command: Train) -> int:
-    """Run ``train``; prints one summary line."""
+    """Run ``train``; prints a summary line (and one for the final validation)."""
     template = load_actor(command.template) if command.template else None
     critic = load_critic(command.critic) if command.critic else None
     result = train(
@@ -85,6 +85,13 @@ def run_train(command: Train) -> int:
         f"{result.wall_time:.1f} s; best fitness {result.best_fitness:.4g}; "
         f"best controller {result.best_actor_path}"
     )
+    if result.validation is not None:
+        v = result.validation
+        print(
+            f"validation: candidate {v.chosen} of {len(v.candidates)} chosen, "
+            f"{v.mean_commands[v.chosen]:.2f} commands to the ball over {len(v.seeds)} "
+            f"training episodes ({v.env_steps} env steps)"
+        )
     return 0
 
 

@@ -137,6 +137,7 @@ def test_the_speed_options_from_the_cli(tmp_path: Path) -> None:
              "--trials", "1", "--budget-steps", "None", "--init", "handcrafted", "--no-progress"]  # fmt: skip
     done = run("train", *flags, "--run-dir", "run", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
+    assert "validation: candidate" in done.stdout and "over 2 training episodes" in done.stdout
     config = json.loads((tmp_path / "run" / "config.json").read_text())
     assert config["tournament_size"] == 3 and config["log_ball_size"] is True
     validation = json.loads((tmp_path / "run" / "result.json").read_text())["validation"]
