@@ -13,6 +13,7 @@ from envs.evaluation import EVAL_SEED_BASE, evaluate_policy
 from fuzzy_agent import FuzzyActor, FuzzyCritic, InputVariable, handcrafted_actor, load_actor, save
 from fuzzy_agent.handcrafted import THETA_SETS
 from fuzzy_agent.learner import (
+    ADDED_FIELDS,
     OPTIMIZER_KINDS,
     CheckpointError,
     LearnerConfig,
@@ -148,6 +149,28 @@ def test_checkpoint_errors_are_clear(tmp_path: Path) -> None:
         train(config, run_dir, resume=True)
     data = json.loads((tmp_path / "run" / "config.json").read_text())
     assert data["seed"] == 0
+
+
+def test_a_checkpoint_from_before_the_speed_options_resumes(tmp_path: Path) -> None:
+    """Version-2 checkpoints written before the selection/encoding/validation fields."""
+    config = LearnerConfig(generations=1, seed=0, **TINY)
+    train(config, tmp_path / "old")
+    path = tmp_path / "old" / "checkpoint.json"
+    data = json.loads(path.read_text())
+    for key in ADDED_FIELDS:
+        del data["config"][key]
+    for key in ("selection", "tournament_size", "encoding"):
+        del data["optimizer"]["settings"][key]
+    path.write_text(json.dumps(data))
+    resumed = train(LearnerConfig(generations=2, seed=0, **TINY), tmp_path / "old", resume=True)
+    fresh = train(LearnerConfig(generations=2, seed=0, **TINY), tmp_path / "new")
+    assert without_wall_time(resumed.rows) == without_wall_time(fresh.rows)
+    with pytest.raises(CheckpointError, match="selection: checkpoint 'roulette' vs now 'rank'"):
+        train(
+            LearnerConfig(generations=3, seed=0, selection="rank", **TINY),
+            tmp_path / "old",
+            resume=True,
+        )
 
 
 def test_budget_is_never_exceeded(tmp_path: Path) -> None:

@@ -72,6 +72,7 @@ Modules: :mod:`~fuzzy_agent.learner.config` (:class:`LearnerConfig`),
 from fuzzy_agent.handcrafted import handcrafted_critic
 from fuzzy_agent.learner.archive import Archive, Champion
 from fuzzy_agent.learner.checkpoint import (
+    ADDED_FIELDS,
     CHECKPOINT_FORMAT,
     CHECKPOINT_VERSION,
     RESUMABLE_FIELDS,
@@ -102,6 +103,7 @@ from fuzzy_agent.learner.trials import IndividualResult, trial_seeds
 from fuzzy_agent.policy import as_policy, load_policy
 
 __all__ = [
+    "ADDED_FIELDS",
     "CHECKPOINT_FORMAT",
     "CHECKPOINT_VERSION",
     "FITNESS_KINDS",

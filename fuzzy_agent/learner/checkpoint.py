@@ -30,6 +30,18 @@ CHECKPOINT_VERSION = 2
 """Version 2 stores the optimiser's state (version 1, the GA's population only, is not read)."""
 RESUMABLE_FIELDS = frozenset({"generations", "budget_steps", "patience", "workers"})
 """Config fields that may change when a run is resumed (they do not change its course)."""
+ADDED_FIELDS = frozenset(
+    {
+        "selection",
+        "tournament_size",
+        "encoding",
+        "log_ball_size",
+        "final_candidates",
+        "validation_episodes",
+    }
+)
+"""Config fields newer than checkpoint version 2: a checkpoint without one ran with its
+default (the behaviour before the field existed), so it is compared as the default."""
 
 
 class CheckpointError(ValueError):
@@ -191,6 +203,8 @@ def load_checkpoint(
     saved = data.get("config")
     if not isinstance(saved, dict):
         raise CheckpointError(f"checkpoint {path} has no config")
+    defaults = LearnerConfig().to_dict()
+    saved = {**{k: defaults[k] for k in ADDED_FIELDS}, **saved}
     details = _differing(saved, config.to_dict(), RESUMABLE_FIELDS)
     if details:
         raise CheckpointError(
