@@ -13,6 +13,7 @@ from envs.evaluation import EVAL_SEED_BASE, evaluate_policy
 from fuzzy_agent import FuzzyActor, FuzzyCritic, InputVariable, handcrafted_actor, load_actor, save
 from fuzzy_agent.handcrafted import THETA_SETS
 from fuzzy_agent.learner import (
+    ADDED_FIELDS,
     OPTIMIZER_KINDS,
     CheckpointError,
     LearnerConfig,
@@ -150,6 +151,28 @@ def test_checkpoint_errors_are_clear(tmp_path: Path) -> None:
     assert data["seed"] == 0
 
 
+def test_a_checkpoint_from_before_the_speed_options_resumes(tmp_path: Path) -> None:
+    """Version-2 checkpoints written before the selection/encoding/validation fields."""
+    config = LearnerConfig(generations=1, seed=0, **TINY)
+    train(config, tmp_path / "old")
+    path = tmp_path / "old" / "checkpoint.json"
+    data = json.loads(path.read_text())
+    for key in ADDED_FIELDS:
+        del data["config"][key]
+    for key in ("selection", "tournament_size", "encoding"):
+        del data["optimizer"]["settings"][key]
+    path.write_text(json.dumps(data))
+    resumed = train(LearnerConfig(generations=2, seed=0, **TINY), tmp_path / "old", resume=True)
+    fresh = train(LearnerConfig(generations=2, seed=0, **TINY), tmp_path / "new")
+    assert without_wall_time(resumed.rows) == without_wall_time(fresh.rows)
+    with pytest.raises(CheckpointError, match="selection: checkpoint 'roulette' vs now 'rank'"):
+        train(
+            LearnerConfig(generations=3, seed=0, selection="rank", **TINY),
+            tmp_path / "old",
+            resume=True,
+        )
+
+
 def test_budget_is_never_exceeded(tmp_path: Path) -> None:
     config = LearnerConfig(
         generations=50, seed=0, population=2, elite=1, trials=1, budget_steps=1000
@@ -179,7 +202,14 @@ def test_training_seeds_are_below_the_evaluation_seeds() -> None:
         ({"p_m": -0.1}, "p_m must be a probability"),
         ({"budget_steps": -5}, "budget_steps must be >= 1, got -5"),
         ({"budget_steps": 100}, "cannot fit one generation"),
-        ({"fitness": "reward"}, r"fitness must be one of \('td', 'return'\), got 'reward'"),
+        ({"fitness": "reward"}, r"fitness must be one of \('td', 'return', 'commands'\), got"),
+        ({"selection": "best"}, r"selection must be one of \('roulette', 'rank', 'tournament'\)"),
+        ({"encoding": "binary"}, r"encoding must be one of \('paper', 'free'\), got 'binary'"),
+        ({"log_ball_size": True}, "log_ball_size needs encoding 'free'"),
+        ({"fitness": "commands"}, "selection 'roulette' needs a positive fitness"),
+        ({"tournament_size": 0}, "tournament_size must be >= 1, got 0"),
+        ({"final_candidates": -1}, "final_candidates must be >= 0, got -1"),
+        ({"validation_episodes": 0}, "validation_episodes must be >= 1, got 0"),
         ({"td_form": "sutton"}, "td_form must be one of"),
         ({"init": "nowhere.json"}, "init must be one of"),
         ({"elite": 10}, "elite must be < population"),
