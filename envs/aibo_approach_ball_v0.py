@@ -52,6 +52,28 @@ class ResetNeededError(gym.error.ResetNeeded, RuntimeError):
     """``step()`` was called before ``reset()``, or after the episode terminated."""
 
 
+def _model_path(xml_file: str | PathLike[str]) -> Path:
+    """The MJCF file ``xml_file`` names: a shipped model (a bare file name) or a path.
+
+    A bare name such as ``"scene.xml"`` is a shipped model if one has that name;
+    anything else is a path, relative to the working directory unless absolute.
+
+    Raises:
+        FileNotFoundError: If it is neither a shipped model nor an existing file.
+    """
+    path = Path(xml_file)
+    if not path.is_absolute() and path.parent == Path("."):
+        try:
+            return asset_path(path.name)
+        except FileNotFoundError as error:
+            shipped = error
+        if not path.is_file():
+            raise FileNotFoundError(f"xml_file {str(xml_file)!r} is no file; {shipped}")
+    if not path.is_file():
+        raise FileNotFoundError(f"xml_file {str(xml_file)!r} is no file (an MJCF scene)")
+    return path
+
+
 def available_render_modes() -> list[str]:
     """The render modes usable on this machine: ``human`` only with a display."""
     return [m for m in RENDER_MODES if m != "human" or display_unavailable_reason() is None]
@@ -138,7 +160,13 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
 
     In every mode `info["is_success"]` becomes true, and stays true, once the ball has
     filled `goal_ball_pixels`; `info["commands_to_success"]` says after how many commands
-    that first happened (-1 before).
+    that first happened (-1 before). Two edge cases:
+    - Reaching the ball and falling on the same step is a fall: the episode terminates
+      without the terminal bonus and that step is not a success.
+    - A ball that already fills `goal_ball_pixels` after the reset gives
+      `is_success=True` and `commands_to_success=0` in the reset's info; the episode
+      still starts (a reset cannot end it), and the first step that sees the ball at the
+      goal size ends it.
 
     ### Truncation
     By the `TimeLimit` that `gym.make` adds: 200 commands by default.
@@ -261,8 +289,7 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         # tries each one), so ``human`` is listed only where a window can open.
         self.metadata = {**type(self).metadata, "render_modes": available_render_modes()}
 
-        path = Path(xml_file) if Path(xml_file).is_absolute() else asset_path(str(xml_file))
-        self.model = mujoco.MjModel.from_xml_path(str(path))
+        self.model = mujoco.MjModel.from_xml_path(str(_model_path(xml_file)))
         self.model.opt.timestep = timestep
         self.data = mujoco.MjData(self.model)
         self.field = Field(self.model)
@@ -388,9 +415,10 @@ class AiboApproachBallEnv(gym.Env[NDArray[np.float32], np.int64], EzPickle):
         self._commands += 1
 
         reached = self.task.goal_reached(self._view.pixels)
-        if reached and self._commands_to_success < 0:
-            self._commands_to_success = self._commands
         fell = self._fell = self._has_fallen()
+        # The fall wins: a step that falls is no success, as it pays no bonus (the task).
+        if reached and not fell and self._commands_to_success < 0:
+            self._commands_to_success = self._commands
         outcome = self.task.step_reward(self._view.pixels, reached, fell)
         if outcome.terminated:
             why = "the robot fell" if fell else "the ball was reached"

@@ -15,6 +15,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 import envs
 from envs import AiboApproachBallEnv, spec
 from envs import constants as C
+from envs.scripted import greedy_policy
 
 INFO_KEYS = {
     "reward_ball_size", "reward_terminal_bonus", "ball_visible", "ball_pixels", "head_pan",
@@ -71,7 +72,13 @@ def test_reset_info_has_the_state() -> None:
     assert info.keys() >= INFO_KEYS
     assert info["commands"] == 0 and not info["fell"]
     assert 0.5 - 0.05 <= info["ball_distance"] <= 3.0 + 0.05
-    assert obs[1] == info["ball_pixels"]
+    # The info is the simulator's state, measured independently here.
+    torso, ball = env.data.body(C.TORSO_BODY).xpos, env.data.body(C.BALL_BODY).xpos
+    assert info["ball_distance"] == pytest.approx(np.hypot(*(ball - torso)[:2]), abs=1e-9)
+    assert (info["x"], info["y"]) == pytest.approx(tuple(torso[:2]), abs=1e-9)
+    # The observation is the current frame: counting the ball again gives the same.
+    assert obs[1] == env.head.camera.observe(env.data).pixels
+    assert obs[0] == pytest.approx(env.data.joint(C.HEAD_PAN).qpos[0], abs=1e-6)
 
 
 def test_same_seed_same_episode() -> None:
@@ -98,36 +105,48 @@ def test_different_seeds_different_starts() -> None:
     assert len(starts) == 8
 
 
-def test_reward_is_ball_share_and_sum_of_terms() -> None:
-    env = gym.make(envs.ENV_ID, num_obstacles=2)
-    rng = np.random.default_rng(0)
-    seen_visible = seen_hidden = 0
-    for episode in range(4):
-        env.reset(seed=100 + episode)
+@pytest.mark.parametrize("ending", ["absorbing", "terminate"])
+def test_reward_is_ball_share_and_sum_of_terms(ending: str) -> None:
+    # The greedy policy reaches the ball from these seeds, so each episode ends with a goal
+    # step (the one with a terminal bonus), after steps with the ball seen and hidden.
+    env = gym.make(envs.ENV_ID, episode_ending=ending)
+    seen_visible = seen_hidden = goal_steps = 0
+    for seed in (100, 102, 103):
+        obs, _ = env.reset(seed=seed)
         for _ in range(60):
-            obs, reward, term, trunc, info = env.step(int(rng.integers(spec.N_COMMANDS)))
-            assert reward == pytest.approx(info["reward_ball_size"] + info["reward_terminal_bonus"])
-            assert info["reward_ball_size"] == info["ball_pixels"] / 5280
+            obs, reward, term, trunc, info = env.step(greedy_policy(obs))
+            assert reward == info["reward_ball_size"] + info["reward_terminal_bonus"]
+            assert info["reward_ball_size"] == obs[1] / 5280
             assert (reward == 0.0) == (not info["ball_visible"])
-            assert obs[1] == info["ball_pixels"]
             seen_visible += info["ball_visible"]
             seen_hidden += not info["ball_visible"]
             if term or trunc:
                 break
-    assert seen_visible and seen_hidden
+        assert term and info["is_success"]  # ended at the ball
+        goal_steps += 1
+        bonus = info["reward_terminal_bonus"]
+        assert (bonus > 1.0) if ending == "absorbing" else (bonus == 0.0)
+    assert seen_visible > 20 and seen_hidden > 5 and goal_steps == 3
 
 
-def test_observations_stay_in_space_without_nan() -> None:
+def test_long_random_run_under_randomisation_stays_physical() -> None:
+    # 600 random commands with randomised dynamics and obstacles: MuJoCo never warns (no
+    # instability, no contact overflow), the robot stays upright, and the observation is
+    # the clipped head angle and the ball count.
     env = gym.make(envs.ENV_ID, randomize_dynamics=True, num_obstacles=3)
-    space = env.observation_space
+    unwrapped = env.unwrapped
     rng = np.random.default_rng(1)
     obs, _ = env.reset(seed=5)
+    visible = 0
     for _ in range(600):
         obs, reward, term, trunc, info = env.step(int(rng.integers(spec.N_COMMANDS)))
-        assert space.contains(obs) and np.isfinite(reward)
-        assert all(np.isfinite(v) for v in info.values() if isinstance(v, float))
+        assert [w.number for w in unwrapped.data.warning] == [0] * len(unwrapped.data.warning)
+        assert not info["fell"] and info["torso_tilt"] < 0.3
+        assert obs[0] == np.float32(np.clip(info["head_pan"], -spec.PAN_LIMIT, spec.PAN_LIMIT))
+        visible += info["ball_visible"]
         if term or trunc:
             obs, _ = env.reset()
+    assert visible > 50
 
 
 @pytest.mark.parametrize("ending", ["absorbing", "terminate"])
@@ -239,13 +258,47 @@ def test_env_pickles_and_restores_its_arguments() -> None:
     np.testing.assert_array_equal(a, b)
 
 
-def test_async_vector_env() -> None:
-    vec = gym.make_vec(envs.ENV_ID, num_envs=2, vectorization_mode="async")
-    obs, info = vec.reset(seed=[1, 2])
-    assert obs.shape == (2, 2)
-    obs, reward, term, trunc, info = vec.step(np.array([0, 3]))
-    assert obs.shape == (2, 2) and reward.shape == (2,) and "is_success" in info
+VECTOR_SEEDS = (1, 11)  # the ball out of sight in the first, in sight in the second
+VECTOR_ACTIONS = np.array([[0, 3], [1, 4], [0, 0], [2, 1], [3, 0], [0, 2]])
+"""Commands per step (rows) for each sub-env (columns)."""
+
+
+def single_env_rollouts() -> dict[str, np.ndarray]:
+    """What each sub-env of a vector env must see: the single envs with the same seeds."""
+    out: dict[str, list] = {"obs": [], "reward": [], "terminated": [], "ball_distance": []}
+    for index, seed in enumerate(VECTOR_SEEDS):
+        env = gym.make(envs.ENV_ID)
+        obs, info = env.reset(seed=seed)
+        rows = [(obs, 0.0, False, info["ball_distance"])]
+        for action in VECTOR_ACTIONS[:, index]:
+            obs, reward, terminated, truncated, info = env.step(int(action))
+            assert not (terminated or truncated)  # no autoreset to account for
+            rows.append((obs, reward, terminated, info["ball_distance"]))
+        for key, column in zip(out, zip(*rows)):
+            out[key].append(column)
+        env.close()
+    return {key: np.swapaxes(np.array(value), 0, 1) for key, value in out.items()}
+
+
+def vector_rollouts(mode: str) -> dict[str, np.ndarray]:
+    vec = gym.make_vec(envs.ENV_ID, num_envs=len(VECTOR_SEEDS), vectorization_mode=mode)
+    obs, info = vec.reset(seed=list(VECTOR_SEEDS))
+    rows = [(obs, np.zeros(2), np.zeros(2, bool), info["ball_distance"])]
+    for actions in VECTOR_ACTIONS:
+        obs, reward, terminated, _, info = vec.step(actions)
+        rows.append((obs, reward, terminated, info["ball_distance"]))
     vec.close()
+    keys = ("obs", "reward", "terminated", "ball_distance")
+    return {key: np.array(column) for key, column in zip(keys, zip(*rows))}
+
+
+def test_vector_envs_equal_the_single_envs_with_the_same_seeds() -> None:
+    single = single_env_rollouts()
+    assert np.any(single["reward"] > 0) and np.any(single["reward"] == 0)  # seen and unseen
+    for mode in ("sync", "async"):
+        vector = vector_rollouts(mode)
+        for key, expected in single.items():
+            np.testing.assert_array_equal(vector[key], expected, err_msg=f"{mode} {key}")
 
 
 def test_sb3_subproc_vec_env() -> None:
@@ -255,10 +308,15 @@ def test_sb3_subproc_vec_env() -> None:
     # A fresh worker process has not imported envs: the module prefix imports it.
     vec = make_vec_env("envs:" + envs.ENV_ID, n_envs=2, seed=0, vec_env_cls=SubprocVecEnv)
     obs = vec.reset()
-    assert obs.shape == (2, 2)
     obs, reward, done, infos = vec.step(np.array([0, 4]))
-    assert reward.shape == (2,) and "is_success" in infos[0]
     vec.close()
+    for rank, action in enumerate((0, 4)):  # SB3 seeds worker ``rank`` with seed + rank
+        env = gym.make(envs.ENV_ID)
+        env.reset(seed=rank)
+        expected_obs, expected_reward, *_, info = env.step(action)
+        np.testing.assert_array_equal(obs[rank], expected_obs)
+        assert reward[rank] == np.float32(expected_reward) and not done[rank]
+        assert infos[rank]["ball_distance"] == info["ball_distance"]
 
 
 @pytest.mark.parametrize(

@@ -147,3 +147,136 @@ def test_head_reaims_only_while_locked_on_the_ball() -> None:
     before = data.ctrl.copy()
     head.reaim(data)
     np.testing.assert_array_equal(data.ctrl, before)  # holds its angles
+
+
+# -- the pixel count without OpenGL: geometry as the oracle ------------------------------
+@pytest.fixture(scope="module")
+def lone_ball_env() -> AiboApproachBallEnv:
+    """The env with the ball parked far away: tests then float it in front of the camera."""
+    env = AiboApproachBallEnv()
+    env.reset(seed=0, options={"ball_xy": (3.0, 3.0)})
+    return env
+
+
+def focal_from_model(model: mujoco.MjModel, camera: int) -> float:
+    """Focal length (px) from the camera's fovy and image height, as a pinhole camera has it."""
+    height = int(model.cam_resolution[camera][1])
+    return 0.5 * height / np.tan(0.5 * np.radians(model.cam_fovy[camera]))
+
+
+def float_ball(env: AiboApproachBallEnv, distance: float, u: float = 0.0, v: float = 0.0) -> None:
+    """Put the ball's centre ``distance`` from the camera, along image direction (u, v)/f."""
+    model, data, camera = env.model, env.data, env.head.camera.camera_id
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_camlight(model, data)
+    local = np.array([u, v, -1.0]) / np.linalg.norm([u, v, -1.0])
+    rot = data.cam_xmat[camera].reshape(3, 3)
+    adr = env.field.ball_qpos_adr
+    data.qpos[adr : adr + 3] = data.cam_xpos[camera] + distance * (rot @ local)
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_camlight(model, data)
+
+
+def brute_force_count(env: AiboApproachBallEnv) -> int:
+    """Pixels whose centre ray meets the ball: every pixel tested, no bounding box, no bisection."""
+    model, data, camera = env.model, env.data, env.head.camera.camera_id
+    width, height = (int(n) for n in model.cam_resolution[camera])
+    focal = focal_from_model(model, camera)
+    xs, ys = np.meshgrid(np.arange(width) + 0.5 - width / 2, np.arange(height) + 0.5 - height / 2)
+    rays = np.stack([xs / focal, ys / focal, -np.ones_like(xs)], axis=-1)
+    rays /= np.linalg.norm(rays, axis=-1, keepdims=True)
+    rot = data.cam_xmat[camera].reshape(3, 3)
+    ball = (data.geom_xpos[env.head.camera.ball_geom] - data.cam_xpos[camera]) @ rot
+    distance = np.linalg.norm(ball)
+    cos_angle = rays @ (ball / distance)
+    radius = env.field.ball_radius
+    return int(np.sum(cos_angle >= np.sqrt(1.0 - (radius / distance) ** 2)))
+
+
+def band_disc_area(radius: float, half_height: float) -> float:
+    """Area of a disc of ``radius`` (centred) inside the band |y| <= half_height."""
+    y = min(radius, half_height)
+    return 2.0 * (y * np.sqrt(radius**2 - y**2) + radius**2 * np.arcsin(y / radius))
+
+
+# Ball distances (m) from the camera along its axis: far (a few pixels) to the image clipped.
+AXIS_DISTANCES = (3.0, 1.0, 0.5, 0.3, 0.2, 0.15, 0.1)
+
+
+@pytest.mark.parametrize("force_cast", [False, True])
+def test_pixel_count_of_a_ball_straight_ahead_is_the_projected_disc(
+    lone_ball_env: AiboApproachBallEnv, force_cast: bool
+) -> None:
+    """Straight ahead, the ball projects to a disc of radius R = f r / sqrt(D^2 - r^2) px.
+
+    Each counted pixel's unit square lies inside the disc of radius R + sqrt(2)/2, and the
+    counted squares cover the disc of radius R - sqrt(2)/2 (clipped by the image's rows
+    when R exceeds half the height): those areas bound the count.
+    """
+    env = lone_ball_env
+    camera = env.head.camera
+    focal = focal_from_model(env.model, camera.camera_id)
+    half_height = 0.5 * int(env.model.cam_resolution[camera.camera_id][1])
+    radius, slack = env.field.ball_radius, np.sqrt(0.5)
+    for distance in AXIS_DISTANCES:
+        float_ball(env, distance)
+        disc = focal * radius / np.sqrt(distance**2 - radius**2)
+        count = camera.observe(env.data, force_cast=force_cast).pixels
+        low = band_disc_area(disc - slack, half_height) if disc > slack else 0.0
+        high = band_disc_area(disc + slack, half_height)
+        assert low <= count <= high, (distance, count, low, high)
+        assert count == brute_force_count(env), distance
+    assert disc > half_height  # the nearest case is clipped by the image's top and bottom
+
+
+def test_pixel_count_of_a_ball_filling_the_image(lone_ball_env: AiboApproachBallEnv) -> None:
+    camera = lone_ball_env.head.camera
+    float_ball(lone_ball_env, 0.06)  # disc radius ~67 px, beyond the image's corners (53 px)
+    assert camera.observe(lone_ball_env.data).pixels == camera.pixels == spec.CAMERA_PIXELS
+    float_ball(lone_ball_env, 0.5 * lone_ball_env.field.ball_radius)  # camera inside the ball
+    assert not camera.observe(lone_ball_env.data).visible
+
+
+@pytest.mark.parametrize("side", [-1.0, 1.0])
+def test_pixel_count_of_a_ball_cut_by_the_image_border(
+    lone_ball_env: AiboApproachBallEnv, side: float
+) -> None:
+    """Centred on the left or right border, half the ball's (oblique) image is inside."""
+    env = lone_ball_env
+    camera = env.head.camera
+    focal = focal_from_model(env.model, camera.camera_id)
+    width = int(env.model.cam_resolution[camera.camera_id][0])
+    u = side * 0.5 * width / focal
+    float_ball(env, 0.5, u=u)
+    count = camera.observe(env.data).pixels
+    assert count == brute_force_count(env)
+    # Off axis by alpha the image of a small sphere is the axial disc stretched by 1/cos^3.
+    disc = focal * env.field.ball_radius / np.sqrt(0.5**2 - env.field.ball_radius**2)
+    half_oblique = 0.5 * np.pi * disc**2 / np.cos(np.arctan(u)) ** 3
+    assert count == pytest.approx(half_oblique, rel=0.1)
+    # Centre outside the image by half the ball's angular radius: its near edge is inside.
+    outside = np.tan(np.arctan(u) + side * 0.5 * np.arcsin(env.field.ball_radius / 0.5))
+    float_ball(env, 0.5, u=outside)
+    assert 0 < camera.observe(env.data).pixels == brute_force_count(env) < 0.5 * count
+
+
+def test_pixel_count_matches_the_brute_force_count_anywhere_in_view(
+    lone_ball_env: AiboApproachBallEnv,
+) -> None:
+    env = lone_ball_env
+    camera = env.head.camera
+    focal = focal_from_model(env.model, camera.camera_id)
+    rng = np.random.default_rng(0)
+    seen = 0
+    for _ in range(60):
+        u, v = rng.uniform(-0.7, 0.7), rng.uniform(-0.5, 0.5)  # a little beyond the borders
+        float_ball(env, rng.uniform(0.08, 2.0), u=u, v=v)
+        view = camera.observe(env.data)
+        assert view.pixels == brute_force_count(env), (u, v)
+        seen += view.visible
+        disc = np.sqrt(view.pixels / np.pi) / focal  # its image's radius, over f
+        if view.visible and abs(u) + disc < 0.25 and abs(v) + disc < 0.25:  # well inside
+            # The mean offset is the ball's centre, up to the pixel grid.
+            assert view.offset_x == pytest.approx(u, abs=0.01)
+            assert view.offset_y == pytest.approx(v, abs=0.01)
+    assert seen > 30

@@ -42,9 +42,15 @@ def test_robot_mass_and_dimensions(model: mujoco.MjModel) -> None:
 
 
 def test_named_joints_and_actuators(model: mujoco.MjModel) -> None:
-    for name in (*C.LEG_JOINT_NAMES, C.HEAD_PAN, C.HEAD_TILT):
-        assert model.joint(name).id >= 0
-        assert model.actuator(name).trnid[0] == model.joint(name).id
+    names = (*C.LEG_JOINT_NAMES, C.HEAD_PAN, C.HEAD_TILT)
+    assert len(set(names)) == len(names) == 14
+    for name in names:
+        joint, actuator = model.joint(name), model.actuator(name)
+        assert model.jnt_type[joint.id] == mujoco.mjtJoint.mjJNT_HINGE, name
+        assert actuator.trntype[0] == mujoco.mjtTrn.mjTRN_JOINT, name
+        assert actuator.trnid[0] == joint.id, name  # each servo drives its own joint
+        # A position servo: force = kp * (ctrl - q), so the bias is -kp * q.
+        assert actuator.gainprm[0] > 0 and actuator.biasprm[1] == -actuator.gainprm[0], name
 
 
 def test_home_pose_stands_still_without_warnings(model: mujoco.MjModel) -> None:
@@ -121,10 +127,30 @@ def test_unreachable_foot_target_is_rejected() -> None:
 
 
 def test_gait_cycle_starts_and_ends_standing() -> None:
+    # The plan itself arrives at the stand: its second-last tick is already there, so the
+    # last row (set to the stand) is no jump; in between the legs really move.
+    stand = W.STAND_ANGLES.ravel()
     for command in W.calibrated_commands():
         targets = W.plan_step(command, 50)
-        np.testing.assert_allclose(targets[-1], W.STAND_ANGLES.ravel())
-        np.testing.assert_allclose(targets[0], W.STAND_ANGLES.ravel(), atol=0.02)
+        np.testing.assert_allclose(targets[0], stand, atol=0.002)
+        np.testing.assert_allclose(targets[-2], stand, atol=0.002)
+        assert np.abs(targets[25] - stand).max() > 0.05
+
+
+def test_gait_cycle_lifts_each_diagonal_pair_in_its_half() -> None:
+    # Pair (FL, RR) swings around a quarter of the cycle, (FR, RL) around three quarters;
+    # the swing foot rises STEP_HEIGHT above the stance height at mid-swing.
+    for command in W.calibrated_commands():
+        feet = W.leg_forward_kinematics(W.plan_step(command, 100).reshape(100, 4, 3))
+        lift = feet[..., 2] - W.STAND_FOOT[2]
+        first, second = (
+            [C.LEGS.index(leg) for leg in ("FL", "RR")],
+            [C.LEGS.index(leg) for leg in ("FR", "RL")],
+        )
+        np.testing.assert_allclose(lift[24, first], C.STEP_HEIGHT, atol=1e-3)
+        np.testing.assert_allclose(lift[24, second], 0.0, atol=1e-6)
+        np.testing.assert_allclose(lift[74, second], C.STEP_HEIGHT, atol=1e-3)
+        np.testing.assert_allclose(lift[74, first], 0.0, atol=1e-6)
 
 
 def test_home_keyframe_is_the_computed_stand(model: mujoco.MjModel) -> None:

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from envs import AiboApproachBallEnv, spec
+from envs import constants as C
 from envs.task import ENDING_RULES, REWARD_TERMS, BallApproachTask
 from envs.validation import check_bool, check_choice, check_float, check_int, check_range
 
@@ -141,3 +142,77 @@ def test_check_choice() -> None:
             check_choice("mode", bad, ("a", "b"))
     with pytest.raises(ValueError, match=r"n must be one of \(1, 2\), got True"):
         check_choice("n", True, (1, 2))  # True == 1, but a bool is not a choice of numbers
+
+
+# -- the goal step, exactly ----------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("ending", "gamma"), [("absorbing", 0.9), ("absorbing", 0.5), ("terminate", 0.9)]
+)
+def test_goal_step_info_terms_have_the_task_formula_values(ending: str, gamma: float) -> None:
+    """On the step that reaches the ball, each info term has its hand-computed value."""
+    env = AiboApproachBallEnv(episode_ending=ending, gamma=gamma)  # type: ignore[arg-type]
+    env.reset(seed=0, options=NEAR_BALL)
+    for _ in range(40):
+        obs, reward, terminated, _, info = env.step(spec.FORWARD)
+        if terminated:
+            break
+    assert terminated and not info["fell"] and info["ball_pixels"] >= env.goal_ball_pixels
+    share = info["ball_pixels"] / spec.CAMERA_PIXELS  # d / N
+    bonus = share / (1.0 - gamma) - share if ending == "absorbing" else 0.0
+    assert info["reward_ball_size"] == share
+    assert info["reward_terminal_bonus"] == pytest.approx(bonus, rel=1e-12, abs=0.0)
+    assert reward == pytest.approx(share + bonus, rel=1e-12)
+    assert obs[1] == info["ball_pixels"]
+
+
+# -- episode-ending edge cases -------------------------------------------------------------
+CLOSE_BALL = {"ball_xy": (0.4, 0.0)}
+"""Seen at the reset (~390 px) and larger after one forward command (~680 px)."""
+
+
+def test_success_at_reset_is_reported_and_the_first_step_ends_the_episode() -> None:
+    # Documented: the reset cannot end an episode, so the first step does.
+    env = AiboApproachBallEnv(goal_ball_pixels=300)
+    obs, info = env.reset(seed=0, options=CLOSE_BALL)
+    assert obs[1] >= 300 and info["is_success"] and info["commands_to_success"] == 0
+    assert info["reward_ball_size"] == info["reward_terminal_bonus"] == 0.0  # a reset pays nothing
+    obs, reward, terminated, _, info = env.step(spec.FORWARD)
+    assert terminated and info["is_success"] and info["commands_to_success"] == 0
+    share = obs[1] / spec.CAMERA_PIXELS
+    assert reward == pytest.approx(share / (1.0 - env.gamma))
+    far = AiboApproachBallEnv(goal_ball_pixels=1500)  # the same start below the goal size
+    _, info = far.reset(seed=0, options=CLOSE_BALL)
+    assert not info["is_success"] and info["commands_to_success"] == -1
+
+
+def fall_by_height_env(**kwargs: object) -> AiboApproachBallEnv:
+    """Every step ends in a 'fall' by torso height: the standing torso is above the range."""
+    high = C.STAND_TORSO_HEIGHT - 0.01
+    return AiboApproachBallEnv(healthy_height_range=(0.06, high), **kwargs)  # type: ignore[arg-type]
+
+
+def test_a_fall_by_torso_height_alone_terminates() -> None:
+    env = fall_by_height_env()
+    env.reset(seed=0, options={"ball_xy": (-3.0, 0.0)})
+    _, reward, terminated, _, info = env.step(spec.FORWARD)
+    assert terminated and info["fell"] and not info["is_success"]
+    assert info["torso_tilt"] < 0.1  # upright: the height, not the tilt, made it a fall
+    assert env.walker.torso_height(env.data) > C.STAND_TORSO_HEIGHT - 0.01
+    upright = AiboApproachBallEnv()  # the default range: the same step is no fall
+    upright.reset(seed=0, options={"ball_xy": (-3.0, 0.0)})
+    assert not upright.step(spec.FORWARD)[4]["fell"]
+
+
+def test_reaching_the_ball_and_falling_on_the_same_step_is_a_fall() -> None:
+    """The fall wins (documented under Episode End): no bonus, and not a success."""
+    env = fall_by_height_env(goal_ball_pixels=500)
+    env.reset(seed=0, options=CLOSE_BALL)
+    obs, reward, terminated, _, info = env.step(spec.FORWARD)
+    assert obs[1] >= 500 and terminated and info["fell"]
+    assert reward == info["reward_ball_size"] == obs[1] / spec.CAMERA_PIXELS
+    assert info["reward_terminal_bonus"] == 0.0
+    assert not info["is_success"] and info["commands_to_success"] == -1
+    standing = AiboApproachBallEnv(goal_ball_pixels=500)  # without the fall: a success
+    standing.reset(seed=0, options=CLOSE_BALL)
+    _, _, terminated, _, info = standing.step(spec.FORWARD)
+    assert terminated and info["is_success"] and info["commands_to_success"] == 1

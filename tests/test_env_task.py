@@ -8,11 +8,24 @@ import pytest
 
 import envs
 from envs import constants as C
-from envs.gait_table import measure_gait
+from envs import spec
+from envs.gait_table import GaitTable, fit_commanded_steps, measure_gait
+from envs.gait_table import main as gait_table_main
+from envs.scripted import ARC_ANGLE, TURN_ANGLE, greedy_policy
 
-FORWARD_TOLERANCE_M = 0.01
-YAW_TOLERANCE_DEG = 1.5
-"""Documented tolerance of the gait table: mean effect within these of the nominal."""
+# Tolerances of the gait table (2000 random commands), from what the calibration
+# guarantees: over seeds 0-7 the mean forward motion of the walking commands stayed
+# within 0.0009 m of nominal, the in-place turns' forward drift below 0.0035 m, the mean
+# yaw within 0.15 deg and the lateral drift below 0.008 m (docs/testing.md). A 5 % stride
+# error (0.004 m forward, 0.75-1.25 deg yaw) is outside them.
+FORWARD_TOLERANCE_M = 0.002
+"""Mean forward motion of the walking commands (forward and the two arcs)."""
+TURN_DRIFT_M = 0.005
+"""Mean forward drift of the in-place turns (nominal 0)."""
+YAW_TOLERANCE_DEG = 0.5
+"""Mean yaw of every command."""
+LATERAL_TOLERANCE_M = 0.01
+"""Mean sideways drift of every command (nominal 0)."""
 
 
 @pytest.fixture(scope="module")
@@ -22,13 +35,13 @@ def gait_table():  # noqa: ANN201
 
 def test_gait_table_holds(gait_table) -> None:  # noqa: ANN001
     assert gait_table.counts.min() > 300
-    np.testing.assert_allclose(
-        gait_table.mean[:, 0], C.NOMINAL_DISPLACEMENT[:, 0], atol=FORWARD_TOLERANCE_M
-    )
-    np.testing.assert_allclose(
-        gait_table.mean[:, 2], C.NOMINAL_DISPLACEMENT[:, 2], atol=YAW_TOLERANCE_DEG
-    )
-    assert np.all(np.abs(gait_table.mean[:, 1]) < 0.012)  # no command walks sideways
+    nominal = C.NOMINAL_DISPLACEMENT
+    walking = nominal[:, 0] > 0
+    forward_error = np.abs(gait_table.mean[:, 0] - nominal[:, 0])
+    assert np.all(forward_error[walking] < FORWARD_TOLERANCE_M), forward_error
+    assert np.all(forward_error[~walking] < TURN_DRIFT_M), forward_error
+    np.testing.assert_allclose(gait_table.mean[:, 2], nominal[:, 2], atol=YAW_TOLERANCE_DEG)
+    assert np.all(np.abs(gait_table.mean[:, 1]) < LATERAL_TOLERANCE_M)  # no sideways walk
     assert np.all(gait_table.std[:, 2] < 2.0)  # repeatable, start-stop cycles
 
 
@@ -49,18 +62,6 @@ def test_no_falls_at_the_fine_timestep() -> None:
     np.testing.assert_allclose(table.mean[:, 2], C.NOMINAL_DISPLACEMENT[:, 2], atol=2.0)
 
 
-def greedy_action(observation: np.ndarray, last_side: float) -> int:
-    """Turn toward theta when large, arc when medium, forward when small; search when lost."""
-    theta, pixels = float(observation[0]), float(observation[1])
-    if pixels <= 0:
-        return 3 if last_side >= 0 else 4
-    if abs(theta) > 0.35:
-        return 3 if theta > 0 else 4
-    if abs(theta) > 0.12:
-        return 1 if theta > 0 else 2
-    return 0
-
-
 def test_greedy_policy_on_observation_alone_reaches_the_ball() -> None:
     env = gym.make(envs.ENV_ID)
     successes, commands = 0, []
@@ -68,7 +69,7 @@ def test_greedy_policy_on_observation_alone_reaches_the_ball() -> None:
         obs, _ = env.reset(seed=episode)
         while True:
             # The pan angle holds where the ball was last seen: its sign is the side.
-            obs, _, terminated, truncated, info = env.step(greedy_action(obs, obs[0]))
+            obs, _, terminated, truncated, info = env.step(greedy_policy(obs))
             if terminated or truncated:
                 break
         successes += info["is_success"]
@@ -76,3 +77,66 @@ def test_greedy_policy_on_observation_alone_reaches_the_ball() -> None:
             commands.append(info["commands_to_success"])
     assert successes >= 48  # >= 95 % of 50
     assert 10 < np.mean(commands) < 60
+
+
+@pytest.mark.parametrize(
+    ("theta", "pixels", "command"),
+    [
+        (0.0, 0.0, spec.LEFT_TURN),  # not seen: search toward the side it was last seen
+        (0.3, 0.0, spec.LEFT_TURN),
+        (-0.3, 0.0, spec.RIGHT_TURN),
+        (0.5, 40.0, spec.LEFT_TURN),  # far to the side: turn in place
+        (-0.5, 40.0, spec.RIGHT_TURN),
+        (TURN_ANGLE, 40.0, spec.LEFT_FORWARD),  # the thresholds themselves: the milder move
+        (-TURN_ANGLE, 40.0, spec.RIGHT_FORWARD),
+        (0.2, 40.0, spec.LEFT_FORWARD),  # a little off: arc toward it
+        (-0.2, 40.0, spec.RIGHT_FORWARD),
+        (ARC_ANGLE, 40.0, spec.FORWARD),
+        (-ARC_ANGLE, 40.0, spec.FORWARD),
+        (0.05, 1.0, spec.FORWARD),  # ahead: walk
+        (0.0, 3000.0, spec.FORWARD),
+    ],
+)
+def test_greedy_policy_commands(theta: float, pixels: float, command: int) -> None:
+    assert greedy_policy(np.array([theta, pixels])) == command
+
+
+def hand_made_table(mean: np.ndarray) -> GaitTable:
+    counts = np.full(spec.N_COMMANDS, 100)
+    return GaitTable(mean=mean, std=np.zeros_like(mean), counts=counts, falls=0, max_tilt_deg=1.0)
+
+
+def test_fit_commanded_steps_is_a_proportional_correction() -> None:
+    measured = C.NOMINAL_DISPLACEMENT.copy()
+    measured[:, 0] *= 1.25  # every walking command 25 % too long
+    measured[1:, 2] *= 0.8  # every turning command 20 % short
+    measured[0, 2] = 1.5  # forward drifts 1.5 deg to the left
+    commanded = np.array([[0.07, -0.5], [0.05, 12.0], [0.05, -13.0], [0.0, 20.0], [0.0, -21.0]])
+    fitted = fit_commanded_steps(hand_made_table(measured), commanded)
+    expected = np.array([[0.056, -2.0], [0.04, 15.0], [0.04, -16.25], [0.0, 25.0], [0.0, -26.25]])
+    np.testing.assert_allclose(fitted, expected, rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(commanded[0], [0.07, -0.5])  # the input is left alone
+
+
+def test_fit_commanded_steps_reduces_a_calibration_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Miscalibrate the gait by 15 %, measure a small sample, fit: the error shrinks."""
+
+    def error(table: GaitTable) -> float:
+        nominal = C.NOMINAL_DISPLACEMENT
+        forward = np.abs(table.mean[:, 0] - nominal[:, 0]) / 0.08  # relative to a stride
+        yaw = np.abs(table.mean[:, 2] - nominal[:, 2]) / 25.0  # relative to a turn
+        return float(max(forward.max(), yaw.max()))
+
+    wrong = C.COMMANDED_STEPS * np.array([1.15, 0.85])
+    monkeypatch.setattr(C, "COMMANDED_STEPS", wrong)
+    before = measure_gait(n_commands=250, seed=3)
+    monkeypatch.setattr(C, "COMMANDED_STEPS", fit_commanded_steps(before, wrong))
+    after = measure_gait(n_commands=250, seed=4)
+    assert error(before) > 0.1 and error(after) < 0.5 * error(before), (error(before), error(after))
+
+
+def test_gait_table_cli_prints_the_table_and_a_fit(capsys: pytest.CaptureFixture[str]) -> None:
+    gait_table_main(["--commands", "30", "--seed", "1", "--fit"])
+    out = capsys.readouterr().out
+    assert out.count("|") > 30 and "falls: 0 in 30 commands" in out
+    assert "COMMANDED_STEPS = np.array([[" in out
