@@ -235,6 +235,11 @@ def test_pixel_count_of_a_ball_filling_the_image(lone_ball_env: AiboApproachBall
     assert camera.observe(lone_ball_env.data).pixels == camera.pixels == spec.CAMERA_PIXELS
     float_ball(lone_ball_env, 0.5 * lone_ball_env.field.ball_radius)  # camera inside the ball
     assert not camera.observe(lone_ball_env.data).visible
+    # Almost touching, 45 deg off axis: the ball's image reaches beyond 90 deg on one side.
+    for u, v in [(0.0, 1.0), (0.0, -1.0), (1.0, 0.0), (-1.0, 0.0), (1.0, 1.0)]:
+        float_ball(lone_ball_env, 1.06 * lone_ball_env.field.ball_radius, u=u, v=v)
+        count = camera.observe(lone_ball_env.data).pixels
+        assert count == brute_force_count(lone_ball_env) > 0.25 * camera.pixels, (u, v)
 
 
 @pytest.mark.parametrize("side", [-1.0, 1.0])
@@ -280,3 +285,55 @@ def test_pixel_count_matches_the_brute_force_count_anywhere_in_view(
             assert view.offset_x == pytest.approx(u, abs=0.01)
             assert view.offset_y == pytest.approx(v, abs=0.01)
     assert seen > 30
+
+
+def test_broad_phase_never_changes_the_count_next_to_an_obstacle() -> None:
+    """An obstacle near the camera-ball line, the camera even inside its bounding sphere."""
+    env = AiboApproachBallEnv(num_obstacles=1)
+    env.reset(seed=0, options={"ball_xy": (3.0, 3.0)})
+    camera, model, data = env.head.camera, env.model, env.data
+    obstacle = model.geom("obstacle_0").id
+    mocap = env.field.obstacle_mocap[0]
+    rng = np.random.default_rng(0)
+    partial = hidden = camera_inside = beside = 0
+    for _ in range(200):
+        float_ball(env, rng.uniform(0.2, 1.5), u=rng.uniform(-0.5, 0.5), v=rng.uniform(-0.35, 0))
+        eye, ball = data.cam_xpos[camera.camera_id].copy(), data.geom_xpos[camera.ball_geom]
+        xy = eye[:2] + rng.uniform(0.0, 1.1) * (ball[:2] - eye[:2]) + rng.uniform(-0.15, 0.15, 2)
+        data.mocap_pos[mocap] = [xy[0], xy[1], 0.0]
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_camlight(model, data)
+        count = camera.observe(data).pixels
+        assert count == camera.observe(data, force_cast=True).pixels
+        unoccluded = brute_force_count(env)
+        if count < unoccluded:
+            partial += count > 0
+            hidden += count == 0
+            to_obstacle = np.linalg.norm(data.geom_xpos[obstacle] - eye)
+            camera_inside += to_obstacle <= model.geom_rbound[obstacle]
+            # The obstacle's centre is no nearer than the ball's near side, yet it hides.
+            beside += to_obstacle + model.geom_rbound[obstacle] >= np.linalg.norm(ball - eye)
+    assert partial > 20 and hidden > 20 and camera_inside > 5 and beside > 5
+
+
+def test_locate_projects_the_ball_centre(lone_ball_env: AiboApproachBallEnv) -> None:
+    """Between frames the head follows the ball's projected centre (no rays, no occlusion)."""
+    env = lone_ball_env
+    camera = env.head.camera
+    focal = focal_from_model(env.model, camera.camera_id)
+    half_w, half_h = 0.5 * 88 / focal, 0.5 * 60 / focal
+    for distance, u, v in [(0.5, 0.0, 0.0), (2.0, 0.3, -0.2), (0.3, -0.5, 0.3)]:
+        float_ball(env, distance, u=u, v=v)
+        assert camera.locate(env.data) == pytest.approx((u, v), abs=1e-9)
+    for u, v in [
+        (1.02 * half_w, 0.0),
+        (-1.02 * half_w, 0.1),
+        (0.0, 1.02 * half_h),
+        (0.1, -1.02 * half_h),
+    ]:
+        float_ball(env, 1.0, u=u, v=v)  # centre just outside the image
+        assert camera.locate(env.data) is None, (u, v)
+        float_ball(env, 1.0, u=0.98 * u, v=0.98 * v)  # just inside
+        assert camera.locate(env.data) == pytest.approx((0.98 * u, 0.98 * v), abs=1e-9)
+    float_ball(env, -1.0)  # behind the camera
+    assert camera.locate(env.data) is None

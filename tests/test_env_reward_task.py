@@ -11,7 +11,7 @@ import pytest
 
 from envs import AiboApproachBallEnv, spec
 from envs import constants as C
-from envs.task import ENDING_RULES, REWARD_TERMS, BallApproachTask
+from envs.task import ENDING_RULES, REWARD_TERMS, BallApproachTask, EndingRule
 from envs.validation import check_bool, check_choice, check_float, check_int, check_range
 
 NEAR_BALL = {"ball_xy": (0.45, 0.0)}
@@ -52,6 +52,26 @@ def test_step_reward(ending: str, reached: bool, fell: bool, bonus: bool, termin
     assert outcome.reward == share + expected_bonus
     if bonus:
         assert outcome.reward == pytest.approx(task.absorbing_value(share))
+
+
+def test_goal_reached_at_the_goal_size_itself() -> None:
+    task = BallApproachTask(goal_ball_pixels=1500)
+    assert task.goal_reached(1500) and task.goal_reached(1501) and not task.goal_reached(1499)
+
+
+def test_task_stores_its_arguments_as_plain_python_values() -> None:
+    task = BallApproachTask(np.int64(1000), "terminate", np.float32(0.5), np.int32(2000))
+    assert (task.goal_ball_pixels, task.gamma, task.camera_pixels) == (1000, 0.5, 2000)
+    assert type(task.goal_ball_pixels) is int and type(task.camera_pixels) is int
+    assert type(task.gamma) is float
+    assert task.ball_size_reward(500) == 0.25  # the reward's scale is the given image
+    assert task.no_reward() == {"reward_ball_size": 0.0, "reward_terminal_bonus": 0.0}
+
+
+def test_an_ending_that_pays_without_terminating_is_refused() -> None:
+    with pytest.raises(ValueError, match="must terminate at the goal"):
+        EndingRule(terminates_on_goal=False, pays_absorbing_value=True, description="x")
+    assert not EndingRule(False, False, "x").pays_absorbing_value
 
 
 def test_task_imports_without_mujoco() -> None:

@@ -113,7 +113,16 @@ def test_evaluation_result_figures_on_hand_made_episodes() -> None:
     assert [r["seed"] for r in records] == [1, 2, 3, 4]
 
 
+def test_a_success_at_reset_takes_zero_commands() -> None:
+    # Seed 11 starts with the ball in sight (70 px): with a 1-pixel goal it is reached at once.
+    result = evaluate_policy(greedy_policy, seeds=(11,), env_kwargs={"goal_ball_pixels": 1})
+    (episode,) = result.episodes
+    assert episode.success and episode.commands_to_ball == 0 and episode.length == 1
+    assert result.mean_commands_to_ball == 0.0
+
+
 def test_evaluation_seeds_are_the_held_out_ones() -> None:
+    assert evaluation_seeds(1) == [spec.EVAL_SEED_BASE]
     assert evaluation_seeds(3) == [
         spec.EVAL_SEED_BASE,
         spec.EVAL_SEED_BASE + 1,
