@@ -150,9 +150,12 @@ def test_head_reaims_only_while_locked_on_the_ball() -> None:
 
 
 # -- the pixel count without OpenGL: geometry as the oracle ------------------------------
-@pytest.fixture(scope="module")
+@pytest.fixture
 def lone_ball_env() -> AiboApproachBallEnv:
-    """The env with the ball parked far away: tests then float it in front of the camera."""
+    """The env with the ball parked far away: tests then float it in front of the camera.
+
+    One per test, so that mutation testing sees each test construct the camera.
+    """
     env = AiboApproachBallEnv()
     env.reset(seed=0, options={"ball_xy": (3.0, 3.0)})
     return env
@@ -337,3 +340,20 @@ def test_locate_projects_the_ball_centre(lone_ball_env: AiboApproachBallEnv) -> 
         assert camera.locate(env.data) == pytest.approx((0.98 * u, 0.98 * v), abs=1e-9)
     float_ball(env, -1.0)  # behind the camera
     assert camera.locate(env.data) is None
+
+
+def test_tracker_gain_must_be_in_its_range() -> None:
+    from envs.camera import HeadTracker
+
+    for gain in (0.0, -0.5, 1.5):
+        with pytest.raises(ValueError, match=rf"gain must be in \(0, 1\], got {gain}"):
+            HeadTracker(gain)
+    assert HeadTracker(1.0).gain == 1.0
+
+
+def test_the_ball_must_be_a_sphere() -> None:
+    from envs.camera import BallCamera
+
+    model = AiboApproachBallEnv().model
+    with pytest.raises(ValueError, match="ball geom 'obstacle_0' must be a sphere"):
+        BallCamera(model, ball_geom="obstacle_0")

@@ -236,3 +236,16 @@ def test_reaching_the_ball_and_falling_on_the_same_step_is_a_fall() -> None:
     standing.reset(seed=0, options=CLOSE_BALL)
     _, _, terminated, _, info = standing.step(spec.FORWARD)
     assert terminated and info["is_success"] and info["commands_to_success"] == 1
+
+
+def test_unbounded_sides_are_named_in_the_messages() -> None:
+    with pytest.raises(ValueError, match=r"^x must be in \(-inf, 1\], got 5.0$"):
+        check_float("x", 5.0, None, 1.0)
+    with pytest.raises(ValueError, match=r"^x must be in \[0, inf\), got -5.0$"):
+        check_float("x", -5.0, 0.0, None)
+    with pytest.raises(ValueError, match=r"^n must be in -inf\.\.3, got 5$"):
+        check_int("n", 5, None, 3)
+    with pytest.raises(TypeError, match=r"^x must be a number, got '1' \(str\)$"):
+        check_float("x", "1")
+    with pytest.raises(TypeError, match=r"^f must be True or False, got 'no' \(str\)$"):
+        check_bool("f", "no")
