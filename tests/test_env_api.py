@@ -5,6 +5,7 @@ from __future__ import annotations
 import inspect
 import math
 import pickle
+import warnings
 
 import gymnasium as gym
 import numpy as np
@@ -429,3 +430,23 @@ def test_constants_agree_with_model() -> None:
         spec.PAN_LIMIT,
     ]
     assert env.field.half_size == 4.0
+
+
+def test_tick_callback_sees_every_control_tick_of_a_command() -> None:
+    env = AiboApproachBallEnv()
+    env.reset(seed=0)
+    ticks: list[int] = []
+    env.tick_callback = lambda callback_env, tick: ticks.append(tick)
+    env.step(spec.FORWARD)
+    assert ticks == list(range(round(env.dt / 0.01)))  # 10 ms ticks, 50 per command
+    env.tick_callback = None
+    env.step(spec.FORWARD)
+    assert len(ticks) == 50
+
+
+def test_stepping_without_a_render_mode_renders_nothing() -> None:
+    env = AiboApproachBallEnv()
+    env.reset(seed=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # render() without a mode would warn
+        env.step(spec.FORWARD)
