@@ -357,3 +357,27 @@ def test_the_ball_must_be_a_sphere() -> None:
     model = AiboApproachBallEnv().model
     with pytest.raises(ValueError, match="ball geom 'obstacle_0' must be a sphere"):
         BallCamera(model, ball_geom="obstacle_0")
+
+
+# Ball (distance, u, v) and obstacle (x, y) where the obstacle hides only the ball's rim
+# and its centre lies outside the ball's viewing cone widened by its bounding sphere
+# minus the ball's own angular radius: a broad phase with too narrow a cone misses it.
+RIM_OCCLUSIONS = [
+    ((0.518, 0.081, -0.316), (0.5764, 0.0614)),
+    ((0.314, 0.299, -0.201), (0.1014, -0.0775)),
+    ((0.513, 0.343, -0.332), (0.5448, -0.2518)),
+]
+
+
+def test_broad_phase_finds_an_obstacle_that_hides_only_the_ball_rim() -> None:
+    env = AiboApproachBallEnv(num_obstacles=1)
+    env.reset(seed=0, options={"ball_xy": (3.0, 3.0)})
+    camera, model, data = env.head.camera, env.model, env.data
+    for (distance, u, v), (x, y) in RIM_OCCLUSIONS:
+        float_ball(env, distance, u=u, v=v)
+        data.mocap_pos[env.field.obstacle_mocap[0]] = [x, y, 0.0]
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_camlight(model, data)
+        count = camera.observe(data).pixels
+        assert 0 < count == camera.observe(data, force_cast=True).pixels
+        assert count < brute_force_count(env)  # partly hidden

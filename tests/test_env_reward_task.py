@@ -69,7 +69,9 @@ def test_task_stores_its_arguments_as_plain_python_values() -> None:
 
 
 def test_an_ending_that_pays_without_terminating_is_refused() -> None:
-    with pytest.raises(ValueError, match="must terminate at the goal"):
+    with pytest.raises(
+        ValueError, match="^an ending that pays the absorbing value must terminate at the goal$"
+    ):
         EndingRule(terminates_on_goal=False, pays_absorbing_value=True, description="x")
     assert not EndingRule(False, False, "x").pays_absorbing_value
 
