@@ -11,6 +11,7 @@ import pytest
 
 from envs import AiboApproachBallEnv, spec
 from envs import constants as C
+from envs.aibo_approach_ball_v0 import ResetNeededError
 from envs.task import ENDING_RULES, REWARD_TERMS, BallApproachTask, EndingRule
 from envs.validation import check_bool, check_choice, check_float, check_int, check_range
 
@@ -220,6 +221,9 @@ def test_a_fall_by_torso_height_alone_terminates() -> None:
     assert terminated and info["fell"] and not info["is_success"]
     assert info["torso_tilt"] < 0.1  # upright: the height, not the tilt, made it a fall
     assert env.walker.torso_height(env.data) > C.STAND_TORSO_HEIGHT - 0.01
+    why = r"^step\(\) was called after the episode terminated \(the robot fell\); call reset"
+    with pytest.raises(ResetNeededError, match=why):
+        env.step(spec.FORWARD)
     upright = AiboApproachBallEnv()  # the default range: the same step is no fall
     upright.reset(seed=0, options={"ball_xy": (-3.0, 0.0)})
     assert not upright.step(spec.FORWARD)[4]["fell"]
