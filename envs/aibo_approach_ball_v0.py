@@ -24,7 +24,15 @@ from envs.head import Head
 from envs.rendering import OFFSCREEN_HINT, display_unavailable_reason
 from envs.spec import EPISODE_ENDINGS, EpisodeEnding
 from envs.task import DEFAULT_GOAL_BALL_PIXELS, BallApproachTask
-from envs.validation import check_bool, check_choice, check_float, check_int, check_range
+from envs.validation import (
+    ResetNeededError,
+    check_action,
+    check_bool,
+    check_choice,
+    check_float,
+    check_int,
+    check_range,
+)
 from envs.walker import AiboWalker
 
 __all__ = [
@@ -51,8 +59,26 @@ PHYSICS_TIMESTEPS: tuple[float, ...] = (0.0025, 0.005)
 """Timesteps the gait is calibrated and fall-tested for (the control period is 10 ms)."""
 
 
-class ResetNeededError(gym.error.ResetNeeded, RuntimeError):
-    """``step()`` was called before ``reset()``, or after the episode terminated."""
+def _model_path(xml_file: str | PathLike[str]) -> Path:
+    """The MJCF file ``xml_file`` names: a shipped model (a bare file name) or a path.
+
+    A bare name such as ``"scene.xml"`` is a shipped model if one has that name;
+    anything else is a path, relative to the working directory unless absolute.
+
+    Raises:
+        FileNotFoundError: If it is neither a shipped model nor an existing file.
+    """
+    path = Path(xml_file)
+    if not path.is_absolute() and path.parent == Path("."):
+        try:
+            return asset_path(path.name)
+        except FileNotFoundError as error:
+            shipped = error
+        if not path.is_file():
+            raise FileNotFoundError(f"xml_file {str(xml_file)!r} is no file; {shipped}")
+    if not path.is_file():
+        raise FileNotFoundError(f"xml_file {str(xml_file)!r} is no file (an MJCF scene)")
+    return path
 
 
 def available_render_modes() -> list[str]:
@@ -60,8 +86,10 @@ def available_render_modes() -> list[str]:
     return [m for m in RENDER_MODES if m != "human" or display_unavailable_reason() is None]
 
 
-Observation = NDArray[np.float32] | NDArray[np.uint8] | dict[str, NDArray[Any]]
-"""What ``reset`` and ``step`` return: its form depends on ``observation_mode``."""
+Observation = Any
+"""What ``reset`` and ``step`` return: ``NDArray[np.float32]`` ``[theta, d]`` (the default
+"state" mode), a uint8 image, or a dict of an image and the pan angle ("pixels_pan").
+``Any`` rather than their union, so code of the default mode can index it untouched."""
 
 
 class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
@@ -162,7 +190,13 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
 
     In every mode `info["is_success"]` becomes true, and stays true, once the ball has
     filled `goal_ball_pixels`; `info["commands_to_success"]` says after how many commands
-    that first happened (-1 before).
+    that first happened (-1 before). Two edge cases:
+    - Reaching the ball and falling on the same step is a fall: the episode terminates
+      without the terminal bonus and that step is not a success.
+    - A ball that already fills `goal_ball_pixels` after the reset gives
+      `is_success=True` and `commands_to_success=0` in the reset's info; the episode
+      still starts (a reset cannot end it), and the first step that sees the ball at the
+      goal size ends it.
 
     ### Truncation
     By the `TimeLimit` that `gym.make` adds: 200 commands by default.
@@ -290,8 +324,7 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
         # tries each one), so ``human`` is listed only where a window can open.
         self.metadata = {**type(self).metadata, "render_modes": available_render_modes()}
 
-        path = Path(xml_file) if Path(xml_file).is_absolute() else asset_path(str(xml_file))
-        self.model = mujoco.MjModel.from_xml_path(str(path))
+        self.model = mujoco.MjModel.from_xml_path(str(_model_path(xml_file)))
         self.model.opt.timestep = timestep
         self.data = mujoco.MjData(self.model)
         self.field = Field(self.model)
@@ -422,7 +455,7 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
         """
         if self._reset_needed:
             raise ResetNeededError(f"{self._reset_needed}; call reset() to start an episode")
-        command = self._validate_action(action)
+        command = check_action(action)
         self._run_ticks(
             self.walker.step_targets[command], self._head_update_ticks, self.tick_callback
         )
@@ -430,9 +463,10 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
         self._commands += 1
 
         reached = self.task.goal_reached(self._view.pixels)
-        if reached and self._commands_to_success < 0:
-            self._commands_to_success = self._commands
         fell = self._fell = self._has_fallen()
+        # The fall wins: a step that falls is no success, as it pays no bonus (the task).
+        if reached and not fell and self._commands_to_success < 0:
+            self._commands_to_success = self._commands
         outcome = self.task.step_reward(self._view.pixels, reached, fell)
         if outcome.terminated:
             why = "the robot fell" if fell else "the ball was reached"
@@ -558,27 +592,6 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
             "commands": self._commands,
             "fell": self._fell,
         }
-
-    def _validate_action(self, action: Any) -> int:
-        allowed = spec.command_range_text()
-        value = action
-        if isinstance(value, np.ndarray):
-            if value.size != 1 or not np.issubdtype(value.dtype, np.integer):
-                raise TypeError(
-                    f"action must be an integer scalar in {allowed}, got an array of shape "
-                    f"{value.shape} and dtype {value.dtype}"
-                )
-            value = value.reshape(()).item()
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-            raise TypeError(
-                f"action must be an integer in {allowed}, got {action!r} ({type(action).__name__})"
-            )
-        if not 0 <= value < spec.N_COMMANDS:
-            raise ValueError(
-                f"action {value} is out of range; allowed: {allowed} "
-                f"({', '.join(spec.COMMAND_NAMES)})"
-            )
-        return int(value)
 
     # -- domain randomisation -----------------------------------------------------------
     def _read_dynamics(self) -> dict[str, NDArray[np.float64]]:

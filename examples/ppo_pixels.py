@@ -24,12 +24,11 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.monitor import Monitor
 
 from baselines.extractors import resolve_policy_kwargs
-from baselines.train import load_hyperparams
+from baselines.hyperparams import ZOO_KEYS, load_hyperparams
 from envs import spec
 from envs.evaluation import EvaluationResult, Policy, evaluate_policy
 
 CONF_FILE = Path(__file__).resolve().parents[1] / "baselines" / "ppo_pixels.yml"
-_ZOO_KEYS = ("n_timesteps", "policy", "n_envs", "env_kwargs", "monitor_kwargs")
 
 
 def train(timesteps: int, seed: int, conf_file: Path = CONF_FILE) -> tuple[PPO, dict[str, str]]:
@@ -40,7 +39,7 @@ def train(timesteps: int, seed: int, conf_file: Path = CONF_FILE) -> tuple[PPO, 
     """
     hyperparams = load_hyperparams("ppo", spec.ENV_ID, conf_file)
     env_kwargs = dict(hyperparams.get("env_kwargs") or {})
-    algo_kwargs = {key: value for key, value in hyperparams.items() if key not in _ZOO_KEYS}
+    algo_kwargs = {key: value for key, value in hyperparams.items() if key not in ZOO_KEYS}
     algo_kwargs["policy_kwargs"] = resolve_policy_kwargs(algo_kwargs.get("policy_kwargs"))
     torch.set_num_threads(1)
     random.seed(seed)
