@@ -119,14 +119,15 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "gif":
         print("wrote", write_gif())
         return 0
+    from envs.files import write_text_atomic
+
     stale = []
     for path, text in all_pages().items():
         if path.exists() and path.read_text() == text:
             continue
         stale.append(path)
         if not args.check:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(text)
+            write_text_atomic(path, text)
     for path in stale:
         verb = "out of date" if args.check else "wrote"
         print(f"{verb}: {path.relative_to(ROOT)}")
