@@ -7,11 +7,15 @@ single source of truth.
 
 from __future__ import annotations
 
-import mujoco
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import NDArray
 
 from envs import constants as C
+
+if TYPE_CHECKING:  # MuJoCo only in annotations: obstacle placement is pure NumPy
+    import mujoco
 
 FloatArray = NDArray[np.float64]
 
@@ -77,30 +81,42 @@ class Field:
     def sample_obstacles(
         self, rng: np.random.Generator, count: int, robot_xy: FloatArray, ball_xy: FloatArray
     ) -> FloatArray:
-        """Draw ``count`` obstacle positions, clear of the robot, the ball and each other.
+        """:func:`draw_obstacle_positions` on this field."""
+        return draw_obstacle_positions(rng, count, self.half_size, robot_xy, ball_xy)
 
-        The first obstacle stands near the robot-ball line when the ball is far enough for
-        it to fit between them (where the paper's other robots hide the ball); the others
-        stand anywhere on the field.
 
-        Raises:
-            RuntimeError: If no clear position is found (a field far too small).
-        """
-        positions: list[FloatArray] = []
-        limit = self.half_size - WALL_MARGIN
-        gap = float(np.linalg.norm(ball_xy - robot_xy))
-        for index in range(count):
-            for attempt in range(PLACEMENT_TRIES):
-                between = index == 0 and gap > BETWEEN_MIN_GAP and attempt < BETWEEN_TRIES
-                if between:
-                    xy = robot_xy + rng.uniform(*BETWEEN_FRACTION_RANGE) * (ball_xy - robot_xy)
-                    xy = xy + rng.normal(0.0, BETWEEN_SCATTER, size=2)
-                else:
-                    xy = rng.uniform(-limit, limit, size=2)
-                clear = [robot_xy, ball_xy, *positions]
-                if all(np.linalg.norm(xy - p) > OBSTACLE_CLEARANCE for p in clear):
-                    positions.append(xy)
-                    break
+def draw_obstacle_positions(
+    rng: np.random.Generator,
+    count: int,
+    half_size: float,
+    robot_xy: FloatArray,
+    ball_xy: FloatArray,
+) -> FloatArray:
+    """Draw ``count`` obstacle positions on a field of half side ``half_size`` (m).
+
+    Clear of the robot, the ball and each other. The first obstacle stands near the
+    robot-ball line when the ball is far enough for it to fit between them (where the
+    paper's other robots hide the ball); the others stand anywhere on the field. Pure
+    NumPy, so the kinematic twin draws the same obstacles for a seed as the MuJoCo env.
+
+    Raises:
+        RuntimeError: If no clear position is found (a field far too small).
+    """
+    positions: list[FloatArray] = []
+    limit = half_size - WALL_MARGIN
+    gap = float(np.linalg.norm(ball_xy - robot_xy))
+    for index in range(count):
+        for attempt in range(PLACEMENT_TRIES):
+            between = index == 0 and gap > BETWEEN_MIN_GAP and attempt < BETWEEN_TRIES
+            if between:
+                xy = robot_xy + rng.uniform(*BETWEEN_FRACTION_RANGE) * (ball_xy - robot_xy)
+                xy = xy + rng.normal(0.0, BETWEEN_SCATTER, size=2)
             else:
-                raise RuntimeError(f"no clear position for obstacle {index} on the field")
-        return np.array(positions).reshape(count, 2)
+                xy = rng.uniform(-limit, limit, size=2)
+            clear = [robot_xy, ball_xy, *positions]
+            if all(np.linalg.norm(xy - p) > OBSTACLE_CLEARANCE for p in clear):
+                positions.append(xy)
+                break
+        else:
+            raise RuntimeError(f"no clear position for obstacle {index} on the field")
+    return np.array(positions).reshape(count, 2)

@@ -17,12 +17,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from statistics import NormalDist
-from types import SimpleNamespace
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from envs.arena import draw_obstacle_positions
 from envs.kinematic import model as M
 from envs.kinematic.model import FloatArray
 from envs.spec import MAX_EPISODE_STEPS, N_COMMANDS
@@ -64,20 +64,6 @@ class TaskSettings:
 
 MAX_OBSTACLES = 3
 """Obstacle bodies in the MuJoCo scene (``constants.OBSTACLE_BODIES``)."""
-
-
-def sample_obstacles(
-    rng: np.random.Generator, count: int, half_size: float, ball_xy: FloatArray
-) -> FloatArray:
-    """Obstacle positions, drawn by the MuJoCo env's own ``Field.sample_obstacles``.
-
-    It only reads the field's size, so the twin calls it on a stand-in field: a seed gives
-    the same obstacles in both envs.
-    """
-    from envs.arena import Field
-
-    field = cast(Field, SimpleNamespace(half_size=half_size))
-    return Field.sample_obstacles(field, rng, count, np.zeros(2), ball_xy)
 
 
 class TwinBatch:
@@ -174,7 +160,9 @@ class TwinBatch:
                 xy = np.asarray(ball_xy[row], dtype=float)
             self.ball_x[i], self.ball_y[i] = xy
             if s.num_obstacles:
-                self.obstacles[i] = sample_obstacles(rng, s.num_obstacles, g.field_half_size, xy)
+                self.obstacles[i] = draw_obstacle_positions(
+                    rng, s.num_obstacles, g.field_half_size, np.zeros(2), xy
+                )
             if s.randomize_dynamics:
                 self._bias[i] = np.einsum(
                     "cij,cj->ci", self._bias_chol, rng.standard_normal((N_COMMANDS, 3))
