@@ -28,9 +28,10 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from functools import partial
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any, Literal
 
 import numpy as np
@@ -40,6 +41,7 @@ from baselines.experiment import read_csv_rows
 from envs.evaluation import Policy, evaluate_policy
 from envs.files import write_bytes_atomic, write_csv_atomic
 from envs.spec import ENV_ID, EVAL_SEED_BASE, N_COMMANDS
+from fuzzy_agent.learner.config import PAPER_SETTINGS
 
 CURVE_FIELDS: tuple[str, ...] = (
     "env_steps", "wall_time_s", "episodes", "success_rate", "mean_commands_to_ball",
@@ -51,6 +53,9 @@ CURVE_FILE = "learning_curve.csv"
 TRAINING_SEED_LIMIT = EVAL_SEED_BASE - 1000
 """Run seeds are below this, so seeds ``seed + i`` of its training envs stay below
 :data:`envs.spec.EVAL_SEED_BASE` (up to 1000 envs per run)."""
+
+PRIVILEGED_ENV_KWARGS: Mapping[str, Any] = MappingProxyType({"observation_mode": "privileged"})
+"""Evaluation env of the privileged reference agents: ``[theta, d, bearing, distance]``."""
 
 AgentKind = Literal["fixed", "fuzzy", "sb3"]
 """What an agent is: a fixed controller, the fuzzy learner or an SB3 algorithm."""
@@ -124,6 +129,10 @@ class AgentSpec:
         seeded: Whether the seed changes the agent; a deterministic fixed controller is
             run once, with seed 0, whatever the seeds of the comparison.
         resumable: Its trainer continues an interrupted run (``TrainRequest.resume``).
+        eval_env_kwargs: ``gym.make`` keyword arguments of its evaluation env (e.g. an
+            ``observation_mode``); the episodes are the same held-out ones whatever they are.
+        privileged: It sees more than ``[theta, d]`` (the ball's true bearing): a
+            reference for what the observation allows, not a competitor.
     """
 
     name: str
@@ -135,6 +144,8 @@ class AgentSpec:
     default_budget: int = 0
     seeded: bool = True
     resumable: bool = False
+    eval_env_kwargs: Mapping[str, Any] = field(default_factory=dict)
+    privileged: bool = False
 
     @property
     def is_learner(self) -> bool:
@@ -168,6 +179,21 @@ def load_handcrafted_policy(run_dir: Path, seed: int) -> Policy:
         return actor.command(observation)
 
     return policy
+
+
+def load_bearing_policy(run_dir: Path, seed: int) -> Policy:
+    """Privileged: steer by the ball's true bearing (:func:`envs.scripted.bearing_policy`)."""
+    del run_dir, seed
+    from envs.scripted import bearing_policy
+
+    return bearing_policy
+
+
+def load_search_oracle_policy(run_dir: Path, seed: int) -> Policy:
+    """Privileged: the handcrafted controller told which way to search at the start."""
+    from envs.scripted import with_search_oracle
+
+    return with_search_oracle(load_handcrafted_policy(run_dir, seed))
 
 
 # --- Stable-Baselines3 learners: one per entry of baselines.algos.ALGOS -------------------
@@ -211,15 +237,19 @@ def sb3_agent(algo: str) -> AgentSpec:
     from baselines.hyperparams import load_hyperparams
 
     entry = ALGOS[algo]
+    hyperparams = load_hyperparams(algo, ENV_ID)
+    env_kwargs = dict(hyperparams.get("env_kwargs") or {})
+    shows = env_kwargs.get("observation_mode", "state")
+    seen = "fixed observation scaling" if shows == "state" else f"observation_mode={shows!r}"
     return AgentSpec(
         name=algo,
         label=entry.label,
-        description=f"{entry.package} {entry.label}, baselines/{algo}.yml, fixed "
-        "observation scaling",
+        description=f"{entry.package} {entry.label}, baselines/{algo}.yml, {seen}",
         load_policy=load_sb3_policy,
         train=partial(train_sb3, algo),
         kind="sb3",
-        default_budget=int(load_hyperparams(algo, ENV_ID)["n_timesteps"]),
+        default_budget=int(hyperparams["n_timesteps"]),
+        eval_env_kwargs=env_kwargs,
     )
 
 
@@ -233,22 +263,50 @@ _LEARNER_DIR = "learner"
 _CHECKPOINT = "checkpoint.json"  # the learner's checkpoint: present once a generation ended
 
 
-def fuzzy_population(budget: int) -> int:
-    """Population for an env-step budget: the learner's default 10, fewer for tiny budgets.
+FUZZY_VALIDATION_COMMANDS = 30
+"""Commands per validation episode assumed when reserving budget for the final validation
+(a little above what a good controller needs, ~26); the env steps reported are the real ones."""
 
-    A generation starts only if its worst case (population x 2 trials x 200 commands)
-    fits the remaining budget; ``budget // 1000`` (3..10, above the 2 elites) leaves room
-    for a few.
+
+def fuzzy_config(settings: Mapping[str, Any], seed: int, budget: int) -> Any:
+    """The :class:`~fuzzy_agent.learner.LearnerConfig` of a fuzzy job with an env-step budget.
+
+    The budget covers training and the final validation (``final_candidates > 0``): the
+    validation gets ``min(validation_episodes, max(5, budget // 1250))`` episodes and a
+    reserve of ``final_candidates x episodes x`` :data:`FUZZY_VALIDATION_COMMANDS` env
+    steps; training gets the rest. The population is the learner's default 10, fewer for
+    small budgets: a generation starts only if its worst case (population x trials x 200
+    commands) fits the remaining budget, and ``training // (trials x 400)`` (3..10, above
+    the 2 elites) leaves room for a few.
+
+    Args:
+        settings: LearnerConfig fields of the agent (e.g. ``fitness``, ``td_form``).
+        seed: The run seed.
+        budget: The job's env-step budget.
     """
-    return max(3, min(10, budget // 1000))
+    from fuzzy_agent.learner import LearnerConfig
+
+    probe = LearnerConfig(**settings)
+    episodes = min(probe.validation_episodes, max(5, budget // 1250))
+    training = budget - probe.final_candidates * episodes * FUZZY_VALIDATION_COMMANDS
+    population = max(3, min(10, training // (probe.trials * 400)))
+    return replace(
+        probe,
+        generations=FUZZY_GENERATION_CAP,
+        population=population,
+        seed=seed,
+        budget_steps=training,
+        validation_episodes=episodes,
+    )
 
 
 def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> TrainOutcome:
     """Train the fuzzy AHC learner; its learning curve on the shared env-step grid.
 
     ``settings`` are :class:`fuzzy_agent.learner.LearnerConfig` fields (e.g. ``fitness``,
-    ``td_form``, ``init``); the request gives the seed and budget, the population follows
-    the budget (:func:`fuzzy_population`).
+    ``td_form``, ``init``); the request gives the seed and budget, the population and the
+    validation follow the budget (:func:`fuzzy_config`). The env steps reported are
+    training plus validation.
 
     The learner evaluates nothing itself here; after every generation whose cumulative
     env steps pass the next multiple of ``request.eval_freq``, the best controller so far
@@ -257,15 +315,9 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
     can be up to one generation late). The curve is written after every point, so a
     resumed run (the learner's checkpoint) keeps the points it had.
     """
-    from fuzzy_agent.learner import LearnerConfig, as_policy, train
+    from fuzzy_agent.learner import as_policy, train
 
-    config = LearnerConfig(
-        generations=FUZZY_GENERATION_CAP,
-        population=fuzzy_population(request.budget),
-        seed=request.seed,
-        budget_steps=request.budget,
-        **settings,
-    )
+    config = fuzzy_config(settings, request.seed, request.budget)
     curve = request.run_dir / CURVE_FILE
     learner_dir = request.run_dir / _LEARNER_DIR
     resume = request.resume and (learner_dir / _CHECKPOINT).is_file() and curve.is_file()
@@ -294,7 +346,8 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
     outcome = train(config, learner_dir, resume=resume, callback=on_generation)
     write_bytes_atomic(request.run_dir / FUZZY_ACTOR_FILE, outcome.best_actor_path.read_bytes())
     write_csv_atomic(curve, rows, CURVE_FIELDS)
-    return TrainOutcome(env_steps=outcome.env_steps, learning_curve=curve)
+    validation_steps = outcome.validation.env_steps if outcome.validation else 0
+    return TrainOutcome(env_steps=outcome.env_steps + validation_steps, learning_curve=curve)
 
 
 def load_fuzzy_ahc_policy(run_dir: Path, seed: int) -> Policy:
@@ -351,15 +404,26 @@ _FIXED = (
     AgentSpec("handcrafted", "Handcrafted FLC",
               "the paper's handcrafted fuzzy controller (fuzzy_agent.handcrafted)",
               load_handcrafted_policy, seeded=False),
+    AgentSpec("oracle_search", "Privileged: handcrafted + search oracle",
+              "the handcrafted controller, told the ball's true side until it first sees it "
+              "(envs.scripted.with_search_oracle): what the unobservable start costs",
+              load_search_oracle_policy, seeded=False,
+              eval_env_kwargs=dict(PRIVILEGED_ENV_KWARGS), privileged=True),
+    AgentSpec("privileged_bearing", "Privileged: true bearing",
+              "steers by the ball's true bearing (envs.scripted.bearing_policy): a "
+              "reference for what full state allows",
+              load_bearing_policy, seeded=False,
+              eval_env_kwargs=dict(PRIVILEGED_ENV_KWARGS), privileged=True),
 )  # fmt: skip
 # (name, label, description, LearnerConfig settings) of the fuzzy learner's two variants.
-_FUZZY = (
+_FUZZY: tuple[tuple[str, str, str, Mapping[str, Any]], ...] = (
     ("fuzzy_ahc_paper", "Fuzzy AHC (paper)",
-     "fuzzy actor-critic + GA as in the paper: fitness 1/TD error",
-     {"fitness": "td", "td_form": "paper"}),
-    ("fuzzy_ahc_best", "Fuzzy AHC (return fitness)",
-     "fuzzy actor-critic + GA with the return fitness (the best alternative)",
-     {"fitness": "return", "td_form": "paper"}),
+     "fuzzy actor-critic + GA as in the paper: fitness 1/TD error, roulette, 24 genes",
+     PAPER_SETTINGS),
+    ("fuzzy_ga_speed", "Fuzzy GA, speed fitness",
+     "GA over the actor's free breakpoints, fitness minus commands to the ball (the "
+     "learner's defaults; its critic influences nothing, so it is a GA, not an AHC)",
+     {}),
 )  # fmt: skip
 
 for _spec in _FIXED:

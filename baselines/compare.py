@@ -136,7 +136,9 @@ def run_agent_job(config: Mapping[str, Any], context: JobContext) -> JobOutput:
         )
         env_steps, curve = outcome.env_steps, outcome.learning_curve
     policy = agent.load_policy(context.job_dir, config["seed"])
-    evaluation = evaluate_into(policy, context.job_dir, config["final_eval_episodes"])
+    evaluation = evaluate_into(
+        policy, context.job_dir, config["final_eval_episodes"], agent.eval_env_kwargs
+    )
     return JobOutput(
         evaluation=evaluation,
         env_steps=env_steps,

@@ -302,9 +302,22 @@ def can_resume(job: Job, folder: Path, fingerprint: str) -> bool:
     return job.resumable and started is not None and started.get("fingerprint") == fingerprint
 
 
-def evaluate_into(policy: Policy, job_dir: Path, n_episodes: int) -> dict[str, float]:
-    """Evaluate ``policy`` on the held-out protocol; write ``episodes.csv``; the summary."""
-    evaluation = evaluate_policy(policy, n_episodes=n_episodes)
+def evaluate_into(
+    policy: Policy,
+    job_dir: Path,
+    n_episodes: int,
+    env_kwargs: Mapping[str, Any] | None = None,
+) -> dict[str, float]:
+    """Evaluate ``policy`` on the held-out protocol; write ``episodes.csv``; the summary.
+
+    Args:
+        policy: The policy.
+        job_dir: Where ``episodes.csv`` goes.
+        n_episodes: Held-out episodes.
+        env_kwargs: ``gym.make`` keyword arguments of the evaluation env (e.g. an
+            ``observation_mode``; the episodes are the same).
+    """
+    evaluation = evaluate_policy(policy, n_episodes=n_episodes, env_kwargs=env_kwargs)
     write_csv_atomic(job_dir / EPISODES_FILE, evaluation.to_records(), EPISODE_FIELDS)
     return evaluation.summary()
 

@@ -11,7 +11,7 @@ micro:
     episodes; its numbers mean nothing
   agents: all
   seeds: [0]
-  budgets: {sb3: 512, dqn: 256, qrdqn: 256, fuzzy: 2400}
+  budgets: {sb3: 512, dqn: 256, qrdqn: 256, fuzzy: 4000}
   eval_freq: 256
   eval_episodes: 2
   final_eval_episodes: 3
@@ -28,10 +28,11 @@ quick:
   final_eval_episodes: 50
 full:
   description: >-
-    the documented comparison (about 2 hours of compute, an hour with 2 workers on a
-    2-core machine): 5 seeds, 30k env steps per SB3 learner and 50k per fuzzy learner,
+    the documented comparison (about 2.5 hours of compute, 80 minutes with 2 workers on
+    a 2-core machine): 5 seeds, 30k env steps per SB3 learner and 50k per fuzzy learner,
     20-episode learning-curve evaluations every 2k steps, 100-episode final evaluation
-  agents: all
+  agents: [random, handcrafted, oracle_search, privileged_bearing, fuzzy_ahc_paper,
+           fuzzy_ga_speed, dqn, ppo, a2c, qrdqn]
   seeds: [0, 1, 2, 3, 4]
   budgets: {sb3: 30000, fuzzy: 50000}
   eval_freq: 2000

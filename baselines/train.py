@@ -27,7 +27,7 @@ import json
 import random
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from importlib import import_module
 from importlib.util import find_spec
@@ -43,6 +43,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from baselines.agents import CURVE_FIELDS, CURVE_FILE, check_training_seed
 from baselines.algos import ALGOS, algo_class
 from baselines.cli import fail, parse
+from baselines.extractors import resolve_policy_kwargs
 from baselines.hyperparams import ZOO_KEYS, load_hyperparams
 from baselines.wrappers import scale_observation
 from envs.evaluation import EvaluationResult, Policy, evaluate_policy
@@ -117,14 +118,30 @@ def _import_object(dotted: str) -> Any:
     return getattr(import_module(module), name)
 
 
-def make_policy(model: BaseAlgorithm) -> Policy:
-    """The deterministic raw-observation policy ``[theta, d] -> command`` of a model."""
+def make_policy(model: BaseAlgorithm, env_kwargs: Mapping[str, Any] | None = None) -> Policy:
+    """The deterministic raw-observation policy of a model: observation -> command.
+
+    Args:
+        model: The trained model.
+        env_kwargs: The env kwargs it was trained with (its YAML's ``env_kwargs``). In
+            ``observation_mode="state"`` (the default) the policy scales ``[theta, d]``
+            as the training wrapper did; image modes go to the model as they are (SB3
+            scales uint8 images itself).
+    """
+    scale = (env_kwargs or {}).get("observation_mode", "state") == "state"
 
     def policy(observation: np.ndarray) -> int:
-        action, _state = model.predict(scale_observation(observation), deterministic=True)
+        model_input = scale_observation(observation) if scale else observation
+        action, _state = model.predict(model_input, deterministic=True)
         return int(np.asarray(action).item())
 
     return policy
+
+
+def run_env_kwargs(run_dir: str | Path) -> dict[str, Any]:
+    """The env kwargs a finished run folder's model was trained with (its YAML's)."""
+    info = json.loads((Path(run_dir) / RUN_FILE).read_text())
+    return dict(info["hyperparams"].get("env_kwargs") or {})
 
 
 def load_policy(run_dir: str | Path) -> Policy:
@@ -132,7 +149,7 @@ def load_policy(run_dir: str | Path) -> Policy:
     run_dir = Path(run_dir)
     info = json.loads((run_dir / RUN_FILE).read_text())
     model = algo_class(info["args"]["algo"]).load(run_dir / MODEL_FILE, device="cpu")
-    return make_policy(model)
+    return make_policy(model, run_env_kwargs(run_dir))
 
 
 class HeldOutEvalCallback(BaseCallback):
@@ -153,6 +170,7 @@ class HeldOutEvalCallback(BaseCallback):
         total_timesteps: int,
         label: str,
         print_progress: bool = True,
+        env_kwargs: Mapping[str, Any] | None = None,
     ) -> None:
         """Set up the callback.
 
@@ -163,6 +181,8 @@ class HeldOutEvalCallback(BaseCallback):
             total_timesteps: The training budget (for progress lines).
             label: Prefix of the progress lines.
             print_progress: Print one line per evaluation.
+            env_kwargs: The training env kwargs (the evaluation env shows the model the
+                same observation; the episodes are the held-out ones in every mode).
         """
         super().__init__(verbose=0)
         self.curve_path = curve_path
@@ -171,13 +191,18 @@ class HeldOutEvalCallback(BaseCallback):
         self.total_timesteps = total_timesteps
         self.label = label
         self.print_progress = print_progress
+        self.env_kwargs = dict(env_kwargs or {})
         self.rows: list[dict[str, Any]] = []
         self._next_eval = 0
         self._start = time.perf_counter()
 
     def evaluate(self) -> EvaluationResult:
         """Run one held-out evaluation now and record it."""
-        result = evaluate_policy(make_policy(self.model), n_episodes=self.n_episodes)
+        result = evaluate_policy(
+            make_policy(self.model, self.env_kwargs),
+            n_episodes=self.n_episodes,
+            env_kwargs=self.env_kwargs,
+        )
         summary = result.summary()
         row: dict[str, Any] = {
             "env_steps": self.num_timesteps,
@@ -262,6 +287,9 @@ def train(args: Args) -> TrainResult:
     algo_kwargs = {key: value for key, value in hyperparams.items() if key not in ZOO_KEYS}
     if isinstance(algo_kwargs.get("train_freq"), list):
         algo_kwargs["train_freq"] = tuple(algo_kwargs["train_freq"])
+    if "policy_kwargs" in algo_kwargs:  # dotted class paths (e.g. a features extractor)
+        algo_kwargs["policy_kwargs"] = resolve_policy_kwargs(algo_kwargs["policy_kwargs"])
+    env_kwargs = dict(hyperparams.get("env_kwargs") or {})
     total_timesteps = int(args.timesteps or hyperparams["n_timesteps"])
     n_envs = int(hyperparams.get("n_envs", 1))
     name = run_name(args.env_id, args.algo, args.seed)
@@ -288,7 +316,7 @@ def train(args: Args) -> TrainResult:
         args.env_id,
         n_envs=n_envs,
         seed=args.seed,
-        env_kwargs=hyperparams.get("env_kwargs"),
+        env_kwargs=env_kwargs,
         wrapper_class=_import_object(wrapper_name) if wrapper_name else None,
         monitor_dir=str(run_dir / "monitor"),
         monitor_kwargs=monitor_kwargs,
@@ -309,6 +337,7 @@ def train(args: Args) -> TrainResult:
         total_timesteps=total_timesteps,
         label=name,
         print_progress=args.verbose >= 1,
+        env_kwargs=env_kwargs,
     )
     model.learn(total_timesteps=total_timesteps, callback=callback, tb_log_name=name)
     vec_env.close()
@@ -318,7 +347,11 @@ def train(args: Args) -> TrainResult:
 
     final: dict[str, float] | None = None
     if args.final_eval_episodes > 0:
-        final = evaluate_policy(make_policy(model), n_episodes=args.final_eval_episodes).summary()
+        final = evaluate_policy(
+            make_policy(model, env_kwargs),
+            n_episodes=args.final_eval_episodes,
+            env_kwargs=env_kwargs,
+        ).summary()
     wall_time = time.perf_counter() - start
     info = {
         "run_name": name,

@@ -53,8 +53,9 @@ RENDER_MODES: tuple[str, ...] = ("human", "rgb_array")
 """Every render mode the env implements (``human`` needs a display)."""
 RENDER_CAMERAS: tuple[str, ...] = ("overview", "field", "robot", "side_by_side")
 RESET_OPTIONS: tuple[str, ...] = ("ball_xy",)
-OBSERVATION_MODES: tuple[str, ...] = ("state", "pixels", "pixels_pan", "rgb")
-"""Every ``observation_mode``: ``[theta, d]``, the ball mask, mask and pan, the RGB view."""
+OBSERVATION_MODES: tuple[str, ...] = ("state", "pixels", "pixels_pan", "rgb", "privileged")
+"""Every ``observation_mode``: ``[theta, d]``, the ball mask, mask and pan, the RGB view,
+and ``[theta, d]`` with the ball's true bearing and distance (for reference controllers)."""
 PHYSICS_TIMESTEPS: tuple[float, ...] = (0.0025, 0.005)
 """Timesteps the gait is calibrated and fall-tested for (the control period is 10 ms)."""
 
@@ -146,6 +147,7 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
     | `"pixels"` | `Box(0, 255, (H, W, 1), uint8)`: the ball mask, 255 where the ball is the first thing a pixel's ray hits, else 0 | no |
     | `"pixels_pan"` | `Dict(image=` the mask above`, pan=Box(-1.6, 1.6, (1,), float32))`, for SB3's `MultiInputPolicy` | no |
     | `"rgb"` | `Box(0, 255, (H, W, 3), uint8)`: the head camera rendered by MuJoCo | yes |
+    | `"privileged"` | `[theta, d, bearing, distance]` float32: the state plus the ball's true bearing from the torso (rad, positive left, in [-pi, pi]) and distance (m, up to the field's diagonal); not what the robot can see, for reference controllers that measure what the observation costs | no |
 
     The mask comes from the very rays that count `d`, so `mask.sum() / 255 == d` holds
     exactly (`info["ball_pixels"]` keeps `d` in every mode). The mask alone does not
@@ -158,9 +160,11 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
     $r = d / N$ after each command, with $N = 88 \cdot 60 = 5280$ the image's pixels; 0 when
     the ball is not visible: the paper's reward. `info["reward_ball_size"]` holds it. With
     `episode_ending="absorbing"` the step that reaches the ball also earns
-    `info["reward_terminal_bonus"]` $= \frac{d/N}{1-\gamma} - d/N$, so that the whole
-    reward of that step, $\frac{d/N}{1-\gamma}$, is what staying at the ball for ever
-    would pay. The reward is the sum of the two terms. The env's `task`
+    `info["reward_terminal_bonus"]` $= V^\ast - d/N$, so that the whole reward of that
+    step is $V^\ast = \frac{d^\ast/N}{1-\gamma}$ with $d^\ast$ = `goal_ball_pixels`: what
+    staying at the goal size for ever would pay. It is the same for every goal step, so
+    a return maximiser gains by reaching the ball sooner, not by a bigger last frame.
+    The reward is the sum of the two terms. The env's `task`
     (:class:`envs.task.BallApproachTask`) computes both; its table
     :data:`envs.task.ENDING_RULES` says what each episode ending does.
 
@@ -230,7 +234,7 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
     | `render_mode` | str or None | `None` | `"rgb_array"` or `"human"` (needs a display), see Rendering. |
     | `render_camera` | str | `"side_by_side"` | `"overview"`, `"field"`, `"robot"` or `"side_by_side"` (overview and robot's eye). |
     | `width`, `height` | int | `480`, `360` | Size of the rendered overview frame (16-1280 x 16-960). |
-    | `observation_mode` | str | `"state"` | `"state"`, `"pixels"`, `"pixels_pan"` or `"rgb"`, see Observation Space. |
+    | `observation_mode` | str | `"state"` | `"state"`, `"pixels"`, `"pixels_pan"`, `"rgb"` or `"privileged"`, see Observation Space. |
 
     Every argument is checked strictly (:mod:`envs.validation`): a count must be an
     integer (not 1.5, not `True`), a flag a bool (not `"no"`), a range a pair of numbers
@@ -398,7 +402,7 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
 
     @property
     def observation_mode(self) -> str:
-        """What the observation shows: "state", "pixels", "pixels_pan" or "rgb"."""
+        """What the observation shows: "state", "pixels", "pixels_pan", "rgb" or "privileged"."""
         return self._observation_mode
 
     @property
@@ -548,6 +552,11 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
         mode, camera = self._observation_mode, self.head.camera
         if mode == "state":
             return state_space
+        if mode == "privileged":
+            diagonal = 2.0 * math.sqrt(2.0) * self.field.half_size
+            low = np.append(state_space.low, np.array([-math.pi, 0.0], dtype=np.float32))
+            high = np.append(state_space.high, np.array([math.pi, diagonal], dtype=np.float32))
+            return spaces.Box(low=low, high=high, dtype=np.float32)
         channels = 3 if mode == "rgb" else 1
         image = spaces.Box(0, 255, (camera.height, camera.width, channels), dtype=np.uint8)
         if mode != "pixels_pan":
@@ -560,6 +569,9 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
         mode = self._observation_mode
         if mode == "state":
             return np.array([pan, self._view.pixels], dtype=np.float32)
+        if mode == "privileged":
+            bearing, distance = self._ball_polar()
+            return np.array([pan, self._view.pixels, bearing, distance], dtype=np.float32)
         if mode == "rgb":
             camera = self.head.camera
             return self._render_rgb(camera.width, camera.height, C.HEAD_CAMERA)
@@ -569,20 +581,25 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
             return image
         return {"image": image, "pan": np.array([pan], dtype=np.float32)}
 
+    def _ball_polar(self) -> tuple[float, float]:
+        """The ball's bearing from the torso (rad, positive left, in [-pi, pi]) and distance (m)."""
+        x, y, yaw = self.walker.planar_pose(self.data)
+        offset = self.field.ball_position(self.data)[:2] - np.array([x, y])
+        bearing = math.remainder(math.atan2(offset[1], offset[0]) - yaw, math.tau)
+        return bearing, float(np.hypot(*offset))
+
     def _info(self, reward_terms: dict[str, float]) -> dict[str, Any]:
         data = self.data
         x, y, yaw = self.walker.planar_pose(data)
-        ball = self.field.ball_position(data)
-        offset = ball[:2] - np.array([x, y])
-        bearing = math.atan2(offset[1], offset[0]) - yaw
+        bearing, distance = self._ball_polar()
         return {
             **reward_terms,
             "ball_visible": self._view.visible,
             "ball_pixels": self._view.pixels,
             "head_pan": self.head.pan(data),
             "head_tilt": self.head.tilt(data),
-            "ball_distance": float(np.hypot(*offset)),
-            "ball_bearing": math.remainder(bearing, math.tau),
+            "ball_distance": distance,
+            "ball_bearing": bearing,
             "x": float(x),
             "y": float(y),
             "yaw": float(yaw),

@@ -9,7 +9,7 @@ Training never uses these seeds: learners train on seeds below ``EVAL_SEED_BASE`
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -146,7 +146,7 @@ def evaluate_policy(
     policy: Policy,
     n_episodes: int = EVAL_EPISODES,
     seeds: Sequence[int] | None = None,
-    env_kwargs: dict[str, Any] | None = None,
+    env_kwargs: Mapping[str, Any] | None = None,
 ) -> EvaluationResult:
     """Evaluate a deterministic policy on the held-out seeds.
 

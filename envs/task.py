@@ -15,13 +15,20 @@ and $\gamma$ the discount, a step pays
 
     r = \frac{d}{N} + b, \qquad
     b = \begin{cases}
-        \frac{d/N}{1-\gamma} - \frac{d}{N} & \text{if } d \ge d^\ast \text{, the ending
-        pays the absorbing value and the robot did not fall,} \\
+        V^\ast - \frac{d}{N} & \text{if } d \ge d^\ast \text{, the ending pays the
+        absorbing value and the robot did not fall,} \\
         0 & \text{otherwise,}
     \end{cases}
+    \qquad V^\ast = \frac{d^\ast / N}{1-\gamma},
 
-so that the whole reward of the step that reaches the ball, $\frac{d/N}{1-\gamma}$, is
-what staying at the ball for ever would pay.
+so the goal step pays $V^\ast$ in all, whatever its ball size: the discounted value of
+the goal size's reward at every step for ever, what staying at the ball pays counted
+from the goal size. Reaching the ball one step sooner is then always worth more (every
+step before the goal pays $d/N < d^\ast/N$), and hovering below the goal size for ever
+is worth less than reaching it. (Until 2026-12-16 it was counted
+from the goal step's own ball size, $\frac{d/N}{1-\gamma} - \frac{d}{N}$, which paid
+for a big last frame rather than for reaching the ball sooner: within one controller
+the return correlated 0.91 with the final ball size and only -0.45 with the commands.)
 """
 
 from __future__ import annotations
@@ -75,7 +82,7 @@ ENDING_RULES: Mapping[EpisodeEnding, EndingRule] = MappingProxyType(
         "absorbing": EndingRule(
             terminates_on_goal=True,
             pays_absorbing_value=True,
-            description="ends at the ball; that step pays what staying there would",
+            description="ends at the ball; that step pays what staying at the goal size would",
         ),
         "terminate": EndingRule(
             terminates_on_goal=True,
@@ -159,12 +166,15 @@ class BallApproachTask:
         r"""Discounted value $\frac{r}{1-\gamma}$ of receiving ``reward`` at every step for ever."""
         return reward / (1.0 - self.gamma)
 
-    def goal_value(self, reward: float) -> float:
-        r"""The terminal bonus $b = \frac{r}{1-\gamma} - r$ on top of a goal step's ``reward``.
+    @property
+    def goal_value(self) -> float:
+        r"""What a goal step pays in all, $V^\ast = \frac{d^\ast/N}{1-\gamma}$.
 
-        Paid by endings whose rule has ``pays_absorbing_value`` (see :meth:`step_reward`).
+        The same for every goal step (it does not depend on the step's own ball size).
+        Paid by endings whose rule has ``pays_absorbing_value`` (see
+        :meth:`step_reward`): the step's terminal bonus is ``goal_value - d / N``.
         """
-        return self.absorbing_value(reward) - reward
+        return self.absorbing_value(self.ball_size_reward(self.goal_ball_pixels))
 
     def step_reward(self, ball_pixels: int, reached: bool, fell: bool) -> StepOutcome:
         """What a step pays, and whether the episode ends.
@@ -178,7 +188,7 @@ class BallApproachTask:
         ball_term = self.ball_size_reward(ball_pixels)
         at_goal = reached and rule.terminates_on_goal
         pays = at_goal and rule.pays_absorbing_value and not fell
-        bonus = self.goal_value(ball_term) if pays else 0.0
+        bonus = self.goal_value - ball_term if pays else 0.0
         terms = dict(zip(REWARD_TERMS, (ball_term, bonus), strict=True))
         return StepOutcome(reward=ball_term + bonus, terms=terms, terminated=fell or at_goal)
 

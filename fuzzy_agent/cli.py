@@ -62,8 +62,18 @@ class Evaluate:
     """Print the summary as JSON."""
 
 
+@dataclass(frozen=True)
+class TrainPaper(Train):
+    """Train with the paper's settings as defaults (fitness 1/TD error, roulette, paper encoding, 2 trials)."""
+
+    config: Annotated[LearnerConfig, tyro.conf.arg(name="")] = field(
+        default_factory=LearnerConfig.paper
+    )
+
+
 Command = (
     Annotated[Train, tyro.conf.subcommand("train")]
+    | Annotated[TrainPaper, tyro.conf.subcommand("train-paper")]
     | Annotated[Evaluate, tyro.conf.subcommand("evaluate")]
 )
 

@@ -71,3 +71,14 @@ def test_episode_endings_runs_briefly(tmp_path: Path, monkeypatch: pytest.Monkey
     rows = summary_rows(tmp_path)
     assert list(rows) == ["terminate"] and rows["terminate"]["episodes"] == "2"
     assert "| Training `episode_ending` | Runs |" in (tmp_path / "summary.md").read_text()
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="the soak reads /proc")
+def test_kill_resume_soak_runs_briefly(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    soak = load_benchmark("kill_resume_soak", monkeypatch)
+    assert soak.main(["--target", "train", "--kills", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "train: 1 kill -9 of the parent, 2 starts" in out and "byte-identical" in out
+    assert "0 orphaned workers" in out

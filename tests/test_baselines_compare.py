@@ -19,7 +19,8 @@ from envs.spec import EVAL_SEED_BASE, N_COMMANDS
 
 REPO = Path(__file__).resolve().parents[1]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-LINEUP = ["random", "handcrafted", "fuzzy_ahc_paper", "fuzzy_ahc_best", *ALGOS]
+PRIVILEGED = ["oracle_search", "privileged_bearing"]
+LINEUP = ["random", "handcrafted", *PRIVILEGED, "fuzzy_ahc_paper", "fuzzy_ga_speed", *ALGOS]
 
 
 def compare_cli(*args: str) -> subprocess.CompletedProcess[str]:
@@ -46,8 +47,14 @@ def test_registry_has_every_agent() -> None:
     assert {"a2c", "qrdqn"} <= set(AGENTS)
     assert AGENTS["ppo"].is_learner and not AGENTS["handcrafted"].is_learner
     assert get_agent("fuzzy_ahc_paper").resumable and not get_agent("dqn").resumable
-    assert agents_module.fuzzy_population(50_000) == 10
-    assert agents_module.fuzzy_population(2000) == 3
+    # The speed GA's budget: 40 validation episodes of the top 5 reserved (5 x 40 x 30 steps).
+    full = agents_module.fuzzy_config({}, 0, 50_000)
+    assert (full.population, full.budget_steps, full.validation_episodes) == (10, 44_000, 40)
+    small = agents_module.fuzzy_config({}, 0, 4000)  # 5 x 5 x 30 reserved; 3 x 4 x 200 fits
+    assert (small.population, small.budget_steps, small.validation_episodes) == (3, 3250, 5)
+    paper = agents_module.fuzzy_config(agents_module.PAPER_SETTINGS, 0, 50_000)
+    assert (paper.population, paper.budget_steps, paper.fitness) == (10, 50_000, "td")
+    assert [AGENTS[n].privileged for n in LINEUP] == [n in PRIVILEGED for n in LINEUP]
     with pytest.raises(KeyError, match="unknown agent 'sac'"):
         get_agent("sac")
     with pytest.raises(ValueError, match="already registered"):
@@ -72,7 +79,7 @@ def test_presets_are_data_with_budgets_per_kind_and_name() -> None:
     assert list(micro.agents) == LINEUP
     assert micro.budget(AGENTS["dqn"]) == 256 and micro.budget(AGENTS["a2c"]) == 512
     assert (
-        full.budget(AGENTS["qrdqn"]) == 30_000 and full.budget(AGENTS["fuzzy_ahc_best"]) == 50_000
+        full.budget(AGENTS["qrdqn"]) == 30_000 and full.budget(AGENTS["fuzzy_ga_speed"]) == 50_000
     )
     assert full.budget(AGENTS["random"]) == 0
 
@@ -108,7 +115,7 @@ def test_micro_preset_end_to_end_rerun_skips_and_agents_merge(tmp_path: Path) ->
     out = tmp_path / "micro"
     completed = compare_cli("--preset", "micro", "--output-dir", str(out), "--workers", "2")
     assert completed.returncode == 0, completed.stderr[-3000:]
-    assert "[8/8]" in completed.stdout
+    assert "[11/11]" in completed.stdout
     assert "qrdqn seed 0, 256 steps" in completed.stdout  # job names say agent and budget
     assert "remaining" in completed.stderr  # the progress bar
 
@@ -120,10 +127,14 @@ def test_micro_preset_end_to_end_rerun_skips_and_agents_merge(tmp_path: Path) ->
     assert float(summary["random"]["env_steps"]) == 0
     runs = read_rows(out / "runs.csv")
     assert [(r["agent"], r["status"]) for r in runs] == [(a, "ok") for a in LINEUP]
-    for name in ("fuzzy_ahc_paper", "fuzzy_ahc_best"):  # budget respected, a curve point
-        assert 0 < float(summary[name]["env_steps"]) <= 2400
+    for name in ("fuzzy_ahc_paper", "fuzzy_ga_speed"):  # budget respected, a curve point
+        assert 0 < float(summary[name]["env_steps"]) <= 4000
+    # The privileged references see the true bearing: faster than handcrafted, every time.
+    assert float(summary["privileged_bearing"]["success_rate"]) == 1.0
+    hand = float(summary["handcrafted"]["mean_commands_to_ball"])
+    assert float(summary["privileged_bearing"]["mean_commands_to_ball"]) < hand
     curves = read_rows(out / "learning_curves.csv")
-    assert {r["agent"] for r in curves} == set(LINEUP[2:])
+    assert {r["agent"] for r in curves} == set(LINEUP[4:])
     assert [r["env_steps"] for r in curves if r["agent"] == "ppo"] == ["0", "512"]
     episodes = read_rows(out / "episodes.csv")
     assert len(episodes) == len(LINEUP) * PRESETS["micro"].final_eval_episodes

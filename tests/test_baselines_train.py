@@ -112,7 +112,11 @@ def test_wrapper_observations_lie_in_its_space() -> None:
 @pytest.mark.parametrize("algo", sorted(ALGOS))
 def test_shipped_hyperparams_are_zoo_format_with_env_gamma(algo: str) -> None:
     params = load_hyperparams(algo, envs.ENV_ID)
-    assert params["env_wrapper"] == "baselines.wrappers.ScaleObservation"
+    mode = params.get("env_kwargs", {}).get("observation_mode", "state")
+    if mode == "state":  # [theta, d] is scaled by the wrapper; images by SB3 itself
+        assert params["env_wrapper"] == "baselines.wrappers.ScaleObservation"
+    else:
+        assert "env_wrapper" not in params and params["policy"] == "CnnPolicy"
     assert params["n_timesteps"] > 0
     assert params["gamma"] == DEFAULT_GAMMA  # the env's absorbing discount
     assert "is_success" in params["monitor_kwargs"]["info_keywords"]
@@ -146,7 +150,7 @@ def test_load_hyperparams_errors(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--algo", "sac"], "unknown algo 'sac'; choose from ['a2c', 'dqn', 'ppo', 'qrdqn']"),
+        (["--algo", "sac"], "unknown algo 'sac'; choose from ['a2c', 'dqn', 'ppo', 'ppo_pixels', 'qrdqn']"),
         (["--timesteps", "-5"], "timesteps must be a positive number"),
         (["--timesteps", "0"], "timesteps must be a positive number"),
         (["--conf-file", "/nonexistent/ppo.yml"], "hyperparameter file not found"),

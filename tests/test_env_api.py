@@ -161,8 +161,9 @@ def test_episode_ends_at_the_ball(ending: str) -> None:
     assert info["commands_to_success"] == len(steps)
     share = info["ball_pixels"] / 5280
     if ending == "absorbing":
-        assert reward == share / (1 - 0.9)
-        assert info["reward_terminal_bonus"] > 0
+        # The goal size's absorbing value, whatever the last frame: (1500 / 5280) / (1 - 0.9).
+        assert reward == pytest.approx(15000 / 5280, rel=1e-12)
+        assert info["reward_terminal_bonus"] == pytest.approx(15000 / 5280 - share, rel=1e-12)
     else:
         assert reward == share and info["reward_terminal_bonus"] == 0.0
     for *_, earlier_info in steps[:-1]:

@@ -48,11 +48,21 @@ def test_step_reward(ending: str, reached: bool, fell: bool, bonus: bool, termin
     assert outcome.terminated is terminated
     assert tuple(outcome.terms) == REWARD_TERMS
     assert outcome.terms["reward_ball_size"] == share
-    expected_bonus = share / (1 - 0.9) - share if bonus else 0.0
-    assert outcome.terms["reward_terminal_bonus"] == expected_bonus
-    assert outcome.reward == share + expected_bonus
-    if bonus:
-        assert outcome.reward == pytest.approx(task.absorbing_value(share))
+    # By hand: V* = (1500 / 5280) / (1 - 0.9) = 2.8409..., less this step's 2000 / 5280.
+    expected_bonus = 15000 / 5280 - share if bonus else 0.0
+    assert outcome.terms["reward_terminal_bonus"] == pytest.approx(expected_bonus, rel=1e-12)
+    assert outcome.reward == pytest.approx(share + expected_bonus, rel=1e-12)
+
+
+def test_the_goal_value_does_not_depend_on_the_final_ball_size() -> None:
+    # A bigger last frame must not pay more than reaching the ball sooner.
+    task = BallApproachTask(1500, "absorbing", 0.99, 5280)
+    small, big = task.step_reward(1500, True, False), task.step_reward(5280, True, False)
+    assert small.reward == big.reward == pytest.approx(100 * 1500 / 5280, rel=1e-12)
+    # So one step sooner beats one step later, even with the ball filling the image then:
+    # r_goal vs r(1499 px) + gamma * r_goal.
+    later = task.step_reward(1499, False, False).reward + 0.99 * big.reward
+    assert small.reward > later
 
 
 def test_goal_reached_at_the_goal_size_itself() -> None:
@@ -94,7 +104,7 @@ def test_the_env_pays_what_the_task_says() -> None:
         assert (reward, terminated) == (expected.reward, expected.terminated)
         if terminated:
             break
-    assert terminated and info["reward_terminal_bonus"] == task.goal_value(obs[1] / 5280)
+    assert terminated and reward == task.goal_value
 
 
 @pytest.mark.parametrize(
@@ -181,7 +191,8 @@ def test_goal_step_info_terms_have_the_task_formula_values(ending: str, gamma: f
             break
     assert terminated and not info["fell"] and info["ball_pixels"] >= env.goal_ball_pixels
     share = info["ball_pixels"] / spec.CAMERA_PIXELS  # d / N
-    bonus = share / (1.0 - gamma) - share if ending == "absorbing" else 0.0
+    goal_share = env.goal_ball_pixels / spec.CAMERA_PIXELS  # d* / N
+    bonus = goal_share / (1.0 - gamma) - share if ending == "absorbing" else 0.0
     assert info["reward_ball_size"] == share
     assert info["reward_terminal_bonus"] == pytest.approx(bonus, rel=1e-12, abs=0.0)
     assert reward == pytest.approx(share + bonus, rel=1e-12)
@@ -201,8 +212,7 @@ def test_success_at_reset_is_reported_and_the_first_step_ends_the_episode() -> N
     assert info["reward_ball_size"] == info["reward_terminal_bonus"] == 0.0  # a reset pays nothing
     obs, reward, terminated, _, info = env.step(spec.FORWARD)
     assert terminated and info["is_success"] and info["commands_to_success"] == 0
-    share = obs[1] / spec.CAMERA_PIXELS
-    assert reward == pytest.approx(share / (1.0 - env.gamma))
+    assert reward == pytest.approx(300 / spec.CAMERA_PIXELS / (1.0 - env.gamma))  # V* of 300 px
     far = AiboApproachBallEnv(goal_ball_pixels=1500)  # the same start below the goal size
     _, info = far.reset(seed=0, options=CLOSE_BALL)
     assert not info["is_success"] and info["commands_to_success"] == -1

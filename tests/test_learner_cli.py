@@ -142,7 +142,7 @@ def test_the_speed_options_from_the_cli(tmp_path: Path) -> None:
     assert config["tournament_size"] == 3 and config["log_ball_size"] is True
     validation = json.loads((tmp_path / "run" / "result.json").read_text())["validation"]
     assert len(validation["seeds"]) == 2 and len(validation["fitness"]) == 2
-    bad = run("train", "--fitness", "commands", "--run-dir", "bad", cwd=tmp_path)
+    bad = run("train", "--selection", "roulette", "--run-dir", "bad", cwd=tmp_path)
     assert bad.returncode == 2 and "selection 'roulette' needs a positive fitness" in bad.stderr
 
 

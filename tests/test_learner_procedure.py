@@ -153,7 +153,9 @@ def test_checkpoint_errors_are_clear(tmp_path: Path) -> None:
 
 def test_a_checkpoint_from_before_the_speed_options_resumes(tmp_path: Path) -> None:
     """Version-2 checkpoints written before the selection/encoding/validation fields."""
-    config = LearnerConfig(generations=1, seed=0, **TINY)
+    # What those runs were: the fields' values before they existed (not today's defaults).
+    legacy = {**TINY, **ADDED_FIELDS, "fitness": "return"}
+    config = LearnerConfig(generations=1, seed=0, **legacy)
     train(config, tmp_path / "old")
     path = tmp_path / "old" / "checkpoint.json"
     data = json.loads(path.read_text())
@@ -162,12 +164,12 @@ def test_a_checkpoint_from_before_the_speed_options_resumes(tmp_path: Path) -> N
     for key in ("selection", "tournament_size", "encoding"):
         del data["optimizer"]["settings"][key]
     path.write_text(json.dumps(data))
-    resumed = train(LearnerConfig(generations=2, seed=0, **TINY), tmp_path / "old", resume=True)
-    fresh = train(LearnerConfig(generations=2, seed=0, **TINY), tmp_path / "new")
+    resumed = train(LearnerConfig(generations=2, seed=0, **legacy), tmp_path / "old", resume=True)
+    fresh = train(LearnerConfig(generations=2, seed=0, **legacy), tmp_path / "new")
     assert without_wall_time(resumed.rows) == without_wall_time(fresh.rows)
     with pytest.raises(CheckpointError, match="selection: checkpoint 'roulette' vs now 'rank'"):
         train(
-            LearnerConfig(generations=3, seed=0, selection="rank", **TINY),
+            LearnerConfig(generations=3, seed=0, **{**legacy, "selection": "rank"}),
             tmp_path / "old",
             resume=True,
         )
@@ -205,8 +207,8 @@ def test_training_seeds_are_below_the_evaluation_seeds() -> None:
         ({"fitness": "reward"}, r"fitness must be one of \('td', 'return', 'commands'\), got"),
         ({"selection": "best"}, r"selection must be one of \('roulette', 'rank', 'tournament'\)"),
         ({"encoding": "binary"}, r"encoding must be one of \('paper', 'free'\), got 'binary'"),
-        ({"log_ball_size": True}, "log_ball_size needs encoding 'free'"),
-        ({"fitness": "commands"}, "selection 'roulette' needs a positive fitness"),
+        ({"encoding": "paper"}, "log_ball_size needs encoding 'free'"),
+        ({"selection": "roulette"}, "selection 'roulette' needs a positive fitness"),
         ({"tournament_size": 0}, "tournament_size must be >= 1, got 0"),
         ({"final_candidates": -1}, "final_candidates must be >= 0, got -1"),
         ({"validation_episodes": 0}, "validation_episodes must be >= 1, got 0"),
@@ -231,7 +233,7 @@ def test_init_from_a_file_keeps_it_and_rejects_other_rules(tmp_path: Path) -> No
     from fuzzy_agent.learner import initial_population
 
     start = save(bad_actor(), tmp_path / "bad.json")
-    population = initial_population(LearnerConfig(init=str(start), population=5, seed=1))
+    population = initial_population(LearnerConfig.paper(init=str(start), population=5, seed=1))
     np.testing.assert_array_equal(population[0], bad_actor().parameters)
     assert population.shape == (5, 24) and not np.array_equal(population[1], population[0])
     other = handcrafted_actor().with_rules(np.zeros((3, 3), dtype=int))
@@ -284,7 +286,9 @@ def test_return_fitness_is_the_envs_absorbing_return() -> None:
             discount *= gamma
             done = terminated or truncated
         assert info["is_success"] and not info["fell"]  # every trial pays the bonus
-        score += discount * float(reward) / (1.0 - gamma)
+        # The goal step pays the goal size's absorbing value instead of its own reward.
+        goal_value = env.unwrapped.goal_ball_pixels / spec.CAMERA_PIXELS / (1.0 - gamma)
+        score += discount / gamma * (goal_value - float(reward))
         assert fitness == pytest.approx(score, rel=1e-15, abs=0.0)
     env.close()
     assert result.successes == len(seeds)

@@ -292,7 +292,7 @@ class TwinBatch:
         ball_term = task.ball_size_reward(pixels)
         self.reward_ball_size[idx] = ball_term
         pays = reached & ~fell & task.rule.pays_absorbing_value
-        self.reward_terminal_bonus[idx] = np.where(pays, task.goal_value(ball_term), 0.0)
+        self.reward_terminal_bonus[idx] = np.where(pays, task.goal_value - ball_term, 0.0)
 
     def terminated(self) -> NDArray[np.bool_]:
         """Which envs' episodes ended after their last step (fall, or the ball reached)."""

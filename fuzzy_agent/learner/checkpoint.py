@@ -10,8 +10,10 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -30,18 +32,19 @@ CHECKPOINT_VERSION = 2
 """Version 2 stores the optimiser's state (version 1, the GA's population only, is not read)."""
 RESUMABLE_FIELDS = frozenset({"generations", "budget_steps", "patience", "workers"})
 """Config fields that may change when a run is resumed (they do not change its course)."""
-ADDED_FIELDS = frozenset(
+ADDED_FIELDS: Mapping[str, Any] = MappingProxyType(
     {
-        "selection",
-        "tournament_size",
-        "encoding",
-        "log_ball_size",
-        "final_candidates",
-        "validation_episodes",
+        "selection": "roulette",
+        "tournament_size": 2,
+        "encoding": "paper",
+        "log_ball_size": False,
+        "final_candidates": 0,
+        "validation_episodes": 40,
     }
 )
-"""Config fields newer than checkpoint version 2: a checkpoint without one ran with its
-default (the behaviour before the field existed), so it is compared as the default."""
+"""Config fields newer than checkpoint version 2, with the behaviour before each existed:
+a checkpoint without one ran like that, so it is compared as that value (not as today's
+default, which changed to the speed options on 2026-12-16)."""
 
 
 class CheckpointError(ValueError):
@@ -203,8 +206,7 @@ def load_checkpoint(
     saved = data.get("config")
     if not isinstance(saved, dict):
         raise CheckpointError(f"checkpoint {path} has no config")
-    defaults = LearnerConfig().to_dict()
-    saved = {**{k: defaults[k] for k in ADDED_FIELDS}, **saved}
+    saved = {**ADDED_FIELDS, **saved}
     details = _differing(saved, config.to_dict(), RESUMABLE_FIELDS)
     if details:
         raise CheckpointError(

@@ -8,8 +8,10 @@ their defaults the field defaults.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any, Literal
 
 import numpy as np
@@ -42,9 +44,29 @@ TRAINING_SEED_LIMIT = spec.EVAL_SEED_BASE
 """Training env seeds are below this (the held-out evaluation uses the seeds from it on)."""
 
 
+PAPER_SETTINGS: Mapping[str, Any] = MappingProxyType(
+    {
+        "fitness": "td",
+        "td_form": "paper",
+        "trials": 2,
+        "selection": "roulette",
+        "encoding": "paper",
+        "log_ball_size": False,
+        "final_candidates": 0,
+    }
+)
+"""The paper's learner (Gu & Hu 2002): fitness 1 / TD error, roulette selection, every
+membership-function breakpoint a gene, two trials, no final validation."""
+
+
 @dataclass(frozen=True)
 class LearnerConfig:
     """Settings of one AHC training run (immutable; every field validated on creation).
+
+    The defaults are the speed-fitness GA ("Fuzzy GA, speed fitness" in docs/learner.md):
+    fitness "commands", rank selection, the free-breakpoint encoding with the ball size on
+    a log axis, 4 trials, and a final validation of the top 5. :meth:`paper` gives the
+    paper's settings (:data:`PAPER_SETTINGS`) instead.
 
     Invalid values raise ``ValueError`` naming the field, the value and what is allowed.
     """
@@ -59,13 +81,13 @@ class LearnerConfig:
     """Env-step (command) budget: a generation starts only if its worst case fits (None: no budget)."""
     patience: int | None = None
     """Stop after this many generations without a new best generation fitness (None: never)."""
-    fitness: FitnessKind = "return"
+    fitness: FitnessKind = "commands"
     """"td" (the paper's 1 / mean |TD error|), "return" (discounted absorbing return) or "commands" (minus the mean commands to the ball, a failure counted as 200)."""
     td_form: TDForm = "paper"
     """Critic update: "paper" (equations 8, 9 as printed) or "textbook" TD(lambda)."""
     init: str = "random"
     """Generation 0: "random", "handcrafted", or an actor JSON path (that actor plus mutated copies)."""
-    trials: int = 2
+    trials: int = 4
     """Trials (episodes) per individual and generation (>= 1)."""
     shared_trials: bool = True
     """All individuals of a generation meet the same trial seeds (common random numbers)."""
@@ -95,15 +117,15 @@ class LearnerConfig:
     """Search over the actor's genes: "ga" (the paper's genetic algorithm) or "cmaes" (CMA-ES)."""
     cmaes_sigma0: float = 0.2
     """CMA-ES: initial step size as a fraction of each gene's input range, in (0, 1]."""
-    selection: SelectionKind = "roulette"
+    selection: SelectionKind = "rank"
     """GA reproduction: "roulette" (the paper's; needs a positive fitness), "rank" (linear ranking) or "tournament"."""
     tournament_size: int = 2
     """GA: entrants per tournament with selection "tournament" (>= 1)."""
-    encoding: EncodingKind = "paper"
+    encoding: EncodingKind = "free"
     """Genes: "paper" (every quadruple, 24 genes, repaired) or "free" (only the free breakpoints, 8 genes)."""
-    log_ball_size: bool = False
+    log_ball_size: bool = True
     """With encoding "free": the ball-size genes are log(1 + d) instead of pixels."""
-    final_candidates: int = 0
+    final_candidates: int = 5
     """After training, re-evaluate this many top archived individuals on validation seeds and keep the best (0: off)."""
     validation_episodes: int = 40
     """Episodes of that validation (training seeds, disjoint from the run's trial seeds)."""
@@ -151,11 +173,14 @@ class LearnerConfig:
         if not isinstance(self.log_ball_size, bool):
             raise ValueError(f"log_ball_size must be a bool, got {self.log_ball_size!r}")
         if self.log_ball_size and self.encoding != "free":
-            raise ValueError(f"log_ball_size needs encoding 'free', got encoding {self.encoding!r}")
+            raise ValueError(
+                f"log_ball_size needs encoding 'free', got encoding {self.encoding!r}: "
+                "set log_ball_size=False (--no-log-ball-size) with encoding 'paper'"
+            )
         if self.optimizer == "ga" and self.selection == "roulette" and self.fitness == "commands":
             raise ValueError(
                 "selection 'roulette' needs a positive fitness; fitness 'commands' is "
-                "negative: use selection 'rank' or 'tournament'"
+                "negative: use selection 'rank' or 'tournament', or fitness 'td' or 'return'"
             )
         _check_int("final_candidates", self.final_candidates, 0)
         _check_int("validation_episodes", self.validation_episodes, 1)
@@ -173,6 +198,15 @@ class LearnerConfig:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict of every field."""
         return asdict(self)
+
+    @classmethod
+    def paper(cls, **overrides: Any) -> LearnerConfig:
+        """The paper's variant (:data:`PAPER_SETTINGS`), with ``overrides`` on top.
+
+        Args:
+            overrides: Any other fields, e.g. ``seed=3`` or ``fitness="return"``.
+        """
+        return cls(**{**PAPER_SETTINGS, **overrides})
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> LearnerConfig:

@@ -74,7 +74,8 @@ def trial_seeds(config: LearnerConfig, generation: int, index: int) -> tuple[int
 
 def _training_seed(seed: int, *key: int) -> int:
     state = np.random.SeedSequence(seed, spawn_key=key).generate_state(1, np.uint64)[0]
-    return int(state % TRAINING_SEED_LIMIT)
+    # int() first: numpy 1.x promotes uint64 % int to float64, which rounds the draw.
+    return int(state) % TRAINING_SEED_LIMIT
 
 
 def validation_seeds(config: LearnerConfig, generations: int) -> tuple[int, ...]:
