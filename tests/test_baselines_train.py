@@ -150,7 +150,10 @@ def test_load_hyperparams_errors(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--algo", "sac"], "unknown algo 'sac'; choose from ['a2c', 'dqn', 'ppo', 'ppo_pixels', 'qrdqn']"),
+        (
+            ["--algo", "sac"],
+            "unknown algo 'sac'; choose from ['a2c', 'dqn', 'ppo', 'ppo_pixels', 'qrdqn']",
+        ),
         (["--timesteps", "-5"], "timesteps must be a positive number"),
         (["--timesteps", "0"], "timesteps must be a positive number"),
         (["--conf-file", "/nonexistent/ppo.yml"], "hyperparameter file not found"),
