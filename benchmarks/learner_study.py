@@ -44,17 +44,20 @@ from baselines.report import ReportInfo, write_report
 from envs.evaluation import EvaluationResult, evaluate_policy
 from envs.files import write_csv_atomic
 from fuzzy_agent import handcrafted_actor
-from fuzzy_agent.learner import LearnerConfig, as_policy, initial_population
+from fuzzy_agent.learner import PAPER_SETTINGS, LearnerConfig, as_policy, initial_population
 
-VARIANTS: dict[str, tuple[str, dict[str, str]]] = {
+VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
     "paper": ("learned: td fitness (paper, 1 / mean abs TD error), paper TD form, random init",
-              {"fitness": "td", "td_form": "paper", "init": "random"}),
+              {**PAPER_SETTINGS, "init": "random"}),
     "textbook": ("learned: td fitness, textbook TD(lambda), random init",
-                 {"fitness": "td", "td_form": "textbook", "init": "random"}),
-    "return": ("learned: return fitness, random init",
-               {"fitness": "return", "td_form": "paper", "init": "random"}),
-    "return_hc": ("learned: return fitness, handcrafted init",
-                  {"fitness": "return", "td_form": "paper", "init": "handcrafted"}),
+                 {**PAPER_SETTINGS, "td_form": "textbook", "init": "random"}),
+    "return": ("learned: return fitness (paper's GA otherwise), random init",
+               {**PAPER_SETTINGS, "fitness": "return", "init": "random"}),
+    "return_hc": ("learned: return fitness (paper's GA otherwise), handcrafted init",
+                  {**PAPER_SETTINGS, "fitness": "return", "init": "handcrafted"}),
+    "speed": ("learned: speed fitness GA (the defaults), random init", {"init": "random"}),
+    "speed_hc": ("learned: speed fitness GA (the defaults), handcrafted init",
+                 {"init": "handcrafted"}),
 }  # fmt: skip
 """The learner variants: (label, :class:`~fuzzy_agent.learner.LearnerConfig` settings)."""
 
@@ -64,7 +67,7 @@ class Study:
     """Options of the learner study (``python benchmarks/learner_study.py --help``)."""
 
     variants: tuple[str, ...] = tuple(VARIANTS)
-    """Learner variants to run: paper, textbook, return, return_hc."""
+    """Learner variants to run: paper, textbook, return, return_hc, speed, speed_hc."""
     seeds: tuple[int, ...] = (0, 1, 2)
     """Training seeds of every variant (and of the random initial actors)."""
     budget: int = 50_000
@@ -113,7 +116,9 @@ def run_handcrafted(config: Mapping[str, Any], context: JobContext) -> JobOutput
 def run_random_actors(config: Mapping[str, Any], context: JobContext) -> JobOutput:
     """Evaluate the first random initial actors of a seed; their episodes pooled."""
     template = handcrafted_actor()
-    population = initial_population(LearnerConfig(seed=config["seed"], init="random"), template)
+    population = initial_population(
+        LearnerConfig.paper(seed=config["seed"], init="random"), template
+    )
     episodes = tuple(
         episode
         for genes in population[: config["actors"]]
