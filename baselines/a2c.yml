@@ -12,7 +12,7 @@
 #     commands (slower to get there: 35 % at 10k steps where (a) was at 100 %).
 # (a) is used below. A small check, not a search: see docs/baselines.md.
 # gamma must equal the env's `gamma` kwarg (envs.spec.DEFAULT_GAMMA; a test ties them): the
-# absorbing terminal reward r / (1 - gamma) is the value of staying at the ball under it.
+# absorbing goal step pays (1500 / 5280) / (1 - gamma), the value of staying at the goal size.
 # n_timesteps is the documented training budget (see docs/baselines.md).
 AiboApproachBall-v0:
   n_timesteps: 30000

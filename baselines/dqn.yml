@@ -14,7 +14,7 @@
 # lr 2.5e-4, batch 64, target every 500 steps, exploration over 20 % -> 64 %. The first is
 # used below. Not a proper search: see docs/baselines.md.
 # gamma must equal the env's `gamma` kwarg (envs.spec.DEFAULT_GAMMA; a test ties them): the
-# absorbing terminal reward r / (1 - gamma) is the value of staying at the ball under it.
+# absorbing goal step pays (1500 / 5280) / (1 - gamma), the value of staying at the goal size.
 # n_timesteps is the documented training budget (see docs/baselines.md).
 AiboApproachBall-v0:
   n_timesteps: 30000

@@ -9,7 +9,7 @@
 # episode ending and this fixed observation scaling; raw observations were unstable):
 # 2 envs x 256 steps per rollout, minibatch 64, 10 epochs, SB3 defaults otherwise.
 # gamma must equal the env's `gamma` kwarg (envs.spec.DEFAULT_GAMMA; a test ties them): the
-# absorbing terminal reward r / (1 - gamma) is the value of staying at the ball under it.
+# absorbing goal step pays (1500 / 5280) / (1 - gamma), the value of staying at the goal size.
 # n_timesteps is the documented training budget (see docs/baselines.md for the measured
 # learning curves).
 AiboApproachBall-v0:

@@ -18,7 +18,7 @@
 # explains why the absorbing ending makes value-based agents fragile). A small check, not a
 # search.
 # gamma must equal the env's `gamma` kwarg (envs.spec.DEFAULT_GAMMA; a test ties them): the
-# absorbing terminal reward r / (1 - gamma) is the value of staying at the ball under it.
+# absorbing goal step pays (1500 / 5280) / (1 - gamma), the value of staying at the goal size.
 # n_timesteps is the documented training budget (see docs/baselines.md).
 AiboApproachBall-v0:
   n_timesteps: 30000

@@ -1,12 +1,13 @@
 """A short example of the AHC learner's Python API (well under a minute on one core).
 
-Trains the fuzzy controller from random initial actors for a few generations with the
-paper's GA or with CMA-ES, evaluates the best one on the shared held-out protocol and
-loads it back as a policy. ``--speed`` gives the "Fuzzy GA, speed fitness" variant
+Trains the fuzzy controller from random initial actors for a few generations with a GA
+or with CMA-ES, evaluates the best one on the shared held-out protocol and loads it back
+as a policy. By default the learner's defaults, the "Fuzzy GA, speed fitness" variant
 (docs/learner.md): fitness = minus the mean commands to the ball, rank selection, the
 free-breakpoint encoding with the ball size on a log axis, and a final validation of the
-top 3 candidates. Run:
-``python examples/train_fuzzy_ahc.py [RUN_DIR] [--optimizer ga|cmaes] [--generations N] [--speed]``.
+top candidates (3 here, on 10 episodes, to stay short). ``--paper`` gives the paper's
+learner instead (:meth:`LearnerConfig.paper`: fitness 1/TD error, roulette, 24 genes). Run:
+``python examples/train_fuzzy_ahc.py [RUN_DIR] [--optimizer ga|cmaes] [--generations N] [--paper]``.
 """
 
 from __future__ import annotations
@@ -25,25 +26,19 @@ def main() -> None:
     parser.add_argument("run_dir", nargs="?", type=Path, help="default: a temporary folder")
     parser.add_argument("--optimizer", choices=OPTIMIZER_KINDS, default="ga")
     parser.add_argument("--generations", type=int, default=5)
-    parser.add_argument("--speed", action="store_true", help="the speed-fitness GA variant")
+    parser.add_argument("--paper", action="store_true", help="the paper's learner")
     args = parser.parse_args()
     run_dir = args.run_dir or Path(tempfile.mkdtemp()) / "ahc"
-    speed = {
-        "fitness": "commands",
-        "selection": "rank",
-        "encoding": "free",
-        "log_ball_size": True,
-        "final_candidates": 3,
-        "validation_episodes": 10,
-    }
-    config = LearnerConfig(
+    make = LearnerConfig.paper if args.paper else LearnerConfig
+    small = {} if args.paper else {"final_candidates": 3, "validation_episodes": 10}
+    config = make(
         generations=args.generations,
         population=6,
         trials=1,
         seed=0,
         budget_steps=10_000,
         optimizer=args.optimizer,
-        **(speed if args.speed else {"fitness": "return"}),  # type: ignore[arg-type]
+        **small,
     )
     result = train(config, run_dir, progress=True)
     print(

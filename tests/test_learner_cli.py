@@ -11,6 +11,7 @@ import pytest
 
 from envs.evaluation import evaluate_policy
 from fuzzy_agent import handcrafted_actor, load_policy, save
+from fuzzy_agent.learner import PAPER_SETTINGS, LearnerConfig
 
 
 def run(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
@@ -112,10 +113,10 @@ def test_the_example_trains_with_cmaes(tmp_path: Path) -> None:
     assert checkpoint["optimizer"]["kind"] == "cmaes"
 
 
-def test_the_example_trains_the_speed_variant(tmp_path: Path) -> None:
+def test_the_example_trains_the_speed_variant_by_default(tmp_path: Path) -> None:
     script = Path(__file__).resolve().parents[1] / "examples" / "train_fuzzy_ahc.py"
     result = subprocess.run(
-        [sys.executable, str(script), str(tmp_path / "ahc"), "--speed", "--generations", "1"],
+        [sys.executable, str(script), str(tmp_path / "ahc"), "--generations", "1"],
         cwd=tmp_path, capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert result.returncode == 0, result.stderr
@@ -161,3 +162,28 @@ def test_train_with_a_template_and_critic_from_files(tmp_path: Path) -> None:
     assert result.returncode == 0, result.stderr
     learned = load_actor(tmp_path / "run" / "actor.json")
     assert [v.n_sets for v in learned.inputs] == [2, 3] and learned.rules == template.rules
+
+
+def test_the_example_trains_the_papers_learner(tmp_path: Path) -> None:
+    script = Path(__file__).resolve().parents[1] / "examples" / "train_fuzzy_ahc.py"
+    result = subprocess.run(
+        [sys.executable, str(script), str(tmp_path / "ahc"), "--paper", "--generations", "1"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert "validation: candidate" not in result.stdout and "success_rate" in result.stdout
+    config = json.loads((tmp_path / "ahc" / "config.json").read_text())
+    papers = {key: value for key, value in PAPER_SETTINGS.items() if key != "trials"}
+    assert {key: config[key] for key in papers} == papers  # (the example runs 1 trial)
+
+
+def test_train_paper_has_the_papers_defaults(tmp_path: Path) -> None:
+    done = run("train-paper", "--generations", "1", "--population", "3", "--trials", "1",
+               "--budget-steps", "None", "--no-progress", "--run-dir", "run", cwd=tmp_path)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    config = json.loads((tmp_path / "run" / "config.json").read_text())
+    assert (
+        config
+        == LearnerConfig.paper(generations=1, population=3, trials=1, budget_steps=None).to_dict()
+    )
+    assert config["fitness"] == "td" and config["selection"] == "roulette"
