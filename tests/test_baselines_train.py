@@ -287,3 +287,41 @@ def test_rl_zoo_trains_ppo_with_the_shipped_config(tmp_path: Path) -> None:
     assert monitors
     header = monitors[0].read_text().splitlines()[1]
     assert "is_success" in header and "commands_to_success" in header
+
+
+def _tiny_run(tmp_path: Path, algo: str, seed: int, name: str, steps: int = 300) -> Path:
+    """Train ``algo`` in-process for ``steps`` env steps; its run folder."""
+    args = train_module.Args(
+        algo=algo, timesteps=steps, seed=seed, run_dir=str(tmp_path / name), eval_freq=0,
+        eval_episodes=1, final_eval_episodes=0, tensorboard=False, verbose=0,
+    )  # fmt: skip
+    return train_module.train(args).run_dir
+
+
+def _weights(run_dir: Path, algo: str) -> list[np.ndarray]:
+    from baselines.algos import algo_class
+
+    model = algo_class(algo).load(run_dir / "model.zip", device="cpu")
+    return [p.detach().numpy().copy() for p in model.policy.parameters()]
+
+
+def test_dqn_same_seed_same_weights_another_seed_other_weights(tmp_path: Path) -> None:
+    first = _weights(_tiny_run(tmp_path, "dqn", 3, "a"), "dqn")
+    again = _weights(_tiny_run(tmp_path, "dqn", 3, "b"), "dqn")
+    other = _weights(_tiny_run(tmp_path, "dqn", 4, "c"), "dqn")
+    assert len(first) == len(again) > 0
+    assert all(np.array_equal(a, b) for a, b in zip(first, again, strict=True))
+    assert not all(np.array_equal(a, b) for a, b in zip(first, other, strict=True))
+
+
+def test_ppo_pixels_trains_through_baselines_train_and_plays_on_pixels(tmp_path: Path) -> None:
+    assert AGENTS["ppo_pixels"].eval_env_kwargs == {"observation_mode": "pixels"}
+    run_dir = _tiny_run(tmp_path, "ppo_pixels", 0, "pixels", steps=512)
+    info = json.loads((run_dir / "run.json").read_text())
+    assert info["env_steps"] == 512 and info["hyperparams"]["policy"] == "CnnPolicy"
+    policy = load_policy(run_dir)  # plays on the 60 x 88 x 1 mask, unscaled
+    env = gym.make(envs.ENV_ID, observation_mode="pixels")
+    observation, _ = env.reset(seed=0)
+    assert observation.shape == (60, 88, 1) and 0 <= policy(observation) < N_COMMANDS
+    rows = read_rows(run_dir / "learning_curve.csv")  # evaluated on pixels, at 0 and the end
+    assert [int(r["env_steps"]) for r in rows] == [0, 512]
