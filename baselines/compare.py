@@ -48,6 +48,7 @@ from baselines.experiment import (
     run_jobs,
     seeded_jobs,
 )
+from envs.locks import DirectoryLock, DirectoryLockedError
 from envs.spec import ENV_ID, MAX_EPISODE_STEPS
 
 PRESETS_FILE = "presets.yml"
@@ -223,10 +224,28 @@ def run_comparison(
 
     Returns:
         The run, and what the report holds and leaves out.
+
+    Raises:
+        envs.locks.DirectoryLockedError: If another live process uses ``output_dir``.
     """
+    output = Path(output_dir)
+    # Held over the jobs and the report (the harness takes the same lock, re-entrant).
+    with DirectoryLock(output, "results folder"):
+        return _run_comparison(preset, output, workers, force, verbose, command, agents, backend)
+
+
+def _run_comparison(
+    preset: Preset,
+    output: Path,
+    workers: int,
+    force: bool,
+    verbose: int,
+    command: str | None,
+    agents: Sequence[str] | None,
+    backend: Backend | None,
+) -> Comparison:
     from baselines.report import ReportInfo, write_report
 
-    output = Path(output_dir)
     every = make_jobs(preset)
     wanted = set(agents) if agents is not None else set(preset.agents)
     selected = [job for job in every if job.group in wanted]
@@ -309,10 +328,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         preset = replace(preset, seeds=tuple(dict.fromkeys(args.seeds)))
     output_dir = Path(args.output_dir or Path("results") / preset.name)
     command = "python -m baselines.compare " + " ".join(argv if argv is not None else sys.argv[1:])
-    comparison = run_comparison(
-        preset, output_dir, workers=args.workers, force=args.force, verbose=args.verbose,
-        command=command.strip(), agents=args.agents,
-    )  # fmt: skip
+    try:
+        comparison = run_comparison(
+            preset, output_dir, workers=args.workers, force=args.force, verbose=args.verbose,
+            command=command.strip(), agents=args.agents,
+        )  # fmt: skip
+    except (DirectoryLockedError, OSError) as error:
+        fail(prog, str(error))
     failed = comparison.run.failed
     if failed:
         print(

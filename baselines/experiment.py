@@ -50,6 +50,7 @@ from typing import Any, Protocol
 
 from envs.evaluation import EpisodeResult, Policy, evaluate_policy
 from envs.files import write_csv_atomic, write_text_atomic
+from envs.locks import DirectoryLock
 
 RUNS_DIR = "runs"
 """Sub-folder of the output folder holding one folder per job."""
@@ -493,11 +494,26 @@ def run_jobs(
 
     Raises:
         ValueError: If two jobs share a name.
+        envs.locks.DirectoryLockedError: If another live process runs jobs in
+            ``output_dir`` (the folder is locked for the whole run).
     """
     names = [job.name for job in jobs]
     if len(set(names)) != len(names):
         raise ValueError(f"job names must be unique, got {names}")
     output = Path(output_dir)
+    # Owned for the whole run: a second run on the folder would race on every job.
+    with DirectoryLock(output, "results folder"):
+        return _run_jobs(jobs, output, backend, force, verbose, description)
+
+
+def _run_jobs(
+    jobs: Sequence[Job],
+    output: Path,
+    backend: Backend | None,
+    force: bool,
+    verbose: int,
+    description: str,
+) -> RunSummary:
     start = time.perf_counter()
     records: dict[int, dict[str, Any]] = {}
     tasks: list[Task] = []

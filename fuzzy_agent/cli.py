@@ -24,6 +24,7 @@ from typing import Annotated
 import tyro
 
 from envs import spec
+from envs.locks import DirectoryLockedError
 from fuzzy_agent.io import load_actor, load_critic
 from fuzzy_agent.learner import CheckpointError, LearnerConfig, train
 
@@ -133,6 +134,6 @@ def main(argv: Sequence[str] | None = None) -> int:
             description="Fuzzy actor-critic (AHC) + GA or CMA-ES, after Gu & Hu (2002).",
         )
         return run_train(command) if isinstance(command, Train) else run_evaluate(command)
-    except (ValueError, CheckpointError, FileNotFoundError) as error:
+    except (ValueError, CheckpointError, DirectoryLockedError, OSError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from envs.files import write_csv_atomic, write_text_atomic
+from envs.locks import DirectoryLock
 from fuzzy_agent import io as fio
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
@@ -260,10 +261,26 @@ def train(
     Raises:
         CheckpointError: On resume without a checkpoint, a corrupted checkpoint or one of a
             different run; or without resume when the directory holds a run.
+        envs.locks.DirectoryLockedError: If another live process is training in
+            ``run_dir`` (the directory is locked for the whole run).
     """
     template = template or handcrafted_actor()
     critic = critic or handcrafted_critic(template)
     directory = Path(run_dir)
+    # Owned before anything is read or written: two runs never mix their files.
+    with DirectoryLock(directory, "run directory"):
+        return _train(config, directory, resume, progress, callback, template, critic)
+
+
+def _train(
+    config: LearnerConfig,
+    directory: Path,
+    resume: bool,
+    progress: bool,
+    callback: Callback | None,
+    template: FuzzyActor,
+    critic: FuzzyCritic,
+) -> TrainResult:
     checkpoint_path = directory / "checkpoint.json"
     if resume:
         state = load_checkpoint(checkpoint_path, config, template, critic)
