@@ -36,21 +36,25 @@ import csv
 import hashlib
 import json
 import multiprocessing
+import os
 import shutil
+import signal
 import sys
 import time
 import traceback
+from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field, fields
 from functools import cache
 from importlib.util import find_spec
+from multiprocessing.connection import wait as wait_connections
 from pathlib import Path
 from typing import Any, Protocol
 
 from envs.evaluation import EpisodeResult, Policy, evaluate_policy
 from envs.files import write_csv_atomic, write_text_atomic
 from envs.locks import DirectoryLock
+from envs.processes import become_worker
 
 RUNS_DIR = "runs"
 """Sub-folder of the output folder holding one folder per job."""
@@ -399,34 +403,107 @@ class LocalBackend:
             raise ValueError(f"in_process needs workers=1, got {self.workers}")
 
     def map_unordered(self, tasks: Sequence[Task]) -> Iterator[tuple[int, dict[str, Any]]]:
-        """Run the tasks; a worker that dies fails its job only."""
+        """Run the tasks; a worker that dies costs its own job only.
+
+        Each job runs in its own spawned process (:func:`_job_process`). A process that
+        ends without sending its record (killed by a signal, out of memory) is retried once
+        (resuming, if its runner can); a second death is reported as a failed job with an
+        ``error.txt`` saying how the process ended. Closing the iterator (the caller's
+        Ctrl-C, an exception) stops the running processes, and the processes exit by
+        themselves if this one dies (:func:`envs.processes.become_worker`).
+        """
         if self.in_process:
             for index, task in enumerate(tasks):
                 yield index, _execute_task(task)
             return
-        if not tasks:
-            return
         context = multiprocessing.get_context("spawn")
-        # max_tasks_per_child exists from Python 3.11 (mypy checks against 3.10).
-        fresh: dict[str, Any] = {"max_tasks_per_child": 1} if sys.version_info >= (3, 11) else {}
-        pool_type: Any = ProcessPoolExecutor
-        with pool_type(max_workers=self.workers, mp_context=context, **fresh) as pool:
-            futures: dict[Future[dict[str, Any]], int] = {
-                pool.submit(_execute_task, task): index for index, task in enumerate(tasks)
-            }
-            for future in as_completed(futures):
-                index = futures[future]
-                try:
-                    record = future.result()
-                except Exception as error:  # noqa: BLE001  (e.g. a worker killed by a signal)
-                    job, _, fingerprint, _, _ = tasks[index]
-                    record = {
-                        **_base_record(job, fingerprint),
-                        "status": "failed",
-                        "error": f"worker process failed: {type(error).__name__}: {error}",
-                        "wall_time_s": float("nan"),
-                    }
-                yield index, record
+        queue = deque(range(len(tasks)))
+        attempts = [0] * len(tasks)
+        running: dict[Any, tuple[int, Any]] = {}
+        try:
+            while queue or running:
+                while queue and len(running) < self.workers:
+                    index = queue.popleft()
+                    attempts[index] += 1
+                    job, folder, fingerprint, resume, verbose = tasks[index]
+                    if attempts[index] > 1:  # a retry continues what the dead worker saved
+                        resume = can_resume(job, folder, fingerprint)
+                    receiver: Any
+                    receiver, sender = context.Pipe(duplex=False)
+                    process = context.Process(
+                        target=_job_process,
+                        args=(sender, (job, folder, fingerprint, resume, verbose), os.getpid()),
+                        name=f"job {job.name}",
+                    )
+                    process.start()
+                    sender.close()  # our copy: the child's end closing is how death shows
+                    running[receiver] = (index, process)
+                for ready in wait_connections(list(running)):
+                    receiver, (index, process) = ready, running.pop(ready)
+                    record: dict[str, Any] | None
+                    try:
+                        record = receiver.recv()
+                    except EOFError:
+                        record = None
+                    receiver.close()
+                    process.join()
+                    if record is None and attempts[index] < WORKER_ATTEMPTS:
+                        queue.appendleft(index)
+                        continue
+                    if record is None:
+                        record = _worker_died(tasks[index], process.exitcode, attempts[index])
+                    if attempts[index] > 1:
+                        record = {**record, "attempts": attempts[index]}
+                    yield index, record
+        finally:
+            _stop(process for _, process in running.values())
+
+
+WORKER_ATTEMPTS = 2
+"""Runs of a job whose worker process dies before the job ends (the first, one retry)."""
+
+
+def _job_process(sender: Any, task: Task, parent: int) -> None:
+    """The body of a job's worker process: run it, send its record to the parent."""
+    become_worker(parent)
+    sender.send(_execute_task(task))
+    sender.close()
+
+
+def _exit_text(exitcode: int | None) -> str:
+    if exitcode is not None and exitcode < 0:
+        try:
+            return f"was killed by {signal.Signals(-exitcode).name} (exit code {exitcode})"
+        except ValueError:
+            pass
+    return f"exited with code {exitcode} before sending its result"
+
+
+def _worker_died(task: Task, exitcode: int | None, attempts: int) -> dict[str, Any]:
+    """The failed record of a job whose worker died ``attempts`` times; writes error.txt."""
+    job, folder, fingerprint, _, _ = task
+    message = f"worker process {_exit_text(exitcode)}, {attempts} times"
+    write_text_atomic(
+        folder / ERROR_FILE,
+        f"{job.title}: {message}. The process ended without a Python error (a signal such "
+        "as kill -9 or the out-of-memory killer), so there is no traceback; rerun the "
+        "command to try again.\n",
+    )
+    return {**_base_record(job, fingerprint), "status": "failed",
+            "error": message, "wall_time_s": None}  # fmt: skip
+
+
+def _stop(processes: Iterable[Any], grace_s: float = 5.0) -> None:
+    """Terminate ``processes`` (SIGTERM, then SIGKILL after ``grace_s``) and reap them."""
+    processes = list(processes)
+    for process in processes:
+        process.terminate()
+    deadline = time.monotonic() + grace_s
+    for process in processes:
+        process.join(max(0.0, deadline - time.monotonic()))
+        if process.is_alive():
+            process.kill()
+            process.join()
 
 
 # --- running an experiment ------------------------------------------------------------

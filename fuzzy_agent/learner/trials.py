@@ -18,6 +18,7 @@ optimiser of generation ``g`` ``(1, g)``, trial ``k`` of individual ``i`` in gen
 from __future__ import annotations
 
 import atexit
+import os
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -27,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from envs import spec
+from envs.processes import become_worker
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
 from fuzzy_agent.learner.config import (
@@ -271,8 +273,9 @@ class TrialRunner:
 _WORKER_RUNNER: TrialRunner | None = None
 
 
-def _start_worker(setup: TrialSetup) -> None:
+def _start_worker(setup: TrialSetup, parent: int) -> None:
     global _WORKER_RUNNER
+    become_worker(parent)  # exit with the parent; Ctrl-C is the parent's to handle
     _WORKER_RUNNER = TrialRunner(setup)
     atexit.register(_WORKER_RUNNER.close)  # spawned workers exit normally: atexit runs
 
@@ -302,7 +305,7 @@ class TrialPool:
                 workers,
                 mp_context=get_context("spawn"),
                 initializer=_start_worker,
-                initargs=(setup,),
+                initargs=(setup, os.getpid()),
             )
         else:
             self._runner = TrialRunner(setup)
