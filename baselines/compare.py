@@ -37,6 +37,7 @@ import yaml
 from baselines.agents import AGENTS, AgentSpec, TrainRequest, check_training_seed, get_agent
 from baselines.cli import fail, parse
 from baselines.experiment import (
+    INTERRUPTED,
     Backend,
     Job,
     JobContext,
@@ -52,6 +53,8 @@ from envs.locks import DirectoryLock, DirectoryLockedError
 from envs.spec import ENV_ID, MAX_EPISODE_STEPS
 
 PRESETS_FILE = "presets.yml"
+INTERRUPTED_STATUS = 130
+"""Exit status after Ctrl-C (128 + SIGINT, the shell's convention)."""
 """The presets' file in the ``baselines`` package."""
 
 
@@ -251,7 +254,8 @@ def _run_comparison(
     selected = [job for job in every if job.group in wanted]
     run = run_jobs(selected, output, backend or LocalBackend(workers), force=force, verbose=verbose,
                    description=f"preset {preset.name}")  # fmt: skip
-    by_name = dict(zip((j.name for j in selected), run.records, strict=True))
+    by_name = {job.name: record for job, record in zip(selected, run.records, strict=True)
+               if record["status"] != INTERRUPTED}  # fmt: skip
     others, other_records, missing = collect_finished(
         [job for job in every if job.name not in by_name], output
     )
@@ -302,7 +306,11 @@ class CompareArgs:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Command-line entry point; returns 0 if every job succeeded, 1 otherwise."""
+    """Command-line entry point; returns 0 if every job succeeded, 1 otherwise.
+
+    Ctrl-C stops the running jobs, keeps the finished ones, writes the report of what
+    finished and returns :data:`INTERRUPTED_STATUS`; the same command continues.
+    """
     prog = "python -m baselines.compare"
     description = (
         f"Compare agents x seeds on the held-out protocol of {ENV_ID}. Presets: "
@@ -327,7 +335,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             fail(prog, f"--seeds: {error}")
         preset = replace(preset, seeds=tuple(dict.fromkeys(args.seeds)))
     output_dir = Path(args.output_dir or Path("results") / preset.name)
-    command = "python -m baselines.compare " + " ".join(argv if argv is not None else sys.argv[1:])
+    command = (
+        "python -m baselines.compare " + " ".join(argv if argv is not None else sys.argv[1:])
+    ).strip()
     try:
         comparison = run_comparison(
             preset, output_dir, workers=args.workers, force=args.force, verbose=args.verbose,
@@ -335,6 +345,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         )  # fmt: skip
     except (DirectoryLockedError, OSError) as error:
         fail(prog, str(error))
+    except KeyboardInterrupt:  # Ctrl-C outside the jobs (e.g. while writing the report)
+        print(f"\ninterrupted; to continue, run the same command again: {command}",
+              file=sys.stderr)  # fmt: skip
+        return INTERRUPTED_STATUS
+    if comparison.run.interrupted:
+        done = len(comparison.run.finished)
+        print(
+            f"\ninterrupted (Ctrl-C): {done} of {len(comparison.run.records)} jobs finished and "
+            f"are kept; the report covers what finished. To continue, run the same command "
+            f"again (finished jobs are reused, interrupted fuzzy runs resume): {command}",
+            file=sys.stderr,
+        )
+        print(f"results so far: {output_dir / 'summary.md'}")
+        return INTERRUPTED_STATUS
     failed = comparison.run.failed
     if failed:
         print(

@@ -62,6 +62,8 @@ JOB_FILE = "job.json"
 RESULT_FILE = "result.json"
 ERROR_FILE = "error.txt"
 EPISODES_FILE = "episodes.csv"
+INTERRUPTED = "interrupted"
+"""``status`` of a job that Ctrl-C stopped (besides ``"ok"`` and ``"failed"``)."""
 EPISODE_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(EpisodeResult))
 """Columns of ``episodes.csv``: the fields of :class:`envs.evaluation.EpisodeResult`."""
 
@@ -518,12 +520,15 @@ class RunSummary:
         reused: Names of the jobs that were finished before (skipped).
         resumed: Names of the jobs that continued an interrupted run.
         wall_time_s: This invocation's wall time.
+        interrupted: Ctrl-C stopped the run; the jobs it stopped have status
+            :data:`INTERRUPTED` (their folders are kept: a rerun resumes or restarts them).
     """
 
     records: list[dict[str, Any]]
     reused: tuple[str, ...]
     resumed: tuple[str, ...]
     wall_time_s: float
+    interrupted: bool = False
 
     @property
     def compute_time_s(self) -> float:
@@ -532,8 +537,13 @@ class RunSummary:
 
     @property
     def failed(self) -> list[dict[str, Any]]:
-        """The records of failed jobs."""
-        return [r for r in self.records if r["status"] != "ok"]
+        """The records of failed jobs (not those Ctrl-C stopped)."""
+        return [r for r in self.records if r["status"] == "failed"]
+
+    @property
+    def finished(self) -> list[dict[str, Any]]:
+        """The records of the jobs that ran to the end (ok or failed)."""
+        return [r for r in self.records if r["status"] != INTERRUPTED]
 
 
 def _outcome_text(record: dict[str, Any], folder: Path) -> str:
@@ -567,7 +577,9 @@ def run_jobs(
         description: The progress bar's name.
 
     Returns:
-        The records, in the jobs' order, and what was reused or resumed.
+        The records, in the jobs' order, and what was reused or resumed. On Ctrl-C
+        (``KeyboardInterrupt``) the running jobs are stopped, the queued ones are not
+        started, and the summary says ``interrupted`` instead of raising.
 
     Raises:
         ValueError: If two jobs share a name.
@@ -614,15 +626,29 @@ def _run_jobs(
     progress = _Progress(jobs, records, total=len(jobs), description=description, verbose=verbose)
     for index in sorted(records):
         progress.done(index, records[index], output, note=" (finished before)")
-    for position, record in (backend or LocalBackend()).map_unordered(tasks):
-        records[indices[position]] = record
-        progress.done(indices[position], record, output)
-    progress.close()
+    results = (backend or LocalBackend()).map_unordered(tasks)
+    interrupted = False
+    try:
+        for position, record in results:
+            records[indices[position]] = record
+            progress.done(indices[position], record, output)
+    except KeyboardInterrupt:  # Ctrl-C: keep what finished, stop the rest (resumable later)
+        interrupted = True
+    finally:
+        close = getattr(results, "close", None)
+        if close is not None:
+            close()  # a generator backend stops its running workers
+        progress.close()
+    for index, job in enumerate(jobs):
+        if index not in records:
+            records[index] = {**_base_record(job, job_fingerprint(job)), "status": INTERRUPTED,
+                              "error": "interrupted before it finished", "wall_time_s": None}  # fmt: skip
     return RunSummary(
         records=[records[i] for i in range(len(jobs))],
         reused=reused,
         resumed=tuple(resumed),
         wall_time_s=time.perf_counter() - start,
+        interrupted=interrupted,
     )
 
 

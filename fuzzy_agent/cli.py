@@ -73,14 +73,18 @@ def run_train(command: Train) -> int:
     """Run ``train``; prints a summary line (and one for the final validation)."""
     template = load_actor(command.template) if command.template else None
     critic = load_critic(command.critic) if command.critic else None
-    result = train(
-        command.config,
-        command.run_dir or command.default_run_dir(),
-        resume=command.resume,
-        progress=command.progress,
-        template=template,
-        critic=critic,
-    )
+    run_dir = command.run_dir or command.default_run_dir()
+    try:
+        result = train(
+            command.config,
+            run_dir,
+            resume=command.resume,
+            progress=command.progress,
+            template=template,
+            critic=critic,
+        )
+    except KeyboardInterrupt:
+        return _interrupted(run_dir)
     print(
         f"{result.stop_reason}: {result.generations} generations, {result.env_steps} env steps, "
         f"{result.wall_time:.1f} s; best fitness {result.best_fitness:.4g}; "
@@ -120,6 +124,8 @@ def run_evaluate(command: Evaluate) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; bad values exit with status 2 and a one-line message.
 
+    Ctrl-C exits with :data:`INTERRUPTED_STATUS` and says how to continue (``--resume``).
+
     Args:
         argv: Arguments (default: ``sys.argv[1:]``).
 
@@ -137,3 +143,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ValueError, CheckpointError, DirectoryLockedError, OSError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("\ninterrupted (Ctrl-C)", file=sys.stderr)
+        return INTERRUPTED_STATUS
+
+
+INTERRUPTED_STATUS = 130
+"""Exit status after Ctrl-C (128 + SIGINT, the shell's convention)."""
+
+
+def _interrupted(run_dir: Path) -> int:
+    """Say how to continue an interrupted ``train`` in ``run_dir``; the exit status."""
+    args = sys.argv[1:] if sys.argv[1:2] == ["train"] else ["train", "--run-dir", str(run_dir)]
+    if (run_dir / "checkpoint.json").exists():
+        again = " ".join(
+            ["python -m fuzzy_agent", *args, *([] if "--resume" in args else ["--resume"])]
+        )
+        advice = f"{run_dir} keeps the last finished generation; to continue: {again}"
+    else:
+        advice = f"no generation had finished, so there is nothing to resume in {run_dir}"
+    print(f"\ninterrupted (Ctrl-C); {advice}", file=sys.stderr)
+    return INTERRUPTED_STATUS

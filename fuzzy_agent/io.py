@@ -191,10 +191,16 @@ def save(controller: Controller, path: str | os.PathLike[str]) -> Path:
 
 def _load(path: str | os.PathLike[str], expected_format: str | None) -> Controller:
     source = Path(path)
+    if source.is_dir():
+        raise ValueError(f"{source} is a directory, not a controller JSON file")
     try:
         data = json.loads(source.read_text(encoding="utf-8"))
     except json.JSONDecodeError as error:
         raise ValueError(f"{source}: not valid JSON ({error})") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"{source}: not a text file (controllers are UTF-8 JSON)") from None
+    except RecursionError:
+        raise ValueError(f"{source}: JSON nested too deeply to be a controller") from None
     try:
         return from_dict(data, expected_format)
     except ValueError as error:

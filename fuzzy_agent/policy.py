@@ -8,19 +8,63 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
+from envs import spec
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.io import load_actor
+
+
+def check_observation_inputs(
+    actor: FuzzyActor,
+    observation_high: tuple[float, float] | None = None,
+    what: str = "controller",
+) -> None:
+    r"""Check that ``actor`` reads the env's observation: its inputs' names, order and ranges.
+
+    The inputs must be named :data:`envs.spec.OBSERVATION_NAMES` (``theta`` then ``d``,
+    the observation's order) and each range :math:`[m_i, M_i]` must lie within the
+    observation's bounds :math:`[\ell_i, h_i]` (``theta`` in :math:`[-1.6, 1.6]` rad, ``d``
+    in :math:`[0, \text{pixels}]`); a narrower range is allowed (inputs beyond it clamp).
+
+    Args:
+        actor: The controller.
+        observation_high: Upper bounds of ``[theta, d]`` (default:
+            :func:`envs.spec.observation_high` of the shipped camera).
+        what: How the message names the controller (e.g. a file name).
+
+    Raises:
+        ValueError: Saying which input is wrong and what was expected.
+    """
+    high = observation_high or spec.observation_high()
+    low = (-spec.PAN_LIMIT, 0.0)
+    names = tuple(v.name for v in actor.inputs)
+    if names != spec.OBSERVATION_NAMES:
+        raise ValueError(
+            f"{what} has inputs {list(names)}; the env's observation is "
+            f"{list(spec.OBSERVATION_NAMES)} in this order"
+        )
+    for variable, lo, hi in zip(actor.inputs, low, high, strict=True):
+        tolerance = 1e-9 * max(1.0, abs(hi))
+        if variable.minimum < lo - tolerance or variable.maximum > hi + tolerance:
+            raise ValueError(
+                f"{what}: input {variable.name!r} has range [{variable.minimum:g}, "
+                f"{variable.maximum:g}], outside the observation's [{lo:g}, {hi:g}]"
+            )
 
 
 def as_policy(actor: FuzzyActor) -> Callable[[NDArray[np.float32]], int]:
     """Wrap an actor as a policy ``obs -> command`` (the type ``envs.evaluation.Policy``).
 
     Args:
-        actor: A fuzzy actor.
+        actor: A fuzzy actor whose inputs read the observation
+            (:func:`check_observation_inputs`).
 
     Returns:
         A function mapping an observation ``[theta, d]`` to the actor's command index.
+
+    Raises:
+        ValueError: If the actor's inputs are not the observation's ``[theta, d]``.
     """
+    check_observation_inputs(actor)
 
     def policy(observation: NDArray[np.float32]) -> int:
         return actor.command((float(observation[0]), float(observation[1])))
@@ -37,5 +81,10 @@ def load_policy(path: str | os.PathLike[str]) -> Callable[[NDArray[np.float32]],
 
     Returns:
         The actor's deterministic :meth:`~fuzzy_agent.actor.FuzzyActor.command`.
+
+    Raises:
+        ValueError: If its inputs are not the observation's (:func:`check_observation_inputs`).
     """
-    return as_policy(load_actor(path))
+    actor = load_actor(path)
+    check_observation_inputs(actor, what=f"controller {path}")
+    return as_policy(actor)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -117,3 +118,67 @@ def test_fuzzy_train_workers_exit_when_the_parent_is_killed(tmp_path: Path) -> N
          "--budget-steps", "None"],
         2,
     )  # fmt: skip
+
+
+# --- Ctrl-C on the main process -------------------------------------------------------
+
+
+def start(command: list[str]) -> subprocess.Popen[str]:
+    return subprocess.Popen(command, cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})  # fmt: skip
+
+
+@needs_proc
+def test_ctrl_c_on_compare_keeps_finished_jobs_reports_them_and_exits_130(tmp_path: Path) -> None:
+    command = [sys.executable, "-m", "baselines.compare", "--preset", "micro", "--agents",
+               "random", "fuzzy_ahc_paper", "--output-dir", str(tmp_path), "--workers", "2"]  # fmt: skip
+    compare = start(command)
+    try:
+        assert compare.stdout is not None
+        for line in compare.stdout:  # the fixed agent finishes first; the fuzzy one runs on
+            if "random seed 0" in line:
+                break
+        workers = children(compare.pid)
+        assert workers
+        compare.send_signal(signal.SIGINT)
+        out, err = compare.communicate(timeout=30)
+    finally:
+        compare.kill()
+        compare.wait()
+    assert compare.returncode == 130, err
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err
+    assert "1 of 2 jobs finished" in err and "run the same command again" in err
+    runs = (tmp_path / "runs.csv").read_text()
+    assert "random" in runs and "fuzzy_ahc_paper" not in runs
+    assert "fuzzy" in (tmp_path / "summary.md").read_text()  # named as left out
+    wait_for(lambda: not any(alive(p) for p in workers), 5, "the workers to exit")
+    assert not (tmp_path / ".lock").exists()
+
+
+@needs_proc
+def test_ctrl_c_on_fuzzy_train_stops_its_workers_and_says_how_to_resume(tmp_path: Path) -> None:
+    run_dir = tmp_path / "run"
+    common = ["--run-dir", str(run_dir), "--workers", "2", "--population", "4", "--trials",
+              "1", "--no-progress", "--budget-steps", "None"]  # fmt: skip
+    train = start([sys.executable, "-m", "fuzzy_agent", "train", "--generations", "50", *common])
+    try:
+        wait_for(lambda: (run_dir / "checkpoint.json").exists(), 120, "a first generation")
+        workers = children(train.pid)
+        assert workers
+        train.send_signal(signal.SIGINT)
+        _, err = train.communicate(timeout=30)
+    finally:
+        train.kill()
+        train.wait()
+    assert train.returncode == 130, err
+    assert "Traceback" not in err and "to continue: python -m fuzzy_agent train" in err
+    assert err.rstrip().endswith("--resume")
+    wait_for(lambda: not any(alive(p) for p in workers), 5, "the workers to exit")
+    assert not (run_dir / ".lock").exists()
+    done = int(json.loads((run_dir / "checkpoint.json").read_text())["generation"])
+    resumed = subprocess.run(
+        [sys.executable, "-m", "fuzzy_agent", "train", "--generations", str(done + 1), *common,
+         "--resume"], cwd=REPO, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert resumed.returncode == 0, resumed.stderr
+    assert f"{done + 1} generations" in resumed.stdout

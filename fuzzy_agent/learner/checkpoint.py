@@ -168,6 +168,90 @@ def _differing(saved: dict[str, Any], current: dict[str, Any], ignore: frozenset
     )
 
 
+STOP_REASONS = (None, "generations", "budget", "patience")
+"""Values of a checkpoint's ``stop_reason`` (None: the run was still going)."""
+
+
+def _bad(name: str, wanted: str, value: Any) -> ValueError:
+    shown = repr(value) if len(repr(value)) <= 60 else repr(value)[:57] + "..."
+    return ValueError(f"field {name!r} must be {wanted}, got {shown}")
+
+
+def _count(data: dict[str, Any], name: str, low: int = 0, high: int | None = None) -> int:
+    value = data.get(name)
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, int)
+        or value < low
+        or (high is not None and value > high)
+    ):
+        span = f">= {low}" if high is None else f"in [{low}, {high}]"
+        raise _bad(name, f"an integer {span}", value)
+    return value
+
+
+def _finite(name: str, value: Any, *, low: float | None = None, optional: bool = False) -> None:
+    if value is None and optional:
+        return
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    if not ok or (low is not None and value < low):
+        wanted = "a finite number" + (f" >= {low}" if low is not None else "")
+        raise _bad(name, wanted + (" or null" if optional else ""), value)
+
+
+def _numbers(name: str, value: Any, size: int, *, optional: bool = False) -> None:
+    if value is None and optional:
+        return
+    if not isinstance(value, list) or len(value) != size:
+        raise _bad(name, f"a list of {size} finite numbers", value)
+    for k, item in enumerate(value):
+        _finite(f"{name}[{k}]", item)
+
+
+def check_fields(data: dict[str, Any], template: FuzzyActor, critic: FuzzyCritic) -> None:
+    """Check every training-state field of a checkpoint's content (types, ranges, finiteness).
+
+    The checks tie the fields together as :func:`~fuzzy_agent.learner.procedure.train`
+    writes them: one log row per completed generation (numbered from 0), the optimiser
+    at the same generation, a best controller once a generation has finished, gene
+    vectors of the template's size and critic consequents of the critic's.
+
+    Raises:
+        ValueError: Naming the first bad field, what it must be and what it is.
+    """
+    generation = _count(data, "generation")
+    _count(data, "env_steps")
+    _count(data, "stale", high=generation)
+    _count(data, "best_evaluations")
+    _finite("wall_time", data.get("wall_time"), low=0.0)
+    for name in ("best_fitness", "record_fitness"):
+        _finite(name, data.get(name), optional=True)
+    _numbers("consequents", data.get("consequents"), critic.consequents.size)
+    for name in ("best_genes", "initial_best_genes"):
+        if generation > 0 and data.get(name) is None:
+            raise _bad(name, f"a gene vector after {generation} generation(s)", None)
+        _numbers(name, data.get(name), template.parameters.size, optional=True)
+    rows = data.get("rows")
+    if not isinstance(rows, list) or len(rows) != generation:
+        raise _bad("rows", f"a list of {generation} log rows (one per generation)", rows)
+    for k, row in enumerate(rows):
+        if not isinstance(row, dict) or row.get("generation") != k:
+            raise _bad(f"rows[{k}]", f"a log row of generation {k}", row)
+    archive = data.get("archive")
+    if not isinstance(archive, list) or not all(isinstance(e, dict) for e in archive):
+        raise _bad("archive", "a list of archive entries", archive)
+    for k, entry in enumerate(archive):
+        _numbers(f"archive[{k}].genes", entry.get("genes"), template.parameters.size)
+        _finite(f"archive[{k}].sum", entry.get("sum"))
+        _count(entry, "count", low=1)
+    if data.get("stop_reason") not in STOP_REASONS:
+        raise _bad("stop_reason", f"one of {list(STOP_REASONS)}", data.get("stop_reason"))
+    optimizer = data.get("optimizer")
+    if not isinstance(optimizer, dict) or optimizer.get("generation") != generation:
+        shown = optimizer.get("generation") if isinstance(optimizer, dict) else optimizer
+        raise _bad("optimizer.generation", f"the checkpoint's generation ({generation})", shown)
+
+
 def load_checkpoint(
     path: Path, config: LearnerConfig, template: FuzzyActor, critic: FuzzyCritic
 ) -> TrainingState:
@@ -183,7 +267,8 @@ def load_checkpoint(
         The training state to continue from.
 
     Raises:
-        CheckpointError: If it is missing, unreadable or malformed, or its config differs
+        CheckpointError: If it is missing, unreadable or malformed (a field of the wrong
+            type, out of range or not finite: :func:`check_fields`), or its config differs
             in a field outside :data:`RESUMABLE_FIELDS`, or its template or initial
             critic differ.
     """
@@ -217,6 +302,10 @@ def load_checkpoint(
                 f"checkpoint {path} belongs to a different run: its {key.replace('_', ' ')} "
                 "differs from this one"
             )
+    try:
+        check_fields(data, template, critic)
+    except ValueError as error:
+        raise CheckpointError(f"checkpoint {path} is corrupted: {error}") from None
     try:
         state = TrainingState.from_dict(data, template)
         genes = state.optimizer.ask()

@@ -46,7 +46,7 @@ from fuzzy_agent.learner.trials import (
     validation_seeds,
 )
 from fuzzy_agent.optimizers import CMAESOptimizer, GeneticOptimizer, Optimizer
-from fuzzy_agent.policy import as_policy
+from fuzzy_agent.policy import as_policy, check_observation_inputs
 from fuzzy_agent.terms import FloatArray
 
 LOG_FIELDS: tuple[str, ...] = (
@@ -105,6 +105,7 @@ def initial_population(config: LearnerConfig, template: FuzzyActor | None = None
     if config.init == "random":
         return np.stack([encoding.decode(encoding.random(rng)) for _ in range(config.population)])
     start = template if config.init == "handcrafted" else fio.load_actor(config.init)
+    check_observation_inputs(start, what=f"init actor {config.init!r}")
     counts = [v.n_sets for v in start.inputs]
     if (
         counts != [v.n_sets for v in template.inputs]

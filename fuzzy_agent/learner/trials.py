@@ -327,5 +327,10 @@ class TrialPool:
     def __enter__(self) -> TrialPool:
         return self
 
-    def __exit__(self, *exc: object) -> None:
+    def __exit__(self, kind: type[BaseException] | None, *exc: object) -> None:
+        if self._executor is not None and kind is not None and issubclass(kind, KeyboardInterrupt):
+            # Ctrl-C: the workers ignore it (envs.processes); stop them now, not after
+            # their current trials. The executor keeps no public handle on its processes.
+            for process in list(getattr(self._executor, "_processes", {}).values()):
+                process.terminate()
         self.close()
