@@ -94,7 +94,7 @@ def load_presets(path: str | Path | None = None) -> dict[str, Preset]:
     """The presets of a YAML file (default: the shipped ``baselines/presets.yml``).
 
     Raises:
-        ValueError: For an entry with unknown keys or agents.
+        ValueError: For an entry with unknown keys or agents, or a budget below 1.
     """
     source = Path(path) if path else Path(str(resources.files("baselines") / PRESETS_FILE))
     content = yaml.safe_load(source.read_text()) or {}
@@ -106,6 +106,14 @@ def load_presets(path: str | Path | None = None) -> dict[str, Preset]:
         unknown = [a for a in names if a not in AGENTS]
         if unknown:
             raise ValueError(f"{source}: preset {name!r} names unknown agents {unknown}")
+        budgets = entry.get("budgets", {})
+        bad = {k: v for k, v in dict(budgets).items()
+               if isinstance(v, bool) or not isinstance(v, int) or v < 1}  # fmt: skip
+        if bad:
+            raise ValueError(
+                f"{source}: preset {name!r} has budgets {bad}; a budget is a whole number of "
+                "env steps >= 1 (fixed controllers need none)"
+            )
         try:
             presets[name] = Preset(name=name, agents=names, seeds=tuple(entry.pop("seeds")),
                                    budgets=dict(entry.pop("budgets", {})), **entry)  # fmt: skip

@@ -267,16 +267,37 @@ def job_dir(output_dir: Path, job: Job) -> Path:
 
 def _read_json(path: Path) -> dict[str, Any] | None:
     try:
-        data = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError):
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):  # missing, binary, not JSON, absurdly nested
         return None
     return data if isinstance(data, dict) else None
 
 
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _well_formed(result: dict[str, Any]) -> bool:
+    """Whether a stored ``result.json`` has the fields and types :func:`execute` writes."""
+    evaluation = result.get("evaluation")
+    return (
+        result.get("status") == "ok"
+        and isinstance(evaluation, dict)
+        and all(isinstance(k, str) and _is_number(v) for k, v in evaluation.items())
+        and isinstance(result.get("env_steps"), int)
+        and _is_number(result.get("wall_time_s"))
+        and (result.get("learning_curve") is None or isinstance(result["learning_curve"], str))
+    )
+
+
 def load_finished(folder: Path, fingerprint: str) -> dict[str, Any] | None:
-    """The stored result in ``folder`` if it finished with ``fingerprint``, else None."""
+    """The stored result in ``folder`` if it finished with ``fingerprint``, else None.
+
+    A ``result.json`` that is unreadable, not JSON or of the wrong shape counts as not
+    finished (the job reruns), never as an error of the whole experiment.
+    """
     result = _read_json(folder / RESULT_FILE)
-    if result is None or result.get("fingerprint") != fingerprint:
+    if result is None or result.get("fingerprint") != fingerprint or not _well_formed(result):
         return None
     return result
 

@@ -156,6 +156,8 @@ def main(argv: list[str] | None = None) -> int:
     unknown = [v for v in study.variants if v not in VARIANTS]
     if unknown:
         fail(prog, f"unknown variants {unknown}; choose from {', '.join(VARIANTS)}")
+    if study.budget < 1:
+        fail(prog, f"--budget must be a whole number of env steps >= 1, got {study.budget}")
     jobs = make_jobs(study)
     failed = 0
     wall = 0.0

@@ -71,3 +71,14 @@ def test_episode_endings_runs_briefly(tmp_path: Path, monkeypatch: pytest.Monkey
     rows = summary_rows(tmp_path)
     assert list(rows) == ["terminate"] and rows["terminate"]["episodes"] == "2"
     assert "| Training `episode_ending` | Runs |" in (tmp_path / "summary.md").read_text()
+
+
+def test_learner_study_refuses_a_zero_budget(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    study = load_benchmark("learner_study", monkeypatch)
+    with pytest.raises(SystemExit) as exit_info:
+        study.main(["--budget", "0", "--output-dir", str(tmp_path / "out")])
+    assert exit_info.value.code == 2
+    assert "--budget must be a whole number of env steps >= 1, got 0" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

@@ -85,6 +85,9 @@ def test_bad_preset_file_is_rejected(tmp_path: Path) -> None:
     bad.write_text("p:\n  description: d\n  seeds: [0]\n  budget: 5\n")
     with pytest.raises(ValueError, match="budget"):
         load_presets(bad)
+    bad.write_text("p:\n  description: d\n  seeds: [0]\n  budgets: {sb3: 0}\n")
+    with pytest.raises(ValueError, match=r"budgets \{'sb3': 0\}; a budget is a whole number"):
+        load_presets(bad)
 
 
 def test_deterministic_agent_runs_once_seeded_agents_per_seed() -> None:
