@@ -7,7 +7,8 @@ Usage::
 writes ``runs/AiboApproachBall-v0__ppo__0/``:
 
 - ``model.zip``: the trained SB3 model (it sees scaled observations, see
-  :mod:`baselines.wrappers`; :func:`load_policy` returns a raw-observation policy);
+  :mod:`baselines.wrappers`; :func:`load_policy` returns a raw-observation policy), and
+  ``model.zip.sha256``, its SHA-256, checked before loading (:mod:`baselines.model_files`);
 - ``learning_curve.csv``: held-out evaluations during training (:data:`CURVE_FIELDS`),
   env steps on the x axis, from step 0 to the end of training;
 - ``monitor/*.monitor.csv``: every training episode (return, length, ``is_success``,
@@ -44,9 +45,10 @@ from baselines.agents import CURVE_FIELDS, CURVE_FILE, check_training_seed
 from baselines.algos import ALGOS, algo_class
 from baselines.cli import fail, parse
 from baselines.hyperparams import ZOO_KEYS, load_hyperparams
+from baselines.model_files import load_model, save_model
 from baselines.wrappers import scale_observation
 from envs.evaluation import EvaluationResult, Policy, evaluate_policy
-from envs.files import atomic_path, write_csv_atomic, write_text_atomic
+from envs.files import write_csv_atomic, write_text_atomic
 from envs.spec import ENV_ID
 
 MONITOR_INFO_KEYWORDS: tuple[str, ...] = ("is_success", "commands_to_success")
@@ -127,11 +129,25 @@ def make_policy(model: BaseAlgorithm) -> Policy:
     return policy
 
 
-def load_policy(run_dir: str | Path) -> Policy:
-    """Load the trained policy of a finished run folder (see :func:`make_policy`)."""
+def load_policy(run_dir: str | Path, *, trust_model: bool = False) -> Policy:
+    """Load the trained policy of a finished run folder (see :func:`make_policy`).
+
+    Loading a ``model.zip`` runs the pickled code inside it, so the file must match the
+    SHA-256 recorded when this project saved it (:mod:`baselines.model_files`).
+
+    Args:
+        run_dir: The run folder (``run.json`` and ``model.zip``).
+        trust_model: Load a model without a matching recorded SHA-256 (only a file from
+            a source you trust).
+
+    Raises:
+        baselines.model_files.UntrustedModelError: If the model's SHA-256 is not
+            recorded or differs, and ``trust_model`` is False.
+    """
     run_dir = Path(run_dir)
     info = json.loads((run_dir / RUN_FILE).read_text())
-    model = algo_class(info["args"]["algo"]).load(run_dir / MODEL_FILE, device="cpu")
+    model = load_model(algo_class(info["args"]["algo"]), run_dir / MODEL_FILE,
+                       trust_model=trust_model, device="cpu")  # fmt: skip
     return make_policy(model)
 
 
@@ -313,8 +329,7 @@ def train(args: Args) -> TrainResult:
     model.learn(total_timesteps=total_timesteps, callback=callback, tb_log_name=name)
     vec_env.close()
 
-    with atomic_path(run_dir / MODEL_FILE) as temporary:
-        model.save(temporary)
+    save_model(model, run_dir / MODEL_FILE)  # with its SHA-256 (baselines.model_files)
 
     final: dict[str, float] | None = None
     if args.final_eval_episodes > 0:

@@ -27,6 +27,7 @@ import gymnasium as gym
 import numpy as np
 
 import envs
+from baselines.model_files import load_model, save_model
 from baselines.wrappers import ScaleObservation, scale_observation
 from envs.evaluation import EvaluationResult, evaluation_seeds, run_episode
 from envs.files import save_figure_atomic, write_text_atomic
@@ -63,13 +64,13 @@ def train_ppo(path: Path, steps: int, env_id: str = envs.ENV_ID, seed: int = 0) 
     torch.set_num_threads(1)  # a small MLP: threads only contend with the env
 
     if path.exists():
-        model = PPO.load(path, device="cpu")
+        model = load_model(PPO, path, device="cpu")  # refuses a zip this script did not save
     else:
         vec = make_vec_env(env_id, n_envs=2, seed=seed, wrapper_class=ScaleObservation)
         model = PPO("MlpPolicy", vec, seed=seed, device="cpu", verbose=0, **PPO_SETTINGS)
         model.learn(total_timesteps=steps)
         path.parent.mkdir(parents=True, exist_ok=True)
-        model.save(path)
+        save_model(model, path)
 
     def policy(observation: np.ndarray) -> int:
         action, _ = model.predict(scale_observation(observation), deterministic=True)

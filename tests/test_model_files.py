@@ -1,0 +1,91 @@
+"""SB3 model files: a recorded SHA-256, checked before any pickled code can run."""
+
+from __future__ import annotations
+
+import base64
+import contextlib
+import json
+import os
+import pickle
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from baselines.model_files import (
+    UntrustedModelError,
+    digest_path,
+    file_sha256,
+    load_model,
+    save_model,
+)
+from baselines.train import MODEL_FILE, RUN_FILE, load_policy
+
+stable_baselines3 = pytest.importorskip("stable_baselines3")
+DQN = stable_baselines3.DQN
+
+
+def small_model() -> object:
+    return DQN("MlpPolicy", "CartPole-v1", learning_starts=0, buffer_size=100, device="cpu",
+               seed=0)  # fmt: skip
+
+
+class Payload:
+    """Unpickling this makes a folder: the stand-in for arbitrary code in a crafted zip."""
+
+    def __init__(self, marker: Path) -> None:
+        self.marker = marker
+
+    def __reduce__(self) -> tuple[object, tuple[str]]:
+        return os.mkdir, (str(self.marker),)
+
+
+def crafted_zip(source: Path, target: Path, marker: Path) -> Path:
+    """A copy of ``source`` whose pickled ``policy_class`` runs :class:`Payload`."""
+    with zipfile.ZipFile(source) as original, zipfile.ZipFile(target, "w") as crafted:
+        for item in original.infolist():
+            content = original.read(item.filename)
+            if item.filename == "data":
+                data = json.loads(content)
+                data["policy_class"][":serialized:"] = base64.b64encode(
+                    pickle.dumps(Payload(marker))
+                ).decode()
+                content = json.dumps(data).encode()
+            crafted.writestr(item, content)
+    return target
+
+
+def test_saved_models_load_and_tampered_or_foreign_ones_are_refused(tmp_path: Path) -> None:
+    path = save_model(small_model(), tmp_path / "model.zip")
+    assert digest_path(path).read_text() == f"{file_sha256(path)}  model.zip\n"
+    assert isinstance(load_model(DQN, path, device="cpu"), DQN)
+
+    with path.open("ab") as stream:  # tampered after it was saved
+        stream.write(b"\0")
+    with pytest.raises(UntrustedModelError, match=r"changed since it was saved: its SHA-256 is"):
+        load_model(DQN, path, device="cpu")
+
+    foreign = tmp_path / "foreign.zip"
+    small_model().save(foreign)  # saved by plain SB3: no record
+    with pytest.raises(UntrustedModelError, match="has no recorded SHA-256.*--trust-model"):
+        load_model(DQN, foreign, device="cpu")
+    assert isinstance(load_model(DQN, foreign, trust_model=True, device="cpu"), DQN)
+    with pytest.raises(FileNotFoundError, match="no model file"):
+        load_model(DQN, tmp_path / "none.zip")
+
+
+def test_a_crafted_zip_in_a_run_folder_runs_nothing_unless_trusted(tmp_path: Path) -> None:
+    saved = tmp_path / "saved.zip"
+    small_model().save(saved)
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    (run_dir / RUN_FILE).write_text(json.dumps({"args": {"algo": "dqn"}}))
+    marker = tmp_path / "payload_ran"
+    crafted_zip(saved, run_dir / MODEL_FILE, marker)
+    with pytest.raises(UntrustedModelError, match="runs the pickled code"):
+        load_policy(run_dir)
+    assert not marker.exists()
+    # The risk is real: with the opt-in, loading runs the payload.
+    with contextlib.suppress(Exception):  # the payload is no policy class, but it ran
+        load_policy(run_dir, trust_model=True)
+    assert marker.is_dir()
