@@ -128,23 +128,33 @@ def start(command: list[str]) -> subprocess.Popen[str]:
                             text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})  # fmt: skip
 
 
+def interrupt(process: subprocess.Popen[str], ready: Any) -> tuple[list[int], str]:
+    """After ``ready()``, Ctrl-C ``process``; its workers then and its stderr."""
+    try:
+        ready()
+        workers = children(process.pid)
+        assert workers
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=30)
+    finally:
+        process.kill()
+        process.wait()
+    return workers, err
+
+
 @needs_proc
 def test_ctrl_c_on_compare_keeps_finished_jobs_reports_them_and_exits_130(tmp_path: Path) -> None:
     command = [sys.executable, "-m", "baselines.compare", "--preset", "micro", "--agents",
                "random", "fuzzy_ahc_paper", "--output-dir", str(tmp_path), "--workers", "2"]  # fmt: skip
     compare = start(command)
-    try:
+
+    def random_finished() -> None:
         assert compare.stdout is not None
         for line in compare.stdout:  # the fixed agent finishes first; the fuzzy one runs on
             if "random seed 0" in line:
-                break
-        workers = children(compare.pid)
-        assert workers
-        compare.send_signal(signal.SIGINT)
-        out, err = compare.communicate(timeout=30)
-    finally:
-        compare.kill()
-        compare.wait()
+                return
+
+    workers, err = interrupt(compare, random_finished)
     assert compare.returncode == 130, err
     assert "Traceback" not in err and "KeyboardInterrupt" not in err
     assert "1 of 2 jobs finished" in err and "run the same command again" in err
@@ -161,15 +171,10 @@ def test_ctrl_c_on_fuzzy_train_stops_its_workers_and_says_how_to_resume(tmp_path
     common = ["--run-dir", str(run_dir), "--workers", "2", "--population", "4", "--trials",
               "1", "--no-progress", "--budget-steps", "None"]  # fmt: skip
     train = start([sys.executable, "-m", "fuzzy_agent", "train", "--generations", "50", *common])
-    try:
-        wait_for(lambda: (run_dir / "checkpoint.json").exists(), 120, "a first generation")
-        workers = children(train.pid)
-        assert workers
-        train.send_signal(signal.SIGINT)
-        _, err = train.communicate(timeout=30)
-    finally:
-        train.kill()
-        train.wait()
+    workers, err = interrupt(
+        train,
+        lambda: wait_for(lambda: (run_dir / "checkpoint.json").exists(), 120, "a generation"),
+    )
     assert train.returncode == 130, err
     assert "Traceback" not in err and "to continue: python -m fuzzy_agent train" in err
     assert err.rstrip().endswith("--resume")
