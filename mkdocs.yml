@@ -47,6 +47,7 @@ nav:
       - Comparison, full preset: results/full/summary.md
       - Comparison, quick preset: results/quick/summary.md
       - Benchmarks: benchmarks.md
+      - Reliability: reliability.md
   - Course:
       - Overview: course/index.md
       - "1: a fuzzy controller by hand": course/a1.md

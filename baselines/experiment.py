@@ -404,7 +404,7 @@ class Backend(Protocol):
 class LocalBackend:
     """This machine: each job in a fresh spawned process, ``workers`` at a time.
 
-    A fresh process per job (``max_tasks_per_child=1``) keeps a job from seeing what an
+    A fresh process per job keeps a job from seeing what an
     earlier job left in its process, so results cannot depend on the scheduling (the
     2026-12-13 quick-preset PPO seed-1 run, made in a reused worker, could not be
     reproduced by the same code in a fresh process on 2026-12-16).

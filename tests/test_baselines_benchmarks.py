@@ -1,4 +1,4 @@
-"""The learner study and the episode-ending study run briefly on the harness."""
+"""The learner study, the episode-ending study and the kill -9 soak run briefly."""
 
 from __future__ import annotations
 
