@@ -50,11 +50,10 @@ from baselines.experiment import (
     seeded_jobs,
 )
 from envs.locks import DirectoryLock, DirectoryLockedError
+from envs.processes import INTERRUPTED_EXIT_STATUS
 from envs.spec import ENV_ID, MAX_EPISODE_STEPS
 
 PRESETS_FILE = "presets.yml"
-INTERRUPTED_STATUS = 130
-"""Exit status after Ctrl-C (128 + SIGINT, the shell's convention)."""
 """The presets' file in the ``baselines`` package."""
 
 
@@ -317,7 +316,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry point; returns 0 if every job succeeded, 1 otherwise.
 
     Ctrl-C stops the running jobs, keeps the finished ones, writes the report of what
-    finished and returns :data:`INTERRUPTED_STATUS`; the same command continues.
+    finished and returns :data:`~envs.processes.INTERRUPTED_EXIT_STATUS`; the same command
+    continues.
     """
     prog = "python -m baselines.compare"
     description = (
@@ -356,7 +356,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:  # Ctrl-C outside the jobs (e.g. while writing the report)
         print(f"\ninterrupted; to continue, run the same command again: {command}",
               file=sys.stderr)  # fmt: skip
-        return INTERRUPTED_STATUS
+        return INTERRUPTED_EXIT_STATUS
     if comparison.run.interrupted:
         done = len(comparison.run.finished)
         print(
@@ -366,7 +366,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         print(f"results so far: {output_dir / 'summary.md'}")
-        return INTERRUPTED_STATUS
+        return INTERRUPTED_EXIT_STATUS
     failed = comparison.run.failed
     if failed:
         print(

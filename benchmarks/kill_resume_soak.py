@@ -44,8 +44,8 @@ from envs.locks import LOCK_FILE
 REPO = Path(__file__).resolve().parents[1]
 TRAIN = ["--population", "4", "--trials", "1", "--seed", "3", "--budget-steps", "None",
          "--workers", "2", "--no-progress"]  # fmt: skip
-GENERATIONS_PER_KILL = 5
-"""The learner runs this many generations per requested kill (at least 10), so that the
+GENERATIONS_PER_KILL = 10
+"""The learner runs this many generations per requested kill (at least 20), so that the
 kills, a few seconds apart, land before the run completes."""
 COMPARE = ["--preset", "micro", "--workers", "2", "--verbose", "0"]
 
@@ -78,7 +78,7 @@ def alive(pid: int) -> bool:
 
 def command_for(target: str, folder: Path, resume: bool, kills: int) -> list[str]:
     if target == "train":
-        extra = ["--generations", str(max(10, GENERATIONS_PER_KILL * kills))]
+        extra = ["--generations", str(max(20, GENERATIONS_PER_KILL * kills))]
         extra += ["--resume"] if resume else []
         return [sys.executable, "-m", "fuzzy_agent", "train", "--run-dir", str(folder),
                 *TRAIN, *extra]  # fmt: skip

@@ -16,6 +16,8 @@ import sys
 import threading
 import time
 
+INTERRUPTED_EXIT_STATUS = 130
+"""Exit status of a command stopped by Ctrl-C (128 + SIGINT, the shell's convention)."""
 PARENT_POLL_S = 0.25
 """Seconds between two checks of the parent's pid by a worker's watchdog thread."""
 _PR_SET_PDEATHSIG = 1

@@ -25,6 +25,7 @@ import tyro
 
 from envs import spec
 from envs.locks import DirectoryLockedError
+from envs.processes import INTERRUPTED_EXIT_STATUS
 from fuzzy_agent.io import load_actor, load_critic
 from fuzzy_agent.learner import CheckpointError, LearnerConfig, train
 
@@ -69,8 +70,13 @@ Command = (
 )
 
 
-def run_train(command: Train) -> int:
-    """Run ``train``; prints a summary line (and one for the final validation)."""
+def run_train(command: Train, argv: Sequence[str] | None = None) -> int:
+    """Run ``train``; prints a summary line (and one for the final validation).
+
+    Args:
+        command: The parsed ``train`` command.
+        argv: Its command line (for the message that says how to continue after Ctrl-C).
+    """
     template = load_actor(command.template) if command.template else None
     critic = load_critic(command.critic) if command.critic else None
     run_dir = command.run_dir or command.default_run_dir()
@@ -84,7 +90,7 @@ def run_train(command: Train) -> int:
             critic=critic,
         )
     except KeyboardInterrupt:
-        return _interrupted(run_dir)
+        return _interrupted(run_dir, argv)
     print(
         f"{result.stop_reason}: {result.generations} generations, {result.env_steps} env steps, "
         f"{result.wall_time:.1f} s; best fitness {result.best_fitness:.4g}; "
@@ -124,7 +130,8 @@ def run_evaluate(command: Evaluate) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; bad values exit with status 2 and a one-line message.
 
-    Ctrl-C exits with :data:`INTERRUPTED_STATUS` and says how to continue (``--resume``).
+    Ctrl-C exits with :data:`~envs.processes.INTERRUPTED_EXIT_STATUS` and says how to
+    continue (``--resume``).
 
     Args:
         argv: Arguments (default: ``sys.argv[1:]``).
@@ -139,22 +146,20 @@ def main(argv: Sequence[str] | None = None) -> int:
             prog="python -m fuzzy_agent",
             description="Fuzzy actor-critic (AHC) + GA or CMA-ES, after Gu & Hu (2002).",
         )
-        return run_train(command) if isinstance(command, Train) else run_evaluate(command)
+        if isinstance(command, Train):
+            return run_train(command, sys.argv[1:] if argv is None else argv)
+        return run_evaluate(command)
     except (ValueError, CheckpointError, DirectoryLockedError, OSError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("\ninterrupted (Ctrl-C)", file=sys.stderr)
-        return INTERRUPTED_STATUS
+        return INTERRUPTED_EXIT_STATUS
 
 
-INTERRUPTED_STATUS = 130
-"""Exit status after Ctrl-C (128 + SIGINT, the shell's convention)."""
-
-
-def _interrupted(run_dir: Path) -> int:
+def _interrupted(run_dir: Path, argv: Sequence[str] | None) -> int:
     """Say how to continue an interrupted ``train`` in ``run_dir``; the exit status."""
-    args = sys.argv[1:] if sys.argv[1:2] == ["train"] else ["train", "--run-dir", str(run_dir)]
+    args = list(argv) if argv else ["train", "--run-dir", str(run_dir)]
     if (run_dir / "checkpoint.json").exists():
         again = " ".join(
             ["python -m fuzzy_agent", *args, *([] if "--resume" in args else ["--resume"])]
@@ -163,4 +168,4 @@ def _interrupted(run_dir: Path) -> int:
     else:
         advice = f"no generation had finished, so there is nothing to resume in {run_dir}"
     print(f"\ninterrupted (Ctrl-C); {advice}", file=sys.stderr)
-    return INTERRUPTED_STATUS
+    return INTERRUPTED_EXIT_STATUS
