@@ -78,7 +78,7 @@ def test_evaluate_bad_inputs_exit_2_with_one_line(tmp_path: Path) -> None:
     assert result.returncode == 2 and "--episodes must be >= 1, got 0" in result.stderr
 
 
-def test_compare_into_a_file_or_an_unwritable_folder_fails_clearly(tmp_path: Path) -> None:
+def test_compare_into_a_file_fails_clearly(tmp_path: Path) -> None:
     a_file = tmp_path / "file"
     a_file.write_text("not a folder")
     result = cli("baselines.compare", "--preset", "micro", "--agents", "random",

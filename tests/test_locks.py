@@ -19,8 +19,12 @@ REPO = Path(__file__).resolve().parents[1]
 
 HOLD = textwrap.dedent(
     """
-    import sys, time
+    import os, sys, time
     from envs.locks import DirectoryLock, DirectoryLockedError
+    if len(sys.argv) > 3:  # a start line: wait for the go file, so racers start together
+        print("ready", flush=True)
+        while not os.path.exists(sys.argv[3]):
+            time.sleep(0.005)
     try:
         with DirectoryLock(sys.argv[1]):
             print("locked", flush=True)
@@ -31,10 +35,13 @@ HOLD = textwrap.dedent(
 )
 
 
-def hold(directory: Path, seconds: float) -> subprocess.Popen[str]:
-    """A process that takes the lock of ``directory`` and holds it for ``seconds``."""
+def hold(directory: Path, seconds: float, go: Path | None = None) -> subprocess.Popen[str]:
+    """A process that takes the lock of ``directory`` and holds it for ``seconds``.
+
+    With ``go``, it prints "ready" and waits for the file ``go`` before it tries.
+    """
     return subprocess.Popen(
-        [sys.executable, "-c", HOLD, str(directory), str(seconds)],
+        [sys.executable, "-c", HOLD, str(directory), str(seconds), *([str(go)] if go else [])],
         stdout=subprocess.PIPE, text=True, cwd=REPO,
     )  # fmt: skip
 
@@ -87,7 +94,11 @@ def test_a_stale_lock_is_recovered_by_exactly_one_of_many_racing_processes(
     tmp_path: Path,
 ) -> None:
     write_stale_lock(tmp_path / "run", dead_pid())
-    racers = [hold(tmp_path / "run", 5) for _ in range(6)]
+    go = tmp_path / "go"
+    racers = [hold(tmp_path / "run", 5, go) for _ in range(6)]
+    for racer in racers:
+        assert racer.stdout is not None and racer.stdout.readline().strip() == "ready"
+    go.write_text("")
     outputs = [racer.communicate(timeout=60)[0].split() for racer in racers]
     assert sorted(outputs) == [["busy"]] * 5 + [["locked"]]
     assert not (tmp_path / "run" / LOCK_FILE).exists()
