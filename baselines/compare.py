@@ -37,6 +37,7 @@ import yaml
 from baselines.agents import AGENTS, AgentSpec, TrainRequest, check_training_seed, get_agent
 from baselines.cli import fail, parse
 from baselines.experiment import (
+    INTERRUPTED,
     Backend,
     Job,
     JobContext,
@@ -48,6 +49,8 @@ from baselines.experiment import (
     run_jobs,
     seeded_jobs,
 )
+from envs.locks import DirectoryLock, DirectoryLockedError
+from envs.processes import INTERRUPTED_EXIT_STATUS
 from envs.spec import ENV_ID, MAX_EPISODE_STEPS
 
 PRESETS_FILE = "presets.yml"
@@ -90,7 +93,7 @@ def load_presets(path: str | Path | None = None) -> dict[str, Preset]:
     """The presets of a YAML file (default: the shipped ``baselines/presets.yml``).
 
     Raises:
-        ValueError: For an entry with unknown keys or agents.
+        ValueError: For an entry with unknown keys or agents, or a budget below 1.
     """
     source = Path(path) if path else Path(str(resources.files("baselines") / PRESETS_FILE))
     content = yaml.safe_load(source.read_text()) or {}
@@ -102,6 +105,14 @@ def load_presets(path: str | Path | None = None) -> dict[str, Preset]:
         unknown = [a for a in names if a not in AGENTS]
         if unknown:
             raise ValueError(f"{source}: preset {name!r} names unknown agents {unknown}")
+        budgets = entry.get("budgets", {})
+        bad = {k: v for k, v in dict(budgets).items()
+               if isinstance(v, bool) or not isinstance(v, int) or v < 1}  # fmt: skip
+        if bad:
+            raise ValueError(
+                f"{source}: preset {name!r} has budgets {bad}; a budget is a whole number of "
+                "env steps >= 1 (fixed controllers need none)"
+            )
         try:
             presets[name] = Preset(name=name, agents=names, seeds=tuple(entry.pop("seeds")),
                                    budgets=dict(entry.pop("budgets", {})), **entry)  # fmt: skip
@@ -225,16 +236,35 @@ def run_comparison(
 
     Returns:
         The run, and what the report holds and leaves out.
+
+    Raises:
+        envs.locks.DirectoryLockedError: If another live process uses ``output_dir``.
     """
+    output = Path(output_dir)
+    # Held over the jobs and the report (the harness takes the same lock, re-entrant).
+    with DirectoryLock(output, "results folder"):
+        return _run_comparison(preset, output, workers, force, verbose, command, agents, backend)
+
+
+def _run_comparison(
+    preset: Preset,
+    output: Path,
+    workers: int,
+    force: bool,
+    verbose: int,
+    command: str | None,
+    agents: Sequence[str] | None,
+    backend: Backend | None,
+) -> Comparison:
     from baselines.report import ReportInfo, write_report
 
-    output = Path(output_dir)
     every = make_jobs(preset)
     wanted = set(agents) if agents is not None else set(preset.agents)
     selected = [job for job in every if job.group in wanted]
     run = run_jobs(selected, output, backend or LocalBackend(workers), force=force, verbose=verbose,
                    description=f"preset {preset.name}")  # fmt: skip
-    by_name = dict(zip((j.name for j in selected), run.records, strict=True))
+    by_name = {job.name: record for job, record in zip(selected, run.records, strict=True)
+               if record["status"] != INTERRUPTED}  # fmt: skip
     others, other_records, missing = collect_finished(
         [job for job in every if job.name not in by_name], output
     )
@@ -285,7 +315,12 @@ class CompareArgs:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Command-line entry point; returns 0 if every job succeeded, 1 otherwise."""
+    """Command-line entry point; returns 0 if every job succeeded, 1 otherwise.
+
+    Ctrl-C stops the running jobs, keeps the finished ones, writes the report of what
+    finished and returns :data:`~envs.processes.INTERRUPTED_EXIT_STATUS`; the same command
+    continues.
+    """
     prog = "python -m baselines.compare"
     description = (
         f"Compare agents x seeds on the held-out protocol of {ENV_ID}. Presets: "
@@ -310,11 +345,30 @@ def main(argv: Sequence[str] | None = None) -> int:
             fail(prog, f"--seeds: {error}")
         preset = replace(preset, seeds=tuple(dict.fromkeys(args.seeds)))
     output_dir = Path(args.output_dir or Path("results") / preset.name)
-    command = "python -m baselines.compare " + " ".join(argv if argv is not None else sys.argv[1:])
-    comparison = run_comparison(
-        preset, output_dir, workers=args.workers, force=args.force, verbose=args.verbose,
-        command=command.strip(), agents=args.agents,
-    )  # fmt: skip
+    command = (
+        "python -m baselines.compare " + " ".join(argv if argv is not None else sys.argv[1:])
+    ).strip()
+    try:
+        comparison = run_comparison(
+            preset, output_dir, workers=args.workers, force=args.force, verbose=args.verbose,
+            command=command.strip(), agents=args.agents,
+        )  # fmt: skip
+    except (DirectoryLockedError, OSError) as error:
+        fail(prog, str(error))
+    except KeyboardInterrupt:  # Ctrl-C outside the jobs (e.g. while writing the report)
+        print(f"\ninterrupted; to continue, run the same command again: {command}",
+              file=sys.stderr)  # fmt: skip
+        return INTERRUPTED_EXIT_STATUS
+    if comparison.run.interrupted:
+        done = len(comparison.run.finished)
+        print(
+            f"\ninterrupted (Ctrl-C): {done} of {len(comparison.run.records)} jobs finished and "
+            f"are kept; the report covers what finished. To continue, run the same command "
+            f"again (finished jobs are reused, interrupted fuzzy runs resume): {command}",
+            file=sys.stderr,
+        )
+        print(f"results so far: {output_dir / 'summary.md'}")
+        return INTERRUPTED_EXIT_STATUS
     failed = comparison.run.failed
     if failed:
         print(

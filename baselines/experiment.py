@@ -36,20 +36,25 @@ import csv
 import hashlib
 import json
 import multiprocessing
+import os
 import shutil
+import signal
 import sys
 import time
 import traceback
+from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field, fields
 from functools import cache
 from importlib.util import find_spec
+from multiprocessing.connection import wait as wait_connections
 from pathlib import Path
 from typing import Any, Protocol
 
 from envs.evaluation import EpisodeResult, Policy, evaluate_policy
 from envs.files import write_csv_atomic, write_text_atomic
+from envs.locks import DirectoryLock
+from envs.processes import become_worker
 
 RUNS_DIR = "runs"
 """Sub-folder of the output folder holding one folder per job."""
@@ -57,6 +62,8 @@ JOB_FILE = "job.json"
 RESULT_FILE = "result.json"
 ERROR_FILE = "error.txt"
 EPISODES_FILE = "episodes.csv"
+INTERRUPTED = "interrupted"
+"""``status`` of a job that Ctrl-C stopped (besides ``"ok"`` and ``"failed"``)."""
 EPISODE_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(EpisodeResult))
 """Columns of ``episodes.csv``: the fields of :class:`envs.evaluation.EpisodeResult`."""
 
@@ -260,16 +267,37 @@ def job_dir(output_dir: Path, job: Job) -> Path:
 
 def _read_json(path: Path) -> dict[str, Any] | None:
     try:
-        data = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError):
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):  # missing, binary, not JSON, absurdly nested
         return None
     return data if isinstance(data, dict) else None
 
 
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _well_formed(result: dict[str, Any]) -> bool:
+    """Whether a stored ``result.json`` has the fields and types :func:`execute` writes."""
+    evaluation = result.get("evaluation")
+    return (
+        result.get("status") == "ok"
+        and isinstance(evaluation, dict)
+        and all(isinstance(k, str) and _is_number(v) for k, v in evaluation.items())
+        and isinstance(result.get("env_steps"), int)
+        and _is_number(result.get("wall_time_s"))
+        and (result.get("learning_curve") is None or isinstance(result["learning_curve"], str))
+    )
+
+
 def load_finished(folder: Path, fingerprint: str) -> dict[str, Any] | None:
-    """The stored result in ``folder`` if it finished with ``fingerprint``, else None."""
+    """The stored result in ``folder`` if it finished with ``fingerprint``, else None.
+
+    A ``result.json`` that is unreadable, not JSON or of the wrong shape counts as not
+    finished (the job reruns), never as an error of the whole experiment.
+    """
     result = _read_json(folder / RESULT_FILE)
-    if result is None or result.get("fingerprint") != fingerprint:
+    if result is None or result.get("fingerprint") != fingerprint or not _well_formed(result):
         return None
     return result
 
@@ -389,7 +417,7 @@ class Backend(Protocol):
 class LocalBackend:
     """This machine: each job in a fresh spawned process, ``workers`` at a time.
 
-    A fresh process per job (``max_tasks_per_child=1``) keeps a job from seeing what an
+    A fresh process per job keeps a job from seeing what an
     earlier job left in its process, so results cannot depend on the scheduling (the
     2026-12-13 quick-preset PPO seed-1 run, made in a reused worker, could not be
     reproduced by the same code in a fresh process on 2026-12-16).
@@ -411,34 +439,107 @@ class LocalBackend:
             raise ValueError(f"in_process needs workers=1, got {self.workers}")
 
     def map_unordered(self, tasks: Sequence[Task]) -> Iterator[tuple[int, dict[str, Any]]]:
-        """Run the tasks; a worker that dies fails its job only."""
+        """Run the tasks; a worker that dies costs its own job only.
+
+        Each job runs in its own spawned process (:func:`_job_process`). A process that
+        ends without sending its record (killed by a signal, out of memory) is retried once
+        (resuming, if its runner can); a second death is reported as a failed job with an
+        ``error.txt`` saying how the process ended. Closing the iterator (the caller's
+        Ctrl-C, an exception) stops the running processes, and the processes exit by
+        themselves if this one dies (:func:`envs.processes.become_worker`).
+        """
         if self.in_process:
             for index, task in enumerate(tasks):
                 yield index, _execute_task(task)
             return
-        if not tasks:
-            return
         context = multiprocessing.get_context("spawn")
-        # max_tasks_per_child exists from Python 3.11 (mypy checks against 3.10).
-        fresh: dict[str, Any] = {"max_tasks_per_child": 1} if sys.version_info >= (3, 11) else {}
-        pool_type: Any = ProcessPoolExecutor
-        with pool_type(max_workers=self.workers, mp_context=context, **fresh) as pool:
-            futures: dict[Future[dict[str, Any]], int] = {
-                pool.submit(_execute_task, task): index for index, task in enumerate(tasks)
-            }
-            for future in as_completed(futures):
-                index = futures[future]
-                try:
-                    record = future.result()
-                except Exception as error:  # noqa: BLE001  (e.g. a worker killed by a signal)
-                    job, _, fingerprint, _, _ = tasks[index]
-                    record = {
-                        **_base_record(job, fingerprint),
-                        "status": "failed",
-                        "error": f"worker process failed: {type(error).__name__}: {error}",
-                        "wall_time_s": float("nan"),
-                    }
-                yield index, record
+        queue = deque(range(len(tasks)))
+        attempts = [0] * len(tasks)
+        running: dict[Any, tuple[int, Any]] = {}
+        try:
+            while queue or running:
+                while queue and len(running) < self.workers:
+                    index = queue.popleft()
+                    attempts[index] += 1
+                    job, folder, fingerprint, resume, verbose = tasks[index]
+                    if attempts[index] > 1:  # a retry continues what the dead worker saved
+                        resume = can_resume(job, folder, fingerprint)
+                    receiver: Any
+                    receiver, sender = context.Pipe(duplex=False)
+                    process = context.Process(
+                        target=_job_process,
+                        args=(sender, (job, folder, fingerprint, resume, verbose), os.getpid()),
+                        name=f"job {job.name}",
+                    )
+                    process.start()
+                    sender.close()  # our copy: the child's end closing is how death shows
+                    running[receiver] = (index, process)
+                for ready in wait_connections(list(running)):
+                    receiver, (index, process) = ready, running.pop(ready)
+                    record: dict[str, Any] | None
+                    try:
+                        record = receiver.recv()
+                    except EOFError:
+                        record = None
+                    receiver.close()
+                    process.join()
+                    if record is None and attempts[index] < WORKER_ATTEMPTS:
+                        queue.appendleft(index)
+                        continue
+                    if record is None:
+                        record = _worker_died(tasks[index], process.exitcode, attempts[index])
+                    if attempts[index] > 1:
+                        record = {**record, "attempts": attempts[index]}
+                    yield index, record
+        finally:
+            _stop(process for _, process in running.values())
+
+
+WORKER_ATTEMPTS = 2
+"""Runs of a job whose worker process dies before the job ends (the first, one retry)."""
+
+
+def _job_process(sender: Any, task: Task, parent: int) -> None:
+    """The body of a job's worker process: run it, send its record to the parent."""
+    become_worker(parent)
+    sender.send(_execute_task(task))
+    sender.close()
+
+
+def _exit_text(exitcode: int | None) -> str:
+    if exitcode is not None and exitcode < 0:
+        try:
+            return f"was killed by {signal.Signals(-exitcode).name} (exit code {exitcode})"
+        except ValueError:
+            pass
+    return f"exited with code {exitcode} before sending its result"
+
+
+def _worker_died(task: Task, exitcode: int | None, attempts: int) -> dict[str, Any]:
+    """The failed record of a job whose worker died ``attempts`` times; writes error.txt."""
+    job, folder, fingerprint, _, _ = task
+    message = f"worker process {_exit_text(exitcode)}, {attempts} times"
+    write_text_atomic(
+        folder / ERROR_FILE,
+        f"{job.title}: {message}. The process ended without a Python error (a signal such "
+        "as kill -9 or the out-of-memory killer), so there is no traceback; rerun the "
+        "command to try again.\n",
+    )
+    return {**_base_record(job, fingerprint), "status": "failed",
+            "error": message, "wall_time_s": None}  # fmt: skip
+
+
+def _stop(processes: Iterable[Any], grace_s: float = 5.0) -> None:
+    """Terminate ``processes`` (SIGTERM, then SIGKILL after ``grace_s``) and reap them."""
+    processes = list(processes)
+    for process in processes:
+        process.terminate()
+    deadline = time.monotonic() + grace_s
+    for process in processes:
+        process.join(max(0.0, deadline - time.monotonic()))
+        if process.is_alive():
+            process.kill()
+            process.join()
 
 
 # --- running an experiment ------------------------------------------------------------
@@ -453,12 +554,15 @@ class RunSummary:
         reused: Names of the jobs that were finished before (skipped).
         resumed: Names of the jobs that continued an interrupted run.
         wall_time_s: This invocation's wall time.
+        interrupted: Ctrl-C stopped the run; the jobs it stopped have status
+            :data:`INTERRUPTED` (their folders are kept: a rerun resumes or restarts them).
     """
 
     records: list[dict[str, Any]]
     reused: tuple[str, ...]
     resumed: tuple[str, ...]
     wall_time_s: float
+    interrupted: bool = False
 
     @property
     def compute_time_s(self) -> float:
@@ -467,8 +571,13 @@ class RunSummary:
 
     @property
     def failed(self) -> list[dict[str, Any]]:
-        """The records of failed jobs."""
-        return [r for r in self.records if r["status"] != "ok"]
+        """The records of failed jobs (not those Ctrl-C stopped)."""
+        return [r for r in self.records if r["status"] == "failed"]
+
+    @property
+    def finished(self) -> list[dict[str, Any]]:
+        """The records of the jobs that ran to the end (ok or failed)."""
+        return [r for r in self.records if r["status"] != INTERRUPTED]
 
 
 def _outcome_text(record: dict[str, Any], folder: Path) -> str:
@@ -502,15 +611,32 @@ def run_jobs(
         description: The progress bar's name.
 
     Returns:
-        The records, in the jobs' order, and what was reused or resumed.
+        The records, in the jobs' order, and what was reused or resumed. On Ctrl-C
+        (``KeyboardInterrupt``) the running jobs are stopped, the queued ones are not
+        started, and the summary says ``interrupted`` instead of raising.
 
     Raises:
         ValueError: If two jobs share a name.
+        envs.locks.DirectoryLockedError: If another live process runs jobs in
+            ``output_dir`` (the folder is locked for the whole run).
     """
     names = [job.name for job in jobs]
     if len(set(names)) != len(names):
         raise ValueError(f"job names must be unique, got {names}")
     output = Path(output_dir)
+    # Owned for the whole run: a second run on the folder would race on every job.
+    with DirectoryLock(output, "results folder"):
+        return _run_jobs(jobs, output, backend, force, verbose, description)
+
+
+def _run_jobs(
+    jobs: Sequence[Job],
+    output: Path,
+    backend: Backend | None,
+    force: bool,
+    verbose: int,
+    description: str,
+) -> RunSummary:
     start = time.perf_counter()
     records: dict[int, dict[str, Any]] = {}
     tasks: list[Task] = []
@@ -534,15 +660,29 @@ def run_jobs(
     progress = _Progress(jobs, records, total=len(jobs), description=description, verbose=verbose)
     for index in sorted(records):
         progress.done(index, records[index], output, note=" (finished before)")
-    for position, record in (backend or LocalBackend()).map_unordered(tasks):
-        records[indices[position]] = record
-        progress.done(indices[position], record, output)
-    progress.close()
+    results = (backend or LocalBackend()).map_unordered(tasks)
+    interrupted = False
+    try:
+        for position, record in results:
+            records[indices[position]] = record
+            progress.done(indices[position], record, output)
+    except KeyboardInterrupt:  # Ctrl-C: keep what finished, stop the rest (resumable later)
+        interrupted = True
+    finally:
+        close = getattr(results, "close", None)
+        if close is not None:
+            close()  # a generator backend stops its running workers
+        progress.close()
+    for index, job in enumerate(jobs):
+        if index not in records:
+            records[index] = {**_base_record(job, job_fingerprint(job)), "status": INTERRUPTED,
+                              "error": "interrupted before it finished", "wall_time_s": None}  # fmt: skip
     return RunSummary(
         records=[records[i] for i in range(len(jobs))],
         reused=reused,
         resumed=tuple(resumed),
         wall_time_s=time.perf_counter() - start,
+        interrupted=interrupted,
     )
 
 

@@ -24,6 +24,8 @@ from typing import Annotated
 import tyro
 
 from envs import spec
+from envs.locks import DirectoryLockedError
+from envs.processes import INTERRUPTED_EXIT_STATUS
 from fuzzy_agent.io import load_actor, load_critic
 from fuzzy_agent.learner import CheckpointError, LearnerConfig, train
 
@@ -78,18 +80,27 @@ Command = (
 )
 
 
-def run_train(command: Train) -> int:
-    """Run ``train``; prints a summary line (and one for the final validation)."""
+def run_train(command: Train, argv: Sequence[str] | None = None) -> int:
+    """Run ``train``; prints a summary line (and one for the final validation).
+
+    Args:
+        command: The parsed ``train`` command.
+        argv: Its command line (for the message that says how to continue after Ctrl-C).
+    """
     template = load_actor(command.template) if command.template else None
     critic = load_critic(command.critic) if command.critic else None
-    result = train(
-        command.config,
-        command.run_dir or command.default_run_dir(),
-        resume=command.resume,
-        progress=command.progress,
-        template=template,
-        critic=critic,
-    )
+    run_dir = command.run_dir or command.default_run_dir()
+    try:
+        result = train(
+            command.config,
+            run_dir,
+            resume=command.resume,
+            progress=command.progress,
+            template=template,
+            critic=critic,
+        )
+    except KeyboardInterrupt:
+        return _interrupted(run_dir, argv)
     print(
         f"{result.stop_reason}: {result.generations} generations, {result.env_steps} env steps, "
         f"{result.wall_time:.1f} s; best fitness {result.best_fitness:.4g}; "
@@ -129,6 +140,9 @@ def run_evaluate(command: Evaluate) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; bad values exit with status 2 and a one-line message.
 
+    Ctrl-C exits with :data:`~envs.processes.INTERRUPTED_EXIT_STATUS` and says how to
+    continue (``--resume``).
+
     Args:
         argv: Arguments (default: ``sys.argv[1:]``).
 
@@ -142,7 +156,26 @@ def main(argv: Sequence[str] | None = None) -> int:
             prog="python -m fuzzy_agent",
             description="Fuzzy actor-critic (AHC) + GA or CMA-ES, after Gu & Hu (2002).",
         )
-        return run_train(command) if isinstance(command, Train) else run_evaluate(command)
-    except (ValueError, CheckpointError, FileNotFoundError) as error:
+        if isinstance(command, Train):
+            return run_train(command, sys.argv[1:] if argv is None else argv)
+        return run_evaluate(command)
+    except (ValueError, CheckpointError, DirectoryLockedError, OSError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("\ninterrupted (Ctrl-C)", file=sys.stderr)
+        return INTERRUPTED_EXIT_STATUS
+
+
+def _interrupted(run_dir: Path, argv: Sequence[str] | None) -> int:
+    """Say how to continue an interrupted ``train`` in ``run_dir``; the exit status."""
+    args = list(argv) if argv else ["train", "--run-dir", str(run_dir)]
+    if (run_dir / "checkpoint.json").exists():
+        again = " ".join(
+            ["python -m fuzzy_agent", *args, *([] if "--resume" in args else ["--resume"])]
+        )
+        advice = f"{run_dir} keeps the last finished generation; to continue: {again}"
+    else:
+        advice = f"no generation had finished, so there is nothing to resume in {run_dir}"
+    print(f"\ninterrupted (Ctrl-C); {advice}", file=sys.stderr)
+    return INTERRUPTED_EXIT_STATUS

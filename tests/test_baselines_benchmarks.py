@@ -1,4 +1,4 @@
-"""The learner study and the episode-ending study run briefly on the harness."""
+"""The learner study, the episode-ending study and the kill -9 soak run briefly."""
 
 from __future__ import annotations
 
@@ -82,3 +82,14 @@ def test_kill_resume_soak_runs_briefly(
     out = capsys.readouterr().out
     assert "train: 1 kill -9 of the parent, 2 starts" in out and "byte-identical" in out
     assert "0 orphaned workers" in out
+
+
+def test_learner_study_refuses_a_zero_budget(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    study = load_benchmark("learner_study", monkeypatch)
+    with pytest.raises(SystemExit) as exit_info:
+        study.main(["--budget", "0", "--output-dir", str(tmp_path / "out")])
+    assert exit_info.value.code == 2
+    assert "--budget must be a whole number of env steps >= 1, got 0" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from envs.files import write_csv_atomic, write_text_atomic
+from envs.locks import DirectoryLock
 from fuzzy_agent import io as fio
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
@@ -45,7 +46,7 @@ from fuzzy_agent.learner.trials import (
     validation_seeds,
 )
 from fuzzy_agent.optimizers import CMAESOptimizer, GeneticOptimizer, Optimizer
-from fuzzy_agent.policy import as_policy
+from fuzzy_agent.policy import as_policy, check_observation_inputs
 from fuzzy_agent.terms import FloatArray
 
 LOG_FIELDS: tuple[str, ...] = (
@@ -104,6 +105,7 @@ def initial_population(config: LearnerConfig, template: FuzzyActor | None = None
     if config.init == "random":
         return np.stack([encoding.decode(encoding.random(rng)) for _ in range(config.population)])
     start = template if config.init == "handcrafted" else fio.load_actor(config.init)
+    check_observation_inputs(start, what=f"init actor {config.init!r}")
     counts = [v.n_sets for v in start.inputs]
     if (
         counts != [v.n_sets for v in template.inputs]
@@ -260,10 +262,26 @@ def train(
     Raises:
         CheckpointError: On resume without a checkpoint, a corrupted checkpoint or one of a
             different run; or without resume when the directory holds a run.
+        envs.locks.DirectoryLockedError: If another live process is training in
+            ``run_dir`` (the directory is locked for the whole run).
     """
     template = template or handcrafted_actor()
     critic = critic or handcrafted_critic(template)
     directory = Path(run_dir)
+    # Owned before anything is read or written: two runs never mix their files.
+    with DirectoryLock(directory, "run directory"):
+        return _train(config, directory, resume, progress, callback, template, critic)
+
+
+def _train(
+    config: LearnerConfig,
+    directory: Path,
+    resume: bool,
+    progress: bool,
+    callback: Callback | None,
+    template: FuzzyActor,
+    critic: FuzzyCritic,
+) -> TrainResult:
     checkpoint_path = directory / "checkpoint.json"
     if resume:
         state = load_checkpoint(checkpoint_path, config, template, critic)

@@ -18,6 +18,7 @@ optimiser of generation ``g`` ``(1, g)``, trial ``k`` of individual ``i`` in gen
 from __future__ import annotations
 
 import atexit
+import os
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -27,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from envs import spec
+from envs.processes import become_worker
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
 from fuzzy_agent.learner.config import (
@@ -272,8 +274,9 @@ class TrialRunner:
 _WORKER_RUNNER: TrialRunner | None = None
 
 
-def _start_worker(setup: TrialSetup) -> None:
+def _start_worker(setup: TrialSetup, parent: int) -> None:
     global _WORKER_RUNNER
+    become_worker(parent)  # exit with the parent; Ctrl-C is the parent's to handle
     _WORKER_RUNNER = TrialRunner(setup)
     atexit.register(_WORKER_RUNNER.close)  # spawned workers exit normally: atexit runs
 
@@ -303,7 +306,7 @@ class TrialPool:
                 workers,
                 mp_context=get_context("spawn"),
                 initializer=_start_worker,
-                initargs=(setup,),
+                initargs=(setup, os.getpid()),
             )
         else:
             self._runner = TrialRunner(setup)
@@ -325,5 +328,10 @@ class TrialPool:
     def __enter__(self) -> TrialPool:
         return self
 
-    def __exit__(self, *exc: object) -> None:
+    def __exit__(self, kind: type[BaseException] | None, *exc: object) -> None:
+        if self._executor is not None and kind is not None and issubclass(kind, KeyboardInterrupt):
+            # Ctrl-C: the workers ignore it (envs.processes); stop them now, not after
+            # their current trials. The executor keeps no public handle on its processes.
+            for process in list(getattr(self._executor, "_processes", {}).values()):
+                process.terminate()
         self.close()
