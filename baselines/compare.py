@@ -30,8 +30,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
+import tyro
 import yaml
 
 from baselines.agents import AGENTS, AgentSpec, TrainRequest, check_training_seed, get_agent
@@ -48,6 +49,7 @@ from baselines.experiment import (
     run_jobs,
     seeded_jobs,
 )
+from baselines.ray_backend import BackendKind, RayOptions, make_backend
 from envs.spec import ENV_ID, MAX_EPISODE_STEPS
 
 PRESETS_FILE = "presets.yml"
@@ -280,6 +282,10 @@ class CompareArgs:
     """Override the preset's seeds."""
     verbose: int = 1
     """0: quiet; 1: a progress bar and one line per job; 2: also the trainers' lines."""
+    backend: BackendKind = "local"
+    """Where jobs run: local (worker processes) or ray (Ray tasks; docs/ray.md)."""
+    ray: Annotated[RayOptions, tyro.conf.arg(name="")] = RayOptions()
+    """Ray backend options."""
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -309,9 +315,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         preset = replace(preset, seeds=tuple(dict.fromkeys(args.seeds)))
     output_dir = Path(args.output_dir or Path("results") / preset.name)
     command = "python -m baselines.compare " + " ".join(argv if argv is not None else sys.argv[1:])
+    try:
+        backend = make_backend(args.backend, args.workers, args.ray)
+    except (ImportError, ConnectionError, ValueError) as error:
+        fail(prog, f"--backend {args.backend}: {error}")
     comparison = run_comparison(
         preset, output_dir, workers=args.workers, force=args.force, verbose=args.verbose,
-        command=command.strip(), agents=args.agents,
+        command=command.strip(), agents=args.agents, backend=backend,
     )  # fmt: skip
     failed = comparison.run.failed
     if failed:

@@ -9,6 +9,7 @@ names, defaults and help texts as the Python API) plus the run options of
         --budget-steps 50000 --fitness return --run-dir runs/ahc_return_0
     python -m fuzzy_agent train --run-dir runs/ahc_return_0 --generations 60 --resume
     python -m fuzzy_agent train --optimizer cmaes --seed 0 --run-dir runs/ahc_cmaes_0
+    python -m fuzzy_agent train --backend ray --workers 2 --run-dir runs/ahc_ray_0
     python -m fuzzy_agent evaluate runs/ahc_return_0/actor.json --episodes 100
 """
 
@@ -18,12 +19,14 @@ import json
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 import tyro
 
 from envs import spec
+from envs.ray_cluster import connect
 from fuzzy_agent.io import load_actor, load_critic
 from fuzzy_agent.learner import CheckpointError, LearnerConfig, train
 
@@ -43,6 +46,10 @@ class Train:
     """Actor JSON whose rules, output and set counts define the encoding (default: handcrafted)."""
     critic: Path | None = None
     """Initial critic JSON (default: the handcrafted critic on the template's inputs)."""
+    backend: Literal["local", "ray"] = "local"
+    """Where individuals run: local (--workers processes) or ray (--workers Ray actors; docs/ray.md)."""
+    ray_address: str | None = None
+    """With --backend ray: the cluster to join ('auto', 'HOST:PORT'); default: a local instance."""
 
     def default_run_dir(self) -> Path:
         """Where the run goes without --run-dir."""
@@ -72,6 +79,13 @@ def run_train(command: Train) -> int:
     """Run ``train``; prints a summary line (and one for the final validation)."""
     template = load_actor(command.template) if command.template else None
     critic = load_critic(command.critic) if command.critic else None
+    pool_factory = None
+    if command.backend == "ray":
+        from fuzzy_agent.learner.ray_pool import RayTrialPool
+
+        workers, address = command.config.workers, command.ray_address
+        connect(address, None if address else workers)  # fail before the run folder exists
+        pool_factory = partial(RayTrialPool, workers=workers, address=address)
     result = train(
         command.config,
         command.run_dir or command.default_run_dir(),
@@ -79,6 +93,7 @@ def run_train(command: Train) -> int:
         progress=command.progress,
         template=template,
         critic=critic,
+        pool_factory=pool_factory,
     )
     print(
         f"{result.stop_reason}: {result.generations} generations, {result.env_steps} env steps, "
@@ -133,6 +148,6 @@ def main(argv: Sequence[str] | None = None) -> int:
             description="Fuzzy actor-critic (AHC) + GA or CMA-ES, after Gu & Hu (2002).",
         )
         return run_train(command) if isinstance(command, Train) else run_evaluate(command)
-    except (ValueError, CheckpointError, FileNotFoundError) as error:
+    except (ValueError, CheckpointError, FileNotFoundError, ImportError, ConnectionError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2

@@ -234,6 +234,7 @@ def train(
     callback: Callback | None = None,
     template: FuzzyActor | None = None,
     critic: FuzzyCritic | None = None,
+    pool_factory: Callable[[TrialSetup], TrialPool] | None = None,
 ) -> TrainResult:
     """Run the AHC procedure (:mod:`fuzzy_agent.learner`) and write the run directory.
 
@@ -253,6 +254,11 @@ def train(
         critic: The initial critic; its input partition stays fixed (default:
             :func:`~fuzzy_agent.handcrafted.handcrafted_critic` of the template, which
             needs 3 x 3 sets).
+        pool_factory: Makes the pool that evaluates the individuals from the run's
+            :class:`~fuzzy_agent.learner.trials.TrialSetup` (default:
+            ``TrialPool(setup, config.workers)``; e.g.
+            :class:`~fuzzy_agent.learner.ray_pool.RayTrialPool` for Ray). Results do not
+            depend on it.
 
     Returns:
         The best controller and the run's figures.
@@ -283,7 +289,8 @@ def train(
     bar = _progress_bar(config, state) if progress else None
     validation: Validation | None = None
     try:
-        with TrialPool(setup, config.workers) as pool:
+        pool = pool_factory(setup) if pool_factory else TrialPool(setup, config.workers)
+        with pool:
             while (reason := stop_reason(config, state)) is None:
                 row = run_generation(state, config, pool, template)
                 save_checkpoint(checkpoint_path, state, config, template, critic)

@@ -1,0 +1,156 @@
+"""The Ray backend of the experiment harness: each job a Ray task, on one machine or a cluster.
+
+:class:`RayBackend` is a :class:`baselines.experiment.Backend`: :func:`baselines.experiment.run_jobs`
+keeps the output folder, the cache rule, the failure records and the report; only where
+:func:`baselines.experiment.execute` runs changes. Each job is a Ray task that reserves
+``cpus_per_job`` CPUs and runs in a fresh worker process (``max_calls=1``, as
+:class:`~baselines.experiment.LocalBackend` uses a fresh process per job), so the results
+equal the local backend's for the same seeds. A task whose worker process dies (killed,
+out of memory, a lost node) is rerun up to ``max_retries`` times, then reported as failed;
+the other jobs go on.
+
+Every CLI that takes ``--backend`` (``baselines.compare``, ``baselines.sweep``,
+``benchmarks/learner_study.py``) builds its backend with :func:`make_backend` from
+:class:`RayOptions`. Ray is an optional extra (``pip install -e ".[ray]"``); see docs/ray.md.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from baselines.experiment import Backend, LocalBackend, Task, _base_record, _execute_task
+from envs.ray_cluster import connect
+
+BackendKind = Literal["local", "ray"]
+"""The ``--backend`` choices: this machine's processes or Ray."""
+
+
+@dataclass(frozen=True)
+class RayOptions:
+    """Options of the Ray backend on the command lines (used with ``--backend ray``)."""
+
+    ray_address: str | None = None
+    """Ray cluster to join: 'auto' (started here by `ray start --head`), 'HOST:PORT' or 'ray://HOST:PORT'; default: start a local instance with --workers CPUs."""
+    ray_cpus_per_job: float = 1.0
+    """CPUs Ray reserves for each job (> 0)."""
+    ray_max_retries: int = 2
+    """Reruns of a job whose worker process dies, before it is reported as failed (>= 0)."""
+
+
+@dataclass(frozen=True)
+class RayBackend:
+    """Jobs as Ray tasks, each in a fresh worker process.
+
+    Ray is started (or joined) on first use, or by :meth:`start`; a process keeps the
+    first instance it starts or joins. The output folder must be one path that every
+    node can write (the local disk on one machine; a shared file system on a cluster).
+
+    Attributes:
+        address: The cluster to join (:func:`envs.ray_cluster.connect`); None starts a
+            local instance.
+        num_cpus: CPUs of a local instance (None: all of this machine's).
+        cpus_per_job: CPUs reserved by each job's task.
+        max_retries: Reruns of a task whose worker dies.
+        runtime_env: Ray ``runtime_env`` of the driver (e.g. ``{"working_dir": "."}`` to
+            ship this checkout to a cluster's workers); None for an installed package.
+    """
+
+    address: str | None = None
+    num_cpus: int | None = None
+    cpus_per_job: float = 1.0
+    max_retries: int = 2
+    runtime_env: Mapping[str, Any] | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.cpus_per_job, bool) or not self.cpus_per_job > 0:
+            raise ValueError(f"cpus_per_job must be > 0, got {self.cpus_per_job!r}")
+        if (
+            isinstance(self.max_retries, bool)
+            or not isinstance(self.max_retries, int)
+            or self.max_retries < 0
+        ):
+            raise ValueError(f"max_retries must be an integer >= 0, got {self.max_retries!r}")
+
+    def start(self) -> Any:
+        """Start or join Ray now (fail fast on a wrong address); return the ``ray`` module.
+
+        Raises:
+            envs.ray_cluster.RayNotInstalledError: Without the ``ray`` extra.
+            ConnectionError: If no cluster answers at ``address``.
+        """
+        runtime_env = dict(self.runtime_env) if self.runtime_env is not None else None
+        return connect(self.address, self.num_cpus, runtime_env)
+
+    def map_unordered(self, tasks: Sequence[Task]) -> Iterator[tuple[int, dict[str, Any]]]:
+        """Run the tasks on Ray; yield ``(index, record)`` as each finishes.
+
+        Leaving the iteration early (an error, Ctrl-C) cancels the jobs not yet finished.
+        """
+        if not tasks:
+            return
+        ray = self.start()
+        remote = ray.remote(
+            num_cpus=self.cpus_per_job,
+            max_calls=1,  # a fresh worker process per job, as LocalBackend
+            max_retries=self.max_retries,
+            retry_exceptions=False,  # execute() records a job's own errors; only deaths retry
+        )(_execute_task)
+        # Absolute folders: a worker's working directory need not be this one.
+        refs = {
+            remote.remote((job, folder.resolve(), *rest)): index
+            for index, (job, folder, *rest) in enumerate(tasks)
+        }
+        pending = list(refs)
+        try:
+            while pending:
+                done, pending = ray.wait(pending, num_returns=1)
+                for ref in done:
+                    yield refs[ref], self._record(ray, ref, tasks[refs[ref]])
+        finally:
+            for ref in pending:
+                ray.cancel(ref, force=True)
+
+    def _record(self, ray: Any, ref: Any, task: Task) -> dict[str, Any]:
+        try:
+            record: dict[str, Any] = ray.get(ref)
+            return record
+        except ray.exceptions.RayError as error:  # the worker died max_retries + 1 times
+            job, _, fingerprint, _, _ = task
+            return {
+                **_base_record(job, fingerprint),
+                "status": "failed",
+                "error": f"Ray task failed after {self.max_retries} retries: "
+                f"{type(error).__name__}: {str(error).splitlines()[0] if str(error) else ''}",
+                "wall_time_s": float("nan"),
+            }
+
+
+def make_backend(kind: BackendKind, workers: int, options: RayOptions | None = None) -> Backend:
+    """The backend a CLI asked for, started (so a wrong Ray address fails here, at once).
+
+    Args:
+        kind: ``"local"`` or ``"ray"``.
+        workers: Local worker processes; for Ray without an address, the CPUs of the
+            local instance.
+        options: The Ray options (default: :class:`RayOptions`).
+
+    Raises:
+        ValueError: For an unknown kind or bad options.
+        envs.ray_cluster.RayNotInstalledError: For ``"ray"`` without the extra.
+        ConnectionError: If no Ray cluster answers at the address.
+    """
+    if kind == "local":
+        return LocalBackend(workers)
+    if kind != "ray":
+        raise ValueError(f"backend must be 'local' or 'ray', got {kind!r}")
+    options = options or RayOptions()
+    backend = RayBackend(
+        address=options.ray_address,
+        num_cpus=None if options.ray_address else workers,
+        cpus_per_job=options.ray_cpus_per_job,
+        max_retries=options.ray_max_retries,
+    )
+    backend.start()
+    return backend
