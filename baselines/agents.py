@@ -28,17 +28,18 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import partial
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
+import yaml
 
-from baselines.algos import ALGOS
+from baselines.algos import ALGOS, default_conf_file
 from baselines.experiment import read_csv_rows
 from envs.evaluation import Policy, evaluate_policy
-from envs.files import write_bytes_atomic, write_csv_atomic
+from envs.files import write_bytes_atomic, write_csv_atomic, write_text_atomic
 from envs.spec import ENV_ID, EVAL_SEED_BASE, N_COMMANDS
 
 CURVE_FIELDS: tuple[str, ...] = (
@@ -48,6 +49,8 @@ CURVE_FIELDS: tuple[str, ...] = (
 """Columns of a trainer's ``learning_curve.csv`` (one row per held-out evaluation)."""
 CURVE_FILE = "learning_curve.csv"
 """The learning-curve file name in a run folder."""
+SWEPT_HYPERPARAMS_FILE = "hyperparams.yml"
+"""The hyperparameter file an SB3 run with overrides writes into its folder and trains from."""
 TRAINING_SEED_LIMIT = EVAL_SEED_BASE - 1000
 """Run seeds are below this, so seeds ``seed + i`` of its training envs stay below
 :data:`envs.spec.EVAL_SEED_BASE` (up to 1000 envs per run)."""
@@ -78,6 +81,9 @@ class TrainRequest:
         verbose: 0 silent, 1 progress lines.
         resume: ``run_dir`` holds an interrupted run of this request: continue it if the
             trainer can (else it starts over).
+        hyperparams: Overrides of the agent's hyperparameters (a sweep's configuration):
+            SB3 constructor arguments over ``baselines/<algo>.yml``, or
+            :class:`~fuzzy_agent.learner.LearnerConfig` fields of the fuzzy learner.
     """
 
     seed: int
@@ -87,6 +93,7 @@ class TrainRequest:
     eval_episodes: int
     verbose: int = 1
     resume: bool = False
+    hyperparams: Mapping[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -176,13 +183,24 @@ def load_handcrafted_policy(run_dir: Path, seed: int) -> Policy:
 def train_sb3(algo: str, request: TrainRequest) -> TrainOutcome:
     """Train SB3 ``algo`` with ``baselines/<algo>.yml`` (see :func:`baselines.train.train`).
 
-    SB3 runs cannot resume; an interrupted one starts over.
+    SB3 runs cannot resume; an interrupted one starts over. ``request.hyperparams``
+    override the YAML's entries; the merged file is written to the run folder
+    (``hyperparams.yml``) and trained from, so the run records what it used.
     """
     from baselines.train import Args, train
 
+    conf_file = None
+    if request.hyperparams:
+        # The YAML entry as written (its monitor_kwargs string stays a string).
+        entry = yaml.safe_load(default_conf_file(algo).read_text())[ENV_ID]
+        merged = {**entry, **request.hyperparams}
+        conf_file = str(request.run_dir / SWEPT_HYPERPARAMS_FILE)
+        request.run_dir.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(Path(conf_file), yaml.safe_dump({ENV_ID: merged}, sort_keys=True))
     result = train(
         Args(
             algo=algo,
+            conf_file=conf_file,
             timesteps=request.budget,
             seed=request.seed,
             run_dir=str(request.run_dir),
@@ -248,7 +266,8 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
 
     ``settings`` are :class:`fuzzy_agent.learner.LearnerConfig` fields (e.g. ``fitness``,
     ``td_form``, ``init``); the request gives the seed and budget, the population follows
-    the budget (:func:`fuzzy_population`).
+    the budget (:func:`fuzzy_population`); ``request.hyperparams`` (``LearnerConfig``
+    fields, e.g. ``population``, ``p_m``, ``trials``) override both.
 
     The learner evaluates nothing itself here; after every generation whose cumulative
     env steps pass the next multiple of ``request.eval_freq``, the best controller so far
@@ -260,11 +279,14 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
     from fuzzy_agent.learner import LearnerConfig, as_policy, train
 
     config = LearnerConfig(
-        generations=FUZZY_GENERATION_CAP,
-        population=fuzzy_population(request.budget),
-        seed=request.seed,
-        budget_steps=request.budget,
-        **settings,
+        **{
+            "generations": FUZZY_GENERATION_CAP,
+            "population": fuzzy_population(request.budget),
+            **settings,
+            **request.hyperparams,
+            "seed": request.seed,
+            "budget_steps": request.budget,
+        }
     )
     curve = request.run_dir / CURVE_FILE
     learner_dir = request.run_dir / _LEARNER_DIR

@@ -121,7 +121,11 @@ def _steps_text(steps: int) -> str:
 
 
 def run_agent_job(config: Mapping[str, Any], context: JobContext) -> JobOutput:
-    """The runner of one comparison job: train (learners), then the final evaluation."""
+    """The runner of one comparison job: train (learners), then the final evaluation.
+
+    ``config`` may hold ``"hyperparams"``: overrides of the agent's hyperparameters
+    (:attr:`baselines.agents.TrainRequest.hyperparams`, set by :mod:`baselines.sweep`).
+    """
     agent = get_agent(config["agent"])
     env_steps, curve = 0, None
     if agent.train is not None:
@@ -134,6 +138,7 @@ def run_agent_job(config: Mapping[str, Any], context: JobContext) -> JobOutput:
                 eval_episodes=config["eval_episodes"],
                 verbose=context.verbose,
                 resume=context.resume,
+                hyperparams=config.get("hyperparams") or {},
             )
         )
         env_steps, curve = outcome.env_steps, outcome.learning_curve

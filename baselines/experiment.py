@@ -70,9 +70,10 @@ CODE_SOURCES: tuple[tuple[str, str], ...] = (
 """``(package, glob)`` of every file a job's result can depend on (:func:`code_digest`)."""
 REPORT_ONLY: tuple[str, ...] = (
     "baselines/cli.py", "baselines/presets.yml", "baselines/report.py", "baselines/stats.py",
+    "baselines/ray_backend.py", "baselines/sweep.py", "envs/ray_cluster.py",
 )  # fmt: skip
 """Files of :data:`CODE_SOURCES` that no job runs (command lines, presets whose values are
-in each job's config, the report): changing them reruns nothing."""
+in each job's config, the report, where jobs run): changing them reruns nothing."""
 
 
 @dataclass(frozen=True)

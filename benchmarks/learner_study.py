@@ -14,6 +14,7 @@ Usage (two processes at a time on a 2-core machine)::
     python benchmarks/learner_study.py --variants paper textbook --seeds 0 1 2 --workers 2
     python benchmarks/learner_study.py --variants return return_hc --seeds 0 1 2 --workers 2
     python benchmarks/learner_study.py --report-only      # the report from finished runs
+    python benchmarks/learner_study.py --backend ray --ray-address auto   # on a Ray cluster
 """
 
 from __future__ import annotations
@@ -24,7 +25,9 @@ import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
+
+import tyro
 
 from baselines.agents import TrainRequest, load_fuzzy_ahc_policy, train_fuzzy_ahc
 from baselines.cli import fail, parse
@@ -34,12 +37,12 @@ from baselines.experiment import (
     Job,
     JobContext,
     JobOutput,
-    LocalBackend,
     collect_finished,
     evaluate_into,
     run_jobs,
     seeded_jobs,
 )
+from baselines.ray_backend import BackendKind, RayOptions, make_backend
 from baselines.report import ReportInfo, write_report
 from envs.evaluation import EvaluationResult, evaluate_policy
 from envs.files import write_csv_atomic
@@ -82,7 +85,11 @@ class Study:
     output_dir: Path = Path("runs/learner_study")
     """The study's folder (jobs under runs/, the report at the top)."""
     workers: int = 1
-    """Parallel processes (results do not depend on it)."""
+    """Parallel processes, or the CPUs of a local Ray instance (results do not depend on it)."""
+    backend: BackendKind = "local"
+    """Where jobs run: local (worker processes) or ray (Ray tasks; docs/ray.md)."""
+    ray: Annotated[RayOptions, tyro.conf.arg(name="")] = RayOptions()
+    """Ray backend options."""
     report_only: bool = False
     """Run nothing: write the report from the finished runs."""
     figures: Path | None = None
@@ -160,8 +167,11 @@ def main(argv: list[str] | None = None) -> int:
     failed = 0
     wall = 0.0
     if not study.report_only:
-        run = run_jobs(jobs, study.output_dir, LocalBackend(study.workers),
-                       description="learner study")  # fmt: skip
+        try:
+            backend = make_backend(study.backend, study.workers, study.ray)
+        except (ImportError, ConnectionError, ValueError) as error:
+            fail(prog, f"--backend {study.backend}: {error}")
+        run = run_jobs(jobs, study.output_dir, backend, description="learner study")
         failed, wall = len(run.failed), run.wall_time_s
     # The report covers every variant finished in the folder, not only this invocation's.
     every = make_jobs(replace(study, variants=tuple(VARIANTS), baselines=True))
