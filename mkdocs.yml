@@ -42,6 +42,7 @@ nav:
   - Fuzzy core: fuzzy.md
   - The learner: learner.md
   - Baselines: baselines.md
+  - Scaling out on Ray: ray.md
   - Results:
       - Episode endings: episode_endings.md
       - Comparison, full preset: results/full/summary.md

@@ -322,7 +322,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     command = "python -m baselines.compare " + " ".join(argv if argv is not None else sys.argv[1:])
     try:
         backend = make_backend(args.backend, args.workers, args.ray)
-    except (ImportError, ConnectionError, ValueError) as error:
+    except (ImportError, OSError, ValueError) as error:
         fail(prog, f"--backend {args.backend}: {error}")
     comparison = run_comparison(
         preset, output_dir, workers=args.workers, force=args.force, verbose=args.verbose,

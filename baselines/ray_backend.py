@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Literal
 
 from baselines.experiment import Backend, LocalBackend, Task, _base_record, _execute_task
@@ -37,6 +38,8 @@ class RayOptions:
     """CPUs Ray reserves for each job (> 0)."""
     ray_max_retries: int = 2
     """Reruns of a job whose worker process dies, before it is reported as failed (>= 0)."""
+    ray_working_dir: Path | None = None
+    """Ship this folder (a checkout of the project) to the cluster's workers as Ray's runtime_env working_dir, instead of installing the package on every node."""
 
 
 @dataclass(frozen=True)
@@ -127,6 +130,23 @@ class RayBackend:
             }
 
 
+WORKING_DIR_EXCLUDES: tuple[str, ...] = (
+    ".git", ".venv", "results", "runs", "build", "**/__pycache__",
+)  # fmt: skip
+"""What :func:`working_dir_env` leaves out of the shipped folder (results, environments)."""
+
+
+def working_dir_env(folder: Path) -> dict[str, Any]:
+    """Ray's ``runtime_env`` shipping ``folder`` (the project's code) to every worker.
+
+    Raises:
+        FileNotFoundError: If ``folder`` is not a directory.
+    """
+    if not Path(folder).is_dir():
+        raise FileNotFoundError(f"--ray-working-dir must be a folder, got {folder}")
+    return {"working_dir": str(Path(folder).resolve()), "excludes": list(WORKING_DIR_EXCLUDES)}
+
+
 def make_backend(kind: BackendKind, workers: int, options: RayOptions | None = None) -> Backend:
     """The backend a CLI asked for, started (so a wrong Ray address fails here, at once).
 
@@ -140,6 +160,7 @@ def make_backend(kind: BackendKind, workers: int, options: RayOptions | None = N
         ValueError: For an unknown kind or bad options.
         envs.ray_cluster.RayNotInstalledError: For ``"ray"`` without the extra.
         ConnectionError: If no Ray cluster answers at the address.
+        FileNotFoundError: If ``options.ray_working_dir`` is not a folder.
     """
     if kind == "local":
         return LocalBackend(workers)
@@ -151,6 +172,7 @@ def make_backend(kind: BackendKind, workers: int, options: RayOptions | None = N
         num_cpus=None if options.ray_address else workers,
         cpus_per_job=options.ray_cpus_per_job,
         max_retries=options.ray_max_retries,
+        runtime_env=working_dir_env(options.ray_working_dir) if options.ray_working_dir else None,
     )
     backend.start()
     return backend

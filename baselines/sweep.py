@@ -569,7 +569,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         backend = make_backend(args.backend, args.workers, args.ray)
         if args.backend == "ray":
             require_ray(tune=True)
-    except (ImportError, ConnectionError, ValueError) as error:
+    except (ImportError, OSError, ValueError) as error:
         fail(prog, f"--backend {args.backend}: {error}")
     output_dir = args.output_dir or Path("results") / "sweeps" / spec.name
     command = f"{prog} " + " ".join(argv if argv is not None else sys.argv[1:])

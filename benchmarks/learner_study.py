@@ -169,7 +169,7 @@ def main(argv: list[str] | None = None) -> int:
     if not study.report_only:
         try:
             backend = make_backend(study.backend, study.workers, study.ray)
-        except (ImportError, ConnectionError, ValueError) as error:
+        except (ImportError, OSError, ValueError) as error:
             fail(prog, f"--backend {study.backend}: {error}")
         run = run_jobs(jobs, study.output_dir, backend, description="learner study")
         failed, wall = len(run.failed), run.wall_time_s

@@ -261,3 +261,11 @@ def test_the_example_runs_on_the_test_cluster(ray_address: str, tmp_path: Path) 
     assert "sweep rank 1: ppo__c0" in result.stdout
     assert (tmp_path / "sweep" / "ranking.md").is_file()
     assert (tmp_path / "compare" / "summary.md").is_file()
+
+
+def test_the_shipped_sweep_files_load() -> None:
+    counts = {"ppo_lr.yml": 4, "fuzzy_ga.yml": 6}
+    for name, count in counts.items():
+        spec = sweep.load_sweep(ROOT / "examples" / "sweeps" / name)
+        assert len(sweep.configurations(spec)) == count
+        assert len(sweep.make_jobs(spec)) == count * len(spec.seeds)

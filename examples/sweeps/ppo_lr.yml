@@ -1,19 +1,19 @@
-# A hyperparameter sweep of PPO's learning rate and rollout length (python -m baselines.sweep).
-# 6 configurations x 2 seeds, 20k env steps each; on Ray, ASHA stops the configurations whose
-# held-out learning curve falls behind after 5k, 10k env steps. docs/ray.md has the commands.
+# A sweep of PPO's learning rate (python -m baselines.sweep): 4 configurations x 1 seed,
+# 10k env steps each, a held-out learning-curve point every 2k steps. On Ray, ASHA stops
+# the configurations whose curve falls behind at 2k, 4k and 8k env steps. The measured run
+# is in docs/ray.md.
 name: ppo_lr
 agents: [ppo]
-seeds: [0, 1]
-budget: 20000
-eval_freq: 2500
+seeds: [0]
+budget: 10000
+eval_freq: 2000
 eval_episodes: 10
 final_eval_episodes: 50
 metric: mean_return
 search: grid
 params:
   ppo:
-    learning_rate: [0.0001, 0.0003, 0.001]
-    n_steps: [128, 512]
+    learning_rate: [0.0001, 0.0003, 0.001, 0.003]
 asha:
-  grace_period: 5000
+  grace_period: 2000
   reduction_factor: 2
