@@ -96,6 +96,8 @@ RANKING_FIELDS: tuple[str, ...] = (
     "rank", "config", "agent", "params", "status", "seeds", "env_steps", "metric",
 )  # fmt: skip
 """Columns of ``ranking.csv``."""
+RESERVED_PARAMS: tuple[str, ...] = ("seed", "budget_steps", "n_timesteps", "generations")
+"""Hyperparameters a sweep sets itself (from ``seeds`` and ``budget``), so none may be swept."""
 CURVE_POLL_S = 1.0
 """Seconds between a Tune trial's looks at its job's learning-curve file."""
 
@@ -168,6 +170,10 @@ class SweepSpec:
             raise ValueError(f"search must be 'grid' or 'random', got {self.search!r}")
         for agent, space in self.params.items():
             for key, domain in space.items():
+                if key in RESERVED_PARAMS:
+                    raise ValueError(
+                        f"params.{agent}.{key}: set by the sweep's seeds and budget, not swept"
+                    )
                 _check_domain(self.search, f"params.{agent}.{key}", domain)
 
     @property

@@ -23,7 +23,7 @@ import pytest
 
 from baselines import compare, sweep
 from baselines.compare import PRESETS, make_jobs, run_comparison
-from baselines.experiment import LocalBackend, run_jobs
+from baselines.experiment import JobContext, LocalBackend, run_jobs
 from baselines.ray_backend import RayBackend
 from baselines.sweep import AshaSettings, SweepSpec, run_sweep
 from envs.ray_cluster import PROBE_TIMEOUT_S, RAY_EXTRA, connect
@@ -230,6 +230,7 @@ def test_bad_sweep_files_are_refused_with_the_bad_value(tmp_path: Path) -> None:
         "agents: [ppo]\nsearch: random\nparams: {ppo: {n_steps: {normal: [1, 2]}}}\n": "normal",
         "agents: [ppo]\nbudgets: 5\n": "unknown keys ['budgets']",
         "agents: [ppo]\nparams: {dqn: {learning_rate: [1]}}\n": "not in agents",
+        "agents: [ppo]\nparams: {ppo: {seed: [1, 2]}}\n": "params.ppo.seed: set by the sweep",
     }
     for text, message in cases.items():
         path = tmp_path / "bad.yml"
@@ -269,3 +270,13 @@ def test_the_shipped_sweep_files_load() -> None:
         spec = sweep.load_sweep(ROOT / "examples" / "sweeps" / name)
         assert len(sweep.configurations(spec)) == count
         assert len(sweep.make_jobs(spec)) == count * len(spec.seeds)
+
+
+def test_hyperparams_reach_the_fuzzy_learner(tmp_path: Path) -> None:
+    config = {"agent": "fuzzy_ahc_best", "budget": 600, "eval_freq": 600, "eval_episodes": 1,
+              "final_eval_episodes": 1, "seed": 0,
+              "hyperparams": {"population": 3, "trials": 1, "p_m": 0.4}}  # fmt: skip
+    compare.run_agent_job(config, JobContext(tmp_path))
+    learner = json.loads((tmp_path / "learner" / "config.json").read_text())
+    assert (learner["population"], learner["trials"], learner["p_m"]) == (3, 1, 0.4)
+    assert (learner["seed"], learner["budget_steps"]) == (0, 600)
