@@ -51,9 +51,13 @@ the harness's report (``summary.md``, ...) over the finished jobs.
 from __future__ import annotations
 
 import itertools
+import json
 import math
 import os
+import pickle
+import subprocess
 import sys
+import tempfile
 import threading
 import time
 from collections.abc import Mapping, Sequence
@@ -309,44 +313,74 @@ def _curve(folder: Path) -> list[dict[str, str]]:
         return []  # not written yet (an atomic write: never half a file)
 
 
+def job_process(task_file: str, parent: int) -> None:
+    """Entry of a trial's job process: run the pickled task, write its record beside it.
+
+    The process exits when its parent (the Tune trial) is gone, so a trial that ASHA
+    stops ends its job too.
+    """
+    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True).start()
+    path = Path(task_file)
+    record = execute(*pickle.loads(path.read_bytes()))
+    write_text_atomic(path.with_suffix(".json"), json.dumps(record))
+
+
+def _exit_with_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(CURVE_POLL_S)
+    os._exit(1)
+
+
+def _start_job(job: Job, folder: Path, fingerprint: str, scratch: Path) -> subprocess.Popen[bytes]:
+    task_file = scratch / "task.pickle"
+    resume = can_resume(job, folder, fingerprint)
+    task_file.write_bytes(pickle.dumps((job, folder, fingerprint, resume, 0)))
+    code = (
+        f"from baselines.sweep import job_process; job_process({str(task_file)!r}, {os.getpid()})"
+    )
+    return subprocess.Popen([sys.executable, "-c", code])
+
+
 def tune_trial(params: Mapping[str, Any], jobs: Mapping[str, Job], output_dir: str) -> None:
     """Ray Tune trainable of one job: run it, report each new learning-curve point.
 
-    Reports ``{"env_steps", metric}`` per point (ASHA's input); a finished job (the cache
-    rule) reports its stored curve. ``params["job"]`` names the job; ``params["metric"]``
-    is the column reported.
+    The job runs in a fresh process of its own (as on the local backend), which this
+    trial watches: it reports ``{"env_steps", metric}`` for each new row of the job's
+    learning curve (ASHA's input). A job finished before (the cache rule) reports its
+    stored curve. ``params["job"]`` names the job; ``params["metric"]`` is the column.
+
+    Raises:
+        RuntimeError: If the job failed (Tune records the trial as errored).
     """
     from ray import tune
 
     job, metric = jobs[params["job"]], params["metric"]
     folder, fingerprint = job_dir(Path(output_dir), job), job_fingerprint(job)
-    outcome: list[dict[str, Any]] = []
-    if load_finished(folder, fingerprint) is None:
-        resume = can_resume(job, folder, fingerprint)
-        worker = threading.Thread(
-            target=lambda: outcome.append(execute(job, folder, fingerprint, resume, 0)),
-            daemon=True,  # a trial ASHA stops ends its process, and this thread with it
-        )
-        worker.start()
-    else:
-        worker = None
-    reported = 0
-    while True:
-        running = worker is not None and worker.is_alive()
-        rows = _curve(folder)
-        if running:
-            # The last point (at the budget, ASHA's max_t) ends the trial: not before the
-            # job has finished (its final evaluation).
-            rows = [row for row in rows if int(row["env_steps"]) < job.config["budget"]]
-        for row in rows[reported:]:
-            value = float(row[metric]) if row[metric] not in ("", "nan") else math.nan
-            tune.report({"env_steps": int(row["env_steps"]), metric: value})
-        reported = len(rows)
-        if not running:
-            break
-        time.sleep(CURVE_POLL_S)
-    if outcome and outcome[0]["status"] != "ok":
-        raise RuntimeError(f"job {job.name} failed: {outcome[0]['error']}")
+    with tempfile.TemporaryDirectory() as scratch:
+        child = None
+        if load_finished(folder, fingerprint) is None:
+            child = _start_job(job, folder, fingerprint, Path(scratch))
+        reported = 0
+        while True:
+            running = child is not None and child.poll() is None
+            rows = _curve(folder)
+            if running:
+                # The last point (at the budget, ASHA's max_t) ends the trial: not before
+                # the job has finished (its final evaluation).
+                rows = [row for row in rows if int(row["env_steps"]) < job.config["budget"]]
+            for row in rows[reported:]:
+                value = float(row[metric]) if row[metric] not in ("", "nan") else math.nan
+                tune.report({"env_steps": int(row["env_steps"]), metric: value})
+            reported = len(rows)
+            if not running:
+                break
+            time.sleep(CURVE_POLL_S)
+        output = Path(scratch) / "task.json"
+        if child is not None:
+            record = json.loads(output.read_text()) if output.exists() else None
+            if record is None or record["status"] != "ok":
+                error = record["error"] if record else f"exit status {child.returncode}"
+                raise RuntimeError(f"job {job.name} failed: {error}")
 
 
 def run_tune(spec: SweepSpec, jobs: Sequence[Job], output_dir: Path, backend: RayBackend) -> None:
