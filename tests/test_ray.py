@@ -280,3 +280,16 @@ def test_hyperparams_reach_the_fuzzy_learner(tmp_path: Path) -> None:
     learner = json.loads((tmp_path / "learner" / "config.json").read_text())
     assert (learner["population"], learner["trials"], learner["p_m"]) == (3, 1, 0.4)
     assert (learner["seed"], learner["budget_steps"]) == (0, 600)
+
+
+def test_the_overhead_benchmark_runs_briefly() -> None:
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "ray_overhead.py"), "--jobs", "2",
+         "--preset", "None", "--cpus", "1"],  # fmt: skip
+        capture_output=True, text=True, timeout=300, cwd=ROOT,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr[-3000:]
+    table = [line for line in result.stdout.splitlines() if line.startswith(("| local", "| ray"))]
+    assert [line.split("|")[1].strip() for line in table] == ["local", "ray"]
+    ray_startup = float(table[1].split("|")[3])
+    assert ray_startup > 0  # Ray's start is measured, the local backend has none
