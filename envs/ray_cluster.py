@@ -117,7 +117,10 @@ def connect(
     # No usage statistics (nothing leaves the machine); Ray reads this at init.
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     if address is None:
-        ray.init(num_cpus=num_cpus, include_dashboard=False, runtime_env=runtime_env)
+        # "local": a new instance, never a cluster that `ray start` left on this machine.
+        ray.init(
+            address="local", num_cpus=num_cpus, include_dashboard=False, runtime_env=runtime_env
+        )
     else:
         ray.init(address=address, runtime_env=runtime_env)
     return ray
