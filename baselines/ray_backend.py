@@ -24,6 +24,8 @@ from typing import Any, Literal
 from baselines.experiment import Backend, LocalBackend, Task, _base_record, _execute_task
 from envs.ray_cluster import connect
 
+WAIT_S = 1.0
+"""Seconds of one ``ray.wait`` for finished jobs (signals are handled between waits)."""
 BackendKind = Literal["local", "ray"]
 """The ``--backend`` choices: this machine's processes or Ray."""
 
@@ -108,7 +110,8 @@ class RayBackend:
         pending = list(refs)
         try:
             while pending:
-                done, pending = ray.wait(pending, num_returns=1)
+                # A timeout, so that Ctrl-C is handled between waits.
+                done, pending = ray.wait(pending, num_returns=1, timeout=WAIT_S)
                 for ref in done:
                     yield refs[ref], self._record(ray, ref, tasks[refs[ref]])
         finally:
