@@ -64,6 +64,7 @@ PAGES = {
     "api/learner/index.html": ["TDLearner", "next_generation"],
     "api/course/index.html": ["LockedEvaluationEnv", "make_results"],
     "results/full/summary/index.html": ["Handcrafted FLC", "learning_curves.png"],
+    "ray/index.html": ["ray start --head", "ASHA", "no-op job"],
 }
 
 
