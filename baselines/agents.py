@@ -35,11 +35,12 @@ from types import MappingProxyType
 from typing import Any, Literal
 
 import numpy as np
+import yaml
 
-from baselines.algos import ALGOS
+from baselines.algos import ALGOS, default_conf_file
 from baselines.experiment import read_csv_rows
 from envs.evaluation import Policy, evaluate_policy
-from envs.files import write_bytes_atomic, write_csv_atomic
+from envs.files import write_bytes_atomic, write_csv_atomic, write_text_atomic
 from envs.spec import ENV_ID, EVAL_SEED_BASE, N_COMMANDS
 from fuzzy_agent.learner.config import PAPER_SETTINGS
 
@@ -50,6 +51,8 @@ CURVE_FIELDS: tuple[str, ...] = (
 """Columns of a trainer's ``learning_curve.csv`` (one row per held-out evaluation)."""
 CURVE_FILE = "learning_curve.csv"
 """The learning-curve file name in a run folder."""
+SWEPT_HYPERPARAMS_FILE = "hyperparams.yml"
+"""The hyperparameter file an SB3 run with overrides writes into its folder and trains from."""
 TRAINING_SEED_LIMIT = EVAL_SEED_BASE - 1000
 """Run seeds are below this, so seeds ``seed + i`` of its training envs stay below
 :data:`envs.spec.EVAL_SEED_BASE` (up to 1000 envs per run)."""
@@ -83,6 +86,9 @@ class TrainRequest:
         verbose: 0 silent, 1 progress lines.
         resume: ``run_dir`` holds an interrupted run of this request: continue it if the
             trainer can (else it starts over).
+        hyperparams: Overrides of the agent's hyperparameters (a sweep's configuration):
+            SB3 constructor arguments over ``baselines/<algo>.yml``, or
+            :class:`~fuzzy_agent.learner.LearnerConfig` fields of the fuzzy learner.
     """
 
     seed: int
@@ -92,6 +98,7 @@ class TrainRequest:
     eval_episodes: int
     verbose: int = 1
     resume: bool = False
+    hyperparams: Mapping[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -202,13 +209,24 @@ def load_search_oracle_policy(run_dir: Path, seed: int) -> Policy:
 def train_sb3(algo: str, request: TrainRequest) -> TrainOutcome:
     """Train SB3 ``algo`` with ``baselines/<algo>.yml`` (see :func:`baselines.train.train`).
 
-    SB3 runs cannot resume; an interrupted one starts over.
+    SB3 runs cannot resume; an interrupted one starts over. ``request.hyperparams``
+    override the YAML's entries; the merged file is written to the run folder
+    (``hyperparams.yml``) and trained from, so the run records what it used.
     """
     from baselines.train import Args, train
 
+    conf_file = None
+    if request.hyperparams:
+        # The YAML entry as written (its monitor_kwargs string stays a string).
+        entry = yaml.safe_load(default_conf_file(algo).read_text())[ENV_ID]
+        merged = {**entry, **request.hyperparams}
+        conf_file = str(request.run_dir / SWEPT_HYPERPARAMS_FILE)
+        request.run_dir.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(Path(conf_file), yaml.safe_dump({ENV_ID: merged}, sort_keys=True))
     result = train(
         Args(
             algo=algo,
+            conf_file=conf_file,
             timesteps=request.budget,
             seed=request.seed,
             run_dir=str(request.run_dir),
@@ -305,8 +323,9 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
 
     ``settings`` are :class:`fuzzy_agent.learner.LearnerConfig` fields (e.g. ``fitness``,
     ``td_form``, ``init``); the request gives the seed and budget, the population and the
-    validation follow the budget (:func:`fuzzy_config`). The env steps reported are
-    training plus validation.
+    validation follow the budget (:func:`fuzzy_config`); ``request.hyperparams``
+    (``LearnerConfig`` fields, e.g. ``population``, ``p_m``, ``trials``) override them.
+    The env steps reported are training plus validation.
 
     The learner evaluates nothing itself here; after every generation whose cumulative
     env steps pass the next multiple of ``request.eval_freq``, the best controller so far
@@ -317,7 +336,9 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
     """
     from fuzzy_agent.learner import as_policy, train
 
-    config = fuzzy_config(settings, request.seed, request.budget)
+    hyperparams = dict(request.hyperparams)
+    config = fuzzy_config({**settings, **hyperparams}, request.seed, request.budget)
+    config = replace(config, **hyperparams)  # an explicit population wins over the budget's
     curve = request.run_dir / CURVE_FILE
     learner_dir = request.run_dir / _LEARNER_DIR
     resume = request.resume and (learner_dir / _CHECKPOINT).is_file() and curve.is_file()

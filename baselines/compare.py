@@ -30,8 +30,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
+import tyro
 import yaml
 
 from baselines.agents import AGENTS, AgentSpec, TrainRequest, check_training_seed, get_agent
@@ -49,6 +50,7 @@ from baselines.experiment import (
     run_jobs,
     seeded_jobs,
 )
+from baselines.ray_backend import BackendKind, RayOptions, make_backend
 from envs.locks import DirectoryLock, DirectoryLockedError
 from envs.processes import INTERRUPTED_EXIT_STATUS
 from envs.spec import ENV_ID, MAX_EPISODE_STEPS
@@ -130,7 +132,11 @@ def _steps_text(steps: int) -> str:
 
 
 def run_agent_job(config: Mapping[str, Any], context: JobContext) -> JobOutput:
-    """The runner of one comparison job: train (learners), then the final evaluation."""
+    """The runner of one comparison job: train (learners), then the final evaluation.
+
+    ``config`` may hold ``"hyperparams"``: overrides of the agent's hyperparameters
+    (:attr:`baselines.agents.TrainRequest.hyperparams`, set by :mod:`baselines.sweep`).
+    """
     agent = get_agent(config["agent"])
     env_steps, curve = 0, None
     if agent.train is not None:
@@ -143,6 +149,7 @@ def run_agent_job(config: Mapping[str, Any], context: JobContext) -> JobOutput:
                 eval_episodes=config["eval_episodes"],
                 verbose=context.verbose,
                 resume=context.resume,
+                hyperparams=config.get("hyperparams") or {},
             )
         )
         env_steps, curve = outcome.env_steps, outcome.learning_curve
@@ -312,6 +319,10 @@ class CompareArgs:
     """Override the preset's seeds."""
     verbose: int = 1
     """0: quiet; 1: a progress bar and one line per job; 2: also the trainers' lines."""
+    backend: BackendKind = "local"
+    """Where jobs run: local (worker processes) or ray (Ray tasks; docs/ray.md)."""
+    ray: Annotated[RayOptions, tyro.conf.arg(name="")] = RayOptions()
+    """Ray backend options."""
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -349,9 +360,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         "python -m baselines.compare " + " ".join(argv if argv is not None else sys.argv[1:])
     ).strip()
     try:
+        backend = make_backend(args.backend, args.workers, args.ray)
+    except (ImportError, OSError, ValueError) as error:
+        fail(prog, f"--backend {args.backend}: {error}")
+    try:
         comparison = run_comparison(
             preset, output_dir, workers=args.workers, force=args.force, verbose=args.verbose,
-            command=command.strip(), agents=args.agents,
+            command=command, agents=args.agents, backend=backend,
         )  # fmt: skip
     except (DirectoryLockedError, OSError) as error:
         fail(prog, str(error))
