@@ -46,7 +46,7 @@ nav:
   - Results:
       - Episode endings: episode_endings.md
       - Comparison, full preset: results/full/summary.md
-      - Comparison, quick preset: results/quick/summary.md
+      - Comparison, PPO on pixels: results/pixels/summary.md
       - Benchmarks: benchmarks.md
       - Reliability: reliability.md
   - Course:

@@ -267,6 +267,12 @@ def _run_comparison(
 
     every = make_jobs(preset)
     wanted = set(agents) if agents is not None else set(preset.agents)
+    outside = sorted(wanted - set(preset.agents))
+    if outside:
+        raise ValueError(
+            f"agents {outside} are not in preset {preset.name!r}; its agents: "
+            f"{', '.join(preset.agents)}"
+        )
     selected = [job for job in every if job.group in wanted]
     run = run_jobs(selected, output, backend or LocalBackend(workers), force=force, verbose=verbose,
                    description=f"preset {preset.name}")  # fmt: skip
@@ -368,7 +374,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             preset, output_dir, workers=args.workers, force=args.force, verbose=args.verbose,
             command=command, agents=args.agents, backend=backend,
         )  # fmt: skip
-    except (DirectoryLockedError, OSError) as error:
+    except (DirectoryLockedError, OSError, ValueError) as error:
         fail(prog, str(error))
     except KeyboardInterrupt:  # Ctrl-C outside the jobs (e.g. while writing the report)
         print(f"\ninterrupted; to continue, run the same command again: {command}",

@@ -266,3 +266,14 @@ def test_help_names_presets_and_agents_without_planned_slots() -> None:
     assert completed.returncode == 0
     assert "--preset" in completed.stdout and "qrdqn" in completed.stdout
     assert "planned" not in completed.stdout
+
+
+def test_agents_outside_the_preset_are_refused_by_name(tmp_path: Path) -> None:
+    # The full preset lists its agents without ppo_pixels: asking for it must not run nothing.
+    with pytest.raises(ValueError, match=r"agents \['ppo_pixels'\] are not in preset 'full'"):
+        run_comparison(PRESETS["full"], tmp_path, agents=["ppo_pixels"])
+    assert not any(tmp_path.iterdir())
+    completed = compare_cli("--preset", "full", "--agents", "ppo_pixels",
+                            "--output-dir", str(tmp_path / "cli"))  # fmt: skip
+    assert completed.returncode == 2
+    assert "unknown agent(s) ['ppo_pixels']; preset full has:" in completed.stderr

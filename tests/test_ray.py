@@ -30,7 +30,7 @@ from envs.ray_cluster import PROBE_TIMEOUT_S, RAY_EXTRA, connect
 from fuzzy_agent import cli as fuzzy_cli
 
 ROOT = Path(__file__).resolve().parents[1]
-AGENTS = ("random", "ppo", "fuzzy_ahc_best")  # a fixed controller, SB3, the resumable learner
+AGENTS = ("random", "ppo", "fuzzy_ga_speed")  # a fixed controller, SB3, the resumable learner
 
 
 @pytest.fixture(scope="module")
@@ -240,10 +240,10 @@ def test_bad_sweep_files_are_refused_with_the_bad_value(tmp_path: Path) -> None:
 
 
 def test_random_search_draws_the_same_configurations_from_its_seed() -> None:
-    space = {"fuzzy_ahc_best": {"population": {"randint": [4, 13]},
+    space = {"fuzzy_ga_speed": {"population": {"randint": [4, 13]},
                                 "p_m": {"uniform": [0.05, 0.5]},
                                 "sigma_fraction": {"loguniform": [0.03, 0.3]}}}  # fmt: skip
-    spec = SweepSpec(name="r", agents=("fuzzy_ahc_best",), search="random", samples=5, params=space)
+    spec = SweepSpec(name="r", agents=("fuzzy_ga_speed",), search="random", samples=5, params=space)
     drawn = sweep.configurations(spec)
     assert drawn == sweep.configurations(spec) and len(drawn) == 5
     assert all(4 <= p["population"] < 13 and 0.03 <= p["sigma_fraction"] <= 0.3 for _, p in drawn)
@@ -273,7 +273,7 @@ def test_the_shipped_sweep_files_load() -> None:
 
 
 def test_hyperparams_reach_the_fuzzy_learner(tmp_path: Path) -> None:
-    config = {"agent": "fuzzy_ahc_best", "budget": 600, "eval_freq": 600, "eval_episodes": 1,
+    config = {"agent": "fuzzy_ga_speed", "budget": 600, "eval_freq": 600, "eval_episodes": 1,
               "final_eval_episodes": 1, "seed": 0,
               "hyperparams": {"population": 3, "trials": 1, "p_m": 0.4}}  # fmt: skip
     compare.run_agent_job(config, JobContext(tmp_path))

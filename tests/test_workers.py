@@ -105,7 +105,7 @@ def kill_parent_and_check_workers_exit(command: list[str], n_workers: int) -> No
 def test_compare_workers_exit_when_the_parent_is_killed(tmp_path: Path) -> None:
     kill_parent_and_check_workers_exit(
         [sys.executable, "-m", "baselines.compare", "--preset", "micro", "--agents",
-         "fuzzy_ahc_paper", "fuzzy_ahc_best", "--output-dir", str(tmp_path), "--workers", "2"],
+         "fuzzy_ahc_paper", "fuzzy_ga_speed", "--output-dir", str(tmp_path), "--workers", "2"],
         2,
     )  # fmt: skip
 
