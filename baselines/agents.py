@@ -306,7 +306,14 @@ def fuzzy_config(settings: Mapping[str, Any], seed: int, budget: int) -> Any:
 
     probe = LearnerConfig(**settings)
     episodes = min(probe.validation_episodes, max(5, budget // 1250))
-    training = budget - probe.final_candidates * episodes * FUZZY_VALIDATION_COMMANDS
+    reserve = probe.final_candidates * episodes * FUZZY_VALIDATION_COMMANDS
+    training = budget - reserve
+    if training < 1:
+        raise ValueError(
+            f"a budget of {budget} env steps cannot hold the final validation's reserve of "
+            f"{reserve} (final_candidates {probe.final_candidates} x {episodes} episodes x "
+            f"{FUZZY_VALIDATION_COMMANDS}); raise the budget or set final_candidates=0"
+        )
     population = max(3, min(10, training // (probe.trials * 400)))
     return replace(
         probe,

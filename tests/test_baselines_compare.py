@@ -277,3 +277,14 @@ def test_agents_outside_the_preset_are_refused_by_name(tmp_path: Path) -> None:
                             "--output-dir", str(tmp_path / "cli"))  # fmt: skip
     assert completed.returncode == 2
     assert "unknown agent(s) ['ppo_pixels']; preset full has:" in completed.stderr
+
+
+def test_a_fuzzy_budget_too_small_for_the_validation_is_refused_by_name() -> None:
+    with pytest.raises(
+        ValueError,
+        match=r"a budget of 600 env steps cannot hold the final "
+        r"validation's reserve of 750 \(final_candidates 5 x 5 episodes x 30\)",
+    ):
+        agents_module.fuzzy_config({}, 0, 600)
+    small = agents_module.fuzzy_config({"final_candidates": 0, "trials": 1}, 0, 600)
+    assert (small.budget_steps, small.population) == (600, 3)

@@ -99,7 +99,10 @@ def _executing_worker() -> int | None:
     return None
 
 
-def _run_and_kill(jobs: list[Any], output: Path, retries: int) -> tuple[list[dict[str, Any]], int]:
+def _run_and_kill(
+    jobs: list[Any], output: Path, retries: int, after: Path | None = None
+) -> tuple[list[dict[str, Any]], int]:
+    """Run ``jobs`` on Ray and kill -9 the worker of a running job (once ``after`` exists)."""
     summary: list[Any] = []
     runner = threading.Thread(
         target=lambda: summary.append(
@@ -108,6 +111,8 @@ def _run_and_kill(jobs: list[Any], output: Path, retries: int) -> tuple[list[dic
     )
     runner.start()
     deadline = time.monotonic() + 60
+    while after is not None and not after.exists() and time.monotonic() < deadline:
+        time.sleep(0.05)  # the other job is done: the one worker still executing is PPO's
     while (pid := _executing_worker()) is None and time.monotonic() < deadline:
         time.sleep(0.05)
     assert pid is not None, "no Ray worker ran the job"
@@ -133,7 +138,9 @@ def test_a_worker_killed_past_its_retries_fails_its_job_only(
 ) -> None:
     del ray_address
     jobs = [job for job in make_jobs(PRESETS["micro"]) if job.group in ("ppo", "handcrafted")]
-    records, _ = _run_and_kill(jobs, tmp_path, retries=0)
+    handcrafted = next(job for job in jobs if job.group == "handcrafted")
+    done = tmp_path / "runs" / handcrafted.name / "result.json"
+    records, _ = _run_and_kill(jobs, tmp_path, retries=0, after=done)
     by_group = {job.group: record for job, record in zip(jobs, records, strict=True)}
     assert by_group["handcrafted"]["status"] == "ok"
     assert by_group["ppo"]["status"] == "failed"
@@ -275,7 +282,8 @@ def test_the_shipped_sweep_files_load() -> None:
 def test_hyperparams_reach_the_fuzzy_learner(tmp_path: Path) -> None:
     config = {"agent": "fuzzy_ga_speed", "budget": 600, "eval_freq": 600, "eval_episodes": 1,
               "final_eval_episodes": 1, "seed": 0,
-              "hyperparams": {"population": 3, "trials": 1, "p_m": 0.4}}  # fmt: skip
+              "hyperparams": {"population": 3, "trials": 1, "p_m": 0.4,
+                              "final_candidates": 0}}  # no validation reserve: all 600 train  # fmt: skip
     compare.run_agent_job(config, JobContext(tmp_path))
     learner = json.loads((tmp_path / "learner" / "config.json").read_text())
     assert (learner["population"], learner["trials"], learner["p_m"]) == (3, 1, 0.4)
