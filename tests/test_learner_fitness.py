@@ -176,3 +176,118 @@ def test_the_speed_fitness_makes_a_slow_start_faster(tmp_path: Path) -> None:
     template = handcrafted_actor()
     initial = [mean_commands(template.with_parameters(g)) for g in initial_population(config)]
     assert after < min(initial) - 3, (initial, after)
+
+
+# The tests below pin what mutation testing (docs/testing.md) found unchecked.
+
+
+def test_td_fitness_of_a_short_or_empty_trial_by_hand() -> None:
+    # one step with |eps| = 0.5: 1 / (0.5 / 1 + 0.001); no step at all: 1 / 0.001
+    assert made_up(steps=1, abs_td_sum=0.5).fitness("td") == pytest.approx(1 / 0.501)
+    assert made_up(steps=0, abs_td_sum=0.0).fitness("td") == pytest.approx(1000.0)
+    assert made_up().trials == 3
+    with pytest.raises(
+        ValueError, match=r"^fitness kind must be one of \('td', 'return', 'commands'\), got 'x'$"
+    ):
+        made_up().fitness("x")
+
+
+def test_archive_record_selects_the_champion_by_hand() -> None:
+    archive = Archive()
+    # Generation 0: [1] appears twice (counted once, with its first fitness), [2] once.
+    champion = archive.record([[1.0], [2.0], [1.0]], [5.0, 3.0, 100.0], min_evaluations=2)
+    assert archive.entries == [
+        {"genes": [1.0], "sum": 5.0, "count": 1},
+        {"genes": [2.0], "sum": 3.0, "count": 1},
+    ]
+    # nobody has 2 evaluations yet, so the need is capped at the most (1): mean 5 wins
+    assert champion.genes.tolist() == [1.0] and champion.genes.dtype == np.float64
+    assert (champion.mean_fitness, champion.evaluations) == (5.0, 1)
+    # Generation 1: [2] re-evaluated (mean (3 + 7) / 2 = 5), newcomer [3] (mean 9, once).
+    champion = archive.record([[2.0], [3.0]], [7.0, 9.0], min_evaluations=2)
+    assert archive.entries[1] == {"genes": [2.0], "sum": 10.0, "count": 2}
+    assert archive.entries[2] == {"genes": [3.0], "sum": 9.0, "count": 1}
+    assert champion.genes.tolist() == [2.0]  # the only one with 2 evaluations
+    assert (champion.mean_fitness, champion.evaluations) == (5.0, 2)
+    # [1] (mean 5) is not in generation 2; [3] (now mean (9 + 1) / 2 = 5) ties [4] (5, once):
+    # with one evaluation needed, the first in population order wins the tie.
+    champion = archive.record([[4.0], [3.0]], [5.0, 1.0], min_evaluations=1)
+    assert champion.genes.tolist() == [4.0] and champion.evaluations == 1
+    champion = archive.record([[3.0], [4.0]], [5.0, 5.0], min_evaluations=1)
+    assert champion.genes.tolist() == [3.0]  # (10 + 5) / 3 = 5 ties (5 + 5) / 2, first wins
+    assert (champion.mean_fitness, champion.evaluations) == (5.0, 3)
+    # a champion with a negative mean (the "commands" fitness) is still found
+    negative = Archive().record([[0.0], [1.0]], [-30.0, -20.0], min_evaluations=1)
+    assert negative.genes.tolist() == [1.0] and negative.mean_fitness == -20.0
+    with pytest.raises(ValueError):
+        Archive().record([[0.0], [1.0]], [-30.0], min_evaluations=1)  # a fitness missing
+
+
+def test_final_candidates_count_and_pick_final_refusals() -> None:
+    archive = Archive(
+        [
+            {"genes": [1.0], "sum": 10.0, "count": 1},
+            {"genes": [2.0], "sum": 8.0, "count": 1},
+            {"genes": [3.0], "sum": 9.0, "count": 1},
+        ]
+    )
+    only = final_candidates(archive, np.array([2.0]), 1)
+    assert [c.tolist() for c in only] == [[2.0]] and only[0].dtype == np.float64
+    two = final_candidates(archive, np.array([2.0]), 2)
+    assert [c.tolist() for c in two] == [[2.0], [1.0]] and two[1].dtype == np.float64
+    assert [c.tolist() for c in final_candidates(archive, np.array([2.0]), 0)] == [[2.0]]
+    # means, not sums times counts: 30 / 3 = 10 ranks below 11 / 1 = 11; integer genes
+    # (as JSON may store them) and an integer champion still give float64 gene vectors
+    counted = Archive(
+        [{"genes": [1], "sum": 30.0, "count": 3}, {"genes": [2], "sum": 11.0, "count": 1}]
+    )
+    chosen = final_candidates(counted, np.array([7]), 3)
+    assert [c.tolist() for c in chosen] == [[7.0], [2.0], [1.0]]
+    assert all(c.dtype == np.float64 for c in chosen)
+    message = r"^scores must be a non-empty 1-D array of finite values, got array\("
+    # a missing score (None) is NaN, refused like one, not a TypeError deep in NumPy
+    for bad in ([], [[1.0, 2.0]], [1.0, np.inf], [-np.inf], [1.0, None]):
+        with pytest.raises(ValueError, match=message):
+            pick_final(bad)
+    assert pick_final([-3.0]) == 0
+    assert pick_final([1.0, 2.0, 3.0]) == 2
+
+
+def test_trial_runner_reports_what_an_independent_replay_measures() -> None:
+    """Steps, successes, commands, plain returns, |TD| and the critic's change, replayed."""
+    from fuzzy_agent.learner.config import RETURN_FITNESS_GAMMA
+    from fuzzy_agent.learner.trials import TrialRunner, TrialSetup, TrialTask
+
+    actor, critic = slow_actor(), handcrafted_critic()
+    # Two balls the slow actor reaches (a failed trial takes 200 commands: too slow for the
+    # mutation loop; the failure's cost is checked by hand above).
+    seeds = (11, 13)
+    # "textbook", not the TD learner's default form: the runner must pass the setup's on.
+    runner = TrialRunner(TrialSetup(actor, critic.inputs, 0.1, 0.9, 0.7, "textbook"))
+    result = runner.run(TrialTask(tuple(actor.parameters), tuple(critic.consequents), seeds))
+    runner.close()
+    replay = FuzzyCritic(critic.inputs, critic.consequents.copy())
+    td = TDLearner(replay, 0.1, 0.9, 0.7, "textbook")
+    env = gym.make(spec.ENV_ID, episode_ending="absorbing", gamma=RETURN_FITNESS_GAMMA)
+    lengths, totals, abs_td = [], [], 0.0
+    for seed in seeds:
+        observation, _ = env.reset(seed=seed)
+        td.reset()
+        length, total, done = 0, 0.0, False
+        while not done:
+            following, _, terminated, truncated, info = env.step(actor.command(observation))
+            reward = info["reward_ball_size"]
+            abs_td += abs(td.step(observation, reward, following, terminated))
+            observation, done = following, terminated or truncated
+            length, total = length + 1, total + reward
+        lengths.append(length)
+        totals.append(total)
+    env.close()
+    assert lengths[0] != lengths[1]
+    assert result.steps == sum(lengths)
+    assert result.successes == 2 and result.commands_to_ball == tuple(lengths)
+    assert result.returns == pytest.approx(totals, rel=1e-12)
+    assert result.abs_td_sum == pytest.approx(abs_td, rel=1e-12)
+    delta = replay.consequents - critic.consequents
+    assert np.abs(delta).max() > 0
+    np.testing.assert_allclose(result.critic_delta, delta, rtol=1e-12, atol=1e-15)
