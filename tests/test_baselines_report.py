@@ -113,3 +113,27 @@ def test_report_on_a_tiny_set(tmp_path: Path) -> None:
     for name in ("summary.md", "summary.csv", "runs.csv", "learning_curves.png"):
         mode = stat.S_IMODE((tmp_path / name).stat().st_mode)
         assert mode & 0o044 == 0o044, f"{name} is not readable by others: {oct(mode)}"
+
+
+def test_table_cells_by_hand() -> None:
+    """The cell texts of summary.md, by hand (mutation testing found them unchecked)."""
+    from baselines.report import _ci, _commands_cell, _fmt, _minutes, _range_cell
+    from baselines.stats import Interval
+
+    nan = float("nan")
+    assert _fmt(None) == "n/a" and _fmt(nan) == "n/a"
+    assert _fmt(25.04) == "25.0" and _fmt(25.046, 2) == "25.05" and _fmt(2.5, 0) == "2"
+    assert _fmt(0.7526, percent=True) == "75.3 %" and _fmt(0.5, 0, True) == "50 %"
+    assert _ci(Interval(0.75, 0.4093, 0.9286, 8), percent=True) == "75.0 % (40.9–92.9)"
+    assert _ci(Interval(26.0, 1.0, 130.25, 3), 2) == "26.00 (1.00–130.25)"
+    assert _ci(Interval(26.0, nan, nan, 1)) == "26.0"  # one run: no interval
+    assert _ci(Interval(26.0, 20.0, nan, 1)) == "26.0"
+    assert _ci(Interval(26.0, nan, 30.0, 1)) == "26.0"
+    assert _ci(Interval(nan, 1.0, 2.0, 0)) == "n/a"
+    assert _commands_cell("n/a", 0.0, 0) == "n/a (no successful episode)"
+    assert _commands_cell("26.0", 0.125, 1) == "26.0 (only 1 successful episode)"
+    assert _commands_cell("26.0", 0.25, 2) == "26.0 (only 2 successful episodes)"
+    assert _commands_cell("26.0", 0.5, 4) == "26.0"  # at LOW_SUCCESS (50 %): no caveat
+    assert _range_cell(1.0, 1.0) == "100 %"
+    assert _range_cell(0.5, 1.0) == "50 %–100 %"
+    assert _minutes(90.0) == "1.5 min"
