@@ -136,4 +136,4 @@ def test_table_cells_by_hand() -> None:
     assert _commands_cell("26.0", 0.5, 4) == "26.0"  # at LOW_SUCCESS (50 %): no caveat
     assert _range_cell(1.0, 1.0) == "100 %"
     assert _range_cell(0.5, 1.0) == "50 %–100 %"
-    assert _minutes(90.0) == "1.5 min"
+    assert _minutes(90.0) == "1.5 min" and _minutes(300.0) == "5.0 min"

@@ -221,6 +221,12 @@ def test_archive_record_selects_the_champion_by_hand() -> None:
     assert negative.genes.tolist() == [1.0] and negative.mean_fitness == -20.0
     with pytest.raises(ValueError):
         Archive().record([[0.0], [1.0]], [-30.0], min_evaluations=1)  # a fitness missing
+    # an archive entry with integer genes (as a hand-written or JSON archive may hold)
+    # is the same individual as its float genes, and its champion's genes are float64
+    resumed = Archive([{"genes": [1], "sum": 4.0, "count": 1}])
+    champion = resumed.record([[1.0]], [6.0], min_evaluations=1)
+    assert champion.genes.dtype == np.float64 and champion.genes.tolist() == [1.0]
+    assert (champion.mean_fitness, champion.evaluations) == (5.0, 2)
 
 
 def test_final_candidates_count_and_pick_final_refusals() -> None:
@@ -291,3 +297,16 @@ def test_trial_runner_reports_what_an_independent_replay_measures() -> None:
     delta = replay.consequents - critic.consequents
     assert np.abs(delta).max() > 0
     np.testing.assert_allclose(result.critic_delta, delta, rtol=1e-12, atol=1e-15)
+
+
+def test_a_trial_out_of_commands_is_no_success_and_costs_200() -> None:
+    from fuzzy_agent.learner.trials import TrialRunner, TrialSetup, TrialTask
+
+    actor, critic = slow_actor(), handcrafted_critic()
+    runner = TrialRunner(TrialSetup(actor, critic.inputs, 0.1, 0.9, 0.7, "paper"))
+    # ball 12: the slow actor walks past it until its 200 commands are spent (no fall)
+    result = runner.run(TrialTask(tuple(actor.parameters), tuple(critic.consequents), (12,)))
+    runner.close()
+    assert result.steps == spec.MAX_EPISODE_STEPS
+    assert result.successes == 0 and result.commands_to_ball == ()
+    assert result.fitness("commands") == -200.0
