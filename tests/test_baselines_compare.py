@@ -288,3 +288,23 @@ def test_a_fuzzy_budget_too_small_for_the_validation_is_refused_by_name() -> Non
         agents_module.fuzzy_config({}, 0, 600)
     small = agents_module.fuzzy_config({"final_candidates": 0, "trials": 1}, 0, 600)
     assert (small.budget_steps, small.population) == (600, 3)
+
+
+def test_the_cli_exits_1_and_names_a_failed_job_the_others_finish(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import baselines.compare as compare_module
+
+    # A fuzzy budget too small for the speed GA's validation reserve fails that job alone.
+    tiny = Preset(name="tiny", description="d", agents=("handcrafted", "fuzzy_ga_speed"),
+                  seeds=(0,), budgets={"fuzzy": 600}, eval_freq=600, eval_episodes=1,
+                  final_eval_episodes=2)  # fmt: skip
+    monkeypatch.setitem(compare_module.PRESETS, "tiny", tiny)
+    status = main(["--preset", "tiny", "--output-dir", str(tmp_path), "--verbose", "0"])
+    assert status == 1
+    err = capsys.readouterr().err
+    assert "1 of 2 jobs failed: fuzzy_ga_speed seed 0" in err
+    runs = {r["agent"]: r["status"] for r in read_rows(tmp_path / "runs.csv")}
+    assert runs == {"handcrafted": "ok", "fuzzy_ga_speed": "failed"}
+    error = (tmp_path / "runs" / "AiboApproachBall-v0__fuzzy_ga_speed__0" / "error.txt").read_text()
+    assert "cannot hold the final validation's reserve" in error
