@@ -306,6 +306,12 @@ def _weights(run_dir: Path, algo: str) -> list[np.ndarray]:
 
 
 def test_dqn_same_seed_same_weights_another_seed_other_weights(tmp_path: Path) -> None:
+    from baselines.algos import algo_class
+
+    # The model trained on the scaled observation (ScaleObservation), not the raw [theta, d].
+    model = algo_class("dqn").load(_tiny_run(tmp_path, "dqn", 3, "scaled") / "model.zip")
+    assert model.observation_space.high.tolist() == [1.0, 1.0]
+    assert model.observation_space.low.tolist() == [-1.0, 0.0]
     first = _weights(_tiny_run(tmp_path, "dqn", 3, "a"), "dqn")
     again = _weights(_tiny_run(tmp_path, "dqn", 3, "b"), "dqn")
     other = _weights(_tiny_run(tmp_path, "dqn", 4, "c"), "dqn")
