@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import atexit
 import os
+import threading
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -287,6 +288,11 @@ def _run_in_worker(task: TrialTask) -> IndividualResult:
     return _WORKER_RUNNER.run(task)
 
 
+def _ignore_thread_error(args: threading.ExceptHookArgs) -> None:
+    """A thread's exception after Ctrl-C stopped the pool: nothing to report."""
+    del args
+
+
 class TrialPool:
     """Evaluates a generation's tasks in this process (``workers == 1``) or in worker processes.
 
@@ -332,6 +338,9 @@ class TrialPool:
         if self._executor is not None and kind is not None and issubclass(kind, KeyboardInterrupt):
             # Ctrl-C: the workers ignore it (envs.processes); stop them now, not after
             # their current trials. The executor keeps no public handle on its processes.
+            # Its helper threads may then fail on the broken pipes; the process is ending
+            # with the interrupt's own message, so their tracebacks would only mislead.
+            threading.excepthook = _ignore_thread_error
             for process in list(getattr(self._executor, "_processes", {}).values()):
                 process.terminate()
         self.close()
