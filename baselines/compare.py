@@ -164,6 +164,15 @@ def run_agent_job(config: Mapping[str, Any], context: JobContext) -> JobOutput:
     )
 
 
+def check_preset_agents(preset: Preset, agents: Sequence[str]) -> None:
+    """Raise ``ValueError`` naming each of ``agents`` that ``preset`` does not list."""
+    unknown = [name for name in agents if name not in preset.agents]
+    if unknown:
+        raise ValueError(
+            f"unknown agent(s) {unknown}; preset {preset.name} has: {', '.join(preset.agents)}"
+        )
+
+
 def make_jobs(preset: Preset) -> list[Job]:
     """The jobs of a preset, in table order (agents as listed, then seeds).
 
@@ -267,12 +276,7 @@ def _run_comparison(
 
     every = make_jobs(preset)
     wanted = set(agents) if agents is not None else set(preset.agents)
-    outside = sorted(wanted - set(preset.agents))
-    if outside:
-        raise ValueError(
-            f"agents {outside} are not in preset {preset.name!r}; its agents: "
-            f"{', '.join(preset.agents)}"
-        )
+    check_preset_agents(preset, agents or ())
     selected = [job for job in every if job.group in wanted]
     run = run_jobs(selected, output, backend or LocalBackend(workers), force=force, verbose=verbose,
                    description=f"preset {preset.name}")  # fmt: skip
@@ -350,10 +354,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.workers < 1:
         fail(prog, f"--workers must be >= 1, got {args.workers}")
     preset = PRESETS[args.preset]
-    unknown = [name for name in args.agents or () if name not in preset.agents]
-    if unknown:
-        fail(prog, f"unknown agent(s) {unknown}; preset {preset.name} has: "
-             + ", ".join(preset.agents))  # fmt: skip
+    try:
+        check_preset_agents(preset, args.agents or ())
+    except ValueError as error:
+        fail(prog, str(error))
     if args.seeds is not None:
         try:
             for seed in args.seeds:

@@ -140,9 +140,8 @@ def make_policy(model: BaseAlgorithm, env_kwargs: Mapping[str, Any] | None = Non
     return policy
 
 
-def run_env_kwargs(run_dir: str | Path) -> dict[str, Any]:
-    """The env kwargs a finished run folder's model was trained with (its YAML's)."""
-    info = json.loads((Path(run_dir) / RUN_FILE).read_text())
+def run_env_kwargs(info: Mapping[str, Any]) -> dict[str, Any]:
+    """The env kwargs a run's model was trained with (its YAML's), from its ``run.json``."""
     return dict(info["hyperparams"].get("env_kwargs") or {})
 
 
@@ -165,7 +164,7 @@ def load_policy(run_dir: str | Path, *, trust_model: bool = False) -> Policy:
     info = json.loads((run_dir / RUN_FILE).read_text())
     model = load_model(algo_class(info["args"]["algo"]), run_dir / MODEL_FILE,
                        trust_model=trust_model, device="cpu")  # fmt: skip
-    return make_policy(model, run_env_kwargs(run_dir))
+    return make_policy(model, run_env_kwargs(info))
 
 
 class HeldOutEvalCallback(BaseCallback):

@@ -570,7 +570,7 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
         if mode == "state":
             return np.array([pan, self._view.pixels], dtype=np.float32)
         if mode == "privileged":
-            bearing, distance = self._ball_polar()
+            bearing, distance = self._ball_polar(*self.walker.planar_pose(self.data))
             return np.array([pan, self._view.pixels, bearing, distance], dtype=np.float32)
         if mode == "rgb":
             camera = self.head.camera
@@ -581,9 +581,8 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
             return image
         return {"image": image, "pan": np.array([pan], dtype=np.float32)}
 
-    def _ball_polar(self) -> tuple[float, float]:
-        """The ball's bearing from the torso (rad, positive left, in [-pi, pi]) and distance (m)."""
-        x, y, yaw = self.walker.planar_pose(self.data)
+    def _ball_polar(self, x: float, y: float, yaw: float) -> tuple[float, float]:
+        """The ball's bearing (rad, positive left, in [-pi, pi]) and distance (m) from a pose."""
         offset = self.field.ball_position(self.data)[:2] - np.array([x, y])
         bearing = math.remainder(math.atan2(offset[1], offset[0]) - yaw, math.tau)
         return bearing, float(np.hypot(*offset))
@@ -591,7 +590,7 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
     def _info(self, reward_terms: dict[str, float]) -> dict[str, Any]:
         data = self.data
         x, y, yaw = self.walker.planar_pose(data)
-        bearing, distance = self._ball_polar()
+        bearing, distance = self._ball_polar(x, y, yaw)
         return {
             **reward_terms,
             "ball_visible": self._view.visible,

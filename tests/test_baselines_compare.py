@@ -270,7 +270,7 @@ def test_help_names_presets_and_agents_without_planned_slots() -> None:
 
 def test_agents_outside_the_preset_are_refused_by_name(tmp_path: Path) -> None:
     # The full preset lists its agents without ppo_pixels: asking for it must not run nothing.
-    with pytest.raises(ValueError, match=r"agents \['ppo_pixels'\] are not in preset 'full'"):
+    with pytest.raises(ValueError, match=r"unknown agent\(s\) \['ppo_pixels'\]; preset full has:"):
         run_comparison(PRESETS["full"], tmp_path, agents=["ppo_pixels"])
     assert not any(tmp_path.iterdir())
     completed = compare_cli("--preset", "full", "--agents", "ppo_pixels",
