@@ -17,10 +17,11 @@ micro:
   final_eval_episodes: 3
 quick:
   description: >-
-    the README's comparison (about 10 minutes with 2 workers on an idle 2-core machine,
-    twice that on a busy one): 3 seeds, 10k env steps per learner, 10-episode
-    learning-curve evaluations every 1k steps, 50-episode final evaluation
-  agents: all
+    the README's comparison, every agent of the full preset: 3 seeds, 10k env steps per
+    learner, 10-episode learning-curve evaluations every 1k steps, 50-episode final
+    evaluation
+  agents: [random, handcrafted, oracle_search, privileged_bearing, fuzzy_ahc_paper,
+           fuzzy_ga_speed, dqn, ppo, a2c, qrdqn]
   seeds: [0, 1, 2]
   budgets: {sb3: 10000, fuzzy: 10000}
   eval_freq: 1000
@@ -38,3 +39,14 @@ full:
   eval_freq: 2000
   eval_episodes: 20
   final_eval_episodes: 100
+pixels:
+  description: >-
+    PPO on the 88 x 60 ball mask (observation_mode "pixels"), the course kit's pixel
+    agent, with the quick preset's seeds, budget and evaluation; a CNN run costs about 10x
+    a [theta, d] run, so it has a preset of its own
+  agents: [ppo_pixels]
+  seeds: [0, 1, 2]
+  budgets: {sb3: 10000}
+  eval_freq: 1000
+  eval_episodes: 10
+  final_eval_episodes: 50
