@@ -10,8 +10,9 @@ contract:
 
 - write everything under ``request.run_dir`` (it may be deleted and rerun);
 - train only on reset seeds below :data:`envs.spec.EVAL_SEED_BASE`;
-- use at most ``request.budget`` env steps (commands), rounding up only to whole
-  batches/rollouts, and report the number used;
+- use at most ``request.budget`` env steps (commands) of ``AiboApproachBall-v0``,
+  rounding up only to whole batches/rollouts, and report the number used (steps on a
+  pre-training env, the kinematic twin, are reported apart: ``pretrain_env_steps``);
 - every ``request.eval_freq`` env steps, evaluate with
   ``evaluate_policy(policy, n_episodes=request.eval_episodes)`` and write a learning-curve
   CSV with at least the columns ``env_steps``, ``success_rate``, ``mean_return`` (see
@@ -89,6 +90,8 @@ class TrainRequest:
         hyperparams: Overrides of the agent's hyperparameters (a sweep's configuration):
             SB3 constructor arguments over ``baselines/<algo>.yml``, or
             :class:`~fuzzy_agent.learner.LearnerConfig` fields of the fuzzy learner.
+        pretrain_budget: Env steps on the agent's pre-training env (the kinematic twin)
+            before ``budget`` (0: no pre-training).
     """
 
     seed: int
@@ -99,6 +102,7 @@ class TrainRequest:
     verbose: int = 1
     resume: bool = False
     hyperparams: Mapping[str, Any] = field(default_factory=dict)
+    pretrain_budget: int = 0
 
 
 @dataclass(frozen=True)
@@ -106,12 +110,15 @@ class TrainOutcome:
     """What a trainer produced.
 
     Attributes:
-        env_steps: Env steps actually used for training.
+        env_steps: Env steps actually used for training (on ``AiboApproachBall-v0``).
         learning_curve: The learning-curve CSV (None if the trainer writes none).
+        pretrain_env_steps: Env steps on a pre-training env first (the kinematic twin;
+            0: none), reported apart from ``env_steps``.
     """
 
     env_steps: int
     learning_curve: Path | None
+    pretrain_env_steps: int = 0
 
 
 Trainer = Callable[[TrainRequest], TrainOutcome]
@@ -140,6 +147,8 @@ class AgentSpec:
             ``observation_mode``); the episodes are the same held-out ones whatever they are.
         privileged: It sees more than ``[theta, d]`` (the ball's true bearing): a
             reference for what the observation allows, not a competitor.
+        default_pretrain_budget: Env steps on its pre-training env (the kinematic twin)
+            when a preset names none; 0: it does not pre-train.
     """
 
     name: str
@@ -153,6 +162,7 @@ class AgentSpec:
     resumable: bool = False
     eval_env_kwargs: Mapping[str, Any] = field(default_factory=dict)
     privileged: bool = False
+    default_pretrain_budget: int = 0
 
     @property
     def is_learner(self) -> bool:
@@ -234,9 +244,11 @@ def train_sb3(algo: str, request: TrainRequest) -> TrainOutcome:
             eval_episodes=request.eval_episodes,
             final_eval_episodes=0,
             verbose=request.verbose,
+            pretrain_steps=request.pretrain_budget,  # its env: the YAML's pretrain_env
         )
     )
-    return TrainOutcome(env_steps=result.env_steps, learning_curve=result.learning_curve_path)
+    return TrainOutcome(env_steps=result.env_steps, learning_curve=result.learning_curve_path,
+                        pretrain_env_steps=result.pretrain_env_steps)  # fmt: skip
 
 
 def load_sb3_policy(run_dir: Path, seed: int) -> Policy:
@@ -259,6 +271,9 @@ def sb3_agent(algo: str) -> AgentSpec:
     env_kwargs = dict(hyperparams.get("env_kwargs") or {})
     shows = env_kwargs.get("observation_mode", "state")
     seen = "fixed observation scaling" if shows == "state" else f"observation_mode={shows!r}"
+    if hyperparams.get("pretrain_steps"):
+        seen += (f", first {hyperparams['pretrain_steps']} env steps on "
+                 f"{hyperparams['pretrain_env']}")  # fmt: skip
     return AgentSpec(
         name=algo,
         label=entry.label,
@@ -268,6 +283,7 @@ def sb3_agent(algo: str) -> AgentSpec:
         kind="sb3",
         default_budget=int(hyperparams["n_timesteps"]),
         eval_env_kwargs=env_kwargs,
+        default_pretrain_budget=int(hyperparams.get("pretrain_steps", 0)),
     )
 
 

@@ -44,6 +44,7 @@ ALGOS: dict[str, Algo] = {
     "a2c": Algo("stable_baselines3.A2C", "A2C"),
     "qrdqn": Algo("sb3_contrib.QRDQN", "QR-DQN"),
     "ppo_pixels": Algo("stable_baselines3.PPO", "PPO (pixels)"),
+    "ppo_twin": Algo("stable_baselines3.PPO", "PPO, twin pre-trained"),
 }
 """The SB3 algorithms by command-line name (each has ``baselines/<name>.yml``)."""
 

@@ -73,6 +73,8 @@ class Preset:
         eval_freq: Env steps between periodic held-out evaluations of learners.
         eval_episodes: Held-out episodes per periodic evaluation (the learning curve).
         final_eval_episodes: Held-out episodes of each job's final evaluation.
+        pretrain_budget: Env steps on the pre-training env (the kinematic twin) of the
+            agents that pre-train (None: each one's ``default_pretrain_budget``).
     """
 
     name: str
@@ -83,6 +85,13 @@ class Preset:
     eval_freq: int = 2000
     eval_episodes: int = 20
     final_eval_episodes: int = 100
+    pretrain_budget: int | None = None
+
+    def pretraining(self, agent: AgentSpec) -> int:
+        """Pre-training env steps of ``agent`` in this preset (0 if it does not pre-train)."""
+        if not agent.default_pretrain_budget:
+            return 0
+        return int(self.pretrain_budget or agent.default_pretrain_budget)
 
     def budget(self, agent: AgentSpec) -> int:
         """The env-step budget of ``agent`` in this preset (0 for fixed controllers)."""
@@ -108,6 +117,8 @@ def load_presets(path: str | Path | None = None) -> dict[str, Preset]:
         if unknown:
             raise ValueError(f"{source}: preset {name!r} names unknown agents {unknown}")
         budgets = entry.get("budgets", {})
+        if entry.get("pretrain_budget") is not None:
+            budgets = {**budgets, "pretrain_budget": entry["pretrain_budget"]}
         bad = {k: v for k, v in dict(budgets).items()
                if isinstance(v, bool) or not isinstance(v, int) or v < 1}  # fmt: skip
         if bad:
@@ -138,7 +149,7 @@ def run_agent_job(config: Mapping[str, Any], context: JobContext) -> JobOutput:
     (:attr:`baselines.agents.TrainRequest.hyperparams`, set by :mod:`baselines.sweep`).
     """
     agent = get_agent(config["agent"])
-    env_steps, curve = 0, None
+    env_steps, pretrain_env_steps, curve = 0, 0, None
     if agent.train is not None:
         outcome = agent.train(
             TrainRequest(
@@ -150,9 +161,11 @@ def run_agent_job(config: Mapping[str, Any], context: JobContext) -> JobOutput:
                 verbose=context.verbose,
                 resume=context.resume,
                 hyperparams=config.get("hyperparams") or {},
+                pretrain_budget=config.get("pretrain_budget", 0),
             )
         )
         env_steps, curve = outcome.env_steps, outcome.learning_curve
+        pretrain_env_steps = outcome.pretrain_env_steps
     policy = agent.load_policy(context.job_dir, config["seed"])
     evaluation = evaluate_into(
         policy, context.job_dir, config["final_eval_episodes"], agent.eval_env_kwargs
@@ -161,6 +174,7 @@ def run_agent_job(config: Mapping[str, Any], context: JobContext) -> JobOutput:
         evaluation=evaluation,
         env_steps=env_steps,
         learning_curve=str(curve.relative_to(context.job_dir)) if curve else None,
+        pretrain_env_steps=pretrain_env_steps,
     )
 
 
@@ -189,6 +203,7 @@ def make_jobs(preset: Preset) -> list[Job]:
     for name in preset.agents:
         agent = get_agent(name)
         budget, learner = preset.budget(agent), agent.is_learner
+        pretrain = preset.pretraining(agent)
         points = budget // preset.eval_freq + 1 if learner else 0
         config = {
             "agent": agent.name,
@@ -197,11 +212,16 @@ def make_jobs(preset: Preset) -> list[Job]:
             "eval_episodes": preset.eval_episodes if learner else None,
             "final_eval_episodes": preset.final_eval_episodes,
         }
+        title = f"{_steps_text(budget)} steps" if learner else "fixed"
+        if pretrain:
+            config["pretrain_budget"] = pretrain
+            title += f" after {_steps_text(pretrain)} on the twin"
         jobs += seeded_jobs(
             agent.name, agent.label, preset.seeds if agent.seeded else (0,), run_agent_job,
-            config, title=f"{_steps_text(budget)} steps" if learner else "fixed",
-            # Env steps, counting evaluation episodes at half an episode each.
-            cost=budget + MAX_EPISODE_STEPS / 2 * (
+            config, title=title,
+            # Env steps, counting evaluation episodes at half an episode each (and a
+            # twin step at a quarter of a MuJoCo step).
+            cost=budget + pretrain / 4 + MAX_EPISODE_STEPS / 2 * (
                 preset.final_eval_episodes + points * preset.eval_episodes),
             resumable=agent.resumable, prefix=f"{ENV_ID}__",
         )  # fmt: skip

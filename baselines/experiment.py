@@ -107,11 +107,14 @@ class JobOutput:
             (:meth:`envs.evaluation.EvaluationResult.summary`).
         env_steps: Env steps used for training (0 for fixed controllers).
         learning_curve: The learning-curve CSV relative to the job folder, or None.
+        pretrain_env_steps: Env steps on a pre-training env (the kinematic twin) before
+            the ``env_steps``; kept apart, never summed with them.
     """
 
     evaluation: Mapping[str, float]
     env_steps: int = 0
     learning_curve: str | None = None
+    pretrain_env_steps: int = 0
 
 
 Runner = Callable[[Mapping[str, Any], JobContext], JobOutput]
@@ -286,6 +289,7 @@ def _well_formed(result: dict[str, Any]) -> bool:
         and isinstance(evaluation, dict)
         and all(isinstance(k, str) and _is_number(v) for k, v in evaluation.items())
         and isinstance(result.get("env_steps"), int)
+        and isinstance(result.get("pretrain_env_steps", 0), int)
         and _is_number(result.get("wall_time_s"))
         and (result.get("learning_curve") is None or isinstance(result["learning_curve"], str))
     )
@@ -379,6 +383,7 @@ def execute(job: Job, folder: Path, fingerprint: str, resume: bool, verbose: int
             "status": "ok",
             "evaluation": dict(output.evaluation),
             "env_steps": int(output.env_steps),
+            "pretrain_env_steps": int(output.pretrain_env_steps),
             "learning_curve": output.learning_curve,
             "resumed": resume,
             "wall_time_s": round(time.perf_counter() - start, 3),

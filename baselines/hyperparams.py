@@ -18,6 +18,11 @@ ZOO_KEYS: tuple[str, ...] = (
     "n_timesteps", "policy", "n_envs", "env_wrapper", "monitor_kwargs", "env_kwargs",
 )  # fmt: skip
 """Keys of the RL Zoo format that are not algorithm constructor arguments."""
+PRETRAIN_KEYS: tuple[str, ...] = ("pretrain_env", "pretrain_steps")
+"""This project's keys (not the RL Zoo's): train on ``pretrain_env`` for ``pretrain_steps``
+env steps first (:mod:`baselines.train`); a file using them is not for ``rl_zoo3``."""
+RUN_KEYS: tuple[str, ...] = ZOO_KEYS + PRETRAIN_KEYS
+"""Every key of an entry that is not an algorithm constructor argument."""
 _UNSUPPORTED_ZOO_KEYS = ("normalize", "frame_stack", "vec_env_wrapper", "callback")
 
 

@@ -3,6 +3,9 @@
 # agents: "all" (every registered agent, in registry order) or a list of names.
 # budgets: env-step budget per agent kind (sb3, fuzzy) or per agent name (a name wins);
 #   an agent named in neither gets its default (for SB3: n_timesteps of its YAML).
+# pretrain_budget: env steps on the kinematic twin of the agents that pre-train there
+#   (e.g. ppo_twin) before their budget on MuJoCo; default: the agent's (its YAML's
+#   pretrain_steps).
 # eval_freq / eval_episodes: the learning curve (held-out evaluation every eval_freq env
 #   steps on eval_episodes episodes); final_eval_episodes: each job's final evaluation.
 micro:
@@ -12,6 +15,7 @@ micro:
   agents: all
   seeds: [0]
   budgets: {sb3: 512, dqn: 256, qrdqn: 256, fuzzy: 4000}
+  pretrain_budget: 512
   eval_freq: 256
   eval_episodes: 2
   final_eval_episodes: 3
@@ -50,3 +54,16 @@ pixels:
   eval_freq: 1000
   eval_episodes: 10
   final_eval_episodes: 50
+twin:
+  description: >-
+    train on the kinematic twin first (issue 12's sim-to-real study, docs/twin.md): PPO
+    on MuJoCo only and PPO pre-trained on the twin, 5 seeds, 30k MuJoCo env steps each,
+    20-episode learning-curve evaluations every 1024 steps (two PPO rollouts), 100-episode
+    final evaluation; `python benchmarks/twin_finetune.py` runs it and prints the MuJoCo
+    steps each needs to 95 % held-out success
+  agents: [ppo, ppo_twin]
+  seeds: [0, 1, 2, 3, 4]
+  budgets: {sb3: 30000}
+  eval_freq: 1024
+  eval_episodes: 20
+  final_eval_episodes: 100

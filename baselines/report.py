@@ -68,14 +68,15 @@ RETURN_BOUNDS = (0.0, math.inf)
 RUN_FIELDS = (
     "agent", "label", "seed", "status", "success_rate", "mean_commands_to_ball",
     "std_commands_to_ball", "successful_episodes", "mean_return", "falls", "env_steps",
-    "steps_to_90", "wall_time_s", "error",
+    "pretrain_env_steps", "steps_to_90", "wall_time_s", "error",
 )  # fmt: skip
 SUMMARY_FIELDS = (
     "agent", "label", "runs", "failed", "episodes", "success_rate", "success_rate_ci95_low",
     "success_rate_ci95_high", "success_rate_min_run", "success_rate_max_run",
     "mean_commands_to_ball", "mean_commands_to_ball_ci95_low", "mean_commands_to_ball_ci95_high",
     "successful_episodes", "sd_commands_to_ball", "mean_return", "mean_return_ci95_low",
-    "mean_return_ci95_high", "env_steps", "steps_to_90_median", "runs_reached_90",
+    "mean_return_ci95_high", "env_steps", "pretrain_env_steps", "steps_to_90_median",
+    "runs_reached_90",
     "runs_ending_90", "wall_time_s",
 )  # fmt: skip
 CURVE_COLUMNS = ("agent", "seed", "env_steps", "success_rate", "mean_return",
@@ -175,6 +176,12 @@ class GroupSummary:
     def mean_of(self, key: str) -> float:
         """Mean over finished runs of a record entry (NaN if none)."""
         values = [float(run.record[key]) for run in self.ok_runs]
+        return float(np.mean(values)) if values else math.nan
+
+    @property
+    def pretrain_env_steps(self) -> float:
+        """Mean env steps on a pre-training env (0 for runs that had none, or NaN)."""
+        values = [float(run.record.get("pretrain_env_steps", 0)) for run in self.ok_runs]
         return float(np.mean(values)) if values else math.nan
 
 
@@ -288,6 +295,7 @@ def _summary_row(s: GroupSummary) -> dict[str, Any]:
         "successful_episodes": s.successful_episodes, "sd_commands_to_ball": s.sd_commands,
         "mean_return": s.returns.value, "mean_return_ci95_low": s.returns.low,
         "mean_return_ci95_high": s.returns.high, "env_steps": s.mean_of("env_steps"),
+        "pretrain_env_steps": s.pretrain_env_steps,
         "steps_to_90_median": float(np.median(reached)) if reached else math.nan,
         "runs_reached_90": len(reached) if s.learner else "",
         "runs_ending_90": s.ending_90(), "wall_time_s": s.mean_of("wall_time_s"),
@@ -307,7 +315,9 @@ def _run_row(run: Run) -> dict[str, Any]:
             std_commands_to_ball=e["std_commands_to_ball"],
             successful_episodes=round(e["success_rate"] * e["episodes"]),
             mean_return=e["mean_return"], falls=int(e["falls"]),
-            env_steps=run.record["env_steps"], steps_to_90=run.steps_to_90 or "",
+            env_steps=run.record["env_steps"],
+            pretrain_env_steps=run.record.get("pretrain_env_steps", 0),
+            steps_to_90=run.steps_to_90 or "",
         )  # fmt: skip
     return row
 
@@ -440,6 +450,8 @@ def summary_text(summaries: Sequence[GroupSummary], info: ReportInfo) -> str:
         )
         if s.learner:
             text += f"; {_env_steps_cell(s)} env steps; first {_AT}: {_first_90_cell(s)}"
+            if s.pretrain_env_steps > 0:
+                text += f" (after {_fmt(s.pretrain_env_steps, 0)} pre-training env steps)"
         if s.failed:
             text += f"; {s.failed} run(s) FAILED"
         lines.append(text + ".")
@@ -476,23 +488,29 @@ def summary_markdown(summaries: Sequence[GroupSummary], info: ReportInfo, text: 
     if info.left_out:
         out.write("**Not in this report** (not finished in this folder with the current "
                   "settings and code): " + ", ".join(info.left_out) + ".\n\n")  # fmt: skip
+    # Pre-training steps (the kinematic twin) get a column of their own, only when a run
+    # has some: they are never added to the env steps.
+    pretrained = any(float(r.record.get("pretrain_env_steps") or 0) > 0 for r in runs if r.ok)
+    twin_head, twin_rule = (" | Pre-training env steps", "---|") if pretrained else ("", "")
     out.write(
         f"| {info.row_title} | Runs | Success rate (95 % CI) | Success per run (min–max) "
-        "| Commands to ball (95 % CI) | SD commands | Mean return (95 % CI) | Env steps "
+        f"| Commands to ball (95 % CI) | SD commands | Mean return (95 % CI) | Env steps{twin_head} "
         f"| First {_AT} at, env steps (median) | Runs ending {_AT} | Compute / run |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|\n"
+        f"|---|---|---|---|---|---|---|---|{twin_rule}---|---|---|\n"
     )
     for s in summaries:
         count = f"{len(s.ok_runs)}" + (f" (+{s.failed} failed)" if s.failed else "")
         if not s.ok_runs:
-            out.write(f"| {s.label} | {count} | no finished run |" + " — |" * 8 + "\n")
+            out.write(f"| {s.label} | {count} | no finished run |"
+                      + " — |" * (8 + pretrained) + "\n")  # fmt: skip
             continue
+        twin_cell = f" | {_fmt(s.pretrain_env_steps, 0)}" if pretrained else ""
         low, high = s.success_range()
         commands = _commands_cell(_ci(s.commands), s.success.value, s.successful_episodes)
         out.write(
             f"| {s.label} | {count} | {_ci(s.success, 1, True)} "
             f"| {_range_cell(low, high)} | {commands} "
-            f"| {_fmt(s.sd_commands)} | {_ci(s.returns, 2)} | {_env_steps_cell(s)} "
+            f"| {_fmt(s.sd_commands)} | {_ci(s.returns, 2)} | {_env_steps_cell(s)}{twin_cell} "
             f"| {_first_90_cell(s)} | {s.ending_90()}/{len(s.ok_runs)} "
             f"| {_fmt(s.mean_of('wall_time_s'), 0)} s |\n"
         )
@@ -506,18 +524,27 @@ def summary_markdown(summaries: Sequence[GroupSummary], info: ReportInfo, text: 
         f"commands: over all successful episodes. First {_AT}: the first learning-curve "
         f"evaluation of a run with success {_AT}, median over the runs that got "
         f"there. Runs ending {_AT}: runs whose final evaluation is {_AT}. "
-        "Compute / run: a job's own wall time.\n\n"
+        "Compute / run: a job's own wall time."
+        + (
+            " Pre-training env steps: steps on the pre-training env (the kinematic twin) "
+            "before the env steps on AiboApproachBall-v0, which alone are in Env steps and "
+            "on the learning curves' x axis."
+            if pretrained
+            else ""
+        )
+        + "\n\n"
     )
     out.write("![learning curves](learning_curves.png)\n\n![commands](commands_to_ball.png)\n\n")
     out.write(
-        f"## Per run\n\n| {info.row_title} | Seed | Status | Success | Commands | Return | Env steps "
-        f"| First {_AT} at | Compute |\n|---|---|---|---|---|---|---|---|---|\n"
+        f"## Per run\n\n| {info.row_title} | Seed | Status | Success | Commands | Return | Env steps"
+        f"{twin_head} | First {_AT} at | Compute |\n|---|---|---|---|---|---|---|{twin_rule}---|---|\n"
     )
     for run in runs:
         if not run.ok:
             out.write(f"| {run.job.label} | {run.job.seed} | FAILED: {run.record['error']} "
-                      "|" + " — |" * 6 + "\n")  # fmt: skip
+                      "|" + " — |" * (6 + pretrained) + "\n")  # fmt: skip
             continue
+        twin_cell = f" | {run.record.get('pretrain_env_steps', 0)}" if pretrained else ""
         e = run.evaluation
         successes = round(e["success_rate"] * e["episodes"])
         commands = _commands_cell(_fmt(e["mean_commands_to_ball"]), e["success_rate"], successes)
@@ -525,7 +552,7 @@ def summary_markdown(summaries: Sequence[GroupSummary], info: ReportInfo, text: 
         first_text = str(first) if first is not None else ("never" if run.curve else "not trained")
         out.write(
             f"| {run.job.label} | {run.job.seed} | ok | {_fmt(e['success_rate'], 0, True)} "
-            f"| {commands} | {_fmt(e['mean_return'], 2)} | {run.record['env_steps']} "
+            f"| {commands} | {_fmt(e['mean_return'], 2)} | {run.record['env_steps']}{twin_cell} "
             f"| {first_text} | {run.record['wall_time_s']:.0f} s |\n"
         )
     out.write("\n## Summary\n\n" + text)

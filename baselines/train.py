@@ -12,10 +12,19 @@ writes ``runs/AiboApproachBall-v0__ppo__0/``:
 - ``learning_curve.csv``: held-out evaluations during training (:data:`CURVE_FIELDS`),
   env steps on the x axis, from step 0 to the end of training;
 - ``monitor/*.monitor.csv``: every training episode (return, length, ``is_success``,
-  ``commands_to_success``), one file per training env;
+  ``commands_to_success``), one file per training env (``monitor_pretrain/``: those of
+  the pre-training env);
 - ``tb/``: TensorBoard logs (``eval/*`` are the held-out evaluations);
 - ``run.json``: arguments, hyperparameters, env steps, wall time and the final
   held-out evaluation (written last: its presence means the run finished).
+
+**Pre-training** (``--pretrain-env AiboApproachBallKinematic-v0 --pretrain-steps N``, or
+the keys ``pretrain_env`` and ``pretrain_steps`` of the hyperparameter file, e.g.
+``baselines/ppo_twin.yml``): the model first trains ``N`` env steps on the kinematic twin
+(or any env with the same spaces), then goes on, same model, optimiser state, schedules
+and replay buffer, on ``--env-id`` for ``--timesteps`` env steps (0: evaluate the
+pre-trained model only). The learning curve counts ``--env-id`` steps only, from step 0 =
+the pre-trained model; ``run.json`` has ``env_steps`` and ``pretrain_env_steps`` apart.
 
 Periodic and final evaluations use the shared protocol of :mod:`envs.evaluation` (held-out
 seeds from ``EVAL_SEED_BASE``); training envs are seeded ``seed, seed + 1, ...``, always
@@ -35,19 +44,22 @@ from importlib.util import find_spec
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 import torch
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import VecEnv
 
 from baselines.agents import CURVE_FIELDS, CURVE_FILE, check_training_seed
 from baselines.algos import ALGOS, algo_class
 from baselines.cli import fail, parse
 from baselines.extractors import resolve_policy_kwargs
-from baselines.hyperparams import ZOO_KEYS, load_hyperparams
+from baselines.hyperparams import RUN_KEYS, load_hyperparams
 from baselines.model_files import load_model, save_model
 from baselines.wrappers import scale_observation
+from envs import KINEMATIC_ENV_ID
 from envs.evaluation import EvaluationResult, Policy, evaluate_policy
 from envs.files import write_csv_atomic, write_text_atomic
 from envs.spec import ENV_ID
@@ -65,7 +77,7 @@ class Args:
     algo: str = "ppo"
     """SB3 algorithm, a name of ``baselines.algos.ALGOS`` (dqn, ppo, a2c, qrdqn)."""
     timesteps: int | None = None
-    """Training budget in env steps (commands); default: ``n_timesteps`` of the config."""
+    """Training budget in env steps (commands) on ``env_id``; default: ``n_timesteps`` of the config (0: only with pre-training)."""
     seed: int = 0
     """Seed of Python, NumPy, PyTorch, the policy and the training envs (``seed + i``)."""
     output_dir: str = "runs"
@@ -86,6 +98,10 @@ class Args:
     """0: silent; 1: one progress line per evaluation; 2: also SB3's own logs."""
     run_dir: str | None = None
     """Exact run folder, instead of ``{output_dir}/{env}__{algo}__{seed}``."""
+    pretrain_env: str | None = None
+    """Train on this env first (e.g. ``AiboApproachBallKinematic-v0``, the twin); default: the config's ``pretrain_env``."""
+    pretrain_steps: int | None = None
+    """Env steps on ``pretrain_env`` before ``env_id`` (0: none); default: the config's ``pretrain_steps``, else 0."""
 
 
 @dataclass(frozen=True)
@@ -100,6 +116,8 @@ class TrainResult:
             whole rollouts).
         wall_time_s: Wall-clock time of training and evaluations.
         final_evaluation: Summary of the final held-out evaluation (None if skipped).
+        pretrain_env_steps: Env steps trained on the pre-training env first (0: none);
+            not part of ``env_steps``.
     """
 
     run_dir: Path
@@ -108,6 +126,46 @@ class TrainResult:
     env_steps: int
     wall_time_s: float
     final_evaluation: dict[str, float] | None
+    pretrain_env_steps: int = 0
+
+
+@dataclass(frozen=True)
+class Pretraining:
+    """Where and how long a run trains before ``env_id`` (``steps == 0``: it does not)."""
+
+    env_id: str | None
+    steps: int
+
+
+def resolve_pretraining(args: Args, hyperparams: Mapping[str, Any]) -> Pretraining:
+    """The run's pre-training: the arguments, else the hyperparameter file's keys.
+
+    Raises:
+        ValueError: For a negative or non-integer step count, steps without an env, an
+            env given without steps, or an unregistered env id.
+    """
+    steps = (
+        args.pretrain_steps
+        if args.pretrain_steps is not None
+        else hyperparams.get("pretrain_steps", 0)
+    )
+    env_id = args.pretrain_env or hyperparams.get("pretrain_env")
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 0:
+        raise ValueError(f"pretrain_steps must be an integer >= 0, got {steps!r}")
+    if steps > 0 and not env_id:
+        raise ValueError(f"pretrain_steps={steps} needs pretrain_env (e.g. {KINEMATIC_ENV_ID})")
+    if args.pretrain_env and steps == 0:
+        raise ValueError(
+            f"pretrain_env={args.pretrain_env!r} needs pretrain_steps > 0 (env steps on it)"
+        )
+    if steps > 0:
+        if env_id == args.env_id:
+            raise ValueError(f"pretrain_env must differ from env_id, both are {env_id!r}")
+        if env_id not in gym.registry:
+            raise ValueError(
+                f"pretrain_env {env_id!r} is not a registered env (e.g. {KINEMATIC_ENV_ID})"
+            )
+    return Pretraining(env_id if steps > 0 else None, steps)
 
 
 def run_name(env_id: str, algo: str, seed: int) -> str:
@@ -186,6 +244,7 @@ class HeldOutEvalCallback(BaseCallback):
         label: str,
         print_progress: bool = True,
         env_kwargs: Mapping[str, Any] | None = None,
+        step_offset: int = 0,
     ) -> None:
         """Set up the callback.
 
@@ -198,6 +257,8 @@ class HeldOutEvalCallback(BaseCallback):
             print_progress: Print one line per evaluation.
             env_kwargs: The training env kwargs (the evaluation env shows the model the
                 same observation; the episodes are the held-out ones in every mode).
+            step_offset: The model's env steps before this phase (pre-training): the
+                curve counts only this phase's steps.
         """
         super().__init__(verbose=0)
         self.curve_path = curve_path
@@ -207,9 +268,15 @@ class HeldOutEvalCallback(BaseCallback):
         self.label = label
         self.print_progress = print_progress
         self.env_kwargs = dict(env_kwargs or {})
+        self.step_offset = step_offset
         self.rows: list[dict[str, Any]] = []
         self._next_eval = 0
         self._start = time.perf_counter()
+
+    @property
+    def steps(self) -> int:
+        """Env steps of this phase so far (the model's minus ``step_offset``)."""
+        return self.num_timesteps - self.step_offset
 
     def evaluate(self) -> EvaluationResult:
         """Run one held-out evaluation now and record it."""
@@ -220,7 +287,7 @@ class HeldOutEvalCallback(BaseCallback):
         )
         summary = result.summary()
         row: dict[str, Any] = {
-            "env_steps": self.num_timesteps,
+            "env_steps": self.steps,
             "wall_time_s": round(time.perf_counter() - self._start, 3),
             "episodes": len(result.episodes),
             "success_rate": summary["success_rate"],
@@ -233,10 +300,10 @@ class HeldOutEvalCallback(BaseCallback):
         write_csv_atomic(self.curve_path, self.rows, CURVE_FIELDS)
         for key in ("success_rate", "mean_commands_to_ball", "mean_return", "falls"):
             self.logger.record(f"eval/{key}", float(summary[key]))
-        self.logger.dump(self.num_timesteps)
+        self.logger.dump(self.num_timesteps)  # TensorBoard's x axis: both phases
         if self.print_progress:
             print(
-                f"[{self.label}] steps {self.num_timesteps:>7d}/{self.total_timesteps}"
+                f"[{self.label}] steps {self.steps:>7d}/{self.total_timesteps}"
                 f"  success {result.success_rate:6.1%}"
                 f"  commands {result.mean_commands_to_ball:5.1f}"
                 f"  return {result.mean_return:6.2f}"
@@ -256,13 +323,13 @@ class HeldOutEvalCallback(BaseCallback):
     def _on_rollout_start(self) -> None:
         # Rollout boundaries come after the previous rollout's gradient updates, so the
         # evaluated policy is the one trained on all ``num_timesteps`` steps so far.
-        if self.num_timesteps >= self._next_eval:
+        if self.steps >= self._next_eval:
             self.evaluate()
-            while self._next_eval <= self.num_timesteps:
+            while self._next_eval <= self.steps:
                 self._next_eval += self.eval_freq
 
     def _on_training_end(self) -> None:
-        if not self.rows or self.rows[-1]["env_steps"] != self.num_timesteps:
+        if not self.rows or self.rows[-1]["env_steps"] != self.steps:
             self.evaluate()
 
 
@@ -270,8 +337,8 @@ def validate_args(args: Args) -> None:
     """Raise ``ValueError`` with a clear message for inconsistent arguments."""
     if args.algo not in ALGOS:
         raise ValueError(f"unknown algo {args.algo!r}; choose from {sorted(ALGOS)}")
-    if args.timesteps is not None and args.timesteps < 1:
-        raise ValueError(f"timesteps must be a positive number of env steps, got {args.timesteps}")
+    if args.timesteps is not None and args.timesteps < 0:
+        raise ValueError(f"timesteps must be >= 0 env steps, got {args.timesteps}")
     check_training_seed(args.seed)
     if args.eval_episodes < 1:
         raise ValueError(f"eval_episodes must be >= 1, got {args.eval_episodes}")
@@ -281,6 +348,18 @@ def validate_args(args: Args) -> None:
         raise ValueError(
             "TensorBoard logging needs `pip install tensorboard` (or --no-tensorboard)"
         )
+
+
+def training_steps(args: Args, hyperparams: Mapping[str, Any], pretraining: Pretraining) -> int:
+    """Env steps to train on ``args.env_id``: ``--timesteps``, else the config's ``n_timesteps``.
+
+    Raises:
+        ValueError: For 0 steps without pre-training (nothing would be trained).
+    """
+    steps = int(args.timesteps if args.timesteps is not None else hyperparams["n_timesteps"])
+    if steps == 0 and pretraining.steps == 0:
+        raise ValueError("timesteps=0 trains nothing; it needs pre-training (pretrain_steps > 0)")
+    return steps
 
 
 def train(args: Args) -> TrainResult:
@@ -299,14 +378,14 @@ def train(args: Args) -> TrainResult:
     """
     validate_args(args)
     hyperparams = load_hyperparams(args.algo, args.env_id, args.conf_file)
-    algo_kwargs = {key: value for key, value in hyperparams.items() if key not in ZOO_KEYS}
+    pretraining = resolve_pretraining(args, hyperparams)
+    total_timesteps = training_steps(args, hyperparams, pretraining)
+    algo_kwargs = {key: value for key, value in hyperparams.items() if key not in RUN_KEYS}
     if isinstance(algo_kwargs.get("train_freq"), list):
         algo_kwargs["train_freq"] = tuple(algo_kwargs["train_freq"])
     if "policy_kwargs" in algo_kwargs:  # dotted class paths (e.g. a features extractor)
         algo_kwargs["policy_kwargs"] = resolve_policy_kwargs(algo_kwargs["policy_kwargs"])
     env_kwargs = dict(hyperparams.get("env_kwargs") or {})
-    total_timesteps = int(args.timesteps or hyperparams["n_timesteps"])
-    n_envs = int(hyperparams.get("n_envs", 1))
     name = run_name(args.env_id, args.algo, args.seed)
     run_dir = Path(args.run_dir) if args.run_dir else Path(args.output_dir) / name
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -321,21 +400,25 @@ def train(args: Args) -> TrainResult:
     # make_vec_env resets training env i with seed ``args.seed + i`` (< EVAL_SEED_BASE);
     # SB3 seeds the policy and action spaces from ``seed=args.seed`` below.
 
-    wrapper_name = hyperparams.get("env_wrapper")
-    monitor_kwargs = dict(hyperparams.get("monitor_kwargs") or {})
-    monitor_kwargs["info_keywords"] = tuple(monitor_kwargs.get("info_keywords", ()))
-    for keyword in MONITOR_INFO_KEYWORDS:
-        if keyword not in monitor_kwargs["info_keywords"]:
-            monitor_kwargs["info_keywords"] += (keyword,)
-    vec_env = make_vec_env(
-        args.env_id,
-        n_envs=n_envs,
-        seed=args.seed,
-        env_kwargs=env_kwargs,
-        wrapper_class=_import_object(wrapper_name) if wrapper_name else None,
-        monitor_dir=str(run_dir / "monitor"),
-        monitor_kwargs=monitor_kwargs,
-    )
+    def training_envs(env_id: str, monitor: str) -> VecEnv:
+        wrapper_name = hyperparams.get("env_wrapper")
+        monitor_kwargs = dict(hyperparams.get("monitor_kwargs") or {})
+        monitor_kwargs["info_keywords"] = tuple(monitor_kwargs.get("info_keywords", ()))
+        for keyword in MONITOR_INFO_KEYWORDS:
+            if keyword not in monitor_kwargs["info_keywords"]:
+                monitor_kwargs["info_keywords"] += (keyword,)
+        return make_vec_env(
+            env_id,
+            n_envs=int(hyperparams.get("n_envs", 1)),
+            seed=args.seed,
+            env_kwargs=env_kwargs,
+            wrapper_class=_import_object(wrapper_name) if wrapper_name else None,
+            monitor_dir=str(run_dir / monitor),
+            monitor_kwargs=monitor_kwargs,
+        )
+
+    first_env = pretraining.env_id or args.env_id
+    vec_env = training_envs(first_env, "monitor_pretrain" if pretraining.steps else "monitor")
     model = algo_class(args.algo)(
         hyperparams.get("policy", "MlpPolicy"),
         vec_env,
@@ -345,6 +428,17 @@ def train(args: Args) -> TrainResult:
         tensorboard_log=str(run_dir / "tb") if args.tensorboard else None,
         **algo_kwargs,
     )
+    pretrain_env_steps = 0
+    if pretraining.steps:
+        model.learn(total_timesteps=pretraining.steps, tb_log_name=name)
+        pretrain_env_steps = int(model.num_timesteps)
+        if args.verbose >= 1:
+            print(f"[{name}] pre-trained {pretrain_env_steps} env steps on {first_env}", flush=True)
+        vec_env.close()
+        # Same model, optimiser state, schedules and replay buffer: SB3's schedules run
+        # over both phases (reset_num_timesteps=False below), as one longer run would.
+        vec_env = training_envs(args.env_id, "monitor")
+        model.set_env(vec_env)
     callback = HeldOutEvalCallback(
         run_dir / CURVE_FILE,
         eval_freq=args.eval_freq,
@@ -353,9 +447,12 @@ def train(args: Args) -> TrainResult:
         label=name,
         print_progress=args.verbose >= 1,
         env_kwargs=env_kwargs,
+        step_offset=pretrain_env_steps,
     )
-    model.learn(total_timesteps=total_timesteps, callback=callback, tb_log_name=name)
+    model.learn(total_timesteps=total_timesteps, callback=callback, tb_log_name=name,
+                reset_num_timesteps=not pretraining.steps)  # fmt: skip
     vec_env.close()
+    env_steps = int(model.num_timesteps) - pretrain_env_steps
 
     save_model(model, run_dir / MODEL_FILE)  # with its SHA-256 (baselines.model_files)
 
@@ -372,7 +469,9 @@ def train(args: Args) -> TrainResult:
         "args": asdict(args),
         "hyperparams": hyperparams,
         "total_timesteps": total_timesteps,
-        "env_steps": int(model.num_timesteps),
+        "env_steps": env_steps,
+        "pretrain_env": pretraining.env_id,
+        "pretrain_env_steps": pretrain_env_steps,
         "wall_time_s": round(wall_time, 3),
         "final_evaluation": final,
     }
@@ -381,7 +480,7 @@ def train(args: Args) -> TrainResult:
         print(
             f"[{name}] final ({args.final_eval_episodes} held-out episodes): "
             f"success {final['success_rate']:.1%}, commands {final['mean_commands_to_ball']:.1f}"
-            f", return {final['mean_return']:.2f}; {model.num_timesteps} env steps in "
+            f", return {final['mean_return']:.2f}; {env_steps} env steps in "
             f"{wall_time:.0f} s -> {run_dir}",
             flush=True,
         )
@@ -389,9 +488,10 @@ def train(args: Args) -> TrainResult:
         run_dir=run_dir,
         model_path=run_dir / MODEL_FILE,
         learning_curve_path=run_dir / CURVE_FILE,
-        env_steps=int(model.num_timesteps),
+        env_steps=env_steps,
         wall_time_s=wall_time,
         final_evaluation=final,
+        pretrain_env_steps=pretrain_env_steps,
     )
 
 
@@ -402,7 +502,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                  "with held-out evaluation.")  # fmt: skip
     try:
         validate_args(args)
-        load_hyperparams(args.algo, args.env_id, args.conf_file)
+        hyperparams = load_hyperparams(args.algo, args.env_id, args.conf_file)
+        training_steps(args, hyperparams, resolve_pretraining(args, hyperparams))
     except (ValueError, KeyError, FileNotFoundError) as error:
         fail(prog, str(error).strip("'\""))
     train(args)

@@ -3,16 +3,19 @@
 On the common held-out protocol (``envs.evaluation`` seeds, default settings), each policy
 runs on ``AiboApproachBall-v0`` and on ``AiboApproachBallKinematic-v0`` with the same
 seeds: the greedy script, the handcrafted fuzzy controller, a random policy (its own
-generator per episode, seeded by the episode's seed), PPO trained on MuJoCo and PPO trained on the twin only
-(SB3, ``baselines/ppo.yml``'s settings, ``baselines.wrappers.ScaleObservation``; each
-trained once and cached under ``runs/twin_transfer/``). Targets per policy (issue 12): success within 3 percentage points, mean
-commands to the ball within 7 %.
+generator per episode, seeded by the episode's seed), PPO trained on MuJoCo and PPO
+trained on the twin only (``python -m baselines.train --algo ppo``, the second with
+``--pretrain-env AiboApproachBallKinematic-v0 --timesteps 0``), and the speed-fitness
+fuzzy GA (``fuzzy_agent.learner`` defaults) trained on MuJoCo and on the twin only
+(``LearnerConfig.env_id``); each learner trained once, seed 0, and cached under
+``runs/twin_transfer/``. Targets per policy (issue 12): success within 3 percentage
+points, mean commands to the ball within 7 %.
 
 Also plots the ball's pixels of both envs for the same seeds: MuJoCo's greedy episode,
 the same commands replayed open loop on the twin, and the twin's own greedy episode.
 
-    python benchmarks/twin_transfer.py                      # about 10 min (PPO: 30k steps)
-    python benchmarks/twin_transfer.py --episodes 10 --no-ppo --out /tmp/transfer
+    python benchmarks/twin_transfer.py                      # about 20 min (training included)
+    python benchmarks/twin_transfer.py --episodes 10 --no-learners --out /tmp/transfer
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -27,14 +31,12 @@ import gymnasium as gym
 import numpy as np
 
 import envs
-from baselines.model_files import load_model, save_model
-from baselines.wrappers import ScaleObservation, scale_observation
 from envs.evaluation import EvaluationResult, evaluation_seeds, run_episode
 from envs.files import save_figure_atomic, write_text_atomic
 from envs.scripted import greedy_policy
-from envs.spec import DEFAULT_GAMMA, EVAL_EPISODES, N_COMMANDS
+from envs.spec import EVAL_EPISODES, N_COMMANDS
 from fuzzy_agent.handcrafted import handcrafted_actor
-from fuzzy_agent.learner import as_policy
+from fuzzy_agent.learner import LearnerConfig, as_policy, load_policy, train
 
 Policy = Callable[[np.ndarray], int]
 PolicyFactory = Callable[[int], Policy]
@@ -42,11 +44,8 @@ PolicyFactory = Callable[[int], Policy]
 
 SUCCESS_TOLERANCE = 0.03
 COMMANDS_TOLERANCE = 0.07
-PPO_SETTINGS: dict[str, Any] = {
-    "n_steps": 256, "batch_size": 64, "n_epochs": 10, "gamma": DEFAULT_GAMMA,
-    "gae_lambda": 0.95, "learning_rate": 3.0e-4, "clip_range": 0.2, "ent_coef": 0.0,
-}  # fmt: skip
-"""``baselines/ppo.yml``'s PPO settings (2 envs)."""
+FUZZY_BUDGET = 50_000
+"""Env steps of the fuzzy learner's runs (the full comparison's budget)."""
 
 
 def random_factory(seed: int) -> Policy:
@@ -55,28 +54,30 @@ def random_factory(seed: int) -> Policy:
     return lambda observation: int(rng.integers(N_COMMANDS))
 
 
-def train_ppo(path: Path, steps: int, env_id: str = envs.ENV_ID, seed: int = 0) -> Policy:
-    """Train PPO on ``env_id`` (or load ``path``) and return its deterministic policy."""
-    import torch
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.env_util import make_vec_env
+def train_ppo(run_dir: Path, steps: int, on_twin: bool = False, seed: int = 0) -> Policy:
+    """PPO trained by :mod:`baselines.train` (or loaded from its finished ``run_dir``).
 
-    torch.set_num_threads(1)  # a small MLP: threads only contend with the env
+    ``on_twin``: all ``steps`` on the kinematic twin (pre-training) and none on MuJoCo.
+    """
+    from baselines.train import RUN_FILE, Args
+    from baselines.train import load_policy as load_sb3_policy
+    from baselines.train import train as train_sb3
 
-    if path.exists():
-        model = load_model(PPO, path, device="cpu")  # refuses a zip this script did not save
-    else:
-        vec = make_vec_env(env_id, n_envs=2, seed=seed, wrapper_class=ScaleObservation)
-        model = PPO("MlpPolicy", vec, seed=seed, device="cpu", verbose=0, **PPO_SETTINGS)
-        model.learn(total_timesteps=steps)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        save_model(model, path)
+    if not (run_dir / RUN_FILE).is_file():
+        twin = {"pretrain_env": envs.KINEMATIC_ENV_ID, "pretrain_steps": steps, "timesteps": 0}
+        train_sb3(Args(algo="ppo", seed=seed, run_dir=str(run_dir), final_eval_episodes=0,
+                       tensorboard=False, verbose=0, eval_freq=0, eval_episodes=1,
+                       **(twin if on_twin else {"timesteps": steps})))  # fmt: skip
+    return load_sb3_policy(run_dir)
 
-    def policy(observation: np.ndarray) -> int:
-        action, _ = model.predict(scale_observation(observation), deterministic=True)
-        return int(action)
 
-    return policy
+def train_fuzzy(run_dir: Path, env_id: str, seed: int = 0) -> Policy:
+    """The speed-fitness GA's best actor, trained on ``env_id`` (or loaded from ``run_dir``)."""
+    actor = run_dir / "actor.json"
+    if not actor.is_file():
+        config = replace(LearnerConfig(seed=seed, budget_steps=FUZZY_BUDGET), env_id=env_id)
+        actor = train(config, run_dir).best_actor_path
+    return load_policy(actor)
 
 
 def evaluate(
@@ -150,10 +151,10 @@ def main(argv: list[str] | None = None) -> None:
     """Run every policy on both envs, print and write the table, draw the figure."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--episodes", type=int, default=EVAL_EPISODES, help="held-out episodes")
-    parser.add_argument("--no-ppo", action="store_true", help="skip the PPO row")
-    parser.add_argument("--ppo-steps", type=int, default=30000, help="PPO training steps on MuJoCo")
-    parser.add_argument("--ppo-model", type=Path, default=Path("runs/twin_transfer/ppo_mujoco.zip"),
-                        help="trained model (trained and saved there if missing)")  # fmt: skip
+    parser.add_argument("--no-learners", action="store_true", help="skip the PPO and fuzzy GA rows")
+    parser.add_argument("--ppo-steps", type=int, default=30000, help="PPO training steps")
+    parser.add_argument("--runs", type=Path, default=Path("runs/twin_transfer"),
+                        help="the learners' run folders (trained there if missing)")  # fmt: skip
     parser.add_argument("--out", type=Path, default=Path("docs/figures"), help="output folder")
     args = parser.parse_args(argv)
     seeds = evaluation_seeds(args.episodes)
@@ -163,15 +164,17 @@ def main(argv: list[str] | None = None) -> None:
         "handcrafted fuzzy": lambda seed: as_policy(actor),
         "random": random_factory,
     }
-    if not args.no_ppo:
+    if not args.no_learners:
         steps = f"{args.ppo_steps // 1000}k steps"
-        ppo = train_ppo(args.ppo_model, args.ppo_steps)
+        ppo = train_ppo(args.runs / "ppo_mujoco", args.ppo_steps)
         factories[f"PPO trained on MuJoCo ({steps})"] = lambda seed: ppo
-        twin_model = args.ppo_model.with_name(
-            args.ppo_model.stem.replace("mujoco", "twin") + ".zip"
-        )
-        ppo_twin = train_ppo(twin_model, args.ppo_steps, envs.KINEMATIC_ENV_ID)
+        ppo_twin = train_ppo(args.runs / "ppo_twin", args.ppo_steps, on_twin=True)
         factories[f"PPO trained on the twin only ({steps})"] = lambda seed: ppo_twin
+        budget = f"{FUZZY_BUDGET // 1000}k steps"
+        fuzzy = train_fuzzy(args.runs / "fuzzy_mujoco", envs.ENV_ID)
+        factories[f"fuzzy GA trained on MuJoCo ({budget})"] = lambda seed: fuzzy
+        fuzzy_twin = train_fuzzy(args.runs / "fuzzy_twin", envs.KINEMATIC_ENV_ID)
+        factories[f"fuzzy GA trained on the twin only ({budget})"] = lambda seed: fuzzy_twin
     lines = [
         f"Held-out seeds {seeds[0]}..{seeds[-1]} ({len(seeds)} episodes), default settings.",
         "",

@@ -74,7 +74,7 @@ def test_fixed_policies_return_valid_commands(tmp_path: Path) -> None:
 
 
 def test_presets_are_data_with_budgets_per_kind_and_name() -> None:
-    assert list(PRESETS) == ["micro", "quick", "full", "pixels"]
+    assert list(PRESETS) == ["micro", "quick", "full", "pixels", "twin"]
     micro, full = PRESETS["micro"], PRESETS["full"]
     assert list(micro.agents) == LINEUP
     assert micro.budget(AGENTS["dqn"]) == 256 and micro.budget(AGENTS["a2c"]) == 512
@@ -118,7 +118,7 @@ def test_micro_preset_end_to_end_rerun_skips_and_agents_merge(tmp_path: Path) ->
     out = tmp_path / "micro"
     completed = compare_cli("--preset", "micro", "--output-dir", str(out), "--workers", "2")
     assert completed.returncode == 0, completed.stderr[-3000:]
-    assert "[11/11]" in completed.stdout
+    assert f"[{len(LINEUP)}/{len(LINEUP)}]" in completed.stdout
     assert "qrdqn seed 0, 256 steps" in completed.stdout  # job names say agent and budget
     assert "remaining" in completed.stderr  # the progress bar
 
@@ -128,6 +128,10 @@ def test_micro_preset_end_to_end_rerun_skips_and_agents_merge(tmp_path: Path) ->
     assert float(summary["ppo"]["env_steps"]) == 512
     assert float(summary["dqn"]["env_steps"]) == 256
     assert float(summary["random"]["env_steps"]) == 0
+    # The twin's steps (the micro preset's pretrain_budget) stay apart from MuJoCo's.
+    assert float(summary["ppo_twin"]["env_steps"]) == 512
+    assert float(summary["ppo_twin"]["pretrain_env_steps"]) == 512
+    assert float(summary["ppo"]["pretrain_env_steps"]) == 0
     runs = read_rows(out / "runs.csv")
     assert [(r["agent"], r["status"]) for r in runs] == [(a, "ok") for a in LINEUP]
     for name in ("fuzzy_ahc_paper", "fuzzy_ga_speed"):  # budget respected, a curve point

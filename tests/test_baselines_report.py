@@ -137,3 +137,31 @@ def test_table_cells_by_hand() -> None:
     assert _range_cell(1.0, 1.0) == "100 %"
     assert _range_cell(0.5, 1.0) == "50 %–100 %"
     assert _minutes(90.0) == "1.5 min" and _minutes(300.0) == "5.0 min"
+
+
+def test_pretraining_steps_get_a_column_of_their_own(tmp_path: Path) -> None:
+    info = ReportInfo(title="Twin", description="", settings="", workers=1, wall_time_s=1.0,
+                      curve_episodes=4)  # fmt: skip
+    plain = [add_run(tmp_path / "plain", "ppo", 0, [30, 30], [(0, 0.0), (4000, 1.0)])]
+    write_report(tmp_path / "plain", [j for j, _ in plain], [r for _, r in plain], info)
+    assert "Pre-training env steps" not in (tmp_path / "plain" / "summary.md").read_text()
+
+    out = tmp_path / "twin"
+    runs = [add_run(out, "ppo", 0, [30, 30], [(0, 0.0), (4000, 1.0)]),
+            add_run(out, "twin", 0, [25, 25], [(0, 0.5), (4000, 1.0)]),
+            add_run(out, "twin", 1, [25, 25], [(0, 0.5), (4000, 1.0)])]  # fmt: skip
+    runs[1][1]["pretrain_env_steps"], runs[2][1]["pretrain_env_steps"] = 30_000, 31_000
+    write_report(out, [j for j, _ in runs], [r for _, r in runs], info)
+    markdown = (out / "summary.md").read_text()
+    header = next(line for line in markdown.splitlines() if line.startswith("| Agent |"))
+    cells = [cell.strip() for cell in header.split("|")]
+    assert cells.index("Pre-training env steps") == cells.index("Env steps") + 1
+    # Env steps stay MuJoCo's (4000): the twin's are beside them, never added.
+    assert "| 4000 | 30500 | 4000 (2/2 runs) |" in markdown
+    assert "| 4000 | 0 | " in markdown  # the run without pre-training
+    assert "(after 30500 pre-training env steps)" in markdown
+    assert "| TWIN | 1 | ok | 100 % | 25.0 | 40.00 | 4000 | 31000 | 4000 | 60 s |" in markdown
+    with (out / "runs.csv").open() as stream:
+        rows = list(csv.DictReader(stream))
+    assert [row["pretrain_env_steps"] for row in rows] == ["0", "30000", "31000"]
+    assert [row["env_steps"] for row in rows] == ["4000", "4000", "4000"]

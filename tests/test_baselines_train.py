@@ -152,10 +152,27 @@ def test_load_hyperparams_errors(tmp_path: Path) -> None:
     [
         (
             ["--algo", "sac"],
-            "unknown algo 'sac'; choose from ['a2c', 'dqn', 'ppo', 'ppo_pixels', 'qrdqn']",
+            "unknown algo 'sac'; choose from ['a2c', 'dqn', 'ppo', 'ppo_pixels', 'ppo_twin', 'qrdqn']",
         ),
-        (["--timesteps", "-5"], "timesteps must be a positive number"),
-        (["--timesteps", "0"], "timesteps must be a positive number"),
+        (["--timesteps", "-5"], "timesteps must be >= 0 env steps, got -5"),
+        (["--timesteps", "0"], "timesteps=0 trains nothing; it needs pre-training"),
+        (
+            ["--pretrain-steps", "100"],
+            "pretrain_steps=100 needs pretrain_env (e.g. AiboApproachBallKinematic-v0)",
+        ),
+        (
+            ["--pretrain-env", "AiboApproachBallKinematic-v0"],
+            "pretrain_env='AiboApproachBallKinematic-v0' needs pretrain_steps > 0",
+        ),
+        (
+            ["--pretrain-env", "Nope-v0", "--pretrain-steps", "100"],
+            "pretrain_env 'Nope-v0' is not a registered env",
+        ),
+        (
+            ["--pretrain-env", "AiboApproachBall-v0", "--pretrain-steps", "100"],
+            "pretrain_env must differ from env_id",
+        ),
+        (["--pretrain-steps", "-1"], "pretrain_steps must be an integer >= 0, got -1"),
         (["--conf-file", "/nonexistent/ppo.yml"], "hyperparameter file not found"),
         (["--seed", str(2_000_000)], "held-out evaluation seeds"),
         (["--eval-episodes", "0"], "eval_episodes must be >= 1"),
@@ -331,3 +348,60 @@ def test_ppo_pixels_trains_through_baselines_train_and_plays_on_pixels(tmp_path:
     assert observation.shape == (60, 88, 1) and 0 <= policy(observation) < N_COMMANDS
     rows = read_rows(run_dir / "learning_curve.csv")  # evaluated on pixels, at 0 and the end
     assert [int(r["env_steps"]) for r in rows] == [0, 512]
+
+
+# --- pre-training on the kinematic twin ------------------------------------------------
+
+
+def _pretrain_run(tmp_path: Path, name: str, timesteps: int, pretrain_steps: int) -> Path:
+    args = train_module.Args(
+        algo="ppo", timesteps=timesteps, seed=2, run_dir=str(tmp_path / name), eval_freq=256,
+        eval_episodes=1, final_eval_episodes=0, tensorboard=False, verbose=0,
+        pretrain_env=envs.KINEMATIC_ENV_ID if pretrain_steps else None,
+        pretrain_steps=pretrain_steps,
+    )  # fmt: skip
+    return train_module.train(args).run_dir
+
+
+def test_pretraining_on_the_twin_then_mujoco_counts_the_steps_apart(tmp_path: Path) -> None:
+    run_dir = _pretrain_run(tmp_path, "both", timesteps=512, pretrain_steps=1024)
+    info = json.loads((run_dir / "run.json").read_text())
+    assert info["pretrain_env"] == envs.KINEMATIC_ENV_ID
+    assert (info["pretrain_env_steps"], info["env_steps"]) == (1024, 512)  # never summed
+    # The curve counts MuJoCo steps only, from 0 (the pre-trained model) to the end.
+    steps = [int(row["env_steps"]) for row in read_rows(run_dir / "learning_curve.csv")]
+    assert steps == [0, 512]
+    twin_episodes = read_monitor(run_dir / "monitor_pretrain" / "0.monitor.csv")
+    mujoco_episodes = read_monitor(run_dir / "monitor" / "0.monitor.csv")
+    assert twin_episodes and sum(int(row["l"]) for row in twin_episodes) <= 512  # per env
+    assert sum(int(row["l"]) for row in mujoco_episodes) <= 256
+
+    # MuJoCo's phase starts from the pre-trained model: its step-0 evaluation is the one
+    # of the pre-trained model alone (timesteps 0), which differs from an untrained one.
+    alone = _pretrain_run(tmp_path, "alone", timesteps=0, pretrain_steps=1024)
+    alone_info = json.loads((alone / "run.json").read_text())
+    assert (alone_info["pretrain_env_steps"], alone_info["env_steps"]) == (1024, 0)
+    [alone_row] = read_rows(alone / "learning_curve.csv")
+    first_row = read_rows(run_dir / "learning_curve.csv")[0]
+    same = ("success_rate", "mean_return", "mean_commands_to_ball")
+    assert [alone_row[key] for key in same] == [first_row[key] for key in same]
+    untrained = _pretrain_run(tmp_path, "plain", timesteps=512, pretrain_steps=0)
+    assert json.loads((untrained / "run.json").read_text())["pretrain_env_steps"] == 0
+    assert not (untrained / "monitor_pretrain").exists()
+    weights = {name: _weights(tmp_path / name, "ppo") for name in ("both", "alone", "plain")}
+    for a, b in (("both", "alone"), ("both", "plain"), ("alone", "plain")):
+        assert not all(np.array_equal(x, y) for x, y in zip(weights[a], weights[b], strict=True)), (
+            a,
+            b,
+        )
+
+
+def test_ppo_twin_config_is_ppo_plus_the_pretraining_keys() -> None:
+    from baselines.hyperparams import PRETRAIN_KEYS
+
+    twin, ppo = load_hyperparams("ppo_twin", envs.ENV_ID), load_hyperparams("ppo", envs.ENV_ID)
+    assert {key: twin.pop(key) for key in PRETRAIN_KEYS} == {
+        "pretrain_env": envs.KINEMATIC_ENV_ID, "pretrain_steps": 30_000}  # fmt: skip
+    assert twin == ppo  # the pre-training is the only difference
+    assert AGENTS["ppo_twin"].default_pretrain_budget == 30_000
+    assert AGENTS["ppo"].default_pretrain_budget == 0

@@ -46,7 +46,7 @@ def test_throughput_benchmark_runs():
 
 def test_transfer_benchmark_runs(tmp_path):
     stdout = _run(
-        "benchmarks/twin_transfer.py", "--episodes", "2", "--no-ppo", "--out", str(tmp_path)
+        "benchmarks/twin_transfer.py", "--episodes", "2", "--no-learners", "--out", str(tmp_path)
     )
     assert "| greedy |" in stdout
     assert (tmp_path / "twin_transfer.md").exists() and (
@@ -68,3 +68,34 @@ def test_wheel_ships_the_twin_and_its_calibration(tmp_path):
     (wheel,) = tmp_path.glob("aibo_approach_ball-*.whl")
     names = set(zipfile.ZipFile(wheel).namelist())
     assert {"envs/kinematic/calibration_v1.json", "envs/kinematic/vector_env.py"} <= names
+
+
+def test_finetune_table_by_hand() -> None:
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        from twin_finetune import SeedFigures, table
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+
+    def run(agent: str, seed: int, steps: int | None, pretrain: int = 0) -> SeedFigures:
+        return SeedFigures(agent, seed, steps, pretrain, 1.0 if steps is not None else 0.5, 26.0)
+
+    figures = [run("ppo", 0, 2048), run("ppo", 1, 4096), run("ppo", 2, None),
+               run("ppo_twin", 1, 1024, 30_000), run("ppo_twin", 0, 0, 30_000),
+               run("ppo_twin", 2, 512, 31_000)]  # fmt: skip
+    text = table(figures, ("ppo", "ppo_twin"))
+    # Medians: ppo (2048, 4096, never) -> 4096; ppo_twin (0, 512, 1024) -> 512; 8x.
+    assert "| ppo | 2048 / 4096 / never | 4096 | 0 | 83.3 % | 26.00 |" in text
+    assert "| ppo_twin | 0 / 1024 / 512 | 512 | 30333 | 100.0 % | 26.00 |" in text
+    assert "median ppo / median ppo_twin: 8.0x (target >= 5x: met)" in text
+    slower = [run("ppo", 0, 2048), run("ppo_twin", 0, 1024, 30_000)]
+    assert "2.0x (target >= 5x: not met)" in table(slower, ("ppo", "ppo_twin"))
+    at_once = [run("ppo", 0, 2048), run("ppo_twin", 0, 0, 30_000)]
+    assert "unbounded" in table(at_once, ("ppo", "ppo_twin"))
+
+
+def test_finetune_benchmark_runs_the_comparison(tmp_path: Path) -> None:
+    stdout = _run("benchmarks/twin_finetune.py", "--preset", "micro", "--output-dir",
+                  str(tmp_path), "--workers", "1")  # fmt: skip
+    assert "| ppo_twin | " in stdout and "| 512 |" in stdout  # the micro pre-training budget
+    assert "Pre-training env steps" in (tmp_path / "summary.md").read_text()

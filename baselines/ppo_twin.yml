@@ -1,0 +1,28 @@
+# PPO pre-trained on the kinematic twin, then trained on AiboApproachBall-v0 (RL Zoo
+# format plus this project's two pre-training keys, so not a file for rl_zoo3).
+#
+# Used by `python -m baselines.train --algo ppo_twin` and by the comparison's agent
+# ppo_twin: `pretrain_steps` env steps on AiboApproachBallKinematic-v0 (envs.kinematic,
+# docs/twin.md), then n_timesteps on MuJoCo with the same model and optimiser state; the
+# learning curve and the comparison's env steps count MuJoCo steps only.
+#
+# How chosen: ppo.yml's settings unchanged (a test ties them), so the pre-training is the
+# only difference; 30k twin steps is what PPO needs on MuJoCo itself (docs/baselines.md)
+# and costs about a minute of twin time.
+AiboApproachBall-v0:
+  n_timesteps: 30000
+  pretrain_env: AiboApproachBallKinematic-v0
+  pretrain_steps: 30000
+  policy: MlpPolicy
+  n_envs: 2
+  env_wrapper: baselines.wrappers.ScaleObservation
+  # A Python literal string, as the RL Zoo evaluates it (Monitor needs a tuple).
+  monitor_kwargs: "{'info_keywords': ('is_success', 'commands_to_success')}"
+  n_steps: 256
+  batch_size: 64
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  ent_coef: 0.0
