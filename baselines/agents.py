@@ -308,10 +308,11 @@ def fuzzy_config(settings: Mapping[str, Any], seed: int, budget: int) -> Any:
     The budget covers training and the final validation (``final_candidates > 0``): the
     validation gets ``min(validation_episodes, max(5, budget // 1250))`` episodes and a
     reserve of ``final_candidates x episodes x`` :data:`FUZZY_VALIDATION_COMMANDS` env
-    steps; training gets the rest. The population is the learner's default 10, fewer for
-    small budgets: a generation starts only if its worst case (population x trials x 200
-    commands) fits the remaining budget, and ``training // (trials x 400)`` (3..10, above
-    the 2 elites) leaves room for a few.
+    steps; training gets the rest. The population is ``settings["population"]`` if given
+    (a sweep's), else the learner's default 10, fewer for small budgets: a generation
+    starts only if its worst case (population x trials x 200 commands) fits the remaining
+    budget, and ``training // (trials x 400)`` (3..10, above the 2 elites) leaves room for
+    a few.
 
     Args:
         settings: LearnerConfig fields of the agent (e.g. ``fitness``, ``td_form``).
@@ -330,7 +331,7 @@ def fuzzy_config(settings: Mapping[str, Any], seed: int, budget: int) -> Any:
             f"{reserve} (final_candidates {probe.final_candidates} x {episodes} episodes x "
             f"{FUZZY_VALIDATION_COMMANDS}); raise the budget or set final_candidates=0"
         )
-    population = max(3, min(10, training // (probe.trials * 400)))
+    population = settings.get("population") or max(3, min(10, training // (probe.trials * 400)))
     return replace(
         probe,
         generations=FUZZY_GENERATION_CAP,
@@ -359,9 +360,7 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
     """
     from fuzzy_agent.learner import as_policy, train
 
-    hyperparams = dict(request.hyperparams)
-    config = fuzzy_config({**settings, **hyperparams}, request.seed, request.budget)
-    config = replace(config, **hyperparams)  # an explicit population wins over the budget's
+    config = fuzzy_config({**settings, **request.hyperparams}, request.seed, request.budget)
     curve = request.run_dir / CURVE_FILE
     learner_dir = request.run_dir / _LEARNER_DIR
     resume = request.resume and (learner_dir / _CHECKPOINT).is_file() and curve.is_file()

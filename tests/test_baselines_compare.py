@@ -52,6 +52,8 @@ def test_registry_has_every_agent() -> None:
     assert (full.population, full.budget_steps, full.validation_episodes) == (10, 44_000, 40)
     small = agents_module.fuzzy_config({}, 0, 4000)  # 5 x 5 x 30 reserved; 3 x 4 x 200 fits
     assert (small.population, small.budget_steps, small.validation_episodes) == (3, 3250, 5)
+    swept = agents_module.fuzzy_config({"population": 6}, 0, 50_000)  # a sweep's population wins
+    assert (swept.population, swept.budget_steps) == (6, 44_000)
     paper = agents_module.fuzzy_config(agents_module.PAPER_SETTINGS, 0, 50_000)
     assert (paper.population, paper.budget_steps, paper.fitness) == (10, 50_000, "td")
     assert [AGENTS[n].privileged for n in LINEUP] == [n in PRIVILEGED for n in LINEUP]
