@@ -10,6 +10,8 @@ names, defaults and help texts as the Python API) plus the run options of
     python -m fuzzy_agent train --run-dir runs/ahc_return_0 --generations 60 --resume
     python -m fuzzy_agent train --optimizer cmaes --seed 0 --run-dir runs/ahc_cmaes_0
     python -m fuzzy_agent train --backend ray --workers 2 --run-dir runs/ahc_ray_0
+    python -m fuzzy_agent train --pretrain-env AiboApproachBallKinematic-v0 \
+        --pretrain-steps 50000 --budget-steps 10000 --seed 0 --run-dir runs/ahc_twin_0
     python -m fuzzy_agent evaluate runs/ahc_return_0/actor.json --episodes 100
 """
 
@@ -21,7 +23,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import partial
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import tyro
 
@@ -30,7 +32,14 @@ from envs.locks import DirectoryLockedError
 from envs.processes import INTERRUPTED_EXIT_STATUS
 from envs.ray_cluster import connect
 from fuzzy_agent.io import load_actor, load_critic
-from fuzzy_agent.learner import CheckpointError, LearnerConfig, train
+from fuzzy_agent.learner import (
+    PRETRAIN_DIR,
+    CheckpointError,
+    LearnerConfig,
+    TrainResult,
+    train,
+    train_with_pretraining,
+)
 
 
 @dataclass(frozen=True)
@@ -52,11 +61,32 @@ class Train:
     """Where individuals run: local (--workers processes) or ray (--workers Ray actors; docs/ray.md)."""
     ray_address: str | None = None
     """With --backend ray: the cluster to join ('auto', 'HOST:PORT'); default: a local instance."""
+    pretrain_env: str | None = None
+    """Pre-train on this env first (AiboApproachBallKinematic-v0: the twin), in RUN_DIR/pretrain, then continue from its best actor on --env-id; needs --pretrain-steps."""
+    pretrain_steps: int | None = None
+    """Env-step budget of that pre-training (its --budget-steps); needs --pretrain-env."""
 
     def default_run_dir(self) -> Path:
         """Where the run goes without --run-dir."""
         c = self.config
-        return Path("runs") / f"ahc__{c.optimizer}__{c.fitness}__{c.td_form}__{c.seed}"
+        name = f"ahc__{c.optimizer}__{c.fitness}__{c.td_form}__{c.seed}"
+        return Path("runs") / (name + ("__pretrained" if self.pretrain_env else ""))
+
+    def check_pretraining(self) -> bool:
+        """Whether the run pre-trains (``--pretrain-env`` and ``--pretrain-steps``).
+
+        Raises:
+            ValueError: If only one of the two is given.
+        """
+        if (self.pretrain_env is None) != (self.pretrain_steps is None):
+            given, missing = ("--pretrain-env", "--pretrain-steps")[
+                :: 1 if self.pretrain_env else -1
+            ]
+            raise ValueError(
+                f"{given} needs {missing}: give both to pre-train (e.g. --pretrain-env "
+                f"AiboApproachBallKinematic-v0 --pretrain-steps 50000), or neither"
+            )
+        return self.pretrain_env is not None
 
 
 @dataclass(frozen=True)
@@ -90,10 +120,13 @@ Command = (
 def run_train(command: Train, argv: Sequence[str] | None = None) -> int:
     """Run ``train``; prints a summary line (and one for the final validation).
 
+    With pre-training, one such block per phase, then the steps of each env.
+
     Args:
         command: The parsed ``train`` command.
         argv: Its command line (for the message that says how to continue after Ctrl-C).
     """
+    pretraining = command.check_pretraining()
     template = load_actor(command.template) if command.template else None
     critic = load_critic(command.critic) if command.critic else None
     pool_factory = None
@@ -104,21 +137,48 @@ def run_train(command: Train, argv: Sequence[str] | None = None) -> int:
         connect(address, None if address else workers)  # fail before the run folder exists
         pool_factory = partial(RayTrialPool, workers=workers, address=address)
     run_dir = command.run_dir or command.default_run_dir()
-    try:
-        result = train(
-            command.config,
-            run_dir,
-            resume=command.resume,
-            progress=command.progress,
-            template=template,
-            critic=critic,
-            pool_factory=pool_factory,
+    if command.resume and not pretraining and (run_dir / PRETRAIN_DIR / "checkpoint.json").exists():
+        raise ValueError(
+            f"{run_dir} holds a pre-trained run ({run_dir / PRETRAIN_DIR}): resume it with "
+            "the --pretrain-env and --pretrain-steps it was started with"
         )
+    options: dict[str, Any] = {
+        "resume": command.resume,
+        "progress": command.progress,
+        "template": template,
+        "critic": critic,
+        "pool_factory": pool_factory,
+    }
+    try:
+        if pretraining:
+            assert command.pretrain_env is not None and command.pretrain_steps is not None
+            both = train_with_pretraining(
+                command.config,
+                run_dir,
+                pretrain_env=command.pretrain_env,
+                pretrain_steps=command.pretrain_steps,
+                **options,
+            )
+            _report(both.pretrain, "pre-training")
+            _report(both.outcome, "training")
+            print(
+                f"env steps (final validations included, never summed): "
+                f"{both.pretrain_env_steps} on {both.pretrain.env_id} (pre-training), "
+                f"{both.env_steps} on {both.outcome.env_id}"
+            )
+        else:
+            _report(train(command.config, run_dir, **options))
     except KeyboardInterrupt:
         return _interrupted(run_dir, argv)
+    return 0
+
+
+def _report(result: TrainResult, phase: str | None = None) -> None:
+    """Print a run's summary line, and one for its final validation."""
+    where = f"{phase} on {result.env_id}, " if phase else ""
     print(
-        f"{result.stop_reason}: {result.generations} generations, {result.env_steps} env steps, "
-        f"{result.wall_time:.1f} s; best fitness {result.best_fitness:.4g}; "
+        f"{where}{result.stop_reason}: {result.generations} generations, {result.env_steps} "
+        f"env steps, {result.wall_time:.1f} s; best fitness {result.best_fitness:.4g}; "
         f"best controller {result.best_actor_path}"
     )
     if result.validation is not None:
@@ -128,7 +188,6 @@ def run_train(command: Train, argv: Sequence[str] | None = None) -> int:
             f"{v.mean_commands[v.chosen]:.2f} commands to the ball over {len(v.seeds)} "
             f"training episodes ({v.env_steps} env steps)"
         )
-    return 0
 
 
 def run_evaluate(command: Evaluate) -> int:
@@ -185,7 +244,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _interrupted(run_dir: Path, argv: Sequence[str] | None) -> int:
     """Say how to continue an interrupted ``train`` in ``run_dir``; the exit status."""
     args = list(argv) if argv else ["train", "--run-dir", str(run_dir)]
-    if (run_dir / "checkpoint.json").exists():
+    if any((d / "checkpoint.json").exists() for d in (run_dir, run_dir / PRETRAIN_DIR)):
         again = " ".join(
             ["python -m fuzzy_agent", *args, *([] if "--resume" in args else ["--resume"])]
         )

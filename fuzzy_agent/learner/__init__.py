@@ -9,7 +9,8 @@ Procedure (section IV of the paper), one *generation* at a time
    GA generation 0 is random valid actors (``init="random"``), or the handcrafted actor
    (``"handcrafted"``) or an actor JSON file (a path) plus mutated copies of it; the
    critic starts as :func:`~fuzzy_agent.handcrafted.handcrafted_critic`.
-2. Every individual runs ``trials`` trials of ``AiboApproachBall-v0``
+2. Every individual runs ``trials`` trials of ``AiboApproachBall-v0``, or of its
+   kinematic twin with ``env_id="AiboApproachBallKinematic-v0"``
    (:mod:`~fuzzy_agent.learner.trials`: the episode ends at the ball, a fall or the
    time limit; the critic learns from the paper's reward :math:`d / 5280`) while a copy
    of the critic learns by TD(:math:`\lambda`) (:mod:`fuzzy_agent.td`). The actor is
@@ -63,10 +64,14 @@ genes, or only the free breakpoints (``"free"``, optionally with ``log_ball_size
 of generation 0), ``critic.json`` (final critic), ``result.json`` and the plots
 ``learning_curves.png`` and ``membership_comparison.png``.
 
+**Pre-training** (:mod:`~fuzzy_agent.learner.pretrain`,
+:func:`train_with_pretraining`): a run on the twin first, then one on MuJoCo that starts
+from its best actor; the two envs' steps are reported apart.
+
 Modules: :mod:`~fuzzy_agent.learner.config` (:class:`LearnerConfig`),
 :mod:`~fuzzy_agent.learner.trials`, :mod:`~fuzzy_agent.learner.archive`,
 :mod:`~fuzzy_agent.learner.checkpoint`, :mod:`~fuzzy_agent.learner.procedure`
-(:func:`train`).
+(:func:`train`), :mod:`~fuzzy_agent.learner.pretrain`.
 """
 
 from fuzzy_agent.handcrafted import handcrafted_critic
@@ -88,15 +93,18 @@ from fuzzy_agent.learner.config import (
     PAPER_SETTINGS,
     RETURN_FITNESS_GAMMA,
     TD_FITNESS_EPSILON,
+    TRAINING_ENV_IDS,
     TRAINING_SEED_LIMIT,
     FitnessKind,
     LearnerConfig,
     OptimizerKind,
 )
+from fuzzy_agent.learner.pretrain import PRETRAIN_DIR, PretrainedOutcome, train_with_pretraining
 from fuzzy_agent.learner.procedure import (
     LOG_FIELDS,
     TrainResult,
     initial_population,
+    load_result,
     make_optimizer,
     train,
 )
@@ -112,9 +120,11 @@ __all__ = [
     "LOG_FIELDS",
     "MAX_TRIAL_COMMANDS",
     "OPTIMIZER_KINDS",
+    "PRETRAIN_DIR",
     "RESUMABLE_FIELDS",
     "RETURN_FITNESS_GAMMA",
     "TD_FITNESS_EPSILON",
+    "TRAINING_ENV_IDS",
     "TRAINING_SEED_LIMIT",
     "Archive",
     "Champion",
@@ -124,14 +134,17 @@ __all__ = [
     "LearnerConfig",
     "PAPER_SETTINGS",
     "OptimizerKind",
+    "PretrainedOutcome",
     "TrainResult",
     "TrainingState",
     "as_policy",
     "handcrafted_critic",
     "initial_population",
     "load_checkpoint",
+    "load_result",
     "load_policy",
     "make_optimizer",
     "train",
+    "train_with_pretraining",
     "trial_seeds",
 ]

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from envs import spec
 from envs.files import write_text_atomic
 from fuzzy_agent import io as fio
 from fuzzy_agent.actor import FuzzyActor
@@ -40,6 +41,7 @@ ADDED_FIELDS: Mapping[str, Any] = MappingProxyType(
         "log_ball_size": False,
         "final_candidates": 0,
         "validation_episodes": 40,
+        "env_id": spec.ENV_ID,
     }
 )
 """Config fields newer than checkpoint version 2, with the behaviour before each existed:

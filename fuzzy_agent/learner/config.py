@@ -16,7 +16,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from envs import spec
+from envs import KINEMATIC_ENV_ID, spec
 from fuzzy_agent.encodings import ENCODING_KINDS
 from fuzzy_agent.genetic import SELECTION_KINDS, check_probability
 from fuzzy_agent.td import TD_FORMS, TDForm, check_td_parameters
@@ -42,6 +42,10 @@ BALL_SIZE_INPUT = spec.OBSERVATION_NAMES.index("d")
 """Index of the ball-size input (the one ``log_ball_size`` puts on a log axis)."""
 TRAINING_SEED_LIMIT = spec.EVAL_SEED_BASE
 """Training env seeds are below this (the held-out evaluation uses the seeds from it on)."""
+TRAINING_ENV_IDS: tuple[str, ...] = (spec.ENV_ID, KINEMATIC_ENV_ID)
+"""The envs a run can train on (``env_id``): the MuJoCo env and its kinematic twin
+(docs/twin.md). Both give the trials the same spaces, reward terms, endings and ``info``
+keys; the held-out evaluation is always on the MuJoCo env."""
 
 
 PAPER_SETTINGS: Mapping[str, Any] = MappingProxyType(
@@ -129,6 +133,8 @@ class LearnerConfig:
     """After training, re-evaluate this many top archived individuals on validation seeds and keep the best (0: off)."""
     validation_episodes: int = 40
     """Episodes of that validation (training seeds, disjoint from the run's trial seeds)."""
+    env_id: str = spec.ENV_ID
+    """Gymnasium id the trials and the final validation run on: "AiboApproachBall-v0" (MuJoCo) or "AiboApproachBallKinematic-v0" (its twin); held-out evaluations (eval_every) stay on AiboApproachBall-v0."""
 
     def __post_init__(self) -> None:
         _check_int("generations", self.generations, 1)
@@ -184,16 +190,22 @@ class LearnerConfig:
             )
         _check_int("final_candidates", self.final_candidates, 0)
         _check_int("validation_episodes", self.validation_episodes, 1)
-        if self.budget_steps is not None and self.budget_steps < self.generation_worst_case:
-            raise ValueError(
-                f"budget_steps={self.budget_steps} cannot fit one generation: its worst case "
-                f"is population x trials x {MAX_TRIAL_COMMANDS} = {self.generation_worst_case}"
-            )
+        check_env_id("env_id", self.env_id)
+        if self.budget_steps is not None:
+            self.check_budget("budget_steps", self.budget_steps)
 
     @property
     def generation_worst_case(self) -> int:
         """Most env steps one generation can take."""
         return self.population * self.trials * MAX_TRIAL_COMMANDS
+
+    def check_budget(self, name: str, steps: int) -> None:
+        """Raise ValueError, naming ``name``, if a budget of ``steps`` cannot fit one generation."""
+        if steps < self.generation_worst_case:
+            raise ValueError(
+                f"{name}={steps} cannot fit one generation: its worst case is population x "
+                f"trials x {MAX_TRIAL_COMMANDS} = {self.generation_worst_case}"
+            )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict of every field."""
@@ -223,6 +235,15 @@ def _check_int(name: str, value: object, minimum: int) -> None:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
     if value < minimum:
         raise ValueError(f"{name} must be >= {minimum}, got {value!r}")
+
+
+def check_env_id(name: str, value: object) -> None:
+    """Raise ValueError, naming ``name`` and the value, unless it is one of :data:`TRAINING_ENV_IDS`."""
+    if value not in TRAINING_ENV_IDS:
+        raise ValueError(
+            f"{name} must be one of {TRAINING_ENV_IDS} (the MuJoCo env and its kinematic "
+            f"twin), got {value!r}"
+        )
 
 
 def _check_choice(name: str, value: object, allowed: tuple[str, ...]) -> None:

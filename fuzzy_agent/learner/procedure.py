@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from envs import spec
 from envs.files import write_csv_atomic, write_text_atomic
 from envs.locks import DirectoryLock
 from fuzzy_agent import io as fio
@@ -178,6 +179,7 @@ class TrainResult:
         rows: The log rows (as in ``log.csv``).
         run_dir: The run directory.
         validation: The final validation (``final_candidates > 0``), else None.
+        env_id: The env the trials and the validation ran on (``LearnerConfig.env_id``).
     """
 
     best_actor: FuzzyActor
@@ -191,6 +193,15 @@ class TrainResult:
     rows: tuple[dict[str, Any], ...]
     run_dir: Path
     validation: Validation | None = None
+    env_id: str = spec.ENV_ID
+
+    @property
+    def env_steps_with_validation(self) -> int:
+        """Every step the run took on ``env_id``: training plus the final validation.
+
+        Held-out evaluations (``eval_every``, on ``AiboApproachBall-v0``) are not counted.
+        """
+        return self.env_steps + (self.validation.env_steps if self.validation else 0)
 
 
 @dataclass(frozen=True)
@@ -303,7 +314,13 @@ def _train(
     directory.mkdir(parents=True, exist_ok=True)
     write_text_atomic(directory / "config.json", json.dumps(config.to_dict(), indent=2) + "\n")
     setup = TrialSetup(
-        template, critic.inputs, config.beta, config.gamma, config.lam, config.td_form
+        template,
+        critic.inputs,
+        config.beta,
+        config.gamma,
+        config.lam,
+        config.td_form,
+        config.env_id,
     )
     bar = _progress_bar(config, state) if progress else None
     validation: Validation | None = None
@@ -453,30 +470,16 @@ def finish(
 
     With a ``validation``, its chosen candidate is the best controller (``actor.json``).
     """
-    if state.best_genes is None or state.initial_best_genes is None:
-        raise CheckpointError(f"{directory}: the run has not completed a generation")
-    genes = state.best_genes if validation is None else validation.candidates[validation.chosen]
-    best = template.with_parameters(genes)
+    result = _result(config, directory, state, template, critic, validation)
+    assert state.initial_best_genes is not None  # _result raised otherwise
     initial = template.with_parameters(state.initial_best_genes)
-    final_critic = FuzzyCritic(critic.inputs, state.consequents)
-    actor_path = fio.save(best, directory / "actor.json")
+    best = result.best_actor
+    fio.save(best, result.best_actor_path)
     fio.save(initial, directory / "initial_actor.json")
-    fio.save(final_critic, directory / "critic.json")
+    fio.save(result.critic, directory / "critic.json")
     _write_log(directory / "log.csv", state.rows)
-    result = TrainResult(
-        best_actor=best,
-        best_actor_path=actor_path,
-        best_fitness=state.best_fitness,
-        critic=final_critic,
-        env_steps=state.env_steps,
-        wall_time=state.wall_time,
-        generations=state.generation,
-        stop_reason=state.stop_reason or "generations",
-        rows=tuple(state.rows),
-        run_dir=directory,
-        validation=validation,
-    )
     summary = {
+        "env_id": config.env_id,
         "best_fitness": result.best_fitness,
         "env_steps": result.env_steps,
         "wall_time": result.wall_time,
@@ -506,7 +509,105 @@ def finish(
     return result
 
 
+def load_result(
+    config: LearnerConfig,
+    run_dir: str | os.PathLike[str],
+    *,
+    template: FuzzyActor | None = None,
+    critic: FuzzyCritic | None = None,
+) -> TrainResult | None:
+    """The result of a finished run, read from its directory: no env step, no file written.
+
+    Args:
+        config: The run's config (checked against the checkpoint as on resume).
+        run_dir: The run directory.
+        template: Its template actor (default: the handcrafted one).
+        critic: Its initial critic (default: the handcrafted critic of the template).
+
+    Returns:
+        What :func:`train` returned when the run finished; None if it is not finished
+        under ``config`` (its stop rule would let it continue, e.g. with a larger
+        ``budget_steps``, or it stopped before writing ``result.json``, e.g. interrupted
+        during the final validation): then ``train(..., resume=True)`` completes it.
+
+    Raises:
+        CheckpointError: As :func:`~fuzzy_agent.learner.checkpoint.load_checkpoint`
+            (no checkpoint, a corrupted one, or one of a different run).
+    """
+    template = template or handcrafted_actor()
+    critic = critic or handcrafted_critic(template)
+    directory = Path(run_dir)
+    state = load_checkpoint(directory / "checkpoint.json", config, template, critic)
+    if state.stop_reason is None or stop_reason(config, state) is None or state.best_genes is None:
+        return None
+    try:
+        summary = json.loads((directory / "result.json").read_text(encoding="utf-8"))
+        done = (summary["env_steps"], summary["generations"]) == (state.env_steps, state.generation)
+        validation = _saved_validation(summary, config, state) if config.final_candidates else None
+    except (OSError, ValueError, KeyError, TypeError):
+        return None  # no result file, or not this state's: the run did not finish writing it
+    if not done or not (directory / "actor.json").is_file():
+        return None
+    if config.final_candidates and validation is None:
+        return None
+    return _result(config, directory, state, template, critic, validation)
+
+
 # --- helpers -------------------------------------------------------------------------------------
+
+
+def _saved_validation(
+    summary: dict[str, Any], config: LearnerConfig, state: TrainingState
+) -> Validation | None:
+    """The final validation recorded in ``result.json`` (None if it does not fit the state).
+
+    The candidates' genes are not in the file; they follow from the archive, as when
+    they were validated.
+    """
+    assert state.best_genes is not None
+    saved = summary["validation"]
+    candidates = tuple(final_candidates(state.archive, state.best_genes, config.final_candidates))
+    validation = Validation(
+        seeds=validation_seeds(config, state.generation),
+        candidates=candidates,
+        fitness=tuple(float(v) for v in saved["fitness"]),
+        mean_commands=tuple(float(v) for v in saved["mean_commands"]),
+        success_rate=tuple(float(v) for v in saved["success_rate"]),
+        chosen=int(saved["chosen"]),
+        env_steps=int(saved["env_steps"]),
+    )
+    sizes = {len(validation.fitness), len(validation.mean_commands), len(validation.success_rate)}
+    if sizes != {len(candidates)} or not 0 <= validation.chosen < len(candidates):
+        return None
+    return validation
+
+
+def _result(
+    config: LearnerConfig,
+    directory: Path,
+    state: TrainingState,
+    template: FuzzyActor,
+    critic: FuzzyCritic,
+    validation: Validation | None,
+) -> TrainResult:
+    """The :class:`TrainResult` of a stopped run's state (its files are not touched)."""
+    if state.best_genes is None or state.initial_best_genes is None:
+        raise CheckpointError(f"{directory}: the run has not completed a generation")
+    genes = state.best_genes if validation is None else validation.candidates[validation.chosen]
+    return TrainResult(
+        best_actor=template.with_parameters(genes),
+        best_actor_path=directory / "actor.json",
+        best_fitness=state.best_fitness,
+        critic=FuzzyCritic(critic.inputs, state.consequents),
+        env_steps=state.env_steps,
+        wall_time=state.wall_time,
+        generations=state.generation,
+        stop_reason=state.stop_reason or "generations",
+        rows=tuple(state.rows),
+        run_dir=directory,
+        validation=validation,
+        env_id=config.env_id,
+    )
 
 
 def _best_actor(state: TrainingState, template: FuzzyActor) -> FuzzyActor:

@@ -1,7 +1,8 @@
 r"""One individual's trials on the env, the run's seeds, and the worker processes.
 
-An individual (an actor's genes) runs ``trials`` episodes of ``AiboApproachBall-v0``
-while a copy of the critic learns by TD(:math:`\lambda`). The trial env uses
+An individual (an actor's genes) runs ``trials`` episodes of the run's env
+(``LearnerConfig.env_id``: ``AiboApproachBall-v0`` or its kinematic twin) while a copy
+of the critic learns by TD(:math:`\lambda`). The trial env uses
 ``episode_ending="absorbing"`` with the discount :data:`RETURN_FITNESS_GAMMA`: its
 episodes end exactly as the paper's trials do (at the ball, at a fall, or after
 :data:`MAX_TRIAL_COMMANDS` commands), the critic learns from the paper's reward
@@ -179,6 +180,8 @@ class TrialSetup:
         gamma: Critic discount.
         lam: Trace decay.
         td_form: ``"paper"`` or ``"textbook"``.
+        env_id: The trial env (``LearnerConfig.env_id``, one of
+            :data:`~fuzzy_agent.learner.config.TRAINING_ENV_IDS`).
     """
 
     template: FuzzyActor
@@ -187,6 +190,7 @@ class TrialSetup:
     gamma: float
     lam: float
     td_form: str
+    env_id: str = spec.ENV_ID
 
 
 @dataclass(frozen=True)
@@ -199,7 +203,7 @@ class TrialTask:
 
 
 class TrialRunner:
-    """Runs individuals' trials on one env, created on first use; :meth:`close` closes it.
+    """Runs individuals' trials on one env (``setup.env_id``), created on first use; :meth:`close` closes it.
 
     Args:
         setup: The run's template, critic inputs and TD settings.
@@ -213,10 +217,10 @@ class TrialRunner:
         if self._env is None:
             import gymnasium as gym
 
-            import envs  # noqa: F401  (registers the env id)
+            import envs  # noqa: F401  (registers the env ids)
 
             self._env = gym.make(
-                spec.ENV_ID, episode_ending="absorbing", gamma=RETURN_FITNESS_GAMMA
+                self.setup.env_id, episode_ending="absorbing", gamma=RETURN_FITNESS_GAMMA
             )
         return self._env
 
