@@ -18,12 +18,14 @@ import pytest
 from envs import KINEMATIC_ENV_ID, spec
 from envs.locks import LOCK_FILE, read_holder
 from fuzzy_agent import FuzzyActor
+from fuzzy_agent import io as fio
 from fuzzy_agent.learner import (
     ADDED_FIELDS,
     PRETRAIN_DIR,
     CheckpointError,
     LearnerConfig,
     PretrainedOutcome,
+    handcrafted_critic,
     train,
     train_with_pretraining,
 )
@@ -157,6 +159,10 @@ def test_pretraining_starts_mujoco_from_the_twins_best_actor(
     archive = json.loads((run_dir / "checkpoint.json").read_text())["archive"]
     first = np.array(archive[0]["genes"])
     assert np.allclose(first, twin.best_actor.parameters, atol=1e-9)
+    # with the critic phase 1 learned
+    checkpoint = json.loads((run_dir / "checkpoint.json").read_text())
+    assert checkpoint["initial_critic"] == json.loads((twin.run_dir / "critic.json").read_text())
+    assert checkpoint["initial_critic"] != fio.to_dict(handcrafted_critic())
     # then mutated copies (a few genes off; random actors differ in most, as phase 1's did)
     changed = [np.count_nonzero(np.array(entry["genes"]) != first) for entry in archive[1:]]
     assert 0 < min(changed) <= first.size // 4

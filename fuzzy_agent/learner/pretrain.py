@@ -9,8 +9,9 @@ and ``AiboApproachBall-v0`` the robot. :func:`train_with_pretraining` runs two o
    and ``budget_steps = pretrain_steps`` (its own final validation runs on that env too).
 2. **The run** in ``run_dir``: the config with ``init`` = phase 1's best actor
    (``run_dir/pretrain/actor.json``), so generation 0 is that actor plus mutated copies
-   (the GA; CMA-ES centres its distribution on it), on ``config.env_id`` with
-   ``config.budget_steps``. The critic starts afresh (the default critic).
+   (the GA; CMA-ES centres its distribution on it), and the critic is phase 1's final
+   critic, on ``config.env_id`` with ``config.budget_steps``. The optimiser's other
+   state (the GA population, CMA-ES's covariance) and the archive start afresh.
 
 The steps of the two envs are reported apart and never summed
 (:class:`PretrainedOutcome`, ``run_dir/result.json``'s ``env_steps_by_env``). Held-out
@@ -101,8 +102,9 @@ def train_with_pretraining(
 ) -> PretrainedOutcome:
     """Train on ``pretrain_env`` for ``pretrain_steps`` env steps, then on ``config.env_id``.
 
-    See the module docstring for the two phases. ``config.init`` is phase 1's start;
-    phase 2 starts from phase 1's best actor.
+    See the module docstring for the two phases. ``config.init`` (and a ``critic`` in
+    ``train_kwargs``) is phase 1's start; phase 2 starts from phase 1's best actor and
+    final critic.
 
     Args:
         config: The run's settings; ``env_id`` and ``budget_steps`` are phase 2's.
@@ -144,7 +146,8 @@ def train_with_pretraining(
             )
         pretrain = _phase_one(first, phase_dir, resume, started, pretrain_callback, train_kwargs)
         second = replace(config, init=str(pretrain.best_actor_path))
-        outcome = train(second, directory, resume=started, callback=callback, **train_kwargs)
+        options = {**train_kwargs, "critic": pretrain.critic}  # the critic learns on
+        outcome = train(second, directory, resume=started, callback=callback, **options)
         result = PretrainedOutcome(pretrain, outcome)
         _record(directory, result)
     return result
