@@ -6,8 +6,6 @@ import csv
 import json
 import os
 import re
-import subprocess
-import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -19,6 +17,7 @@ from envs import KINEMATIC_ENV_ID, spec
 from envs.locks import LOCK_FILE, read_holder
 from fuzzy_agent import FuzzyActor
 from fuzzy_agent import io as fio
+from fuzzy_agent.cli import main
 from fuzzy_agent.learner import (
     ADDED_FIELDS,
     PRETRAIN_DIR,
@@ -253,14 +252,18 @@ def test_resume_reuses_a_finished_pretraining(pretrained: Pretrained, tmp_path: 
     assert not (early / "checkpoint.json").exists()
     pretrain(early, resume=True)
     assert comparable(early) == comparable(run_dir)
-    # (c) phase 1 cannot grow under a phase 2 that started from its actor
-    with pytest.raises(CheckpointError, match="not finished with budget_steps=2400"):
+    # (c) once MuJoCo has started, phase 1 stays as it stopped: more generations are
+    # MuJoCo's, another pretrain_steps is refused
+    grown, short = tmp_path / "grown", replace(PRETRAINED, generations=1)
+    steps = {"pretrain_env": KINEMATIC_ENV_ID, "pretrain_steps": 2 * ONE_GENERATION}
+    before = train_with_pretraining(short, grown, **steps)
+    assert before.pretrain.stop_reason == "generations"
+    longer = train_with_pretraining(replace(short, generations=2), grown, **steps, resume=True)
+    assert longer.pretrain.rows == before.pretrain.rows  # wall times too: not re-run
+    assert (len(before.outcome.rows), len(longer.outcome.rows)) == (1, 2)
+    with pytest.raises(CheckpointError, match="pretrain_steps=2400 differs from the 1200"):
         train_with_pretraining(
-            PRETRAINED,
-            early,
-            pretrain_env=KINEMATIC_ENV_ID,
-            pretrain_steps=4 * ONE_GENERATION,
-            resume=True,
+            short, grown, **{**steps, "pretrain_steps": 4 * ONE_GENERATION}, resume=True
         )
 
 
@@ -281,23 +284,29 @@ def test_a_checkpoint_without_env_id_resumes_on_mujoco(tmp_path: Path) -> None:
         train(replace(TINY, final_candidates=0, env_id=KINEMATIC_ENV_ID), old, resume=True)
 
 
-def cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "fuzzy_agent", *args],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+@dataclass(frozen=True)
+class Ran:
+    status: int
+    stdout: str
+    stderr: str
 
 
-def test_the_cli_pretrains_resumes_and_refuses_one_flag(tmp_path: Path) -> None:
+def cli(capsys: pytest.CaptureFixture[str], *args: str) -> Ran:
+    """``python -m fuzzy_agent ARGS`` in this process (its ``main``)."""
+    status = main(list(args))
+    return Ran(status, *capsys.readouterr())
+
+
+def test_the_cli_pretrains_resumes_and_refuses_one_flag(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)
     flags = ["--population", "3", "--trials", "1", "--generations", "4", "--seed", "4"]
     flags += ["--final-candidates", "2", "--validation-episodes", "3", "--no-progress"]
     flags += ["--run-dir", "run"]
     twin = ["--pretrain-env", KINEMATIC_ENV_ID, "--pretrain-steps", str(2 * ONE_GENERATION)]
-    first = cli("train", *flags, *twin, "--budget-steps", str(ONE_GENERATION), cwd=tmp_path)
-    assert first.returncode == 0, first.stderr
+    first = cli(capsys, "train", *flags, *twin, "--budget-steps", str(ONE_GENERATION))
+    assert first.status == 0, first.stderr
     run_dir = tmp_path / "run"
     steps = json.loads((run_dir / "result.json").read_text())["env_steps_by_env"]
     assert f"pre-training on {KINEMATIC_ENV_ID}, budget:" in first.stdout
@@ -309,21 +318,21 @@ def test_the_cli_pretrains_resumes_and_refuses_one_flag(tmp_path: Path) -> None:
     phase_one = (run_dir / PRETRAIN_DIR / "checkpoint.json").read_bytes()
     # a larger MuJoCo budget: phase 1 is reused, phase 2 continues to the API's run
     budget = ["--budget-steps", str(2 * ONE_GENERATION)]
-    again = cli("train", *flags, *twin, *budget, "--resume", cwd=tmp_path)
-    assert again.returncode == 0, again.stderr
+    again = cli(capsys, "train", *flags, *twin, *budget, "--resume")
+    assert again.status == 0, again.stderr
     assert (run_dir / PRETRAIN_DIR / "checkpoint.json").read_bytes() == phase_one
     api = pretrain(tmp_path / "api")
     cli_rows = json.loads((run_dir / "checkpoint.json").read_text())["rows"]
     assert without_wall_time(cli_rows) == without_wall_time(api.outcome.rows)
     # resuming it without the pre-training flags is refused, naming them
-    bad = cli("train", *flags, *budget, "--resume", cwd=tmp_path)
-    assert bad.returncode == 2 and "--pretrain-env and --pretrain-steps" in bad.stderr
+    bad = cli(capsys, "train", *flags, *budget, "--resume")
+    assert bad.status == 2 and "--pretrain-env and --pretrain-steps" in bad.stderr
     for given, missing, value in (
         ("--pretrain-env", "--pretrain-steps", KINEMATIC_ENV_ID),
         ("--pretrain-steps", "--pretrain-env", "1000"),
     ):
-        bad = cli("train", given, value, "--run-dir", "lonely", cwd=tmp_path)
-        assert bad.returncode == 2 and f"{given} needs {missing}" in bad.stderr, bad.stderr
-    bad = cli("train", "--env-id", "CartPole-v1", "--run-dir", "lonely", cwd=tmp_path)
-    assert bad.returncode == 2 and "env_id must be one of" in bad.stderr
+        bad = cli(capsys, "train", given, value, "--run-dir", "lonely")
+        assert bad.status == 2 and f"{given} needs {missing}" in bad.stderr, bad.stderr
+    bad = cli(capsys, "train", "--env-id", "CartPole-v1", "--run-dir", "lonely")
+    assert bad.status == 2 and "env_id must be one of" in bad.stderr
     assert not (tmp_path / "lonely").exists()

@@ -116,7 +116,8 @@ def train_with_pretraining(
         pretrain_steps: Phase 1's env-step budget (its ``budget_steps``).
         resume: Continue an interrupted run: a finished phase 1 is reused as it is (read
             from its files, no env step), an unfinished one resumed; then phase 2 resumes
-            from its checkpoint, or starts if it had not.
+            from its checkpoint (also to a larger ``budget_steps`` or ``generations``:
+            phase 1 then stays as it was), or starts if it had not.
         callback: Phase 2's ``train`` callback (after each generation).
         pretrain_callback: Phase 1's ``train`` callback.
         **train_kwargs: Further :func:`~fuzzy_agent.learner.procedure.train` arguments for
@@ -129,8 +130,8 @@ def train_with_pretraining(
         ValueError: For a bad ``pretrain_env`` or ``pretrain_steps``
             (:func:`pretrain_config`).
         CheckpointError: As ``train``; also without ``resume`` when ``run_dir`` already
-            holds a run, and on resume when phase 1 would have to continue after phase 2
-            started from its actor.
+            holds a run, and on resume with another ``pretrain_steps`` than phase 1 ran
+            with once phase 2 has started from its actor.
         envs.locks.DirectoryLockedError: If another process is training in ``run_dir``.
     """
     first = pretrain_config(config, pretrain_env, pretrain_steps)
@@ -161,24 +162,46 @@ def _phase_one(
     callback: Callback | None,
     train_kwargs: dict[str, Any],
 ) -> TrainResult:
-    """Phase 1's result: reused when finished, else trained (resumed with ``resume``)."""
+    """Phase 1's result: reused when finished, else trained (resumed with ``resume``).
+
+    Once phase 2 has started from its actor, phase 1 is kept as it stopped (a larger
+    ``generations`` or ``patience`` is phase 2's), and a different ``pretrain_steps``
+    is refused.
+    """
     if resume and (directory / "checkpoint.json").exists():
+        if second_started:
+            _check_pretrain_steps(directory, config.budget_steps)
         kept = load_result(
             config,
             directory,
             template=train_kwargs.get("template"),
             critic=train_kwargs.get("critic"),
+            as_stopped=second_started,
         )
         if kept is not None:
             return kept
         if second_started:
             raise CheckpointError(
                 f"the run in {directory.parent} started from the pre-trained actor of "
-                f"{directory}, which is not finished with budget_steps={config.budget_steps} "
-                f"and generations={config.generations}: resume with the pretrain steps and "
-                "generations it was trained with"
+                f"{directory}, which has no complete result: the pre-training cannot "
+                "continue under a run that started from it; start a new run directory"
             )
     return train(config, directory, resume=resume, callback=callback, **train_kwargs)
+
+
+def _check_pretrain_steps(directory: Path, steps: int | None) -> None:
+    """Refuse a ``pretrain_steps`` other than the one phase 1 in ``directory`` ran with."""
+    try:
+        saved = json.loads((directory / "checkpoint.json").read_text(encoding="utf-8"))
+        before = saved["config"]["budget_steps"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return  # load_result names what is wrong with the checkpoint
+    if before != steps:
+        raise CheckpointError(
+            f"pretrain_steps={steps} differs from the {before} that {directory} was "
+            f"pre-trained with, and the run in {directory.parent} started from that "
+            f"pre-training: resume with pretrain_steps={before} (--pretrain-steps {before})"
+        )
 
 
 def _record(directory: Path, result: PretrainedOutcome) -> None:

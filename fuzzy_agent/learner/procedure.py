@@ -515,6 +515,7 @@ def load_result(
     *,
     template: FuzzyActor | None = None,
     critic: FuzzyCritic | None = None,
+    as_stopped: bool = False,
 ) -> TrainResult | None:
     """The result of a finished run, read from its directory: no env step, no file written.
 
@@ -523,12 +524,15 @@ def load_result(
         run_dir: The run directory.
         template: Its template actor (default: the handcrafted one).
         critic: Its initial critic (default: the handcrafted critic of the template).
+        as_stopped: Take the run as it stopped, even if ``config``'s stop rule would let
+            it continue (its ``generations``, ``budget_steps`` or ``patience`` grew).
 
     Returns:
         What :func:`train` returned when the run finished; None if it is not finished
         under ``config`` (its stop rule would let it continue, e.g. with a larger
-        ``budget_steps``, or it stopped before writing ``result.json``, e.g. interrupted
-        during the final validation): then ``train(..., resume=True)`` completes it.
+        ``budget_steps``, unless ``as_stopped``; or it stopped before writing
+        ``result.json``, e.g. interrupted during the final validation): then
+        ``train(..., resume=True)`` completes it.
 
     Raises:
         CheckpointError: As :func:`~fuzzy_agent.learner.checkpoint.load_checkpoint`
@@ -538,7 +542,8 @@ def load_result(
     critic = critic or handcrafted_critic(template)
     directory = Path(run_dir)
     state = load_checkpoint(directory / "checkpoint.json", config, template, critic)
-    if state.stop_reason is None or stop_reason(config, state) is None or state.best_genes is None:
+    go_on = not as_stopped and stop_reason(config, state) is None
+    if state.stop_reason is None or go_on or state.best_genes is None:
         return None
     try:
         summary = json.loads((directory / "result.json").read_text(encoding="utf-8"))
