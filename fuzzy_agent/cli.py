@@ -27,7 +27,7 @@ from typing import Annotated, Any, Literal
 
 import tyro
 
-from envs import spec
+from envs import KINEMATIC_ENV_ID, spec
 from envs.locks import DirectoryLockedError
 from envs.processes import INTERRUPTED_EXIT_STATUS
 from envs.ray_cluster import connect
@@ -79,12 +79,11 @@ class Train:
             ValueError: If only one of the two is given.
         """
         if (self.pretrain_env is None) != (self.pretrain_steps is None):
-            given, missing = ("--pretrain-env", "--pretrain-steps")[
-                :: 1 if self.pretrain_env else -1
-            ]
+            flags = ["--pretrain-env", "--pretrain-steps"]
+            given, missing = flags if self.pretrain_env is not None else flags[::-1]
             raise ValueError(
                 f"{given} needs {missing}: give both to pre-train (e.g. --pretrain-env "
-                f"AiboApproachBallKinematic-v0 --pretrain-steps 50000), or neither"
+                f"{KINEMATIC_ENV_ID} --pretrain-steps 50000), or neither"
             )
         return self.pretrain_env is not None
 
