@@ -351,6 +351,11 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
     (``LearnerConfig`` fields, e.g. ``population``, ``p_m``, ``trials``) override them.
     The env steps reported are training plus validation.
 
+    With ``request.pretrain_budget`` the learner first trains that many env steps on the
+    kinematic twin (:func:`fuzzy_agent.learner.train_with_pretraining`; generation 0 on
+    MuJoCo is the twin's best actor and mutated copies); its steps are reported apart, and
+    the curve starts with that actor at MuJoCo step 0.
+
     The learner evaluates nothing itself here; after every generation whose cumulative
     env steps pass the next multiple of ``request.eval_freq``, the best controller so far
     is evaluated on the held-out protocol and the point is labelled with that multiple
@@ -358,7 +363,14 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
     can be up to one generation late). The curve is written after every point, so a
     resumed run (the learner's checkpoint) keeps the points it had.
     """
-    from fuzzy_agent.learner import as_policy, train
+    from envs import KINEMATIC_ENV_ID
+    from fuzzy_agent.learner import (
+        PRETRAIN_DIR,
+        as_policy,
+        load_policy,
+        train,
+        train_with_pretraining,
+    )
 
     config = fuzzy_config({**settings, **request.hyperparams}, request.seed, request.budget)
     curve = request.run_dir / CURVE_FILE
@@ -368,13 +380,8 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
     started = time.perf_counter() - (float(rows[-1]["wall_time_s"]) if rows else 0.0)
     next_point = [int(rows[-1]["env_steps"]) + request.eval_freq if rows else request.eval_freq]
 
-    def on_generation(row: dict[str, object], best: object) -> None:
-        steps = int(row["env_steps"])  # type: ignore[call-overload]
-        if steps < next_point[0]:
-            return
-        point = request.eval_freq * (steps // request.eval_freq)
-        next_point[0] = point + request.eval_freq
-        result = evaluate_policy(as_policy(best), n_episodes=request.eval_episodes)  # type: ignore[arg-type]
+    def add_point(point: int, policy: Policy) -> None:
+        result = evaluate_policy(policy, n_episodes=request.eval_episodes)
         rows.append({"env_steps": point, "wall_time_s": round(time.perf_counter() - started, 3),
                      **result.summary(), "episodes": len(result.episodes)})  # fmt: skip
         write_csv_atomic(curve, rows, CURVE_FIELDS)
@@ -382,15 +389,32 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
             print(f"  fuzzy_ahc seed {request.seed}: {point} steps, held-out success "
                   f"{100 * result.success_rate:.0f} %", flush=True)  # fmt: skip
 
+    def on_generation(row: dict[str, object], best: object) -> None:
+        if request.pretrain_budget and not rows:  # the twin's actor, before any MuJoCo step
+            add_point(0, load_policy(learner_dir / PRETRAIN_DIR / FUZZY_ACTOR_FILE))
+        steps = int(row["env_steps"])  # type: ignore[call-overload]
+        if steps < next_point[0]:
+            return
+        point = request.eval_freq * (steps // request.eval_freq)
+        next_point[0] = point + request.eval_freq
+        add_point(point, as_policy(best))  # type: ignore[arg-type]
+
     if not resume and learner_dir.exists():
         import shutil
 
         shutil.rmtree(learner_dir)
-    outcome = train(config, learner_dir, resume=resume, callback=on_generation)
+    pretrain_env_steps = 0
+    if request.pretrain_budget:
+        both = train_with_pretraining(config, learner_dir, pretrain_env=KINEMATIC_ENV_ID,
+                                      pretrain_steps=request.pretrain_budget, resume=resume,
+                                      callback=on_generation)  # fmt: skip
+        outcome, pretrain_env_steps = both.outcome, both.pretrain_env_steps
+    else:
+        outcome = train(config, learner_dir, resume=resume, callback=on_generation)
     write_bytes_atomic(request.run_dir / FUZZY_ACTOR_FILE, outcome.best_actor_path.read_bytes())
     write_csv_atomic(curve, rows, CURVE_FIELDS)
-    validation_steps = outcome.validation.env_steps if outcome.validation else 0
-    return TrainOutcome(env_steps=outcome.env_steps + validation_steps, learning_curve=curve)
+    return TrainOutcome(env_steps=outcome.env_steps_with_validation, learning_curve=curve,
+                        pretrain_env_steps=pretrain_env_steps)  # fmt: skip
 
 
 def load_fuzzy_ahc_policy(run_dir: Path, seed: int) -> Policy:
@@ -468,6 +492,8 @@ _FUZZY: tuple[tuple[str, str, str, Mapping[str, Any]], ...] = (
      "learner's defaults; its critic influences nothing, so it is a GA, not an AHC)",
      {}),
 )  # fmt: skip
+FUZZY_PRETRAIN_BUDGET = 50_000
+"""Kinematic-twin env steps of ``fuzzy_ga_twin`` when a preset names none."""
 
 for _spec in _FIXED:
     register_agent(_spec)
@@ -477,5 +503,13 @@ for _name, _label, _description, _settings in _FUZZY:
                   train=partial(train_fuzzy_ahc, _settings), kind="fuzzy",
                   default_budget=50_000, resumable=True)
     )  # fmt: skip
+register_agent(
+    AgentSpec("fuzzy_ga_twin", "Fuzzy GA, twin pre-trained",
+              "the speed-fitness GA trained on the kinematic twin first "
+              "(fuzzy_agent.learner.train_with_pretraining), then on MuJoCo from the twin's "
+              "best actor", load_fuzzy_ahc_policy, train=partial(train_fuzzy_ahc, {}),
+              kind="fuzzy", default_budget=50_000, resumable=True,
+              default_pretrain_budget=FUZZY_PRETRAIN_BUDGET)
+)  # fmt: skip
 for _algo in ALGOS:
     register_agent(sb3_agent(_algo))

@@ -15,7 +15,7 @@ micro:
   agents: all
   seeds: [0]
   budgets: {sb3: 512, dqn: 256, qrdqn: 256, fuzzy: 4000}
-  pretrain_budget: 512
+  pretrain_budget: 4000
   eval_freq: 256
   eval_episodes: 2
   final_eval_episodes: 3
@@ -65,5 +65,18 @@ twin:
   seeds: [0, 1, 2, 3, 4]
   budgets: {sb3: 30000}
   eval_freq: 1024
+  eval_episodes: 20
+  final_eval_episodes: 100
+twin_fuzzy:
+  description: >-
+    the speed-fitness fuzzy GA on MuJoCo only and pre-trained on the kinematic twin (50k
+    twin env steps) first, 5 seeds, 10k MuJoCo env steps each, 20-episode learning-curve
+    evaluations every 1000 steps, 100-episode final evaluation; `python
+    benchmarks/twin_finetune.py --preset twin_fuzzy` runs it
+  agents: [fuzzy_ga_speed, fuzzy_ga_twin]
+  seeds: [0, 1, 2, 3, 4]
+  budgets: {fuzzy: 10000}
+  pretrain_budget: 50000
+  eval_freq: 1000
   eval_episodes: 20
   final_eval_episodes: 100

@@ -2,7 +2,8 @@
 
 Runs the comparison preset ``twin`` (``baselines/presets.yml``: PPO on MuJoCo only and
 ``ppo_twin``, PPO pre-trained on the kinematic twin, then trained on MuJoCo; 5 seeds,
-held-out evaluations every 1024 MuJoCo steps) on the experiment harness (finished jobs
+held-out evaluations every 1024 MuJoCo steps), or ``twin_fuzzy`` (the speed GA, and
+``fuzzy_ga_twin`` after 50k twin steps), on the experiment harness (finished jobs
 are reused), then prints, per agent and seed, the MuJoCo env steps of the first
 learning-curve point at >= 95 % success (step 0 is the model before any MuJoCo step),
 the pre-training env steps beside them (never added), and the final evaluation; and the
@@ -12,6 +13,7 @@ final success and commands).
 Usage (the figures of docs/twin.md)::
 
     python benchmarks/twin_finetune.py --output-dir docs/results/twin --workers 2
+    python benchmarks/twin_finetune.py --preset twin_fuzzy --output-dir docs/results/twin_fuzzy
     python benchmarks/twin_finetune.py --output-dir /tmp/twin --preset micro --agents ppo ppo_twin
 """
 
@@ -44,8 +46,8 @@ class Options:
     """The comparison's results folder (finished jobs in it are reused)."""
     preset: str = "twin"
     """Comparison preset to run (``twin``; ``micro`` for a smoke test)."""
-    agents: tuple[str, ...] = ("ppo", "ppo_twin")
-    """Agents of the preset to run: the MuJoCo-only agent first, then the pre-trained one."""
+    agents: tuple[str, ...] = ()
+    """Agents of the preset to run, the MuJoCo-only one first, then the pre-trained one (default: the preset's)."""
     workers: int = 2
     """Worker processes."""
 
@@ -143,9 +145,11 @@ def main(argv: list[str] | None = None) -> int:
     """Run (or reuse) the comparison and print the table."""
     options = parse(Options, argv, "python benchmarks/twin_finetune.py", __doc__.splitlines()[0])
     command = "python benchmarks/twin_finetune.py " + shlex.join(argv or sys.argv[1:])
-    run_comparison(PRESETS[options.preset], options.output_dir, workers=options.workers,
-                   agents=list(options.agents), command=command.strip())  # fmt: skip
-    print(table(read_figures(Path(options.output_dir)), options.agents))
+    preset = PRESETS[options.preset]
+    agents = options.agents or preset.agents
+    run_comparison(preset, options.output_dir, workers=options.workers, agents=list(agents),
+                   command=command.strip())  # fmt: skip
+    print(table(read_figures(Path(options.output_dir)), tuple(agents)))
     return 0
 
 

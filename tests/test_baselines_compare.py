@@ -20,7 +20,15 @@ from envs.spec import EVAL_SEED_BASE, N_COMMANDS
 REPO = Path(__file__).resolve().parents[1]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 PRIVILEGED = ["oracle_search", "privileged_bearing"]
-LINEUP = ["random", "handcrafted", *PRIVILEGED, "fuzzy_ahc_paper", "fuzzy_ga_speed", *ALGOS]
+LINEUP = [
+    "random",
+    "handcrafted",
+    *PRIVILEGED,
+    "fuzzy_ahc_paper",
+    "fuzzy_ga_speed",
+    "fuzzy_ga_twin",
+    *ALGOS,
+]
 
 
 def compare_cli(*args: str) -> subprocess.CompletedProcess[str]:
@@ -76,7 +84,7 @@ def test_fixed_policies_return_valid_commands(tmp_path: Path) -> None:
 
 
 def test_presets_are_data_with_budgets_per_kind_and_name() -> None:
-    assert list(PRESETS) == ["micro", "quick", "full", "pixels", "twin"]
+    assert list(PRESETS) == ["micro", "quick", "full", "pixels", "twin", "twin_fuzzy"]
     micro, full = PRESETS["micro"], PRESETS["full"]
     assert list(micro.agents) == LINEUP
     assert micro.budget(AGENTS["dqn"]) == 256 and micro.budget(AGENTS["a2c"]) == 512
@@ -132,8 +140,12 @@ def test_micro_preset_end_to_end_rerun_skips_and_agents_merge(tmp_path: Path) ->
     assert float(summary["random"]["env_steps"]) == 0
     # The twin's steps (the micro preset's pretrain_budget) stay apart from MuJoCo's.
     assert float(summary["ppo_twin"]["env_steps"]) == 512
-    assert float(summary["ppo_twin"]["pretrain_env_steps"]) == 512
+    assert float(summary["ppo_twin"]["pretrain_env_steps"]) == 4096  # whole PPO rollouts
     assert float(summary["ppo"]["pretrain_env_steps"]) == 0
+    # The fuzzy GA's twin steps include its twin validation; its curve starts at step 0
+    # with the twin's actor, before any MuJoCo step.
+    assert float(summary["fuzzy_ga_twin"]["pretrain_env_steps"]) > 0
+    assert 0 < float(summary["fuzzy_ga_twin"]["env_steps"]) <= 4000
     runs = read_rows(out / "runs.csv")
     assert [(r["agent"], r["status"]) for r in runs] == [(a, "ok") for a in LINEUP]
     for name in ("fuzzy_ahc_paper", "fuzzy_ga_speed"):  # budget respected, a curve point
@@ -145,6 +157,7 @@ def test_micro_preset_end_to_end_rerun_skips_and_agents_merge(tmp_path: Path) ->
     curves = read_rows(out / "learning_curves.csv")
     assert {r["agent"] for r in curves} == set(LINEUP[4:])
     assert [r["env_steps"] for r in curves if r["agent"] == "ppo"] == ["0", "512"]
+    assert [r["env_steps"] for r in curves if r["agent"] == "fuzzy_ga_twin"][0] == "0"
     episodes = read_rows(out / "episodes.csv")
     assert len(episodes) == len(LINEUP) * PRESETS["micro"].final_eval_episodes
     assert all(int(e["seed"]) >= EVAL_SEED_BASE for e in episodes)  # held-out seeds

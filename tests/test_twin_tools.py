@@ -95,7 +95,7 @@ def test_finetune_table_by_hand() -> None:
 
 
 def test_finetune_benchmark_runs_the_comparison(tmp_path: Path) -> None:
-    stdout = _run("benchmarks/twin_finetune.py", "--preset", "micro", "--output-dir",
-                  str(tmp_path), "--workers", "1")  # fmt: skip
-    assert "| ppo_twin | " in stdout and "| 512 |" in stdout  # the micro pre-training budget
+    stdout = _run("benchmarks/twin_finetune.py", "--preset", "micro", "--agents", "ppo",
+                  "ppo_twin", "--output-dir", str(tmp_path), "--workers", "1")  # fmt: skip
+    assert "| ppo_twin | " in stdout and "| 4096 |" in stdout  # the micro pre-training budget
     assert "Pre-training env steps" in (tmp_path / "summary.md").read_text()
