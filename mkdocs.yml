@@ -47,6 +47,8 @@ nav:
       - Episode endings: episode_endings.md
       - Comparison, full preset: results/full/summary.md
       - Comparison, PPO on pixels: results/pixels/summary.md
+      - Twin pre-training, PPO: results/twin/summary.md
+      - Twin pre-training, fuzzy GA: results/twin_fuzzy/summary.md
       - Benchmarks: benchmarks.md
       - Reliability: reliability.md
   - Course:
