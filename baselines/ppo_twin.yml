@@ -7,12 +7,13 @@
 # learning curve and the comparison's env steps count MuJoCo steps only.
 #
 # How chosen: ppo.yml's settings unchanged (a test ties them), so the pre-training is the
-# only difference; 30k twin steps is what PPO needs on MuJoCo itself (docs/baselines.md)
-# and costs about a minute of twin time.
+# only difference. 100k twin steps (about 2.5 minutes): after 30k (what PPO needs on
+# MuJoCo itself) the twin-only model reached 85-95 % held-out success on MuJoCo in
+# seeds 0-4, after 100k 100 % in seeds 0 and 1 (100 episodes each; docs/twin.md).
 AiboApproachBall-v0:
   n_timesteps: 30000
   pretrain_env: AiboApproachBallKinematic-v0
-  pretrain_steps: 30000
+  pretrain_steps: 100000
   policy: MlpPolicy
   n_envs: 2
   env_wrapper: baselines.wrappers.ScaleObservation

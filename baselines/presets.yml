@@ -57,7 +57,8 @@ pixels:
 twin:
   description: >-
     train on the kinematic twin first (issue 12's sim-to-real study, docs/twin.md): PPO
-    on MuJoCo only and PPO pre-trained on the twin, 5 seeds, 30k MuJoCo env steps each,
+    on MuJoCo only and PPO pre-trained on the twin (100k twin env steps, its YAML's), 5
+    seeds, 30k MuJoCo env steps each,
     20-episode learning-curve evaluations every 1024 steps (two PPO rollouts), 100-episode
     final evaluation; `python benchmarks/twin_finetune.py` runs it and prints the MuJoCo
     steps each needs to 95 % held-out success

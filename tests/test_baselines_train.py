@@ -401,7 +401,7 @@ def test_ppo_twin_config_is_ppo_plus_the_pretraining_keys() -> None:
 
     twin, ppo = load_hyperparams("ppo_twin", envs.ENV_ID), load_hyperparams("ppo", envs.ENV_ID)
     assert {key: twin.pop(key) for key in PRETRAIN_KEYS} == {
-        "pretrain_env": envs.KINEMATIC_ENV_ID, "pretrain_steps": 30_000}  # fmt: skip
+        "pretrain_env": envs.KINEMATIC_ENV_ID, "pretrain_steps": 100_000}  # fmt: skip
     assert twin == ppo  # the pre-training is the only difference
-    assert AGENTS["ppo_twin"].default_pretrain_budget == 30_000
+    assert AGENTS["ppo_twin"].default_pretrain_budget == 100_000
     assert AGENTS["ppo"].default_pretrain_budget == 0
