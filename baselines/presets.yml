@@ -21,9 +21,9 @@ micro:
   final_eval_episodes: 3
 quick:
   description: >-
-    the README's comparison, every agent of the full preset: 3 seeds, 10k env steps per
-    learner, 10-episode learning-curve evaluations every 1k steps, 50-episode final
-    evaluation
+    the README's comparison, every agent of the full preset (about 9 minutes with 2
+    workers on an idle 2-core machine, 17 with 1): 3 seeds, 10k env steps per learner,
+    10-episode learning-curve evaluations every 1k steps, 50-episode final evaluation
   agents: [random, handcrafted, oracle_search, privileged_bearing, fuzzy_ahc_paper,
            fuzzy_ga_speed, dqn, ppo, a2c, qrdqn]
   seeds: [0, 1, 2]
