@@ -482,34 +482,32 @@ _FIXED = (
               load_bearing_policy, seeded=False,
               eval_env_kwargs=dict(PRIVILEGED_ENV_KWARGS), privileged=True),
 )  # fmt: skip
-# (name, label, description, LearnerConfig settings) of the fuzzy learner's two variants.
-_FUZZY: tuple[tuple[str, str, str, Mapping[str, Any]], ...] = (
+FUZZY_PRETRAIN_BUDGET = 50_000
+"""Kinematic-twin env steps of ``fuzzy_ga_twin`` when a preset names none."""
+# (name, label, description, LearnerConfig settings, default pre-training budget on the
+# twin) of the fuzzy learner's variants.
+_FUZZY: tuple[tuple[str, str, str, Mapping[str, Any], int], ...] = (
     ("fuzzy_ahc_paper", "Fuzzy AHC (paper)",
      "fuzzy actor-critic + GA as in the paper: fitness 1/TD error, roulette, 24 genes",
-     PAPER_SETTINGS),
+     PAPER_SETTINGS, 0),
     ("fuzzy_ga_speed", "Fuzzy GA, speed fitness",
      "GA over the actor's free breakpoints, fitness minus commands to the ball (the "
      "learner's defaults; its critic influences nothing, so it is a GA, not an AHC)",
-     {}),
+     {}, 0),
+    ("fuzzy_ga_twin", "Fuzzy GA, twin pre-trained",
+     "the speed-fitness GA trained on the kinematic twin first "
+     "(fuzzy_agent.learner.train_with_pretraining), then on MuJoCo from the twin's "
+     "best actor",
+     {}, FUZZY_PRETRAIN_BUDGET),
 )  # fmt: skip
-FUZZY_PRETRAIN_BUDGET = 50_000
-"""Kinematic-twin env steps of ``fuzzy_ga_twin`` when a preset names none."""
 
 for _spec in _FIXED:
     register_agent(_spec)
-for _name, _label, _description, _settings in _FUZZY:
+for _name, _label, _description, _settings, _pretrain in _FUZZY:
     register_agent(
         AgentSpec(_name, _label, _description, load_fuzzy_ahc_policy,
                   train=partial(train_fuzzy_ahc, _settings), kind="fuzzy",
-                  default_budget=50_000, resumable=True)
+                  default_budget=50_000, resumable=True, default_pretrain_budget=_pretrain)
     )  # fmt: skip
-register_agent(
-    AgentSpec("fuzzy_ga_twin", "Fuzzy GA, twin pre-trained",
-              "the speed-fitness GA trained on the kinematic twin first "
-              "(fuzzy_agent.learner.train_with_pretraining), then on MuJoCo from the twin's "
-              "best actor", load_fuzzy_ahc_policy, train=partial(train_fuzzy_ahc, {}),
-              kind="fuzzy", default_budget=50_000, resumable=True,
-              default_pretrain_budget=FUZZY_PRETRAIN_BUDGET)
-)  # fmt: skip
 for _algo in ALGOS:
     register_agent(sb3_agent(_algo))

@@ -400,13 +400,14 @@ def train(args: Args) -> TrainResult:
     # make_vec_env resets training env i with seed ``args.seed + i`` (< EVAL_SEED_BASE);
     # SB3 seeds the policy and action spaces from ``seed=args.seed`` below.
 
+    wrapper_name = hyperparams.get("env_wrapper")
+    monitor_kwargs = dict(hyperparams.get("monitor_kwargs") or {})
+    monitor_kwargs["info_keywords"] = tuple(monitor_kwargs.get("info_keywords", ()))
+    for keyword in MONITOR_INFO_KEYWORDS:
+        if keyword not in monitor_kwargs["info_keywords"]:
+            monitor_kwargs["info_keywords"] += (keyword,)
+
     def training_envs(env_id: str, monitor: str) -> VecEnv:
-        wrapper_name = hyperparams.get("env_wrapper")
-        monitor_kwargs = dict(hyperparams.get("monitor_kwargs") or {})
-        monitor_kwargs["info_keywords"] = tuple(monitor_kwargs.get("info_keywords", ()))
-        for keyword in MONITOR_INFO_KEYWORDS:
-            if keyword not in monitor_kwargs["info_keywords"]:
-                monitor_kwargs["info_keywords"] += (keyword,)
         return make_vec_env(
             env_id,
             n_envs=int(hyperparams.get("n_envs", 1)),

@@ -23,7 +23,6 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Callable
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -75,7 +74,7 @@ def train_fuzzy(run_dir: Path, env_id: str, seed: int = 0) -> Policy:
     """The speed-fitness GA's best actor, trained on ``env_id`` (or loaded from ``run_dir``)."""
     actor = run_dir / "actor.json"
     if not actor.is_file():
-        config = replace(LearnerConfig(seed=seed, budget_steps=FUZZY_BUDGET), env_id=env_id)
+        config = LearnerConfig(seed=seed, budget_steps=FUZZY_BUDGET, env_id=env_id)
         actor = train(config, run_dir).best_actor_path
     return load_policy(actor)
 
