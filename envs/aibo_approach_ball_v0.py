@@ -127,11 +127,17 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
 
     | Num | Observation | Min | Max | Unit |
     |-----|-------------|-----|-----|------|
-    | 0 | `theta`: head pan angle, positive = ball to the robot's left (counter-clockwise seen from above) | -1.6 | 1.6 | rad |
+    | 0 | `theta`: head pan angle the tracker is turning to, positive = ball to the robot's left (counter-clockwise seen from above) | -1.6 | 1.6 | rad |
     | 1 | `d`: pixels of the 88 x 60 image in which the ball is the first thing seen | 0 | 5280 | px |
 
-    When the ball is out of sight the head holds its last angles, so `theta` keeps saying
-    where the ball was last seen; `d` is then 0. The pixel count is exact for the simulated
+    `theta` is the pan servo's target that the tracker sets from the command's last frame,
+    as the AIBO's tracker would turn the head between commands: on the command where the
+    ball first comes into view it already says where the ball is (within 0.07 rad of its
+    true bearing), though the joint still points where the head looked before
+    (`info["head_pan"]` is the joint angle, `info["head_pan_target"]` the same value as
+    `theta`). It is exactly 0 until the ball is first seen. When the ball is out of sight
+    the head holds its last angles, so `theta` keeps saying where the ball was last seen;
+    `d` is then 0. The pixel count is exact for the simulated
     pinhole camera (one ray through each pixel centre, occlusion by the robot's own legs
     and by obstacles included) and needs no OpenGL. The image size is the head camera's
     `resolution` in the model (`assets/aibo.xml`); a scene with another resolution gets
@@ -565,7 +571,7 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
         return spaces.Dict({"image": image, "pan": pan})
 
     def _observation(self) -> Observation:
-        pan = max(-spec.PAN_LIMIT, min(spec.PAN_LIMIT, self.head.pan(self.data)))
+        pan = self.head.pan_target(self.data)  # set_targets keeps it within the limits
         mode = self._observation_mode
         if mode == "state":
             return np.array([pan, self._view.pixels], dtype=np.float32)
@@ -596,6 +602,7 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
             "ball_visible": self._view.visible,
             "ball_pixels": self._view.pixels,
             "head_pan": self.head.pan(data),
+            "head_pan_target": self.head.pan_target(data),
             "head_tilt": self.head.tilt(data),
             "ball_distance": distance,
             "ball_bearing": bearing,

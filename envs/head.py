@@ -4,7 +4,7 @@ Like dm_control's walkers, which own their egocentric camera, the head owns ever
 that looks: the ray-cast ``BallCamera``, the ``HeadTracker`` that keeps the ball centred
 and the two head joints. The env only calls :meth:`Head.look` (a full camera frame,
 after each command) and :meth:`Head.reaim` (a cheap projection between frames), and reads
-the pan angle.
+the pan target, the angle the head is turning to (the observation's ``theta``).
 """
 
 from __future__ import annotations
@@ -76,6 +76,15 @@ class Head:
     def pan(self, data: mujoco.MjData) -> float:
         """Head pan angle (rad), positive to the robot's left."""
         return float(data.qpos[self.pan_qpos_adr])
+
+    def pan_target(self, data: mujoco.MjData) -> float:
+        """Pan angle (rad) the head is turning to: where the tracker last saw the ball.
+
+        After a full look that saw the ball, it is where the ball is, though the joint
+        lags behind it (on the command where the ball comes into view the joint still
+        points where the head looked before); while the ball is out of sight it holds.
+        """
+        return float(data.ctrl[self.pan_actuator])
 
     def tilt(self, data: mujoco.MjData) -> float:
         """Head tilt angle (rad), positive nose down."""

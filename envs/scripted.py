@@ -23,10 +23,13 @@ from numpy.typing import NDArray
 
 from envs.spec import FORWARD, LEFT_FORWARD, LEFT_TURN, RIGHT_FORWARD, RIGHT_TURN
 
-TURN_ANGLE = 0.35
+TURN_ANGLE = 0.55
 """|theta| (rad) above which the robot turns in place."""
-ARC_ANGLE = 0.12
-"""|theta| (rad) above which it arcs toward the ball."""
+ARC_ANGLE = 0.25
+"""|theta| (rad) above which it arcs toward the ball (both thresholds chosen by a grid search
+on 200 training seeds of the kinematic twin, checked on 60 of the MuJoCo env, on
+2026-12-17, when ``theta`` became the pan target; the earlier 0.35 / 0.12 suited the
+lagging joint angle and now zig-zag: 27.4 commands instead of 25.3 on those seeds)."""
 
 
 def greedy_policy(observation: NDArray[np.float32]) -> int:
@@ -43,9 +46,9 @@ BEARING_ARC_ANGLE = 0.2
 """|true bearing| (rad) above which :func:`bearing_policy` arcs (both thresholds chosen by
 a grid search on 30 training seeds, in a review of the learner on 2026-12-15)."""
 UNSEEN_PAN = 0.02
-"""|theta| (rad) below which, with ``d = 0``, the ball counts as not yet seen: the head
-starts at pan 0 and drifts by under 0.01 rad while nothing is tracked (turning in place); once
-it has tracked the ball, it holds the angle where the ball was lost."""
+"""|theta| (rad) below which, with ``d = 0``, the ball counts as not yet seen: ``theta`` (the
+head's pan target) is exactly 0 until the first sighting; once the head has tracked the
+ball, it holds the angle where the ball was lost."""
 
 
 def _steer(angle: float, turn: float, arc: float) -> int:

@@ -20,7 +20,7 @@ from envs.scripted import greedy_policy
 
 INFO_KEYS = {
     "reward_ball_size", "reward_terminal_bonus", "ball_visible", "ball_pixels", "head_pan",
-    "head_tilt", "ball_distance", "ball_bearing", "x", "y", "yaw", "torso_tilt",
+    "head_pan_target", "head_tilt", "ball_distance", "ball_bearing", "x", "y", "yaw", "torso_tilt",
     "is_success", "commands_to_success", "commands", "fell",
 }  # fmt: skip
 NEAR_BALL = {"ball_xy": (0.45, 0.0)}  # straight ahead: reached in a few forward commands
@@ -143,7 +143,8 @@ def test_long_random_run_under_randomisation_stays_physical() -> None:
         obs, reward, term, trunc, info = env.step(int(rng.integers(spec.N_COMMANDS)))
         assert [w.number for w in unwrapped.data.warning] == [0] * len(unwrapped.data.warning)
         assert not info["fell"] and info["torso_tilt"] < 0.3
-        assert obs[0] == np.float32(np.clip(info["head_pan"], -spec.PAN_LIMIT, spec.PAN_LIMIT))
+        assert obs[0] == np.float32(info["head_pan_target"])
+        assert abs(info["head_pan_target"]) <= spec.PAN_LIMIT
         visible += info["ball_visible"]
         if term or trunc:
             obs, _ = env.reset()
@@ -236,6 +237,29 @@ def test_tracker_centres_the_ball() -> None:
         _, _, _, _, info = env.step(0)
         assert info["ball_visible"]
         assert info["head_pan"] == pytest.approx(info["ball_bearing"], abs=0.1)
+
+
+@pytest.mark.parametrize("env_id", [envs.ENV_ID, envs.KINEMATIC_ENV_ID])
+def test_first_sighting_theta_says_where_the_ball_is(env_id: str) -> None:
+    # Turning in place from starts where the ball is out of sight, it comes into view at
+    # the image's edge, up to 0.5 rad from where the head pointed. theta must already say
+    # where it is (the pan target); the lagging joint angle was off by 0.23 rad on average.
+    env = gym.make(env_id)
+    errors, joint_lags = [], []
+    for seed in range(24):
+        obs, _ = env.reset(seed=seed)
+        if obs[1] > 0:
+            continue
+        assert obs[0] == 0.0  # nothing tracked yet
+        for _ in range(20):
+            obs, _, _, _, info = env.step(spec.LEFT_TURN if seed % 2 else spec.RIGHT_TURN)
+            if obs[1] > 0:
+                errors.append(abs(obs[0] - info["ball_bearing"]))
+                joint_lags.append(abs(info["head_pan"] - info["ball_bearing"]))
+                break
+    assert len(errors) >= 12
+    assert max(errors) < 0.1
+    assert np.mean(joint_lags) > 0.15  # the case is exercised: the joint has not caught up
 
 
 def test_obstacle_can_hide_the_ball() -> None:

@@ -404,10 +404,8 @@ class TwinBatch:
 
     # -- views ------------------------------------------------------------------------------
     def observations(self) -> NDArray[np.float32]:
-        """``(n, 2)`` observations ``[theta, d]``."""
-        return np.stack([M.clip_pan(self.pan), self.pixels.astype(float)], axis=1).astype(
-            np.float32
-        )
+        """``(n, 2)`` observations ``[theta, d]``: the pan target (as the MuJoCo env) and pixels."""
+        return np.stack([self.pan_target, self.pixels.astype(float)], axis=1).astype(np.float32)
 
     def infos(self) -> dict[str, Any]:
         """The MuJoCo env's ``info`` keys that the twin has, as ``(n,)`` arrays."""
@@ -419,6 +417,7 @@ class TwinBatch:
             "ball_visible": self.pixels > 0,
             "ball_pixels": self.pixels.copy(),
             "head_pan": self.pan.copy(),
+            "head_pan_target": self.pan_target.copy(),
             "head_tilt": self.tilt.copy(),
             "ball_distance": np.hypot(dx, dy),
             "ball_bearing": np.remainder(bearing + math.pi, 2.0 * math.pi) - math.pi,
