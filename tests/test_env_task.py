@@ -85,12 +85,12 @@ def test_greedy_policy_on_observation_alone_reaches_the_ball() -> None:
         (0.0, 0.0, spec.LEFT_TURN),  # not seen: search toward the side it was last seen
         (0.3, 0.0, spec.LEFT_TURN),
         (-0.3, 0.0, spec.RIGHT_TURN),
-        (0.5, 40.0, spec.LEFT_TURN),  # far to the side: turn in place
-        (-0.5, 40.0, spec.RIGHT_TURN),
+        (0.7, 40.0, spec.LEFT_TURN),  # far to the side: turn in place
+        (-0.7, 40.0, spec.RIGHT_TURN),
         (TURN_ANGLE, 40.0, spec.LEFT_FORWARD),  # the thresholds themselves: the milder move
         (-TURN_ANGLE, 40.0, spec.RIGHT_FORWARD),
-        (0.2, 40.0, spec.LEFT_FORWARD),  # a little off: arc toward it
-        (-0.2, 40.0, spec.RIGHT_FORWARD),
+        (0.4, 40.0, spec.LEFT_FORWARD),  # a little off: arc toward it
+        (-0.4, 40.0, spec.RIGHT_FORWARD),
         (ARC_ANGLE, 40.0, spec.FORWARD),
         (-ARC_ANGLE, 40.0, spec.FORWARD),
         (0.05, 1.0, spec.FORWARD),  # ahead: walk

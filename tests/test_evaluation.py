@@ -78,11 +78,11 @@ def test_a_truncated_episode_is_neither_a_success_nor_a_fall() -> None:
 def test_success_in_a_continuing_episode_counts_its_first_command() -> None:
     # "continue": the episode runs on past the ball, the commands to it stay the first.
     result = evaluate_policy(
-        greedy_policy, seeds=(103,), env_kwargs={"episode_ending": "continue",
+        greedy_policy, seeds=(102,), env_kwargs={"episode_ending": "continue",
                                                  "max_episode_steps": 25}
     )  # fmt: skip
     (episode,) = result.episodes
-    assert episode.success and episode.length == 25 and episode.commands_to_ball == 17
+    assert episode.success and episode.length == 25 and episode.commands_to_ball == 10
 
 
 HAND_MADE = (

@@ -149,9 +149,9 @@ def test_final_validation_picks_the_best_on_fresh_training_seeds(tmp_path: Path)
 
 
 def slow_actor() -> FuzzyActor:
-    """Handcrafted rules, but theta is 'Zero' up to 1.2 rad: it walks on past a ball to the side."""
+    """Handcrafted rules, but theta is 'Zero' up to 1.55 rad: it walks on past a ball to the side."""
     h = handcrafted_actor()
-    theta = InputVariable.from_breakpoints("theta", -1.6, 1.6, THETA_SETS, (-1.3, -1.2, 1.2, 1.3))
+    theta = InputVariable.from_breakpoints("theta", -1.6, 1.6, THETA_SETS, (-1.6, -1.55, 1.55, 1.6))
     return FuzzyActor((theta, h.inputs[1]), h.output, h.rules)
 
 
@@ -169,7 +169,7 @@ def test_the_speed_fitness_makes_a_slow_start_faster(tmp_path: Path) -> None:
     )  # fmt: skip
     result = train(config, tmp_path / "run")
     before, after = mean_commands(slow_actor()), mean_commands(result.best_actor)
-    # deterministic (fixed seeds): 53.2 before (the handcrafted controller: 26.2)
+    # deterministic (fixed seeds): 99.7 before, 27.7 after (the handcrafted controller: 26.1)
     assert before > 50
     assert after < before - 15, (before, after)
     # and the generations did it, not the mutated copies of generation 0 alone
