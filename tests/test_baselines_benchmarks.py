@@ -1,4 +1,4 @@
-"""The learner study, the episode-ending study and the kill -9 soak run briefly."""
+"""The learner study, the episode-ending study, the kill -9 soak and the env soak run briefly."""
 
 from __future__ import annotations
 
@@ -93,3 +93,22 @@ def test_learner_study_refuses_a_zero_budget(
     assert exit_info.value.code == 2
     assert "--budget must be a whole number of env steps >= 1, got 0" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_env_soak_runs_briefly_and_its_digest_tells_runs_apart(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    soak = load_benchmark("env_soak", monkeypatch)
+    assert soak.main(["--commands", "300", "--check-commands", "60"]) == 0
+    out = capsys.readouterr().out
+    assert "soak: 300 commands," in out
+    assert "0 non-finite steps, 0 MuJoCo warnings" in out
+    assert ("another process: identical, sync vector env: identical, "
+            "async vector env: identical") in out  # fmt: skip
+    # The digest can tell: another seed, or another obstacle count, is another run.
+    digest = soak.trajectory_digest(40, 0, 3)
+    assert soak.trajectory_digest(40, 1, 3) != digest != soak.trajectory_digest(40, 0, 0)
+    assert soak.vector_digest(40, 0, 3, mode="sync") == digest
+    counts = soak.soak(300, 3, 3)  # deterministic: 3 successes and a truncation
+    assert (counts.commands, counts.episodes, counts.successes) == (300, 4, 3)
+    assert counts.successes + counts.falls + counts.truncations == counts.episodes
