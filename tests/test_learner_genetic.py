@@ -209,3 +209,179 @@ def test_next_generation_rejects_bad_arguments(kwargs: dict[str, float], match: 
             np.random.default_rng(0),
             **arguments,  # type: ignore[arg-type]
         )
+
+
+def test_mutation_sigmas_are_a_fraction_of_each_input_range() -> None:
+    # theta spans [-1.6, 1.6] (3.2), d spans [0, 5280]: 12 genes each for 3 sets of 4
+    np.testing.assert_allclose(mutation_sigmas(TEMPLATE, 0.05), [0.16] * 12 + [264.0] * 12)
+    np.testing.assert_allclose(mutation_sigmas(TEMPLATE, 2.0)[[0, -1]], [6.4, 10560.0])
+    for bad in (0.0, -0.1, float("nan"), float("inf")):
+        with pytest.raises(
+            ValueError, match=rf"^sigma_fraction must be finite and > 0, got {bad}$"
+        ):
+            mutation_sigmas(TEMPLATE, bad)
+
+
+def test_random_individual_is_the_repaired_partition_of_its_sorted_draws() -> None:
+    """Set j of an input is (c_{j-1}, d_{j-1}, c_j, d_j) of the sorted draws, then repaired.
+
+    400 seeds include draws whose overlap is too small to be a partition as drawn (the
+    repair widens it).
+    """
+    for seed in range(400):
+        rng = np.random.default_rng(seed)
+        parts = []
+        for variable in TEMPLATE.inputs:
+            lo, hi = variable.minimum, variable.maximum
+            c1, d1, c2, d2 = np.sort(rng.uniform(lo, hi, 4))
+            parts.append([lo, lo, c1, d1, c1, d1, c2, d2, c2, d2, hi, hi])
+        expected = repair(TEMPLATE, np.concatenate(parts))
+        actual = random_individual(TEMPLATE, np.random.default_rng(seed))
+        np.testing.assert_array_equal(actual, expected)
+
+
+def test_roulette_is_proportional_for_a_positive_total_below_one() -> None:
+    draws = roulette_select([0.25, 0.05, -1.0], 20_000, np.random.default_rng(4))
+    np.testing.assert_allclose(
+        np.bincount(draws, minlength=3) / draws.size, [5 / 6, 1 / 6, 0.0], atol=0.015
+    )
+
+
+def test_selection_accepts_one_individual_and_rejects_bad_fitness() -> None:
+    rng = np.random.default_rng(0)
+    for select in (roulette_select, rank_select, tournament_select):
+        np.testing.assert_array_equal(select([2.0], 3, rng), [0, 0, 0])
+    message = r"^fitness must be a non-empty 1-D array of finite values, got "
+    for bad, shown in (
+        ([], r"array\(\[\], dtype=float64\)"),
+        ([[1.0, 2.0]], r"array\(\[\[1\., 2\.\]\]\)"),
+        ([1.0, np.inf], r"array\(\[ 1., inf\]\)"),
+    ):
+        for select in (roulette_select, rank_select, tournament_select):
+            with pytest.raises(ValueError, match=message + shown + "$"):
+                select(bad, 2, rng)
+
+
+def test_tournament_size_defaults_to_two_and_must_be_an_integer() -> None:
+    fitness = [10.0, 30.0, 20.0, 40.0]
+    np.testing.assert_array_equal(
+        tournament_select(fitness, 50, np.random.default_rng(5)),
+        tournament_select(fitness, 50, np.random.default_rng(5), 2),
+    )
+    for bad in (True, 2.5, 0):
+        with pytest.raises(
+            ValueError, match=rf"^tournament size must be an integer >= 1, got {bad!r}$"
+        ):
+            tournament_select(fitness, 2, np.random.default_rng(0), bad)  # type: ignore[arg-type]
+
+
+def test_crossover_of_two_genes_cuts_after_the_first() -> None:
+    for seed in range(20):  # k ~ U{1, n - 1} = 1 whatever the draw
+        c, d = one_point_crossover([1.0, 2.0], [3.0, 4.0], np.random.default_rng(seed))
+        np.testing.assert_array_equal(c, [1.0, 4.0])
+        np.testing.assert_array_equal(d, [3.0, 2.0])
+    cuts = [
+        int(np.argmax(one_point_crossover(np.zeros(4), np.ones(4), np.random.default_rng(s))[0]))
+        for s in range(3000)
+    ]
+    np.testing.assert_allclose(
+        np.bincount(cuts, minlength=4) / 3000, [0, 1 / 3, 1 / 3, 1 / 3], atol=0.03
+    )
+
+
+@pytest.mark.parametrize(
+    ("first", "second", "shapes"),
+    [([1.0], [2.0], r"\(1,\) and \(1,\)"),
+     ([1.0, 2.0], [1.0, 2.0, 3.0], r"\(2,\) and \(3,\)"),
+     ([[1.0, 2.0]], [[3.0, 4.0]], r"\(1, 2\) and \(1, 2\)")],
+)  # fmt: skip
+def test_crossover_rejects_parents_of_bad_shapes(first: list, second: list, shapes: str) -> None:
+    with pytest.raises(
+        ValueError, match=rf"^parents must be 1-D of one length >= 2, got {shapes}$"
+    ):
+        one_point_crossover(first, second, np.random.default_rng(0))
+
+
+def test_mutation_adds_independent_standard_normal_steps_of_sigma() -> None:
+    rng = np.random.default_rng(6)
+    parent = TEMPLATE.parameters
+    steps = np.stack(
+        [(gaussian_mutation(parent, SIGMA, 1.0, rng) - parent) / SIGMA for _ in range(400)]
+    )
+    assert abs(steps.mean()) < 0.02 and abs(steps.std() - 1.0) < 0.02  # 9600 draws: se 0.01
+    assert np.all(steps.std(axis=1) > 0.3)  # each gene its own draw, not one step for all
+    half = np.stack([gaussian_mutation(parent, SIGMA, 0.5, rng) != parent for _ in range(400)])
+    assert abs(half.mean() - 0.5) < 0.02
+
+
+def test_generation_pairs_parents_in_draw_order() -> None:
+    """Without crossover and mutation, the children are the drawn parents, in order."""
+    population = np.stack([random_individual(TEMPLATE, np.random.default_rng(k)) for k in range(5)])
+    fitness = np.array([1.0, 4.0, 2.0, 0.5, 3.0])
+    for selection, draw in (("roulette", roulette_select), ("rank", rank_select)):
+        for seed in range(5):
+            parents = draw(fitness, 6, np.random.default_rng(seed))  # 5 children: 3 pairs
+            children = next_generation(
+                population, fitness, TEMPLATE, np.random.default_rng(seed),
+                p_c=0.0, p_m=0.0, sigma=SIGMA, selection=selection,
+            )  # fmt: skip
+            np.testing.assert_array_equal(children, population[parents[:5]])
+
+
+def test_generation_tournament_size_is_passed_on_and_defaults_to_two() -> None:
+    population = np.stack([random_individual(TEMPLATE, np.random.default_rng(k)) for k in range(6)])
+    fitness = np.array([1.0, 4.0, 2.0, 0.5, 3.0, 3.5])
+    kwargs = {"p_c": 0.5, "p_m": 0.0, "sigma": SIGMA, "selection": "tournament"}
+    huge = next_generation(
+        population, fitness, TEMPLATE, np.random.default_rng(0), tournament_size=100, **kwargs
+    )  # type: ignore[arg-type]
+    np.testing.assert_array_equal(huge, np.stack([population[1]] * 6))  # always the best
+    for seed in range(3):
+        default = next_generation(
+            population, fitness, TEMPLATE, np.random.default_rng(seed), **kwargs
+        )  # type: ignore[arg-type]
+        two = next_generation(
+            population, fitness, TEMPLATE, np.random.default_rng(seed), tournament_size=2, **kwargs
+        )  # type: ignore[arg-type]
+        np.testing.assert_array_equal(default, two)
+
+
+def test_elites_are_the_fittest_with_ties_broken_by_index() -> None:
+    population = np.stack(
+        [random_individual(TEMPLATE, np.random.default_rng(k)) for k in range(20)]
+    )
+    fitness = np.array([0.0, 1.0] * 10)  # an unstable sort would reorder the tied 1s
+    children = next_generation(
+        population,
+        fitness,
+        TEMPLATE,
+        np.random.default_rng(0),
+        p_c=0.5,
+        p_m=0.5,
+        sigma=SIGMA,
+        elite=10,
+    )
+    np.testing.assert_array_equal(children[:10], population[1::2])
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "fitness", "match"),
+    [
+        ({"p_c": -0.1}, np.ones(6), r"^p_c must be a probability in \[0, 1\], got -0\.1$"),
+        ({"p_m": 2.0}, np.ones(6), r"^p_m must be a probability in \[0, 1\], got 2\.0$"),
+        ({"elite": 6}, np.ones(6), r"^elite must be in 0\.\.5 \(population 6\), got 6$"),
+        ({"elite": -1}, np.ones(6), r"^elite must be in 0\.\.5 \(population 6\), got -1$"),
+        ({}, np.ones(5), r"^population \(6, 24\) and fitness \(5,\) do not match$"),
+        ({}, np.ones((6, 1)), r"^population \(6, 24\) and fitness \(6, 1\) do not match$"),
+    ],
+)
+def test_next_generation_error_messages(
+    kwargs: dict[str, float], fitness: np.ndarray, match: str
+) -> None:
+    arguments: dict[str, object] = {"p_c": 0.5, "p_m": 0.1, "sigma": SIGMA, "elite": 0}
+    arguments.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        next_generation(
+            np.stack([TEMPLATE.parameters] * 6), fitness, TEMPLATE, np.random.default_rng(0),
+            **arguments,  # type: ignore[arg-type]
+        )  # fmt: skip
