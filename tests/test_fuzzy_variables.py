@@ -193,3 +193,135 @@ def test_flat_vector_round_trip_and_layout() -> None:
     repaired = inputs_from_vector(shuffled, inputs, repair=True)
     for variable in repaired:
         assert_partition_of_unity(variable)
+
+
+def test_python_keywords_are_reserved_names() -> None:
+    quads = partition_from_breakpoints([0.3, 0.6], 0.0, 1.0)
+    avoid = r"avoid \['and', 'any', 'extremely', 'false', 'if', 'inf', 'is', 'nan', 'none', 'not', 'or', 'seldom', 'somewhat', 'then', 'true', 'very', 'with'\]"  # noqa: E501
+    with pytest.raises(ValueError, match=rf"^input variable name 'class' is reserved; {avoid}$"):
+        InputVariable("class", 0.0, 1.0, ("A", "B"), quads)
+    with pytest.raises(ValueError, match=rf"^input 'x' set name 'lambda' is reserved; {avoid}$"):
+        InputVariable("x", 0.0, 1.0, ("A", "lambda"), quads)
+    with pytest.raises(
+        ValueError, match=r"^input 'x': range \[1\.0, 0\.0\] must be finite with min < max$"
+    ):
+        InputVariable("x", 1.0, 0.0, ("A", "B"), quads)
+
+
+def test_variable_stores_floats_and_a_tuple_of_names() -> None:
+    variable = InputVariable("x", 0, 10, ["A", "B"], [[0, 0, 3, 6], [3, 6, 10, 10]])  # type: ignore[arg-type]
+    assert type(variable.minimum) is float and type(variable.maximum) is float
+    assert variable.set_names == ("A", "B")
+    assert variable.quadruples.dtype == np.float64
+    np.testing.assert_array_equal(variable.clamp([-5, 5, 15]), [0.0, 5.0, 10.0])
+
+
+def test_variables_are_equal_only_with_equal_names_ranges_sets_and_quadruples() -> None:
+    quads = partition_from_breakpoints([0.3, 0.6], 0.0, 1.0)
+    variable = InputVariable("x", 0.0, 1.0, ("A", "B"), quads)
+    assert variable == InputVariable("x", 0.0, 1.0, ("A", "B"), quads.copy())
+    assert variable != InputVariable("y", 0.0, 1.0, ("A", "B"), quads)
+    assert variable != InputVariable("x", 0.0, 1.0, ("A", "C"), quads)
+    assert variable != variable.with_quadruples(partition_from_breakpoints([0.3, 0.7], 0.0, 1.0))
+
+
+def test_with_quadruples_checks_unless_asked_to_repair() -> None:
+    variable = InputVariable(
+        "x", 0.0, 1.0, ("A", "B"), partition_from_breakpoints([0.3, 0.6], 0.0, 1.0)
+    )
+    swapped = [0.0, 0.0, 0.6, 0.3, 0.6, 0.3, 1.0, 1.0]
+    with pytest.raises(
+        ValueError,
+        match=r"^input 'x' is not a valid partition: core points b1, c1, d1, \.\.\., hi must be sorted, got \[0\.0, 0\.6, 0\.3, 1\.0\] \(repair_partition\(\) fixes arbitrary quadruples\)$",
+    ):  # noqa: E501
+        variable.with_quadruples(swapped)
+    np.testing.assert_array_equal(
+        variable.with_quadruples(swapped, repair=True).quadruples,
+        [[0, 0, 0.3, 0.6], [0.3, 0.6, 1, 1]],
+    )
+    with pytest.raises(
+        ValueError, match=r"^input 'x': 2 set names need quadruples of shape \(2, 4\), got \(12,\)$"
+    ):
+        variable.with_quadruples(np.zeros(12))
+
+
+@pytest.mark.parametrize(
+    ("quads", "problem"),
+    [
+        (np.zeros((2, 3)), "expected shape (l, 4) with l >= 2 sets, got (2, 3)"),
+        ([[0, 0.5, 0.5, 0.75], [0.5, 0.75, 1, 1]], "first set must be a left shoulder a = b = 0.0, got [0.0, 0.5, 0.5, 0.75]"),
+        ([[0, 0, 0.25, 0.5], [0.25, 0.5, 0.75, 1]], "last set must be a right shoulder c = d = 1.0, got [0.25, 0.5, 0.75, 1.0]"),
+        (
+            [[0, 0, 0.25, 0.5], [0.3, 0.5, 0.6, 0.7], [0.6, 0.7, 1, 1]],
+            "set 0 (c, d) = [0.25, 0.5] must equal set 1 (a, b) = [0.3, 0.5] (shared slope)",
+        ),
+        (
+            [[0, 0, 0.25, 0.5], [0.25, 0.5, 0.75, 0.75], [0.75, 0.75, 1, 1]],
+            "neighbour overlaps d_j - c_j = [0.25, 0.0] must be >= 1e-06",
+        ),
+    ],
+)  # fmt: skip
+def test_partition_problems_are_named_exactly(quads: list[list[float]], problem: str) -> None:
+    assert partition_problem(quads, 0.0, 1.0) == problem
+
+
+def test_partition_from_breakpoints_messages() -> None:
+    for bad, shown in (
+        ([], r"array\(\[\], dtype=float64\)"),
+        ([[1, 2], [5, 8]], r"array\(\[\[1\., 2\.\],\n       \[5\., 8\.\]\]\)"),
+    ):
+        with pytest.raises(
+            ValueError,
+            match=rf"^breakpoints must be a flat even-length list \(>= 2\), got {shown}$",
+        ):
+            partition_from_breakpoints(bad, 0.0, 10.0)
+    with pytest.raises(
+        ValueError,
+        match=r"^breakpoints \[1\.0, 2\.0, 8\.0, 5\.0\] do not make a partition: core points b1, c1, d1, \.\.\., hi must be sorted, got \[0\.0, 1\.0, 2\.0, 8\.0, 5\.0, 10\.0\]$",
+    ):  # noqa: E501
+        partition_from_breakpoints([1, 2, 8, 5], 0.0, 10.0)
+
+
+def test_repair_messages_name_repair_partition() -> None:
+    with pytest.raises(
+        ValueError, match=r"^repair_partition: range \[1\.0, 1\.0\] must be finite with min < max$"
+    ):
+        repair_partition(np.zeros(8), 1.0, 1.0)
+    for shape in ((4, 2), (6,)):
+        with pytest.raises(
+            ValueError,
+            match=rf"^repair_partition: expected at least 2 quadruples, shape \(l, 4\) or \(4 l,\), got shape \({shape[0]},{' ' + str(shape[1]) if len(shape) > 1 else ''}\)$",
+        ):  # noqa: E501
+            repair_partition(np.zeros(shape), 0.0, 1.0)
+
+
+def test_repair_widening_by_hand() -> None:
+    """Breakpoint k moves by ceil(k / 2) w (w = 2e-6 of the range) in the shifted frame."""
+    w = 2e-6
+    # all four breakpoints at 0.5: shifted frame [0.5, 0.5 - w, 0.5 - w, 0.5 - 2w], sorted,
+    # shifted back: [0.5 - 2w, 0.5, 0.5, 0.5 + 2w]
+    np.testing.assert_allclose(
+        repair_partition(np.full(12, 0.5), 0.0, 1.0),
+        [[0, 0, 0.5 - 2 * w, 0.5], [0.5 - 2 * w, 0.5, 0.5, 0.5 + 2 * w], [0.5, 0.5 + 2 * w, 1, 1]],
+        rtol=0, atol=1e-15,
+    )  # fmt: skip
+    # all at the top: clipped to 1 - 2w in the shifted frame, so the last lands on 1
+    np.testing.assert_allclose(
+        repair_partition(np.full(12, 1.0), 0.0, 1.0),
+        [[0, 0, 1 - 2 * w, 1 - w], [1 - 2 * w, 1 - w, 1 - w, 1], [1 - w, 1, 1, 1]],
+        rtol=0, atol=1e-15,
+    )  # fmt: skip
+    # an overlap of exactly the minimum (1e-6) is kept, not widened
+    exact = repair_partition([[0.3, 0.3, 0, 1e-6], [0, 1e-6, 1, 1]], 0.0, 1.0)
+    np.testing.assert_array_equal(exact, [[0, 0, 0, 1e-6], [0, 1e-6, 1, 1]])
+
+
+def test_flat_vector_of_three_inputs() -> None:
+    first, second = handcrafted_inputs()
+    third = InputVariable(
+        "z", -1.0, 1.0, ("N", "P"), partition_from_breakpoints([-0.5, 0.5], -1.0, 1.0)
+    )
+    inputs = (first, second, third)
+    vector = inputs_to_vector(inputs)
+    assert vector.shape == (32,)
+    assert inputs_from_vector(vector, inputs) == inputs
