@@ -1,6 +1,7 @@
 """Versioned JSON save/load and FLL text."""
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -124,3 +125,99 @@ def test_fll_text_uses_exact_settings(tmp_path: Path) -> None:
     path = save_fll(handcrafted_actor(), folder / "h.fll", name="second")  # replaces it
     assert path.read_text().startswith("Engine: second\nInputVariable: theta\n")
     assert [p.name for p in folder.iterdir()] == ["h.fll"]  # no temporary file left
+
+
+def _actor_without(path: tuple[str | int, ...], value: object = None) -> dict:
+    """The hand-crafted actor's dict with the key at ``path`` removed, or set to ``value``."""
+    data = to_dict(handcrafted_actor())
+    parent = data
+    for key in path[:-1]:
+        parent = parent[key]  # type: ignore[index]
+    if value is None:
+        del parent[path[-1]]  # type: ignore[arg-type]
+    else:
+        parent[path[-1]] = value  # type: ignore[index]
+    return data
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "message"),
+    [
+        (("format",), None, "file: missing key 'format' (has ['inputs', 'output', 'rules', 'version'])"),
+        (("format",), 1, "file.format: expected str, got 1"),
+        (("version",), "1", "file.version: expected int, got '1'"),
+        (("version",), True, "file.version: expected int, got True"),
+        (("inputs", 0, "sets"), None, "file.inputs[0]: missing key 'sets' (has ['maximum', 'minimum', 'name'])"),
+        (("inputs", 0, "sets", 1, "name"), None, "file.inputs[0].sets[1]: missing key 'name' (has ['quadruple'])"),
+        (("inputs", 1, "sets", 0, "quadruple"), None, "file.inputs[1].sets[0]: missing key 'quadruple' (has ['name'])"),
+        (("inputs", 1, "name"), None, "file.inputs[1]: missing key 'name' (has ['maximum', 'minimum', 'sets'])"),
+        (("inputs", 0, "minimum"), "0", "file.inputs[0].minimum: expected int/float, got '0'"),
+        (("inputs", 1, "maximum"), [1], "file.inputs[1].maximum: expected int/float, got [1]"),
+        (("output",), [], "file.output: expected dict, got []"),
+        (("output", "singletons"), None, "file.output: missing key 'singletons' (has ['name'])"),
+        (("output", "singletons", 2, "name"), None, "file.output.singletons[2]: missing key 'name' (has ['value'])"),
+        (("output", "name"), None, "file.output: missing key 'name' (has ['singletons'])"),
+        (("rules",), None, "file: missing key 'rules' (has ['format', 'inputs', 'output', 'version'])"),
+        (("rules",), [1, 2], "file.rules: expected a list of lists of integers, got [1, 2]"),
+        (("rules", 0, 0), 1.0, "file.rules: expected a list of lists of integers, got [[1.0, 2, 4], [3, 0, 0], [3, 1, 3]]"),
+        (("rules", 0, 0), True, "file.rules: expected a list of lists of integers, got [[True, 2, 4], [3, 0, 0], [3, 1, 3]]"),
+        (("inputs",), 5, "file.inputs: expected list, got 5"),
+    ],
+)  # fmt: skip
+def test_malformed_actor_messages_exactly(path: tuple, value: object, message: str) -> None:
+    with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
+        from_dict(_actor_without(path, value))
+
+
+def test_malformed_critic_and_non_object_messages_exactly() -> None:
+    critic = to_dict(FuzzyCritic.constant(handcrafted_actor().inputs, 0.0))
+    del critic["consequents"]
+    with pytest.raises(
+        ValueError,
+        match=r"^file: missing key 'consequents' \(has \['format', 'inputs', 'version'\]\)$",
+    ):  # noqa: E501
+        from_dict(critic)
+    critic["consequents"] = ["x"] * 9
+    with pytest.raises(
+        ValueError, match=r"^file\.consequents: expected a list of numbers, got \['x'(, 'x'){8}\]$"
+    ):  # noqa: E501
+        from_dict(critic)
+    with pytest.raises(ValueError, match=r"^file: expected an object, got list$"):
+        from_dict([1, 2])
+
+
+def test_unreadable_files_are_named_exactly(tmp_path: Path) -> None:
+    with pytest.raises(
+        ValueError, match=f"^{re.escape(str(tmp_path))} is a directory, not a controller JSON file$"
+    ):
+        load(tmp_path)
+    binary = tmp_path / "actor.json"
+    binary.write_bytes(b"\xff\xfe\x00\x81")
+    with pytest.raises(
+        ValueError,
+        match=f"^{re.escape(str(binary))}: not a text file \\(controllers are UTF-8 JSON\\)$",
+    ):  # noqa: E501
+        load(binary)
+    deep = tmp_path / "deep.json"
+    deep.write_text("[" * 200_000 + "]" * 200_000)
+    with pytest.raises(
+        ValueError, match=f"^{re.escape(str(deep))}: JSON nested too deeply to be a controller$"
+    ):
+        load(deep)
+
+
+def test_saved_json_is_indented_by_two_and_fll_names_its_engine(tmp_path: Path) -> None:
+    text = save(handcrafted_actor(), tmp_path / "actor.json").read_text()
+    assert text.startswith(
+        '{\n  "format": "fuzzy_agent.actor",\n  "version": 1,\n  "inputs": [\n    {\n'
+    )
+    assert text.endswith("\n}\n")
+    assert to_fll(handcrafted_actor()).startswith("Engine: fuzzy_agent\n")
+    assert (
+        save_fll(handcrafted_actor(), tmp_path / "a.fll")
+        .read_text()
+        .startswith("Engine: fuzzy_agent\n")
+    )
+    critic = to_fll(FuzzyCritic.constant(handcrafted_actor().inputs, 0.0)).splitlines()
+    assert "OutputVariable: value" in critic
+    assert "  rule: if theta is Left and d is Large then value is v8" in critic
