@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from typing import Any
 
 import numpy as np
@@ -172,3 +173,118 @@ def test_bad_states_and_arguments_are_named() -> None:
         GeneticOptimizer(
             TEMPLATE, seed(), initial=TARGET, p_c=0.5, p_m=0.5, sigma_fraction=0.1, elite=0
         )
+
+
+def ga(**kwargs: Any) -> GeneticOptimizer:
+    arguments: dict[str, Any] = {
+        "initial": random_population(6), "p_c": 0.7, "p_m": 0.3, "sigma_fraction": 0.1, "elite": 1,
+    }  # fmt: skip
+    arguments.update(kwargs)
+    return GeneticOptimizer(TEMPLATE, seed(), **arguments)
+
+
+def test_ga_breeds_with_its_selection_rule_and_tournament_size() -> None:
+    population = random_population(6)
+    fitness = closeness(population)
+    huge = ga(
+        initial=population, p_c=0.0, p_m=0.0, elite=0, selection="tournament", tournament_size=100
+    )
+    huge.tell(fitness)  # 100 entrants practically always include the best
+    np.testing.assert_array_equal(huge.ask(), np.stack([population[np.argmax(fitness)]] * 6))
+    default, two = ga(selection="tournament"), ga(selection="tournament", tournament_size=2)
+    assert default.tournament_size == 2
+    for optimizer in (default, two):
+        optimizer.tell(closeness(optimizer.ask()))
+    np.testing.assert_array_equal(default.ask(), two.ask())
+    assert ga(elite=0).elite == 0 and ga(tournament_size=1).tournament_size == 1
+
+
+def test_optimisers_keep_the_template_and_the_encoding_they_are_given() -> None:
+    free = FreeEncoding(TEMPLATE, [False, True])
+    for optimizer in (
+        ga(encoding=free),
+        CMAESOptimizer(TEMPLATE, seed(), mean=TARGET, population=4, sigma0=1.0, encoding=free),
+    ):
+        assert optimizer.template is TEMPLATE
+        assert optimizer.encoding is free
+        assert optimizer.settings()["encoding"] == free.settings()
+    assert ga(encoding=free.settings()).encoding.settings() == free.settings()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"selection": "best"}, "selection must be one of ('roulette', 'rank', 'tournament'), got 'best'"),
+        ({"tournament_size": True}, "tournament_size must be an integer >= 1, got True"),
+        ({"tournament_size": 2.0}, "tournament_size must be an integer >= 1, got 2.0"),
+        ({"tournament_size": 0}, "tournament_size must be an integer >= 1, got 0"),
+        ({"p_c": 1.5}, "p_c must be a probability in [0, 1], got 1.5"),
+        ({"p_m": -0.5}, "p_m must be a probability in [0, 1], got -0.5"),
+        ({"elite": 6}, "elite must be in 0..5, got 6"),
+        ({"elite": -1}, "elite must be in 0..5, got -1"),
+    ],
+)  # fmt: skip
+def test_ga_arguments_are_refused_exactly(kwargs: dict[str, Any], message: str) -> None:
+    with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
+        ga(**kwargs)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"mean": TARGET[:-1]}, "mean must have 24 genes, got shape (23,)"),
+        ({"population": 4.0}, "CMA-ES population must be an integer >= 3, got 4.0"),
+        ({"population": True}, "CMA-ES population must be an integer >= 3, got True"),
+        ({"sigma0": 0.0}, "sigma0 must be in (0, 1], got 0.0"),
+        ({"sigma0": float("nan")}, "sigma0 must be in (0, 1], got nan"),
+    ],
+)  # fmt: skip
+def test_cmaes_arguments_are_refused_exactly(kwargs: dict[str, Any], message: str) -> None:
+    arguments: dict[str, Any] = {"mean": TARGET, "population": 3, "sigma0": 1.0}
+    CMAESOptimizer(TEMPLATE, seed(), **arguments).ask()  # the limits themselves are allowed
+    arguments.update(kwargs)
+    with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
+        CMAESOptimizer(TEMPLATE, seed(), **arguments)
+
+
+def test_cmaes_draws_only_inside_ask_and_tell_and_records_its_version() -> None:
+    import cma
+
+    optimizer = make("cmaes", size=5)
+    message = r"^CMA-ES drew a random number outside ask\(\) and tell\(\)$"
+    with pytest.raises(RuntimeError, match=message):
+        optimizer._es.ask()  # a draw from the cma object itself, outside ask()
+    optimizer.ask()
+    with pytest.raises(RuntimeError, match=message):
+        optimizer._es.ask()
+    optimizer.tell(closeness(optimizer.ask()))
+    with pytest.raises(RuntimeError, match=message):
+        optimizer._es.ask()
+    assert optimizer.progress()["cma_version"] == cma.__version__
+
+
+def test_cmaes_samples_are_not_mirrored() -> None:
+    """No sample is another's mirror image through the mean (CMA_mirrors off)."""
+    optimizer = CMAESOptimizer(TEMPLATE, seed(), mean=TARGET, population=6, sigma0=0.01)
+    scaled = (optimizer.ask() - LOW) / (HIGH - LOW)
+    centre = (TARGET - LOW) / (HIGH - LOW)
+    sums = scaled[:, None, :] + scaled[None, :, :] - 2 * centre
+    pairs = [np.abs(sums[i, j]).max() for i in range(6) for j in range(i + 1, 6)]
+    assert min(pairs) > 1e-3
+
+
+def test_restore_refuses_a_state_that_does_not_fit() -> None:
+    state = make("ga").state_dict()
+    state["progress"]["population"] = state["progress"]["population"][:3]
+    with pytest.raises(ValueError, match=r"^population shape \(3, 24\) != \(6, 24\)$"):
+        optimizer_from_state_dict(state, TEMPLATE)
+    cmaes = make("cmaes")
+    run(cmaes, 2)
+    state = cmaes.state_dict()
+    state["generation"] = 3
+    with pytest.raises(ValueError, match=r"^generation 3 != 2 told generations$"):
+        optimizer_from_state_dict(state, TEMPLATE)
+    with pytest.raises(
+        ValueError, match=r"^optimizer state kind must be one of \['cmaes', 'ga'\], got None$"
+    ):
+        optimizer_from_state_dict([1, 2], TEMPLATE)  # type: ignore[arg-type]
