@@ -1,10 +1,16 @@
-"""Actor (equation 2), critic (equation 6), rule table and output axis."""
+"""Actor (equation 2), critic (equation 6), rule table, output axis, and the actor as a policy."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from envs import spec
 from fuzzy_agent import (
     FuzzyActor,
     FuzzyCritic,
@@ -12,7 +18,11 @@ from fuzzy_agent import (
     RuleTable,
     SingletonOutput,
     handcrafted_actor,
+    load_policy,
+    save,
 )
+from fuzzy_agent.policy import as_policy, check_observation_inputs
+from fuzzy_agent.variables import repair_partition
 
 FIRST = InputVariable.from_breakpoints("s1", 0.0, 1.0, ("A", "B"), [0.2, 0.6])
 SECOND = InputVariable.from_breakpoints("s2", 0.0, 10.0, ("X", "Y", "Z"), [2.0, 4.0, 6.0, 8.0])
@@ -186,3 +196,83 @@ def test_critic_consequents_update_in_place() -> None:
         FuzzyCritic((FIRST, SECOND), np.zeros(5))
     with pytest.raises(ValueError, match="finite"):
         FuzzyCritic((FIRST, SECOND), np.full(6, np.nan))
+
+
+# An actor as an env policy (fuzzy_agent.policy): its inputs must read [theta, d].
+
+HANDCRAFTED = handcrafted_actor()
+THETA_HIGH, D_HIGH = spec.observation_high()
+
+
+def with_range(index: int, minimum: float, maximum: float) -> FuzzyActor:
+    """The handcrafted actor with input ``index``'s shoulders moved to a new range."""
+    variable = HANDCRAFTED.inputs[index]
+    quads = variable.quadruples.copy()
+    quads[0, :2], quads[-1, 2:] = minimum, maximum
+    quads = repair_partition(quads, minimum, maximum)  # a narrower range moves breakpoints
+    moved = InputVariable(variable.name, minimum, maximum, variable.set_names, quads)
+    inputs = list(HANDCRAFTED.inputs)
+    inputs[index] = moved
+    return FuzzyActor((inputs[0], inputs[1]), HANDCRAFTED.output, HANDCRAFTED.rules)
+
+
+def refused(actor: FuzzyActor, message: str, **kwargs: object) -> None:
+    with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
+        check_observation_inputs(actor, **kwargs)  # type: ignore[arg-type]
+
+
+def test_ranges_within_the_observation_bounds_are_accepted() -> None:
+    check_observation_inputs(HANDCRAFTED)  # exactly [-1.6, 1.6] and [0, 5280]
+    check_observation_inputs(with_range(0, -1.0, 0.5))  # narrower: inputs beyond it clamp
+    check_observation_inputs(with_range(1, 100.0, 200.0))
+    # a relative tolerance of 1e-9 (of max(1, |high|)) for rounding, included
+    tolerance = 1e-9 * THETA_HIGH
+    check_observation_inputs(with_range(0, -THETA_HIGH - tolerance, THETA_HIGH + tolerance))
+    check_observation_inputs(with_range(1, 0.0, D_HIGH + 1e-9 * D_HIGH))
+    check_observation_inputs(with_range(1, -1e-9, 1000.0), observation_high=(THETA_HIGH, 1000.0))
+
+
+@pytest.mark.parametrize(
+    ("index", "minimum", "maximum", "message"),
+    [
+        (0, -1.7, 1.6, "controller: input 'theta' has range [-1.7, 1.6], outside the observation's [-1.6, 1.6]"),
+        (0, -1.6, 1.7, "controller: input 'theta' has range [-1.6, 1.7], outside the observation's [-1.6, 1.6]"),
+        (0, -1.6 - 2e-9, 1.6, "controller: input 'theta' has range [-1.6, 1.6], outside the observation's [-1.6, 1.6]"),
+        (0, -1.6, 1.6 + 2e-9, "controller: input 'theta' has range [-1.6, 1.6], outside the observation's [-1.6, 1.6]"),
+        (1, -1e-5, 5280.0, "controller: input 'd' has range [-1e-05, 5280], outside the observation's [0, 5280]"),
+        (1, 0.0, 5280.01, "controller: input 'd' has range [0, 5280.01], outside the observation's [0, 5280]"),
+    ],
+)  # fmt: skip
+def test_ranges_beyond_the_observation_are_refused(
+    index: int, minimum: float, maximum: float, message: str
+) -> None:
+    refused(with_range(index, minimum, maximum), message)
+
+
+def test_a_smaller_camera_and_wrong_input_names_are_refused() -> None:
+    refused(
+        HANDCRAFTED,
+        "actor.json: input 'd' has range [0, 5280], outside the observation's [0, 1000]",
+        observation_high=(THETA_HIGH, 1000.0),
+        what="actor.json",
+    )
+    swapped = FuzzyActor(HANDCRAFTED.inputs[::-1], HANDCRAFTED.output, HANDCRAFTED.rules)  # type: ignore[arg-type]
+    message = "controller has inputs ['d', 'theta']; the env's observation is ['theta', 'd'] in this order"
+    refused(swapped, message)
+    with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
+        as_policy(swapped)
+
+
+def test_policies_give_the_actors_command(tmp_path: Path) -> None:
+    path = save(HANDCRAFTED, tmp_path / "actor.json")
+    observations = np.array([[0.0, 0.0], [-1.2, 300.0], [0.9, 2500.0], [0.05, 5000.0]], np.float32)
+    for policy in (as_policy(HANDCRAFTED), load_policy(path)):
+        commands = [policy(obs) for obs in observations]
+        assert commands == [HANDCRAFTED.command((float(t), float(d))) for t, d in observations]
+    assert len({as_policy(HANDCRAFTED)(obs) for obs in observations}) > 1  # not a constant
+    swapped = FuzzyActor(HANDCRAFTED.inputs[::-1], HANDCRAFTED.output, HANDCRAFTED.rules)  # type: ignore[arg-type]
+    bad = save(swapped, tmp_path / "bad.json")
+    with pytest.raises(
+        ValueError, match=rf"^controller {re.escape(str(bad))} has inputs \['d', 'theta'\]"
+    ):
+        load_policy(bad)
