@@ -16,7 +16,7 @@ from fuzzy_agent.encodings import (
     PaperEncoding,
     encoding_from_settings,
 )
-from fuzzy_agent.genetic import next_generation, one_point_crossover
+from fuzzy_agent.genetic import next_generation, one_point_crossover, random_individual
 from fuzzy_agent.handcrafted import BALL_SIZE_BREAKPOINTS, THETA_BREAKPOINTS
 
 TEMPLATE = handcrafted_actor()
@@ -136,3 +136,55 @@ def test_settings_round_trip_and_bad_values() -> None:
         FreeEncoding(TEMPLATE, [True])
     with pytest.raises(ValueError, match=r"shape \(8,\)"):
         ENCODINGS[0].decode(np.zeros(24))
+
+
+def test_log_axis_starts_at_the_input_minimum() -> None:
+    """On theta in [-1.6, 1.6] a log gene is ln(1 + x + 1.6) (the axis starts at 0)."""
+    encoding = FreeEncoding(TEMPLATE, [True, False])
+    genes = encoding.encode(TEMPLATE.parameters)
+    np.testing.assert_allclose(genes[:4], np.log1p(np.array(THETA_BREAKPOINTS) + 1.6), rtol=1e-15)
+    np.testing.assert_array_equal(genes[4:], BALL_SIZE_BREAKPOINTS)
+    np.testing.assert_allclose(encoding.decode(genes), TEMPLATE.parameters, rtol=0, atol=1e-12)
+    low, high = encoding.bounds
+    np.testing.assert_allclose(low, [0.0] * 4 + [0.0] * 4)
+    np.testing.assert_allclose(high, [math.log1p(3.2)] * 4 + [5280.0] * 4)
+
+
+def test_decode_clips_breakpoints_into_the_range_and_repair_clips_genes_to_their_axis() -> None:
+    linear = FreeEncoding(TEMPLATE)
+    genes = linear.encode(TEMPLATE.parameters)
+    beyond = genes.copy()
+    beyond[0], beyond[-1] = -5.0, 9000.0  # theta's first below -1.6, d's last above 5280
+    inside = genes.copy()
+    inside[0], inside[-1] = -1.6, 5280.0
+    np.testing.assert_array_equal(linear.decode(beyond), linear.decode(inside))
+    np.testing.assert_array_equal(linear.repair(beyond), inside)
+    log = FreeEncoding(TEMPLATE, [False, True])
+    above = log.encode(TEMPLATE.parameters)
+    above[-1] = 20.0  # beyond ln(1 + 5280) = 8.57
+    assert log.repair(above)[-1] == log.bounds[1][-1]
+
+
+def test_sigmas_and_genes_are_checked_with_exact_messages() -> None:
+    encoding = FreeEncoding(TEMPLATE)
+    np.testing.assert_allclose(encoding.sigmas(0.5), [1.6] * 4 + [2640.0] * 4)
+    for bad in (0.0, -1.0, math.inf, math.nan):
+        with pytest.raises(
+            ValueError, match=rf"^sigma_fraction must be finite and > 0, got {bad}$"
+        ):
+            encoding.sigmas(bad)
+    nan = np.array([0.0, np.nan, 0.5, 1.0, 10.0, 20.0, 30.0, 40.0])
+    for method in (encoding.decode, encoding.repair):
+        with pytest.raises(
+            ValueError,
+            match=r"^free genes contain NaN: \[0\.0, nan, 0\.5, 1\.0, 10\.0, 20\.0, 30\.0, 40\.0\]$",
+        ):  # noqa: E501
+            method(nan)
+
+
+def test_paper_random_genes_are_the_random_individual() -> None:
+    for seed in range(3):
+        np.testing.assert_array_equal(
+            PaperEncoding(TEMPLATE).random(np.random.default_rng(seed)),
+            random_individual(TEMPLATE, np.random.default_rng(seed)),
+        )
