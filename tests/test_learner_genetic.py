@@ -223,12 +223,8 @@ def test_mutation_sigmas_are_a_fraction_of_each_input_range() -> None:
 
 
 def test_random_individual_is_the_repaired_partition_of_its_sorted_draws() -> None:
-    """Set j of an input is (c_{j-1}, d_{j-1}, c_j, d_j) of the sorted draws, then repaired.
-
-    400 seeds include draws whose overlap is too small to be a partition as drawn (the
-    repair widens it).
-    """
-    for seed in range(400):
+    """Set j of an input is (c_{j-1}, d_{j-1}, c_j, d_j) of the sorted draws, then repaired."""
+    for seed in range(100):
         rng = np.random.default_rng(seed)
         parts = []
         for variable in TEMPLATE.inputs:
@@ -385,3 +381,31 @@ def test_next_generation_error_messages(
             np.stack([TEMPLATE.parameters] * 6), fitness, TEMPLATE, np.random.default_rng(0),
             **arguments,  # type: ignore[arg-type]
         )  # fmt: skip
+
+
+class _FixedDraws:
+    """A stand-in random source whose uniform draws are given (to force equal breakpoints)."""
+
+    def __init__(self, *draws: list[float]) -> None:
+        self.draws = list(draws)
+
+    def uniform(self, low: float, high: float, size: int) -> np.ndarray:
+        return np.array(self.draws.pop(0), dtype=np.float64)
+
+
+def test_random_individual_with_coinciding_draws_is_widened_by_repair() -> None:
+    """Draws without overlap do not make a partition as drawn; repair widens them."""
+    draws = ([0.5, 0.5, 0.5, 0.5], [1000.0, 1000.0, 3000.0, 4000.0])
+    actual = random_individual(TEMPLATE, _FixedDraws(*draws))  # type: ignore[arg-type]
+    lo, hi = -1.6, 1.6
+    theta = [lo, lo, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, hi, hi]
+    d = [0.0, 0.0, 1000, 1000, 1000, 1000, 3000, 4000, 3000, 4000, 5280, 5280]
+    expected = repair(TEMPLATE, np.array(theta + d))
+    np.testing.assert_array_equal(actual, expected)
+    assert_valid(actual)
+    w = 2e-6 * 3.2  # the widening step on theta: breakpoints 0.5 - 2w, 0.5, 0.5, 0.5 + 2w
+    np.testing.assert_allclose(
+        TEMPLATE.with_parameters(actual).inputs[0].breakpoints,
+        [0.5 - 2 * w, 0.5, 0.5, 0.5 + 2 * w],
+        atol=1e-12,
+    )
