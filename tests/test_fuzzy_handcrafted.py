@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzy_agent import Command, handcrafted_actor
-from fuzzy_agent.handcrafted import COMMAND_AXIS, RULES
+from fuzzy_agent import Command, FuzzyActor, InputVariable, handcrafted_actor
+from fuzzy_agent.handcrafted import COMMAND_AXIS, RULES, handcrafted_critic
 from fuzzy_agent.plots import plot_controller, plot_membership_comparison
 
 REPO = Path(__file__).resolve().parents[1]
@@ -117,3 +117,22 @@ def test_inputs_and_commands_are_the_envs() -> None:
     assert actor.output.names == spec.COMMAND_NAMES
     assert actor.output.n_singletons == env.action_space.n
     env.close()
+
+
+def test_handcrafted_critic_values_by_hand() -> None:
+    """v_jk = w_j b_k, w = (0.7, 1, 0.7) over Right, Zero, Left; b = (0.01, 0.05, 0.3)."""
+    critic = handcrafted_critic()
+    expected = [0.007, 0.035, 0.21, 0.01, 0.05, 0.3, 0.007, 0.035, 0.21]
+    np.testing.assert_allclose(critic.consequents, expected, rtol=1e-15)
+    assert critic.inputs == handcrafted_actor().inputs
+    h = handcrafted_actor()
+    wider = InputVariable.from_breakpoints(
+        "d", 0.0, 5280.0, ("Small", "Middle", "Large"), [10, 20, 30, 40]
+    )
+    own = handcrafted_critic(FuzzyActor((h.inputs[0], wider), h.output, h.rules))
+    assert own.inputs == (h.inputs[0], wider)
+    np.testing.assert_allclose(own.consequents, expected, rtol=1e-15)
+    theta = InputVariable.from_breakpoints("theta", -1.6, 1.6, ("Right", "Left"), (-0.2, 0.2))
+    two_by_three = FuzzyActor((theta, h.inputs[1]), h.output, np.zeros((2, 3), dtype=int))
+    with pytest.raises(ValueError, match=r"^handcrafted_critic needs 3 x 3 sets, got 2 x 3$"):
+        handcrafted_critic(two_by_three)
