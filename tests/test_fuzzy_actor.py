@@ -198,6 +198,29 @@ def test_critic_consequents_update_in_place() -> None:
         FuzzyCritic((FIRST, SECOND), np.full(6, np.nan))
 
 
+def test_output_axis_stores_a_read_only_float_copy_and_checks_names() -> None:
+    output = SingletonOutput("out", ["a", "b"], [1, 2])  # type: ignore[arg-type]
+    assert output.names == ("a", "b") and output.values.dtype == np.float64
+    with pytest.raises(ValueError, match="read-only"):
+        output.values[0] = 5.0
+    avoid = r"avoid \['and', 'any', 'extremely', 'false', 'if', 'inf', 'is', 'nan', 'none', 'not', 'or', 'seldom', 'somewhat', 'then', 'true', 'very', 'with'\]"  # noqa: E501
+    with pytest.raises(ValueError, match=rf"^output variable name 'class' is reserved; {avoid}$"):
+        SingletonOutput("class", ("a", "b"), np.array([0.0, 1.0]))
+    with pytest.raises(
+        ValueError, match=rf"^output 'out' singleton name 'lambda' is reserved; {avoid}$"
+    ):
+        SingletonOutput("out", ("a", "lambda"), np.array([0.0, 1.0]))
+    assert output == SingletonOutput("out", ("a", "b"), np.array([1.0, 2.0]))
+    assert output != SingletonOutput("out", ("a", "b"), np.array([1.0, 3.0]))
+    assert output != SingletonOutput("out", ("a", "c"), np.array([1.0, 2.0]))
+    assert output != SingletonOutput("other", ("a", "b"), np.array([1.0, 2.0]))
+
+
+def test_nearest_agrees_with_the_batch_even_at_infinity() -> None:
+    for crisp in (-np.inf, np.inf, np.nan, -2.0, 0.5, 7.0):
+        assert OUTPUT.nearest(crisp) == int(OUTPUT.nearest_batch(np.array([crisp]))[0])
+
+
 # An actor as an env policy (fuzzy_agent.policy): its inputs must read [theta, d].
 
 HANDCRAFTED = handcrafted_actor()

@@ -30,6 +30,8 @@ By hand, both forms:
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -121,3 +123,29 @@ def test_bad_parameters_are_named(kwargs: dict[str, object], match: str) -> None
     arguments.update(kwargs)
     with pytest.raises(ValueError, match=match):
         TDLearner(make_critic(), **arguments)  # type: ignore[arg-type]
+
+
+def test_parameter_limits_are_allowed_and_messages_are_exact() -> None:
+    for gamma, lam, threshold in ((0.0, 0.0, 0.0), (1.0, 1.0, 1.0)):
+        TDLearner(make_critic(), beta=0.0, gamma=gamma, lam=lam, trace_threshold=threshold)
+    cases = [
+        ({"beta": np.inf}, "beta (critic learning rate) must be finite and >= 0, got inf"),
+        ({"gamma": -0.5}, "gamma (discount) must be in [0, 1], got -0.5"),
+        ({"lam": 1.5}, "lam (trace decay lambda) must be in [0, 1], got 1.5"),
+        ({"lam": 2.0}, "lam (trace decay lambda) must be in [0, 1], got 2.0"),
+        ({"form": "sutton"}, "td form must be one of ('paper', 'textbook'), got 'sutton'"),
+        ({"trace_threshold": np.inf}, "trace_threshold must be finite and >= 0, got inf"),
+        ({"trace_threshold": -1e-3}, "trace_threshold must be finite and >= 0, got -0.001"),
+    ]
+    for kwargs, message in cases:
+        arguments: dict[str, object] = {"beta": 0.1, "gamma": 0.9, "lam": 0.5}
+        arguments.update(kwargs)
+        with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
+            TDLearner(make_critic(), **arguments)  # type: ignore[arg-type]
+
+
+def test_a_terminal_next_state_is_never_evaluated() -> None:
+    """V(S') = 0 at a termination, so even a next state the critic cannot read is fine."""
+    learner = TDLearner(make_critic(), beta=0.5, gamma=0.9, lam=0.0)
+    eps = learner.step(np.array(B), 1.0, np.array([np.nan, np.nan]), True)
+    assert eps == pytest.approx(1.0 - float(make_critic().value(np.array(B))))
