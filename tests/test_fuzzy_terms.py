@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from fuzzy_agent import InputVariable, Trapezoid, trapezoid
+from fuzzy_agent.terms import check_quadruple
 
 TRAPEZOID_TABLE = [
     # (a, b, c, d), x, expected mu
@@ -88,3 +89,17 @@ def test_partition_memberships_table(x: float, expected: tuple[float, float, flo
     full = np.zeros(3)
     full[j], full[j + 1] = low, high
     assert full.tolist() == theta.memberships(x).tolist()
+
+
+def test_check_quadruple_messages_name_the_quadruple() -> None:
+    check_quadruple(0.0, 0.0, 1.0, 1.0)
+    with pytest.raises(
+        ValueError,
+        match=r"^quadruple: quadruple \(0\.0, 2\.0, 1\.0, 3\.0\) must satisfy a <= b <= c <= d$",
+    ):  # noqa: E501
+        check_quadruple(0.0, 2.0, 1.0, 3.0)
+    with pytest.raises(
+        ValueError,
+        match=r"^theta\.Left: quadruple \(0\.0, nan, 1\.0, 3\.0\) must be finite numbers$",
+    ):  # noqa: E501
+        check_quadruple(0.0, float("nan"), 1.0, 3.0, where="theta.Left")

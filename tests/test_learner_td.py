@@ -149,3 +149,15 @@ def test_a_terminal_next_state_is_never_evaluated() -> None:
     learner = TDLearner(make_critic(), beta=0.5, gamma=0.9, lam=0.0)
     eps = learner.step(np.array(B), 1.0, np.array([np.nan, np.nan]), True)
     assert eps == pytest.approx(1.0 - float(make_critic().value(np.array(B))))
+
+
+def test_a_trace_equal_to_the_threshold_is_kept() -> None:
+    learner = TDLearner(
+        make_critic(), beta=0.0, gamma=1.0, lam=0.5, form="textbook", trace_threshold=0.25
+    )
+    learner.step(np.array(B), 0.0, np.array(C), False)  # e4 = 1
+    learner.step(np.array(C), 0.0, np.array(C), False)  # 0.5
+    learner.step(np.array(C), 0.0, np.array(C), False)  # 0.25: not below the threshold
+    assert learner.traces[4] == 0.25
+    learner.step(np.array(C), 0.0, np.array(C), False)  # 0.125 < 0.25
+    assert learner.traces[4] == 0.0
