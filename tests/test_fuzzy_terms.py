@@ -1,5 +1,7 @@
 """Equation (1) memberships at chosen points: slopes, cores, triangles, vertical edges."""
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -103,3 +105,15 @@ def test_check_quadruple_messages_name_the_quadruple() -> None:
         match=r"^theta\.Left: quadruple \(0\.0, nan, 1\.0, 3\.0\) must be finite numbers$",
     ):  # noqa: E501
         check_quadruple(0.0, float("nan"), 1.0, 3.0, where="theta.Left")
+
+
+def test_vertical_edges_divide_by_nothing() -> None:
+    """A shoulder (a = b or c = d) gives 0 beyond its edge without a division by zero."""
+    x = np.array([-1.0, 0.0, 0.5, 1.0, 2.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a 0/0 or x/0 would warn
+        np.testing.assert_array_equal(trapezoid(x, 0.0, 0.0, 1.0, 1.0), [0.0, 1.0, 1.0, 1.0, 0.0])
+    with pytest.raises(
+        ValueError, match=r"^Trapezoid: quadruple \(0, 2, 1, 3\) must satisfy a <= b <= c <= d$"
+    ):
+        Trapezoid(0, 2, 1, 3)
