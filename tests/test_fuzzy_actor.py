@@ -221,6 +221,17 @@ def test_nearest_agrees_with_the_batch_even_at_infinity() -> None:
         assert OUTPUT.nearest(crisp) == int(OUTPUT.nearest_batch(np.array([crisp]))[0])
 
 
+def test_critic_needs_two_input_variables() -> None:
+    for inputs, shown in (
+        ((FIRST, "d"), r"\(InputVariable\(name='s1'.*\), 'd'\)"),
+        (("a", "b"), r"\('a', 'b'\)"),
+    ):
+        with pytest.raises(
+            ValueError, match=rf"(?s)^a FuzzyCritic needs exactly two InputVariables, got {shown}$"
+        ):
+            FuzzyCritic(inputs, np.zeros(6))  # type: ignore[arg-type]
+
+
 # An actor as an env policy (fuzzy_agent.policy): its inputs must read [theta, d].
 
 HANDCRAFTED = handcrafted_actor()
