@@ -232,6 +232,29 @@ def test_critic_needs_two_input_variables() -> None:
             FuzzyCritic(inputs, np.zeros(6))  # type: ignore[arg-type]
 
 
+def test_critic_equality_and_scalar_value() -> None:
+    critic = FuzzyCritic((FIRST, SECOND), np.arange(6.0))
+    assert critic == FuzzyCritic((FIRST, SECOND), np.arange(6.0))
+    assert critic != FuzzyCritic((FIRST, SECOND), np.arange(6.0) + 1.0)
+    assert critic != FuzzyCritic(
+        (FIRST, SECOND.with_quadruples(SECOND.quadruples * 0.5 + 0.0, repair=True)), np.arange(6.0)
+    )
+    value = critic.value([0.4, 3.0])  # one state: a scalar; a batch: one value per state
+    assert np.ndim(value) == 0
+    np.testing.assert_allclose(critic.value([[0.4, 3.0], [0.4, 3.0]]), [value, value])
+
+
+def test_whole_float_rule_tables_are_integers() -> None:
+    table = RuleTable(np.array([[1.0, 2.0], [0.0, 2.0]]))
+    assert table.consequents.dtype == np.intp
+    np.testing.assert_array_equal(table.consequents, [[1, 2], [0, 2]])
+    for bad in (np.array([[1.0, np.inf]]), np.array([[1.0, np.nan]])):
+        with pytest.raises(
+            ValueError, match=r"^rule table entries must be integers, got \[\[1\.0, (inf|nan)\]\]$"
+        ):
+            RuleTable(bad)
+
+
 # An actor as an env policy (fuzzy_agent.policy): its inputs must read [theta, d].
 
 HANDCRAFTED = handcrafted_actor()
