@@ -248,11 +248,18 @@ def test_whole_float_rule_tables_are_integers() -> None:
     table = RuleTable(np.array([[1.0, 2.0], [0.0, 2.0]]))
     assert table.consequents.dtype == np.intp
     np.testing.assert_array_equal(table.consequents, [[1, 2], [0, 2]])
+    with pytest.raises(ValueError, match="read-only"):
+        table.consequents[0, 0] = 0
     for bad in (np.array([[1.0, np.inf]]), np.array([[1.0, np.nan]])):
         with pytest.raises(
             ValueError, match=r"^rule table entries must be integers, got \[\[1\.0, (inf|nan)\]\]$"
         ):
             RuleTable(bad)
+
+
+def test_actor_keeps_its_inputs_as_a_tuple() -> None:
+    actor = FuzzyActor([FIRST, SECOND], OUTPUT, RULES)  # type: ignore[arg-type]
+    assert actor.inputs == (FIRST, SECOND) and isinstance(actor.inputs, tuple)
 
 
 # An actor as an env policy (fuzzy_agent.policy): its inputs must read [theta, d].
