@@ -251,6 +251,7 @@ def test_with_quadruples_checks_unless_asked_to_repair() -> None:
         (np.zeros((2, 3)), "expected shape (l, 4) with l >= 2 sets, got (2, 3)"),
         ([[0, 0.5, 0.5, 0.75], [0.5, 0.75, 1, 1]], "first set must be a left shoulder a = b = 0.0, got [0.0, 0.5, 0.5, 0.75]"),
         ([[0, 0, 0.25, 0.5], [0.25, 0.5, 0.75, 1]], "last set must be a right shoulder c = d = 1.0, got [0.25, 0.5, 0.75, 1.0]"),
+        ([[0, 0, 0.25, 0.5], [0.25, 0.5, 0.75, 0.8], [0.75, 0.8, 0.9, 1]], "last set must be a right shoulder c = d = 1.0, got [0.75, 0.8, 0.9, 1.0]"),
         (
             [[0, 0, 0.25, 0.5], [0.3, 0.5, 0.6, 0.7], [0.6, 0.7, 1, 1]],
             "set 0 (c, d) = [0.25, 0.5] must equal set 1 (a, b) = [0.3, 0.5] (shared slope)",
