@@ -264,13 +264,9 @@ def test_cmaes_draws_only_inside_ask_and_tell_and_records_its_version() -> None:
 
 
 def test_cmaes_samples_are_not_mirrored() -> None:
-    """No sample is another's mirror image through the mean (CMA_mirrors off)."""
+    """cma draws no mirrored samples (CMA_mirrors off: repair breaks their pairing)."""
     optimizer = CMAESOptimizer(TEMPLATE, seed(), mean=TARGET, population=6, sigma0=0.01)
-    scaled = (optimizer.ask() - LOW) / (HIGH - LOW)
-    centre = (TARGET - LOW) / (HIGH - LOW)
-    sums = scaled[:, None, :] + scaled[None, :, :] - 2 * centre
-    pairs = [np.abs(sums[i, j]).max() for i in range(6) for j in range(i + 1, 6)]
-    assert min(pairs) > 1e-3
+    assert optimizer._es.sp.lam_mirr == 0  # mirrored samples per generation
 
 
 def test_restore_refuses_a_state_that_does_not_fit() -> None:
