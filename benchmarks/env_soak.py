@@ -9,14 +9,15 @@ episode ends, and counts:
 - non-finite numbers anywhere in the observation, the reward or the simulation state
   (``qpos``, ``qvel``, ``qacc``);
 - MuJoCo warnings (``data.warning``: instability, contact or constraint overflow, bad
-  ``qacc``), summed over the run;
+  ``qacc``), summed over the episodes (``reset()`` clears MuJoCo's counters, so each
+  episode's are added before it);
 - the largest torso tilt of a step that did not end in a fall.
 
 Then it checks determinism on the first ``--check-commands`` commands: a digest of every
 observation and reward of this process against the same run in a fresh spawned process,
 and against env 0 of a ``sync`` and an ``async`` vector env (``gym.make_vec``).
 
-    python benchmarks/env_soak.py                       # 100,000 commands: ~6 min of one core
+    python benchmarks/env_soak.py                       # 100,000 commands: ~3 min of one core
     python benchmarks/env_soak.py --commands 2000 --check-commands 300
 """
 
@@ -70,6 +71,11 @@ def _finite(*arrays: np.ndarray | float) -> bool:
     return all(bool(np.all(np.isfinite(a))) for a in arrays)
 
 
+def _warnings(data: Any) -> int:
+    """MuJoCo warnings of the current episode (``mjData.warning`` counts, all kinds)."""
+    return int(sum(w.number for w in data.warning))
+
+
 def soak(commands: int, seed: int, obstacles: int) -> SoakCounts:
     """Run ``commands`` commands and count what happened (see the module docstring)."""
     env = gym.make(envs.ENV_ID, **_make_kwargs(obstacles))
@@ -90,8 +96,9 @@ def soak(commands: int, seed: int, obstacles: int) -> SoakCounts:
             counts.episodes += 1
             counts.successes += bool(info["is_success"])
             counts.truncations += bool(truncated)
+            counts.warnings += _warnings(data)  # before reset() clears them
             observation, _ = env.reset()
-    counts.warnings = int(sum(w.number for w in data.warning))
+    counts.warnings += _warnings(data)
     env.close()
     return counts
 

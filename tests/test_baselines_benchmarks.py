@@ -112,3 +112,19 @@ def test_env_soak_runs_briefly_and_its_digest_tells_runs_apart(
     counts = soak.soak(300, 3, 3)  # deterministic: 3 successes and a truncation
     assert (counts.commands, counts.episodes, counts.successes) == (300, 4, 3)
     assert counts.successes + counts.falls + counts.truncations == counts.episodes
+
+
+def test_env_soak_counts_the_warnings_of_every_episode(monkeypatch: pytest.MonkeyPatch) -> None:
+    # reset() clears MuJoCo's warning counters: the soak must add them up per episode.
+    soak = load_benchmark("env_soak", monkeypatch)
+    from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
+
+    original = AiboApproachBallEnv.step
+
+    def step_with_a_warning(self, action):  # type: ignore[no-untyped-def]
+        self.data.warning[0].number += 1  # one warning per command, as if unstable
+        return original(self, action)
+
+    monkeypatch.setattr(AiboApproachBallEnv, "step", step_with_a_warning)
+    counts = soak.soak(300, 3, 3)  # 4 episodes (see the test above)
+    assert counts.warnings == 300
