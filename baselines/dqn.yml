@@ -12,7 +12,13 @@
 # steps, quick preset). A two-variant check on a tuning seed (100, never a reported seed;
 # 30k steps, 50 held-out episodes) gave: lr 1e-4, batch 64, exploration over 20 % -> 90 %;
 # lr 2.5e-4, batch 64, target every 500 steps, exploration over 20 % -> 64 %. The first is
-# used below. Not a proper search: see docs/baselines.md.
+# used below. Revisited on 2026-12-17 (the full comparison's seeds ended at 100 / 100 /
+# 43 / 91 / 96 %): rewards divided by the goal value (ScaleReward below: SB3's Huber loss
+# saturated on the goal's 28.4, so DQN learned the same policies with the goal paying 28.4
+# or 100); on tuning seeds 100-104 (never reported): 85 / 70 % (seeds 100, 101) before,
+# 100 / 78 / 100 / 100 / 100 % after. Exploring over 40 % (100 / 98 / 82 / 100 / 81 %), a
+# target copy every 500 steps and the RL Zoo's LunarLander settings did no better. The
+# screen: docs/baselines.md ("PPO and DQN, revisited"), benchmarks/sb3_screen.py.
 # gamma must equal the env's `gamma` kwarg (envs.spec.DEFAULT_GAMMA; a test ties them): the
 # absorbing goal step pays (1500 / 5280) / (1 - gamma), the value of staying at the goal size.
 # n_timesteps is the documented training budget (see docs/baselines.md).
@@ -20,7 +26,11 @@ AiboApproachBall-v0:
   n_timesteps: 30000
   policy: MlpPolicy
   n_envs: 1
-  env_wrapper: baselines.wrappers.ScaleObservation
+  # Innermost first (the RL Zoo's list form). ScaleReward: rewards in units of the goal
+  # value (the goal step pays 1): the Huber loss's gradient no longer saturates on it.
+  env_wrapper:
+    - baselines.wrappers.ScaleObservation
+    - baselines.wrappers.ScaleReward
   # A Python literal string, as the RL Zoo evaluates it (Monitor needs a tuple).
   monitor_kwargs: "{'info_keywords': ('is_success', 'commands_to_success')}"
   learning_rate: 1.0e-4

@@ -9,7 +9,8 @@
 # How chosen: ppo.yml's settings unchanged (a test ties them), so the pre-training is the
 # only difference. 100k twin steps (about 2.5 minutes): after 30k (what PPO needs on
 # MuJoCo itself) the twin-only model reached 85-95 % held-out success on MuJoCo in
-# seeds 0-4, after 100k 100 % in seeds 0 and 1 (100 episodes each; docs/twin.md).
+# seeds 0-4, after 100k 100 % in seeds 0 and 1 (100 episodes each; docs/twin.md; measured
+# with ppo.yml's earlier learning rate, 3e-4).
 AiboApproachBall-v0:
   n_timesteps: 30000
   pretrain_env: AiboApproachBallKinematic-v0
@@ -24,6 +25,6 @@ AiboApproachBall-v0:
   n_epochs: 10
   gamma: 0.99
   gae_lambda: 0.95
-  learning_rate: 3.0e-4
+  learning_rate: 1.0e-3
   clip_range: 0.2
   ent_coef: 0.0

@@ -16,7 +16,10 @@
 #     10 steps, 128 gradient steps every 256 env steps): 0-20 % up to 15k steps (stopped).
 # (b) is used below. Like DQN here, it learns fast and then oscillates (docs/baselines.md
 # explains why the absorbing ending makes value-based agents fragile). A small check, not a
-# search.
+# search. Since 2026-12-17 its rewards are divided by the goal value, as DQN's (ScaleReward
+# below; its quantile Huber loss saturates on the goal's 28.4 as DQN's Huber loss does): on
+# tuning seeds 100 and 101, 100 % / 40.1 and 99 % / 51.3 commands (the full comparison had
+# ended at 33-100 % without it; docs/baselines.md "PPO and DQN, revisited").
 # gamma must equal the env's `gamma` kwarg (envs.spec.DEFAULT_GAMMA; a test ties them): the
 # absorbing goal step pays (1500 / 5280) / (1 - gamma), the value of staying at the goal size.
 # n_timesteps is the documented training budget (see docs/baselines.md).
@@ -24,7 +27,10 @@ AiboApproachBall-v0:
   n_timesteps: 30000
   policy: MlpPolicy
   n_envs: 1
-  env_wrapper: baselines.wrappers.ScaleObservation
+  # Innermost first (the RL Zoo's list form); ScaleReward as in dqn.yml.
+  env_wrapper:
+    - baselines.wrappers.ScaleObservation
+    - baselines.wrappers.ScaleReward
   # A Python literal string, as the RL Zoo evaluates it (Monitor needs a tuple).
   monitor_kwargs: "{'info_keywords': ('is_success', 'commands_to_success')}"
   learning_rate: 2.5e-4

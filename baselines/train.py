@@ -37,7 +37,7 @@ import json
 import random
 import sys
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from importlib import import_module
 from importlib.util import find_spec
@@ -176,6 +176,48 @@ def run_name(env_id: str, algo: str, seed: int) -> str:
 def _import_object(dotted: str) -> Any:
     module, _, name = dotted.rpartition(".")
     return getattr(import_module(module), name)
+
+
+def env_wrapper_factory(spec: Any) -> Callable[[gym.Env[Any, Any]], gym.Env[Any, Any]] | None:
+    """The ``env_wrapper`` of a hyperparameter file as one function ``env -> wrapped env``.
+
+    The RL Zoo's forms: a dotted class path; or a list of them, innermost first, each a
+    path or a one-entry mapping ``{path: {keyword: value}}`` for a wrapper with arguments::
+
+        env_wrapper:
+          - baselines.wrappers.ScaleObservation
+          - baselines.wrappers.ScaleReward: {scale: 0.05}
+
+    Returns None for no wrapper (``spec`` None or an empty list).
+
+    Raises:
+        ValueError: If ``spec`` has another form (naming it).
+    """
+    if spec is None:
+        return None
+    entries = spec if isinstance(spec, list) else [spec]
+    wrappers: list[tuple[Any, dict[str, Any]]] = []
+    for entry in entries:
+        if isinstance(entry, str):
+            wrappers.append((_import_object(entry), {}))
+        elif (isinstance(entry, dict) and len(entry) == 1 and isinstance(next(iter(entry)), str)
+              and isinstance(next(iter(entry.values())) or {}, dict)):  # fmt: skip
+            path, kwargs = next(iter(entry.items()))
+            wrappers.append((_import_object(path), dict(kwargs or {})))
+        else:
+            raise ValueError(
+                f"env_wrapper entries are dotted class paths or {{path: {{keyword: value}}}}, "
+                f"got {entry!r}"
+            )
+    if not wrappers:
+        return None
+
+    def wrap(env: gym.Env[Any, Any]) -> gym.Env[Any, Any]:
+        for wrapper, kwargs in wrappers:
+            env = wrapper(env, **kwargs)
+        return env
+
+    return wrap
 
 
 def make_policy(model: BaseAlgorithm, env_kwargs: Mapping[str, Any] | None = None) -> Policy:
@@ -400,7 +442,7 @@ def train(args: Args) -> TrainResult:
     # make_vec_env resets training env i with seed ``args.seed + i`` (< EVAL_SEED_BASE);
     # SB3 seeds the policy and action spaces from ``seed=args.seed`` below.
 
-    wrapper_name = hyperparams.get("env_wrapper")
+    wrap = env_wrapper_factory(hyperparams.get("env_wrapper"))
     monitor_kwargs = dict(hyperparams.get("monitor_kwargs") or {})
     monitor_kwargs["info_keywords"] = tuple(monitor_kwargs.get("info_keywords", ()))
     for keyword in MONITOR_INFO_KEYWORDS:
@@ -413,7 +455,7 @@ def train(args: Args) -> TrainResult:
             n_envs=int(hyperparams.get("n_envs", 1)),
             seed=args.seed,
             env_kwargs=env_kwargs,
-            wrapper_class=_import_object(wrapper_name) if wrapper_name else None,
+            wrapper_class=wrap,
             monitor_dir=str(run_dir / monitor),
             monitor_kwargs=monitor_kwargs,
         )

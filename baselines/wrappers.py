@@ -1,4 +1,4 @@
-r"""The fixed observation scaling of the deep-RL baselines.
+r"""The deep-RL baselines' training wrappers: a fixed observation scaling, a reward scale.
 
 The env observes ``[theta, d]``: the head pan angle in rad on
 ``[-PAN_LIMIT, PAN_LIMIT]`` and the ball's size in pixels on ``[0, P]`` (``P`` the camera's
@@ -17,6 +17,9 @@ camera resolution scales right).
 A fixed transform was chosen over ``VecNormalize``: a feasibility study found both kept
 PPO stable (raw observations did not), and a fixed one has no running statistics to save,
 load or freeze, so a saved model alone is the policy and its evaluation is deterministic.
+
+:class:`ScaleReward` divides the training reward by the goal's value (a constant), for the
+value-based agents (see its docstring); evaluations always score the env's own reward.
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from gymnasium import spaces
 from numpy.typing import ArrayLike, NDArray
 
 from envs.spec import OBSERVATION_NAMES, PAN_LIMIT, observation_high
+from envs.task import BallApproachTask
 
 _N_INPUTS = len(OBSERVATION_NAMES)
 
@@ -98,3 +102,54 @@ class ScaleObservation(gym.ObservationWrapper[NDArray[np.float32], Any, NDArray[
     def observation(self, observation: NDArray[np.float32]) -> NDArray[np.float32]:
         """Scale one observation."""
         return scale_observation(observation, self.high)
+
+
+class ScaleReward(gym.RewardWrapper[Any, Any]):
+    r"""Train on rewards in units of the goal's value: :math:`r' = r / G`.
+
+    :math:`G = (d^\ast / N) / (1 - \gamma)` is the goal value of the wrapped env's task
+    (:attr:`envs.task.BallApproachTask.goal_value`, 28.4 with the defaults), so the
+    absorbing goal step pays 1 and a step's ball-size term :math:`d / (N G)`. Scaling by a constant changes no optimal
+    policy; it changes what the learner's loss sees.
+
+    Why: SB3's DQN and QR-DQN regress Q-values with a Huber loss, whose gradient is the same
+    for every TD error beyond 1. Q-values start near 0 and the goal step's target is 28.4,
+    so the goal's errors stay beyond 1 for a whole 30k-step run: measured, DQN's final
+    policies were identical, command for command, with the goal paying 28.4 or 100
+    (docs/baselines.md). In units of :math:`G` the goal's target is 1, inside the loss's
+    quadratic zone. ``info``'s reward terms stay the env's (unscaled).
+    """
+
+    def __init__(self, env: gym.Env[Any, Any], scale: float | None = None) -> None:
+        """Wrap ``env``.
+
+        Args:
+            env: An ``AiboApproachBall`` env, MuJoCo or the twin (its ``unwrapped.task``,
+                an :class:`envs.task.BallApproachTask`, gives :math:`G`).
+            scale: The factor instead of :math:`1 / G`; a finite number > 0.
+
+        Raises:
+            ValueError: If ``scale`` is not a finite number > 0, or it is None and the env
+                has no ``task``.
+        """
+        super().__init__(env)
+        if scale is None:
+            task = getattr(env.unwrapped, "task", None)
+            if not isinstance(task, BallApproachTask):
+                raise ValueError(
+                    f"ScaleReward without a scale needs an env with a BallApproachTask "
+                    f"`task` (AiboApproachBall-v0 or its twin), got {env.unwrapped!r}"
+                )
+            scale = 1.0 / task.goal_value
+        if (
+            isinstance(scale, bool)
+            or not isinstance(scale, int | float)
+            or not (np.isfinite(scale) and scale > 0)
+        ):
+            raise ValueError(f"scale must be a finite number > 0, got {scale!r}")
+        self.scale = float(scale)
+        """The factor every reward is multiplied by."""
+
+    def reward(self, reward: Any) -> float:
+        """Scale one reward."""
+        return self.scale * float(reward)

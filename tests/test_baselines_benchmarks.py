@@ -1,4 +1,4 @@
-"""The learner study, the episode-ending study, the kill -9 soak and the env soak run briefly."""
+"""The learner study, the episode-ending study, the soaks and the SB3 screen run briefly."""
 
 from __future__ import annotations
 
@@ -9,7 +9,11 @@ import sys
 from pathlib import Path
 from types import ModuleType
 
+import gymnasium as gym
 import pytest
+
+import envs
+from envs.scripted import greedy_policy
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -128,3 +132,30 @@ def test_env_soak_counts_the_warnings_of_every_episode(monkeypatch: pytest.Monke
     monkeypatch.setattr(AiboApproachBallEnv, "step", step_with_a_warning)
     counts = soak.soak(300, 3, 3)  # 4 episodes (see the test above)
     assert counts.warnings == 300
+
+
+def test_sb3_screen_runs_briefly_and_the_goal_value_probe_changes_the_reward(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    screen = load_benchmark("sb3_screen", monkeypatch)
+    output = tmp_path / "screen.jsonl"
+    common = ["--algo", "dqn", "--seeds", "100", "--train-env", "twin", "--eval", "twin",
+              "--episodes", "2", "--output", str(output), "--set", "n_timesteps=64",
+              "--set", "learning_starts=16"]  # fmt: skip
+    assert screen.main(common) == 0
+    assert screen.main([*common, "--goal-value", "100", "--set", "exploration_fraction=0.5"]) == 0
+    rows = [json.loads(line) for line in output.read_text().splitlines()]
+    assert [row["goal_value"] for row in rows] == [None, 100.0]
+    assert rows[1]["overrides"] == {"n_timesteps": 64, "learning_starts": 16,
+                                    "exploration_fraction": 0.5}  # fmt: skip
+    assert 0.0 <= rows[0]["twin"]["success_rate"] <= 1.0
+    assert "success" in capsys.readouterr().out
+    env = screen.GoalValue(gym.make(envs.KINEMATIC_ENV_ID), 100.0)
+    observation, _ = env.reset(seed=5)
+    for _ in range(200):
+        observation, reward, terminated, truncated, info = env.step(greedy_policy(observation))
+        if terminated or truncated:
+            break
+    assert info["is_success"] and reward == 100.0  # the goal step pays the probe's value
+    with pytest.raises(SystemExit):
+        screen.main(["--algo", "dqn", "--set", "no_equals_sign"])

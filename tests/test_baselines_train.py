@@ -19,7 +19,7 @@ from baselines.agents import AGENTS, CURVE_FIELDS
 from baselines.algos import ALGOS, default_conf_file
 from baselines.hyperparams import load_hyperparams
 from baselines.train import load_policy, main
-from baselines.wrappers import ScaleObservation, scale_observation
+from baselines.wrappers import ScaleObservation, ScaleReward, scale_observation
 from envs.spec import CAMERA_PIXELS, DEFAULT_GAMMA, N_COMMANDS, PAN_LIMIT
 
 REPO = Path(__file__).resolve().parents[1]
@@ -106,6 +106,61 @@ def test_wrapper_observations_lie_in_its_space() -> None:
         env.close()
 
 
+@pytest.mark.parametrize("env_id", [envs.ENV_ID, envs.KINEMATIC_ENV_ID])
+def test_scale_reward_pays_one_at_the_goal_and_d_over_n_g_before(env_id: str) -> None:
+    """In units of the goal value G = (1500 / 5280) / (1 - 0.99): the goal step pays 1."""
+    from envs.scripted import greedy_policy
+
+    goal_value = (1500 / CAMERA_PIXELS) / (1 - DEFAULT_GAMMA)
+    env = ScaleReward(gym.make(env_id))
+    assert env.scale == pytest.approx(1 / goal_value, rel=1e-12)
+    observation, _ = env.reset(seed=5)
+    seen = 0
+    for _ in range(200):
+        observation, reward, terminated, truncated, info = env.step(greedy_policy(observation))
+        raw = info["reward_ball_size"] + info["reward_terminal_bonus"]  # the env's reward
+        assert reward == pytest.approx(raw / goal_value, rel=1e-6, abs=1e-9)  # twin: float32
+        seen += info["ball_pixels"] > 0
+        if terminated or truncated:
+            break
+    assert info["is_success"] and terminated and reward == pytest.approx(1.0)
+    assert seen > 5  # steps with a ball-size term, not just the goal step
+    env.close()
+
+
+def test_scale_reward_errors() -> None:
+    with pytest.raises(ValueError, match=r"scale must be a finite number > 0, got -1"):
+        ScaleReward(gym.make(envs.ENV_ID), scale=-1)
+    with pytest.raises(ValueError, match=r"got nan"):
+        ScaleReward(gym.make(envs.ENV_ID), scale=float("nan"))
+    with pytest.raises(ValueError, match="needs an env with a BallApproachTask"):
+        ScaleReward(gym.make("CartPole-v1"))
+    assert ScaleReward(gym.make(envs.ENV_ID), scale=0.5).reward(3.0) == 1.5
+
+
+def test_env_wrapper_factory_reads_the_rl_zoo_forms() -> None:
+    factory = train_module.env_wrapper_factory
+    assert factory(None) is None and factory([]) is None
+    one = factory("baselines.wrappers.ScaleObservation")
+    assert one is not None and isinstance(one(gym.make(envs.ENV_ID)), ScaleObservation)
+    both = factory(["baselines.wrappers.ScaleObservation",
+                    {"baselines.wrappers.ScaleReward": {"scale": 0.25}}])  # fmt: skip
+    assert both is not None
+    wrapped = both(gym.make(envs.ENV_ID))
+    assert isinstance(wrapped, ScaleReward) and wrapped.scale == 0.25  # the last is outermost
+    assert isinstance(wrapped.env, ScaleObservation)
+    bare = factory([{"baselines.wrappers.ScaleReward": None}])
+    assert bare is not None and isinstance(bare(gym.make(envs.ENV_ID)), ScaleReward)
+    for bad in (
+        3,
+        ["baselines.wrappers.ScaleObservation", 3],
+        [{"a.B": 1}],
+        [{"a.B": {}, "c.D": {}}],
+    ):
+        with pytest.raises(ValueError, match="env_wrapper entries are dotted class paths"):
+            factory(bad)
+
+
 # --- hyperparameters -------------------------------------------------------------------
 
 
@@ -114,7 +169,9 @@ def test_shipped_hyperparams_are_zoo_format_with_env_gamma(algo: str) -> None:
     params = load_hyperparams(algo, envs.ENV_ID)
     mode = params.get("env_kwargs", {}).get("observation_mode", "state")
     if mode == "state":  # [theta, d] is scaled by the wrapper; images by SB3 itself
-        assert params["env_wrapper"] == "baselines.wrappers.ScaleObservation"
+        wrappers = params["env_wrapper"]
+        first = wrappers[0] if isinstance(wrappers, list) else wrappers
+        assert first == "baselines.wrappers.ScaleObservation"
     else:
         assert "env_wrapper" not in params and params["policy"] == "CnnPolicy"
     assert params["n_timesteps"] > 0

@@ -13,6 +13,7 @@ from envs.kinematic import model as M
 from envs.kinematic.options import RESET_OPTIONS, TwinOptions, observation_space
 from envs.kinematic.simulator import TwinBatch
 from envs.spec import N_COMMANDS, OBSERVATION_NAMES
+from envs.task import BallApproachTask
 from envs.validation import ResetNeededError, check_action, check_choice
 
 _ONE = np.zeros(1, dtype=np.intp)
@@ -93,6 +94,11 @@ class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
         self.observation_structure = {name: i for i, name in enumerate(OBSERVATION_NAMES)}
         """Index of each named element in the observation."""
         self._reset_needed = "step() was called before reset()"
+
+    @property
+    def task(self) -> BallApproachTask:
+        """Reward, termination and absorbing value (the MuJoCo env's ``task``)."""
+        return self.batch.settings.task
 
     @property
     def gamma(self) -> float:
