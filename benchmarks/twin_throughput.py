@@ -65,8 +65,7 @@ def batch_rate(num_envs: int, steps: int, seed: int = 0) -> tuple[float, float, 
     with Clock() as clock:
         for row in actions:
             vec.step(row)
-    batch = vec.unwrapped.batch  # type: ignore[attr-defined]
-    state = sum(v.nbytes for v in vars(batch).values() if isinstance(v, np.ndarray))
+    state = vec.unwrapped.batch.state_bytes()  # type: ignore[attr-defined]
     vec.close()
     done = steps * num_envs
     return done / clock.cpu, done / clock.wall, state / num_envs

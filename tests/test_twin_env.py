@@ -76,9 +76,51 @@ def test_same_seed_same_batch_trajectory_and_env_i_is_the_single_env():
     for a in actions:
         obs, *_ = single.step(int(a[2]))
         rows.append(obs)
-    # Equal up to float32 rounding: NumPy's SIMD trigonometry rounds the last bit of a
-    # 1-element array differently from a 4096-element one.
-    np.testing.assert_allclose(np.stack(rows), first[:, 2], rtol=1e-5, atol=1e-4)
+    # Bit for bit: the single env is the batch's compiled kernel run on one row.
+    np.testing.assert_array_equal(np.stack(rows), first[:, 2])
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {},
+        {"num_obstacles": 3, "randomize_dynamics": True},
+        {"num_obstacles": 2},
+        {"episode_ending": "continue", "ball_distance_range": (0.5, 0.8)},
+    ],
+    ids=["default", "obstacles+randomized", "obstacles", "kicks+walls"],
+)
+def test_single_env_equals_its_batch_row_at_every_step(kwargs):
+    """Observation, reward, termination and every info value, step by step, bit for bit.
+
+    The settings and seeds make the robots touch obstacles (3 of 4 envs reach the contact
+    distance), kick the ball and fall at the walls (``continue``: all 4 fall).
+    """
+    seeds = [5, 1000003, 42, 7]
+    vec = gym.make_vec(envs.KINEMATIC_ENV_ID, num_envs=len(seeds), **kwargs, **VEC)
+    singles = [gym.make(envs.KINEMATIC_ENV_ID, **kwargs) for _ in seeds]
+    obs, info = vec.reset(seed=seeds)
+    single_obs = [env.reset(seed=seed)[0] for env, seed in zip(singles, seeds)]
+    rng = np.random.default_rng(1)
+    live = np.ones(len(seeds), dtype=bool)  # compared until the env's first episode ends
+    steps = 0
+    while live.any() and steps < 200:
+        np.testing.assert_array_equal(obs[live], np.stack(single_obs)[live])
+        # Greedy with random detours, so the robots also walk into obstacles and walls.
+        actions = np.array([greedy_policy(o) for o in obs])
+        detour = rng.random(len(seeds)) < 0.3
+        actions[detour] = rng.integers(0, 5, size=int(detour.sum()))
+        obs, reward, terminated, truncated, info = vec.step(actions)
+        for i in np.flatnonzero(live):
+            o, r, term, trunc, single_info = singles[i].step(int(actions[i]))
+            single_obs[i] = o
+            assert (r, term, trunc) == (reward[i], terminated[i], truncated[i])
+            for key, value in single_info.items():
+                assert value == info[key][i], (key, i, steps)
+            assert set(single_info) == {k for k in info if not k.startswith("_")}
+            live[i] = not (term or trunc)
+        steps += 1
+    assert steps > 10
 
 
 def test_same_seed_places_ball_and_obstacles_as_the_mujoco_env():
@@ -161,7 +203,7 @@ def test_disc_rectangle_area_matches_a_fine_grid():
 def test_calibration_matches_a_fresh_mujoco_measurement():
     """Gait means within 4 standard errors (+1 mm / 0.5 deg); pixel model on fresh poses."""
     cal = M.load_calibration()
-    config = K.CalibrationConfig(gait_commands=250, camera_samples=200, seed=5)
+    config = K.CalibrationConfig(gait_commands=250, camera_samples=200, head_episodes=4, seed=5)
     moves, commands = K.measure_displacements(config, randomize=False)
     mean, within, between = K.gait_statistics(moves, commands)
     counts = np.array([sum((c == k).sum() for c in commands) for k in range(5)])
@@ -176,6 +218,13 @@ def test_calibration_matches_a_fresh_mujoco_measurement():
     assert np.mean((twin > 0) == (record.pixels > 0)) >= 0.95
     big = (record.pixels >= 20) & (twin > 0)
     assert np.median(np.abs(twin[big] - record.pixels[big]) / record.pixels[big]) <= 0.06
+    # The head: MuJoCo's commands replayed on the twin end at MuJoCo's head angles (the
+    # shipped fit: pan 0.031 rad, tilt 0.022 rad RMS; holding still would be ~0.2 and ~0.1).
+    head = K.record_head(config)
+    seen = head.start["pixels"] > 0
+    pan, tilt = K.replay_head(cal, head)
+    assert np.sqrt(np.mean((pan - head.end["pan"])[seen] ** 2)) <= 0.06
+    assert np.sqrt(np.mean((tilt - head.end["tilt"])[seen] ** 2)) <= 0.04
 
 
 def test_greedy_transfers_on_a_small_seed_set():
@@ -222,6 +271,45 @@ def test_walking_into_a_wall_is_a_fall():
         if terminated:
             break
     assert info["fell"] and terminated and info["x"] > 3.7
+
+
+def test_an_obstacle_stops_the_robot_at_the_contact_distance():
+    env = AiboApproachBallKinematicEnv(num_obstacles=1, episode_ending="continue")
+    env.reset(seed=0, options={"ball_xy": (2.0, 0.0)})
+    env.batch.obstacles[0, 0] = (0.6, 0.0)  # straight ahead, between robot and ball
+    contact = env.batch.cal.obstacle_contact
+    gaps, xs = [], []
+    for _ in range(12):  # 0.96 m of walking forward: into the obstacle, then along it
+        _, _, terminated, _, info = env.step(0)
+        gaps.append(math.hypot(info["x"] - 0.6, info["y"]))
+        xs.append(info["x"])
+        if terminated:  # a command ending in contact may topple the robot
+            break
+    assert min(gaps) >= contact - 1e-9  # never closer than the contact distance
+    first = next(k for k, gap in enumerate(gaps) if gap < contact + 1e-6)
+    assert xs[first] < 0.6 - contact + 0.01  # stopped in front of it, not walked through
+
+
+def test_walking_into_the_ball_kicks_it_ahead_and_it_rolls_on():
+    env = AiboApproachBallKinematicEnv(episode_ending="continue")
+    env.reset(seed=0, options={"ball_xy": (0.35, 0.0)})
+    cal, batch = env.batch.cal, env.batch
+    for _ in range(10):
+        env.step(0)
+        if batch.ball_vx[0] != 0.0:
+            break
+    else:
+        pytest.fail("the ball was never kicked")
+    yaw = float(batch.yaw[0])
+    assert batch.ball_vx[0] == pytest.approx(cal.kick_speed * math.cos(yaw))
+    ahead = (batch.ball_x[0] - batch.x[0]) * math.cos(yaw) + (
+        batch.ball_y[0] - batch.y[0]
+    ) * math.sin(yaw)
+    assert ahead == pytest.approx(cal.kick_distance, abs=1e-9)
+    ball, speed = float(batch.ball_x[0]), float(batch.ball_vx[0])
+    env.step(3)  # turning in place: the ball rolls on, slowing down
+    assert batch.ball_x[0] == pytest.approx(ball + speed)
+    assert batch.ball_vx[0] == pytest.approx(speed * cal.kick_decay)
 
 
 def test_sb3_vec_env_adapter_resets_in_the_same_step_and_trains():

@@ -15,7 +15,7 @@ from envs.kinematic.simulator import TwinBatch
 from envs.spec import N_COMMANDS, OBSERVATION_NAMES
 from envs.validation import ResetNeededError, check_action, check_choice
 
-_ONE = np.zeros(1, dtype=np.intp)
+_ONE = np.zeros(1, dtype=np.int64)
 
 
 class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
@@ -93,6 +93,7 @@ class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
         self.observation_structure = {name: i for i, name in enumerate(OBSERVATION_NAMES)}
         """Index of each named element in the observation."""
         self._reset_needed = "step() was called before reset()"
+        self._action = np.zeros(1, dtype=np.int64)
 
     @property
     def gamma(self) -> float:
@@ -128,7 +129,8 @@ class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
         self.batch.seed(0, self.np_random)
         self.batch.reset(_ONE, ball)
         self._reset_needed = ""
-        return self.batch.observations()[0], self._info()
+        obs, _, _, info = self.batch.outcome(0)
+        return obs, info
 
     def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         """Execute one walking command.
@@ -138,15 +140,13 @@ class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
         """
         if self._reset_needed:
             raise ResetNeededError(f"{self._reset_needed}; call reset() to start an episode")
-        command = check_action(action)
-        batch = self.batch
-        batch.step(np.array([command], dtype=np.int64))
-        terminated = bool(batch.terminated()[0])
+        self._action[0] = check_action(action)
+        self.batch.step(self._action)
+        obs, reward, terminated, info = self.batch.outcome(0)
         if terminated:
-            why = "the robot fell" if batch.fell[0] else "the ball was reached"
+            why = "the robot fell" if info["fell"] else "the ball was reached"
             self._reset_needed = f"step() was called after the episode terminated ({why})"
-        reward = float(batch.reward_ball_size[0] + batch.reward_terminal_bonus[0])
-        return batch.observations()[0], reward, terminated, False, self._info()
+        return obs, reward, terminated, False, info
 
     def render(self) -> NDArray[np.uint8] | None:
         """A top-down frame of the field (``rgb_array``)."""
@@ -156,6 +156,3 @@ class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
         from envs.kinematic.render import top_down
 
         return top_down(self.batch, 0)
-
-    def _info(self) -> dict[str, Any]:
-        return {key: value[0].item() for key, value in self.batch.infos().items()}

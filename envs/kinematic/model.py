@@ -1,8 +1,11 @@
-r"""The kinematic twin's batched model: gait, head, camera, walls, obstacles and ball.
+r"""The kinematic twin's model: gait, head, camera, walls, obstacles and ball.
 
-Every function works on ``(n,)`` NumPy arrays (one entry per env of a batch), so a batch
-of 4096 envs costs about what one does in Python overhead. What each part models, and
-what it is fitted to (``python -m envs.kinematic.calibrate``):
+This module holds the fitted data (:class:`Calibration`), its precomputed forms (the
+head servos' responses) and vectorised faces of the camera model (``camera_pose``,
+``ball_pixels``, ``disc_rectangle_area``) over ``(n,)`` arrays; the model itself, one
+env at a time, is compiled scalar code in :mod:`envs.kinematic.kernel`, which both the
+batch's step and these functions run. What each part models, and what it is fitted to
+(``python -m envs.kinematic.calibrate``):
 
 - **Gait.** A command moves the torso by a displacement
   :math:`(\Delta x, \Delta y, \Delta\psi)` in its own start frame, drawn from a
@@ -51,7 +54,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from envs.spec import CAMERA_HEIGHT, CAMERA_WIDTH, N_COMMANDS, PAN_LIMIT
+from envs.kinematic import kernel as K
+from envs.spec import N_COMMANDS
 
 FloatArray = NDArray[np.floating[Any]]
 """A float array (float32 in the batch, float64 in the fits)."""
@@ -226,91 +230,82 @@ def load_calibration(path: str | Path | None = None) -> Calibration:
 
 
 # -- camera -------------------------------------------------------------------------------
+# The camera model itself is scalar code in envs.kinematic.kernel (compiled, shared with
+# the batch's step); these are its vectorised faces for the calibration and the tests.
+def geometry_parameters(geometry: Geometry) -> dict[str, float]:
+    """The kernel parameters (:data:`envs.kinematic.kernel.PARAMETERS`) that the geometry sets."""
+    nx, _, nz = geometry.neck_offset
+    along, above = geometry.camera_offset
+    half_length, half_width = geometry.footprint
+    return {
+        "focal": geometry.focal,
+        "ball_radius": geometry.ball_radius,
+        "obstacle_radius": geometry.obstacle_radius,
+        "obstacle_height": geometry.obstacle_height,
+        "pan_axis_height": geometry.torso_height + nz + geometry.head_offset,
+        "neck_forward": nx,
+        "camera_along": along,
+        "camera_above": above,
+        "tilt_low": geometry.tilt_range[0],
+        "tilt_high": geometry.tilt_range[1],
+        "home_tilt": geometry.home_tilt,
+        "field_half_size": geometry.field_half_size,
+        "footprint_length": half_length,
+        "footprint_width": half_width,
+    }
+
+
+def calibration_parameters(calibration: Calibration) -> dict[str, float]:
+    """The kernel parameters that the calibration (geometry included) sets."""
+    front, half_width = calibration.ball_contact
+    return {
+        **geometry_parameters(calibration.geometry),
+        "pixel_scale": calibration.pixel_scale,
+        "pixel_offset": calibration.pixel_offset,
+        "obstacle_contact": calibration.obstacle_contact,
+        "ball_contact_front": front,
+        "ball_contact_half_width": half_width,
+        "kick_distance": calibration.kick_distance,
+        "kick_speed": calibration.kick_speed,
+        "kick_decay": calibration.kick_decay,
+        "tilt_sag": calibration.tilt.sag,
+    }
+
+
 @dataclass
 class CameraPose:
-    """Batched camera poses: position and the forward, right and up unit axes (world)."""
+    """Batched camera poses: position and the forward, right and up unit axes (world).
+
+    ``right`` is horizontal: its z part is 0 and not stored.
+    """
 
     pos: tuple[FloatArray, FloatArray, FloatArray]
     forward: tuple[FloatArray, FloatArray, FloatArray]
-    right: tuple[FloatArray, FloatArray, FloatArray]
+    right: tuple[FloatArray, FloatArray]
     up: tuple[FloatArray, FloatArray, FloatArray]
 
-    def to_camera(
-        self, px: FloatArray, py: FloatArray, pz: FloatArray | float
-    ) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """World points (one per env) in camera coordinates: (right, up, depth)."""
-        dx, dy, dz = px - self.pos[0], py - self.pos[1], pz - self.pos[2]
-        f, r, u = self.forward, self.right, self.up
-        depth = dx * f[0] + dy * f[1] + dz * f[2]
-        right = dx * r[0] + dy * r[1]  # the right axis is horizontal
-        up = dx * u[0] + dy * u[1] + dz * u[2]
-        return right, up, depth
+    def columns(self) -> NDArray[np.float64]:
+        """The poses as the kernel's ``(n, 11)`` camera rows."""
+        parts = (*self.pos, *self.forward, *self.right, *self.up)
+        return np.ascontiguousarray(np.stack(np.broadcast_arrays(*parts), axis=-1).reshape(-1, 11))
 
 
-def cos_sin(angle: FloatArray | float) -> tuple[FloatArray, FloatArray]:
-    """Cosine and sine, evaluated in single precision.
-
-    NumPy's double-precision trigonometry is 5-7x slower than its single-precision one
-    (no SIMD); 1e-7 relative error is far below the model's own (angles are kept wrapped
-    to [-pi, pi], so the argument loses nothing either). Returns float32.
-    """
-    single = np.asarray(angle, dtype=np.float32)
-    return np.cos(single), np.sin(single)
+def _flat(*arrays: FloatArray | float) -> list[NDArray[np.float64]]:
+    """Broadcast to one shape and flatten to contiguous float64 (the kernel's loops' input)."""
+    return [a.astype(np.float64).ravel() for a in np.broadcast_arrays(*map(np.asarray, arrays))]
 
 
 def camera_pose(
     geometry: Geometry, x: FloatArray, y: FloatArray, yaw: FloatArray, pan: FloatArray,
-    tilt: FloatArray, yaw_cos_sin: tuple[FloatArray, FloatArray] | None = None,
+    tilt: FloatArray,
 ) -> CameraPose:  # fmt: skip
-    """Head camera poses of a standing, level torso at ``(x, y, yaw)`` with head angles.
-
-    ``yaw_cos_sin`` may pass ``cos_sin(yaw)`` when it is already known.
-    """
-    cos_yaw, sin_yaw = cos_sin(yaw) if yaw_cos_sin is None else yaw_cos_sin
-    nx, _, nz = geometry.neck_offset
-    cos_h, sin_h = cos_sin(yaw + pan)
-    cos_t, sin_t = cos_sin(tilt)
-    along, above = geometry.camera_offset
-    reach = along * cos_t + above * sin_t  # camera ahead of the pan axis, horizontally
-    pos = (
-        x + nx * cos_yaw + reach * cos_h,
-        y + nx * sin_yaw + reach * sin_h,
-        geometry.torso_height + nz + geometry.head_offset - along * sin_t + above * cos_t,
+    """Head camera poses of a standing, level torso at ``(x, y, yaw)`` with head angles."""
+    shape = np.broadcast(x, y, yaw, pan, tilt).shape
+    cams = K.camera_poses(
+        K.parameter_vector(geometry_parameters(geometry)), *_flat(x, y, yaw, pan, tilt)
     )
-    forward = (cos_t * cos_h, cos_t * sin_h, -sin_t)
-    right = (sin_h, -cos_h, np.zeros(0))  # horizontal: to_camera ignores the z part
-    up = (sin_t * cos_h, sin_t * sin_h, cos_t)
-    return CameraPose(pos, forward, right, up)
-
-
-def _corner_areas(a: FloatArray, b: FloatArray, radius: FloatArray) -> FloatArray:
-    r"""Area of the disc of ``radius`` at the origin inside :math:`\{u \ge a, v \ge b\}`.
-
-    Reduced by reflection to :math:`a, b \ge 0`, where the area is
-    :math:`S(u_1) - S(a) - b(u_1 - a)` with :math:`u_1 = \sqrt{R^2 - b^2}` and
-    :math:`S(u) = \tfrac12(u\sqrt{R^2-u^2} + R^2\arcsin(u/R))` (0 if
-    :math:`a^2 + b^2 \ge R^2`). Broadcasts over all arguments.
-    """
-    r2 = radius * radius
-    big_a, big_b = np.minimum(np.abs(a), radius), np.minimum(np.abs(b), radius)
-
-    def prim(u: FloatArray) -> FloatArray:
-        ratio = np.clip(u / np.maximum(radius, 1e-12), -1.0, 1.0)
-        return 0.5 * (u * np.sqrt(np.maximum(r2 - u * u, 0.0)) + r2 * np.arcsin(ratio))
-
-    u1 = np.sqrt(np.maximum(r2 - big_b * big_b, 0.0))
-    inside = big_a * big_a + big_b * big_b < r2
-    corner = np.where(inside, prim(u1) - prim(big_a) - big_b * (u1 - big_a), 0.0)
-    quarter = 0.25 * math.pi * r2
-    half_a, half_b = 2.0 * (quarter - prim(big_a)), 2.0 * (quarter - prim(big_b))
-    neg_a, neg_b = a < 0.0, b < 0.0
-    sign = np.where(neg_a == neg_b, 1.0, -1.0)
-    return (
-        sign * corner
-        + np.where(neg_a & ~neg_b, half_b, 0.0)
-        + np.where(~neg_a & neg_b, half_a, 0.0)
-        + np.where(neg_a & neg_b, 4.0 * quarter - half_a - half_b, 0.0)
-    )
+    c = [cams[:, j].reshape(shape) for j in range(11)]
+    return CameraPose((c[0], c[1], c[2]), (c[3], c[4], c[5]), (c[6], c[7]), (c[8], c[9], c[10]))
 
 
 def disc_rectangle_area(
@@ -326,54 +321,11 @@ def disc_rectangle_area(
 
     By inclusion-exclusion over the four corner regions,
     :math:`A = C(x_0, y_0) - C(x_1, y_0) - C(x_0, y_1) + C(x_1, y_1)`, where
-    :math:`C(a, b)` is the disc's area in :math:`\{u \ge a, v \ge b\}`. Broadcasts.
+    :math:`C(a, b)` is the disc's area in :math:`\{u \ge a, v \ge b\}`
+    (:func:`envs.kinematic.kernel.corner_area`). Broadcasts.
     """
-    x1, y1 = np.maximum(x1, x0), np.maximum(y1, y0)
-    xs = np.stack(np.broadcast_arrays(x0 - cx, x1 - cx), axis=-1)[..., :, None]
-    ys = np.stack(np.broadcast_arrays(y0 - cy, y1 - cy), axis=-1)[..., None, :]
-    areas = _corner_areas(xs, ys, np.asarray(radius)[..., None, None])
-    signs = np.array([[1.0, -1.0], [-1.0, 1.0]])
-    return np.maximum((areas * signs).sum(axis=(-2, -1)), 0.0)
-
-
-HALF_WIDTH_PX = 0.5 * CAMERA_WIDTH
-HALF_HEIGHT_PX = 0.5 * CAMERA_HEIGHT
-
-
-def ball_disc(
-    geometry: Geometry, right: FloatArray, up: FloatArray, depth: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray]:
-    """The ball's equal-area disc in the image (centre x right, y up, radius; in px).
-
-    Returns:
-        ``(cx, cy, radius, valid)``; ``valid`` is False where the ball is behind the
-        camera or so far off-axis that its image is not an ellipse.
-    """
-    f, r = geometry.focal, geometry.ball_radius
-    dist_sq = right * right + up * up + depth * depth
-    sin2_a = r * r / np.maximum(dist_sq, r * r)
-    cos2_g = depth * np.abs(depth) / np.maximum(dist_sq, 1e-12)
-    denom = cos2_g - sin2_a
-    valid = (depth > 0.0) & (denom > 0.05)
-    denom = np.where(valid, denom, 1.0)
-    sin_a = np.sqrt(sin2_a)
-    semi_major = f * sin_a * np.sqrt(1.0 - sin2_a) / denom
-    semi_minor = f * sin_a / np.sqrt(denom)
-    radius = np.sqrt(semi_major * semi_minor)
-    scale = f * cos2_g / denom / np.where(valid, depth, 1.0)
-    return right * scale, up * scale, np.where(valid, radius, 0.0), valid
-
-
-def image_area(cx: FloatArray, cy: FloatArray, radius: FloatArray) -> FloatArray:
-    """Area of the discs inside the image; the exact clipping only for discs on the border."""
-    inside = (np.abs(cx) + radius <= HALF_WIDTH_PX) & (np.abs(cy) + radius <= HALF_HEIGHT_PX)
-    outside = (np.abs(cx) - radius >= HALF_WIDTH_PX) | (np.abs(cy) - radius >= HALF_HEIGHT_PX)
-    area = np.where(inside, math.pi * radius * radius, 0.0)
-    border = np.flatnonzero(~inside & ~outside & (radius > 0.0))
-    if border.size:
-        area[border] = disc_rectangle_area(cx[border], cy[border], radius[border],
-                                           -HALF_WIDTH_PX, HALF_WIDTH_PX, -HALF_HEIGHT_PX, HALF_HEIGHT_PX)  # fmt: skip
-    return area
+    shape = np.broadcast(cx, cy, radius, x0, x1, y0, y1).shape
+    return K.disc_rectangle_of(*_flat(cx, cy, radius, x0, x1, y0, y1)).reshape(shape)
 
 
 def ball_pixels(
@@ -392,67 +344,16 @@ def ball_pixels(
     Returns:
         ``(pixels, offset_x, offset_y)``; offsets of the disc's centre, 0 when not seen.
     """
-    geometry = calibration.geometry
-    right, up, depth = camera.to_camera(ball_x, ball_y, geometry.ball_radius)
-    cx, cy, radius, valid = ball_disc(geometry, right, up, depth)
-    areas = [image_area(cx, cy, radius)]
-    if obstacles is not None and obstacles.shape[1]:
-        ball_range = np.sqrt(right * right + up * up + depth * depth)
-        for index in range(obstacles.shape[1]):
-            areas.append(
-                -_occluded_area(geometry, camera, obstacles[:, index], ball_range, cx, cy, radius)
-            )
-    area = np.maximum(np.sum(areas, axis=0), 0.0)
-    count = calibration.pixel_scale * area + calibration.pixel_offset * np.sqrt(area)
-    pixels = np.where(valid & (area > 0.0), np.rint(count), 0.0).astype(np.int64)
-    seen = pixels > 0
-    f = geometry.focal
-    return pixels, np.where(seen, cx / f, 0.0), np.where(seen, cy / f, 0.0)
-
-
-def _occluded_area(
-    geometry: Geometry, camera: CameraPose, centre: FloatArray, ball_range: FloatArray,
-    cx: FloatArray, cy: FloatArray, radius: FloatArray,
-) -> FloatArray:  # fmt: skip
-    """Area of the ball's disc hidden by one obstacle (its silhouette below the top rim)."""
-    ox, oy = centre[:, 0], centre[:, 1]
-    hx, hy = ox - camera.pos[0], oy - camera.pos[1]
-    dist = np.maximum(np.hypot(hx, hy), 1e-9)
-    ux, uy = hx / dist, hy / dist
-    rad = geometry.obstacle_radius
-    f = geometry.focal
-    cols = []
-    for side in (-1.0, 1.0):  # silhouette edges at the ball's height
-        r_, _, d_ = camera.to_camera(
-            ox - side * rad * uy, oy + side * rad * ux, geometry.ball_radius
-        )
-        cols.append(f * r_ / np.maximum(d_, 1e-9))
-    tops = []
-    for towards in (-1.0, 1.0):  # near and far points of the top rim
-        _, u_, d_ = camera.to_camera(ox + towards * rad * ux, oy + towards * rad * uy,
-                                     geometry.obstacle_height)  # fmt: skip
-        tops.append(np.where(d_ > 0.0, f * u_ / np.maximum(d_, 1e-9), -np.inf))
-    in_front = (dist - rad < ball_range) & (dist > rad)
-    x0 = np.maximum(np.minimum(cols[0], cols[1]), -HALF_WIDTH_PX)
-    x1 = np.minimum(np.maximum(cols[0], cols[1]), HALF_WIDTH_PX)
-    y1 = np.minimum(np.maximum(tops[0], tops[1]), HALF_HEIGHT_PX)
-    x1 = np.where(in_front, x1, x0)
-    return disc_rectangle_area(cx, cy, radius, x0, x1, -HALF_HEIGHT_PX, y1)
-
-
-def locate(camera: CameraPose, geometry: Geometry, ball_x: FloatArray, ball_y: FloatArray) -> tuple[
-    FloatArray, FloatArray, BoolArray
-]:  # fmt: skip
-    """Image offsets of the ball's centre by projection (as ``BallCamera.locate``)."""
-    right, up, depth = camera.to_camera(ball_x, ball_y, geometry.ball_radius)
-    safe = np.where(depth > 0.0, depth, 1.0)
-    ox, oy = right / safe, up / safe
-    inside = (
-        (depth > 0.0)
-        & (np.abs(ox) <= HALF_WIDTH_PX / geometry.focal)
-        & (np.abs(oy) <= HALF_HEIGHT_PX / geometry.focal)
+    cams = camera.columns()
+    n = cams.shape[0]
+    bx, by = (
+        np.broadcast_to(np.asarray(b, dtype=np.float64), (n,)).copy() for b in (ball_x, ball_y)
     )
-    return ox, oy, inside
+    if obstacles is None:
+        obstacles = np.zeros((n, 0, 2))
+    centres = np.array(np.broadcast_to(obstacles, (n, *np.shape(obstacles)[1:])), dtype=np.float64)
+    p = K.parameter_vector(calibration_parameters(calibration))
+    return K.ball_pixels_of(p, cams, bx, by, centres)
 
 
 # -- head servo ---------------------------------------------------------------------------
@@ -501,10 +402,27 @@ def segment_responses(
         a = np.stack([run(np.array([1.0, 0.0]), 0.0, 0.0, t0, t1),
                       run(np.array([0.0, 1.0]), 0.0, 0.0, t0, t1)], axis=1)  # fmt: skip
         b, g = run(zero, 1.0, 0.0, t0, t1), run(zero, 0.0, 1.0, t0, t1)
-        out.append(
-            SegmentResponse(a.astype(np.float32), b.astype(np.float32), g.astype(np.float32))
-        )
+        out.append(SegmentResponse(a, b, g))
     return out
+
+
+def head_schedule(
+    calibration: Calibration, boundaries: list[int], total_ticks: int
+) -> NDArray[np.float64]:
+    """The kernel's head schedule over the intervals between ``boundaries`` (ticks).
+
+    Row ``k`` (:data:`envs.kinematic.kernel.SCHEDULE_COLUMNS`): the pan and tilt servos'
+    responses over interval ``k``, then, at its end, the gait's eased progress and the
+    elapsed fraction of ``total_ticks``.
+    """
+    pans = segment_responses(calibration.pan, boundaries, total_ticks)
+    tilts = segment_responses(calibration.tilt, boundaries, total_ticks)
+    rows = []
+    for pan, tilt, end in zip(pans, tilts, boundaries[1:]):
+        time = end / total_ticks
+        servos = [np.concatenate([s.a.ravel(), s.b, s.g]) for s in (pan, tilt)]
+        rows.append(np.concatenate([*servos, [float(eased(time)), time]]))
+    return np.array(rows, dtype=np.float64)
 
 
 def update_ticks(head_updates: int, ticks: int = TICKS_PER_COMMAND) -> list[int]:
@@ -518,20 +436,6 @@ def update_ticks(head_updates: int, ticks: int = TICKS_PER_COMMAND) -> list[int]
     return [0, *times, ticks]
 
 
-def clip_pan(pan: FloatArray) -> FloatArray:
-    """Pan targets within the joint's range."""
-    return np.minimum(np.maximum(pan, -PAN_LIMIT), PAN_LIMIT)  # cheaper than np.clip
-
-
-def body_frame(
-    x: FloatArray, y: FloatArray, yaw: FloatArray, px: FloatArray, py: FloatArray
-) -> tuple[FloatArray, FloatArray]:
-    """World points in the torso's planar frame."""
-    dx, dy = px - x, py - y
-    c, s = np.cos(yaw), np.sin(yaw)
-    return c * dx + s * dy, -s * dx + c * dy
-
-
 __all__ = [
     "CALIBRATION_FILE",
     "CALIBRATION_VERSION",
@@ -540,14 +444,12 @@ __all__ = [
     "CameraPose",
     "Geometry",
     "Servo",
-    "ball_disc",
     "ball_pixels",
-    "body_frame",
     "calibration_from_json",
     "camera_pose",
     "disc_rectangle_area",
+    "head_schedule",
     "load_calibration",
-    "locate",
     "segment_responses",
     "update_ticks",
 ]
