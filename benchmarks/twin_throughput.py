@@ -6,11 +6,14 @@
 
 Prints commands per second of CPU time (``time.process_time``: on a shared machine the
 wall clock also counts other processes' turns; the wall-clock rates are printed too),
-the ratios to MuJoCo, and the twin's state memory per env.
+the ratios to MuJoCo, the twin's state memory per env, and the CPU time of the twin's
+first reset and step in the process (its kernel compiled by numba, or loaded from
+numba's cache; a fresh ``NUMBA_CACHE_DIR`` forces the compile).
 Targets (issue 12): batch >= 1,000,000 commands/s and >= 2000x MuJoCo; single >= 30x.
 
     python benchmarks/twin_throughput.py                    # about 30 s
     python benchmarks/twin_throughput.py --quick            # a smoke run
+    NUMBA_CACHE_DIR=$(mktemp -d) python benchmarks/twin_throughput.py --quick  # compile time
 """
 
 from __future__ import annotations
@@ -37,6 +40,19 @@ class Clock:
     def __exit__(self, *exc: object) -> None:
         self.cpu = time.process_time() - self.cpu
         self.wall = time.perf_counter() - self.wall
+
+
+def first_use() -> tuple[float, str]:
+    """CPU seconds of the twin's first reset and step in this process, and what they did."""
+    from envs.kinematic import kernel
+
+    with Clock() as clock:
+        env = gym.make(envs.KINEMATIC_ENV_ID)
+        env.reset(seed=0)
+        env.step(0)
+    env.close()
+    loaded = sum(kernel.step_rows.stats.cache_hits.values())  # type: ignore[attr-defined]
+    return clock.cpu, "kernel loaded from numba's cache" if loaded else "kernel compiled"
 
 
 def single_rate(env_id: str, commands: int, seed: int = 0) -> tuple[float, float]:
@@ -89,6 +105,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--quick", action="store_true", help="tiny sample (smoke test)")
     args = parser.parse_args(argv)
     mujoco_cmds, twin_cmds, steps = (40, 400, 3) if args.quick else (1500, 30000, 60)
+    first_cpu, first_what = first_use()  # before anything else runs the kernel
     mujoco, mujoco_wall = single_rate(envs.ENV_ID, mujoco_cmds)
     single, single_wall = single_rate(envs.KINEMATIC_ENV_ID, twin_cmds)
     batch, batch_wall, bytes_per_env = batch_rate(args.num_envs, steps)
@@ -107,6 +124,7 @@ def main(argv: list[str] | None = None) -> None:
             f"| {name} | {cpu:,.0f} | {cpu / mujoco:,.0f} | {wall:,.0f} | {wall / mujoco_wall:,.0f} |"
         )
     print(f"twin state memory: {bytes_per_env:,.0f} bytes per env")
+    print(f"twin's first reset and step: {first_cpu:.2f} CPU s ({first_what})")
 
 
 if __name__ == "__main__":

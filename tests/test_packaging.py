@@ -45,10 +45,14 @@ env = gym.make("AiboApproachBall-v0")
 obs, info = env.reset(seed=0)
 obs, reward, *_ = env.step(0)
 result = evaluate_policy(as_policy(handcrafted_actor()), n_episodes=2)
+twin = gym.make("AiboApproachBallKinematic-v0")  # its compiled kernel (numba) runs too
+twin.reset(seed=0)
+twin_obs, *_ = twin.step(0)
 print(json.dumps({
     "files": {name: importlib.import_module(name).__file__ for name in sys.argv[1:]},
     "scene": str(assets.asset_path()),
     "shape": list(obs.shape),
+    "twin_shape": list(twin_obs.shape),
     "success_rate": result.success_rate,
 }))
 """
@@ -115,5 +119,17 @@ def test_installed_wheel_runs_the_env_and_the_controller_from_elsewhere(
     for name, module_file in report["files"].items():
         assert module_file.startswith(str(fresh_venv)), f"{name} imported from {module_file}"
     assert report["scene"].startswith(str(fresh_venv)) and report["scene"].endswith("scene.xml")
-    assert report["shape"] == [2]
+    assert report["shape"] == [2] and report["twin_shape"] == [2]
     assert report["success_rate"] == 1.0  # the handcrafted controller reaches the ball
+
+
+def test_wheel_declares_the_compiled_kernels_dependency(fresh_venv: Path) -> None:
+    purelib = Path(
+        sysconfig.get_path("purelib", vars={"base": str(fresh_venv), "platbase": str(fresh_venv)})
+    )
+    (metadata,) = purelib.glob("aibo_approach_ball-*.dist-info/METADATA")
+    requires = [
+        line for line in metadata.read_text().splitlines() if line.startswith("Requires-Dist:")
+    ]
+    # The twin's kernel imports numba: a required dependency, not an extra.
+    assert any(line.split()[1].startswith("numba") and "extra ==" not in line for line in requires)

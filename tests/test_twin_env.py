@@ -99,6 +99,7 @@ def test_single_env_equals_its_batch_row_at_every_step(kwargs):
     seeds = [5, 1000003, 42, 7]
     vec = gym.make_vec(envs.KINEMATIC_ENV_ID, num_envs=len(seeds), **kwargs, **VEC)
     singles = [gym.make(envs.KINEMATIC_ENV_ID, **kwargs) for _ in seeds]
+    task = singles[0].unwrapped.options.task()
     obs, info = vec.reset(seed=seeds)
     single_obs = [env.reset(seed=seed)[0] for env, seed in zip(singles, seeds)]
     rng = np.random.default_rng(1)
@@ -118,6 +119,10 @@ def test_single_env_equals_its_batch_row_at_every_step(kwargs):
             for key, value in single_info.items():
                 assert value == info[key][i], (key, i, steps)
             assert set(single_info) == {k for k in info if not k.startswith("_")}
+            # The reward and the ending are the task's rule (shared with the MuJoCo env).
+            pixels, fell = single_info["ball_pixels"], single_info["fell"]
+            rule = task.step_reward(pixels, task.goal_reached(pixels), fell)
+            assert r == pytest.approx(rule.reward, rel=1e-12) and term == rule.terminated
             live[i] = not (term or trunc)
         steps += 1
     assert steps > 10
@@ -187,6 +192,8 @@ def test_disc_rectangle_area_matches_a_fine_grid():
         (40.0, 5.0, 12.0, -30.0),
         (-10.0, 25.0, 30.0, -5.0),
         (0.0, 0.0, 50.0, -30.0),
+        (-40.0, 27.0, 6.0, -30.0),  # at a corner: every sign case of the corner areas
+        (40.0, -27.0, 6.0, -30.0),
     ]:
         inside = (
             ((xs - cx) ** 2 + (ys - cy) ** 2 <= radius**2)
