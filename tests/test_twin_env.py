@@ -184,6 +184,19 @@ def test_vector_env_refuses_bad_action_batches():
         vec.step(np.array([0, 7]))
 
 
+def test_the_batch_refuses_a_bad_command_and_steps_nothing():
+    vec = gym.make_vec(envs.KINEMATIC_ENV_ID, num_envs=3, **VEC)
+    vec.reset(seed=0)
+    batch = vec.unwrapped.batch
+    before = batch.state.copy(), batch.ints.copy()
+    with pytest.raises(ValueError, match=r"actions \[5\] are out of range; allowed: 0..4"):
+        batch.step(np.array([0, 5, 1]))  # the kernel checks every row before stepping any
+    np.testing.assert_array_equal(batch.state, before[0])
+    np.testing.assert_array_equal(batch.ints, before[1])
+    with pytest.raises(ValueError, match=r"actions must have shape \(3,\)"):
+        batch.step(np.array([0, 1]))
+
+
 def test_disc_rectangle_area_matches_a_fine_grid():
     grid = np.linspace(-60.0, 60.0, 1201)
     xs, ys = np.meshgrid(grid, grid)
