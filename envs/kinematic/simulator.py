@@ -138,6 +138,11 @@ class TwinBatch:
                 "terminates_on_goal": float(task.rule.terminates_on_goal),
             }
         )
+        unset = [
+            name for name, value in zip(K.PARAMETERS, self._params) if not math.isfinite(value)
+        ]
+        if unset:
+            raise ValueError(f"kernel parameters {unset} are not finite numbers (calibration?)")
         # Head servo responses over the command's and the settle's update intervals.
         bounds = M.update_ticks(settings.head_updates_per_command)
         self._command_schedule = M.head_schedule(cal, bounds, M.TICKS_PER_COMMAND)
