@@ -178,6 +178,20 @@ def _import_object(dotted: str) -> Any:
     return getattr(import_module(module), name)
 
 
+def constructor_kwargs(hyperparams: Mapping[str, Any]) -> dict[str, Any]:
+    """The algorithm's constructor arguments in a hyperparameter entry, ready for SB3.
+
+    Every key but :data:`baselines.hyperparams.RUN_KEYS`; a YAML list ``train_freq`` made
+    the tuple SB3 wants, and ``policy_kwargs``' dotted class paths imported.
+    """
+    kwargs = {key: value for key, value in hyperparams.items() if key not in RUN_KEYS}
+    if isinstance(kwargs.get("train_freq"), list):
+        kwargs["train_freq"] = tuple(kwargs["train_freq"])
+    if "policy_kwargs" in kwargs:  # dotted class paths (e.g. a features extractor)
+        kwargs["policy_kwargs"] = resolve_policy_kwargs(kwargs["policy_kwargs"])
+    return kwargs
+
+
 def env_wrapper_factory(spec: Any) -> Callable[[gym.Env[Any, Any]], gym.Env[Any, Any]] | None:
     """The ``env_wrapper`` of a hyperparameter file as one function ``env -> wrapped env``.
 
@@ -422,11 +436,7 @@ def train(args: Args) -> TrainResult:
     hyperparams = load_hyperparams(args.algo, args.env_id, args.conf_file)
     pretraining = resolve_pretraining(args, hyperparams)
     total_timesteps = training_steps(args, hyperparams, pretraining)
-    algo_kwargs = {key: value for key, value in hyperparams.items() if key not in RUN_KEYS}
-    if isinstance(algo_kwargs.get("train_freq"), list):
-        algo_kwargs["train_freq"] = tuple(algo_kwargs["train_freq"])
-    if "policy_kwargs" in algo_kwargs:  # dotted class paths (e.g. a features extractor)
-        algo_kwargs["policy_kwargs"] = resolve_policy_kwargs(algo_kwargs["policy_kwargs"])
+    algo_kwargs = constructor_kwargs(hyperparams)
     env_kwargs = dict(hyperparams.get("env_kwargs") or {})
     name = run_name(args.env_id, args.algo, args.seed)
     run_dir = Path(args.run_dir) if args.run_dir else Path(args.output_dir) / name

@@ -33,6 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from envs.spec import OBSERVATION_NAMES, PAN_LIMIT, observation_high
 from envs.task import BallApproachTask
+from envs.validation import check_float
 
 _N_INPUTS = len(OBSERVATION_NAMES)
 
@@ -129,8 +130,9 @@ class ScaleReward(gym.RewardWrapper[Any, Any]):
             scale: The factor instead of :math:`1 / G`; a finite number > 0.
 
         Raises:
-            ValueError: If ``scale`` is not a finite number > 0, or it is None and the env
-                has no ``task``.
+            TypeError: If ``scale`` is not a number.
+            ValueError: If ``scale`` is not finite and > 0, or it is None and the env has
+                no ``task``.
         """
         super().__init__(env)
         if scale is None:
@@ -141,13 +143,7 @@ class ScaleReward(gym.RewardWrapper[Any, Any]):
                     f"`task` (AiboApproachBall-v0 or its twin), got {env.unwrapped!r}"
                 )
             scale = 1.0 / task.goal_value
-        if (
-            isinstance(scale, bool)
-            or not isinstance(scale, int | float)
-            or not (np.isfinite(scale) and scale > 0)
-        ):
-            raise ValueError(f"scale must be a finite number > 0, got {scale!r}")
-        self.scale = float(scale)
+        self.scale = check_float("scale", scale, 0.0, low_open=True)
         """The factor every reward is multiplied by."""
 
     def reward(self, reward: Any) -> float:

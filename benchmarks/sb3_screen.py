@@ -37,8 +37,8 @@ from stable_baselines3.common.env_util import make_vec_env
 
 import envs
 from baselines.algos import algo_class
-from baselines.hyperparams import RUN_KEYS, load_hyperparams
-from baselines.train import env_wrapper_factory, make_policy
+from baselines.hyperparams import load_hyperparams
+from baselines.train import constructor_kwargs, env_wrapper_factory, make_policy
 from envs.evaluation import EvaluationResult, evaluation_seeds, run_episode
 
 EVAL_ENVS = {"mujoco": envs.ENV_ID, "twin": envs.KINEMATIC_ENV_ID}
@@ -74,9 +74,7 @@ def screen(
 ) -> dict[str, Any]:  # fmt: skip
     """Train one run and score it; the JSON-able row."""
     params = {**load_hyperparams(algo, envs.ENV_ID), **overrides}
-    kwargs = {key: value for key, value in params.items() if key not in RUN_KEYS}
-    if isinstance(kwargs.get("train_freq"), list):
-        kwargs["train_freq"] = tuple(kwargs["train_freq"])
+    kwargs = constructor_kwargs(params)
     torch.set_num_threads(1)
     random.seed(seed)
     np.random.seed(seed)  # noqa: NPY002  (SB3 draws from NumPy's global RNG)

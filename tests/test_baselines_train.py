@@ -21,6 +21,7 @@ from baselines.hyperparams import load_hyperparams
 from baselines.train import load_policy, main
 from baselines.wrappers import ScaleObservation, ScaleReward, scale_observation
 from envs.spec import CAMERA_PIXELS, DEFAULT_GAMMA, N_COMMANDS, PAN_LIMIT
+from envs.task import DEFAULT_GOAL_BALL_PIXELS
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -108,10 +109,10 @@ def test_wrapper_observations_lie_in_its_space() -> None:
 
 @pytest.mark.parametrize("env_id", [envs.ENV_ID, envs.KINEMATIC_ENV_ID])
 def test_scale_reward_pays_one_at_the_goal_and_d_over_n_g_before(env_id: str) -> None:
-    """In units of the goal value G = (1500 / 5280) / (1 - 0.99): the goal step pays 1."""
+    """In units of the goal value G = (d* / N) / (1 - gamma): the goal step pays 1."""
     from envs.scripted import greedy_policy
 
-    goal_value = (1500 / CAMERA_PIXELS) / (1 - DEFAULT_GAMMA)
+    goal_value = (DEFAULT_GOAL_BALL_PIXELS / CAMERA_PIXELS) / (1 - DEFAULT_GAMMA)
     env = ScaleReward(gym.make(env_id))
     assert env.scale == pytest.approx(1 / goal_value, rel=1e-12)
     observation, _ = env.reset(seed=5)
@@ -129,10 +130,14 @@ def test_scale_reward_pays_one_at_the_goal_and_d_over_n_g_before(env_id: str) ->
 
 
 def test_scale_reward_errors() -> None:
-    with pytest.raises(ValueError, match=r"scale must be a finite number > 0, got -1"):
+    with pytest.raises(ValueError, match=r"^scale must be in \(0, inf\), got -1$"):
         ScaleReward(gym.make(envs.ENV_ID), scale=-1)
-    with pytest.raises(ValueError, match=r"got nan"):
+    with pytest.raises(ValueError, match=r"^scale must be in \(0, inf\), got 0$"):
+        ScaleReward(gym.make(envs.ENV_ID), scale=0)
+    with pytest.raises(ValueError, match=r"^scale must be a finite number in \(0, inf\), got nan$"):
         ScaleReward(gym.make(envs.ENV_ID), scale=float("nan"))
+    with pytest.raises(TypeError, match=r"^scale must be a number, got True"):
+        ScaleReward(gym.make(envs.ENV_ID), scale=True)
     with pytest.raises(ValueError, match="needs an env with a BallApproachTask"):
         ScaleReward(gym.make("CartPole-v1"))
     assert ScaleReward(gym.make(envs.ENV_ID), scale=0.5).reward(3.0) == 1.5
