@@ -110,7 +110,9 @@ class TrainOutcome:
     """What a trainer produced.
 
     Attributes:
-        env_steps: Env steps actually used for training (on ``AiboApproachBall-v0``).
+        env_steps: Env steps actually used for training on ``AiboApproachBall-v0``,
+            validation episodes included (a best-snapshot selection's, the fuzzy GA's
+            final validation).
         learning_curve: The learning-curve CSV (None if the trainer writes none).
         pretrain_env_steps: Env steps on a pre-training env first (the kinematic twin;
             0: none), reported apart from ``env_steps``.
@@ -247,7 +249,9 @@ def train_sb3(algo: str, request: TrainRequest) -> TrainOutcome:
             pretrain_steps=request.pretrain_budget,  # its env: the YAML's pretrain_env
         )
     )
-    return TrainOutcome(env_steps=result.env_steps, learning_curve=result.learning_curve_path,
+    # Validation episodes are env steps too (the fuzzy learner counts its own the same way).
+    return TrainOutcome(env_steps=result.env_steps + result.validation_env_steps,
+                        learning_curve=result.learning_curve_path,
                         pretrain_env_steps=result.pretrain_env_steps)  # fmt: skip
 
 

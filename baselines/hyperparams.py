@@ -16,6 +16,7 @@ from baselines.algos import default_conf_file
 
 ZOO_KEYS: tuple[str, ...] = (
     "n_timesteps", "policy", "n_envs", "env_wrapper", "monitor_kwargs", "env_kwargs",
+    "callback",
 )  # fmt: skip
 """Keys of the RL Zoo format that are not algorithm constructor arguments."""
 PRETRAIN_KEYS: tuple[str, ...] = ("pretrain_env", "pretrain_steps")
@@ -23,7 +24,7 @@ PRETRAIN_KEYS: tuple[str, ...] = ("pretrain_env", "pretrain_steps")
 env steps first (:mod:`baselines.train`); a file using them is not for ``rl_zoo3``."""
 RUN_KEYS: tuple[str, ...] = ZOO_KEYS + PRETRAIN_KEYS
 """Every key of an entry that is not an algorithm constructor argument."""
-_UNSUPPORTED_ZOO_KEYS = ("normalize", "frame_stack", "vec_env_wrapper", "callback")
+_UNSUPPORTED_ZOO_KEYS = ("normalize", "frame_stack", "vec_env_wrapper")
 
 
 def load_hyperparams(algo: str, env_id: str, conf_file: str | Path | None = None) -> dict[str, Any]:

@@ -33,6 +33,14 @@ AiboApproachBall-v0:
     - baselines.wrappers.ScaleReward
   # A Python literal string, as the RL Zoo evaluates it (Monitor needs a tuple).
   monitor_kwargs: "{'info_keywords': ('is_success', 'commands_to_success')}"
+  # The best snapshot over the second half of training, on 25 validation episodes
+  # (training seeds) every 2500 env steps; their env steps are counted apart
+  # (baselines/selection.py, docs/baselines.md "The best snapshot").
+  callback:
+    - baselines.selection.KeepBestOnValidation:
+        eval_freq: 2500
+        n_episodes: 25
+        start_fraction: 0.5
   learning_rate: 2.5e-4
   buffer_size: 50000
   learning_starts: 100

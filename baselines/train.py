@@ -18,6 +18,13 @@ writes ``runs/AiboApproachBall-v0__ppo__0/``:
 - ``run.json``: arguments, hyperparameters, env steps, wall time and the final
   held-out evaluation (written last: its presence means the run finished).
 
+**Callbacks of the hyperparameter file** (the RL Zoo's ``callback`` key) run during the
+``--env-id`` phase, after the held-out curve's. With
+:class:`baselines.selection.KeepBestOnValidation` (``baselines/dqn.yml``) the saved model
+is the best snapshot on validation episodes (training seeds), not the last one; the
+curve's last point is the last one. ``run.json`` then has ``selection`` (every validation,
+the chosen step) and ``validation_env_steps``, apart from ``env_steps``.
+
 **Pre-training** (``--pretrain-env AiboApproachBallKinematic-v0 --pretrain-steps N``, or
 the keys ``pretrain_env`` and ``pretrain_steps`` of the hyperparameter file, e.g.
 ``baselines/ppo_twin.yml``): the model first trains ``N`` env steps on the kinematic twin
@@ -48,7 +55,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import VecEnv
 
@@ -58,6 +65,7 @@ from baselines.cli import fail, parse
 from baselines.extractors import resolve_policy_kwargs
 from baselines.hyperparams import RUN_KEYS, load_hyperparams
 from baselines.model_files import load_model, save_model
+from baselines.selection import KeepBestOnValidation
 from baselines.wrappers import scale_observation
 from envs import KINEMATIC_ENV_ID
 from envs.evaluation import EvaluationResult, Policy, evaluate_policy
@@ -118,6 +126,9 @@ class TrainResult:
         final_evaluation: Summary of the final held-out evaluation (None if skipped).
         pretrain_env_steps: Env steps trained on the pre-training env first (0: none);
             not part of ``env_steps``.
+        validation_env_steps: Env steps of the validation episodes of a
+            :class:`~baselines.selection.KeepBestOnValidation` callback (0: none); not part
+            of ``env_steps``.
     """
 
     run_dir: Path
@@ -127,6 +138,7 @@ class TrainResult:
     wall_time_s: float
     final_evaluation: dict[str, float] | None
     pretrain_env_steps: int = 0
+    validation_env_steps: int = 0
 
 
 @dataclass(frozen=True)
@@ -192,37 +204,50 @@ def constructor_kwargs(hyperparams: Mapping[str, Any]) -> dict[str, Any]:
     return kwargs
 
 
-def env_wrapper_factory(spec: Any) -> Callable[[gym.Env[Any, Any]], gym.Env[Any, Any]] | None:
-    """The ``env_wrapper`` of a hyperparameter file as one function ``env -> wrapped env``.
+def class_entries(spec: Any, key: str) -> list[tuple[Any, dict[str, Any]]]:
+    """The classes and keyword arguments of an RL Zoo list entry (``env_wrapper``, ``callback``).
 
-    The RL Zoo's forms: a dotted class path; or a list of them, innermost first, each a
-    path or a one-entry mapping ``{path: {keyword: value}}`` for a wrapper with arguments::
+    The RL Zoo's forms: a dotted class path; or a list of them, each a path or a one-entry
+    mapping ``{path: {keyword: value}}`` for a class with arguments::
 
         env_wrapper:
           - baselines.wrappers.ScaleObservation
           - baselines.wrappers.ScaleReward: {scale: 0.05}
 
-    Returns None for no wrapper (``spec`` None or an empty list).
+    Returns an empty list for ``spec`` None or an empty list.
+
+    Raises:
+        ValueError: If ``spec`` has another form (naming ``key`` and the entry).
+    """
+    if spec is None:
+        return []
+    entries = spec if isinstance(spec, list) else [spec]
+    classes: list[tuple[Any, dict[str, Any]]] = []
+    for entry in entries:
+        if isinstance(entry, str):
+            classes.append((_import_object(entry), {}))
+        elif (isinstance(entry, dict) and len(entry) == 1 and isinstance(next(iter(entry)), str)
+              and isinstance(next(iter(entry.values())) or {}, dict)):  # fmt: skip
+            path, kwargs = next(iter(entry.items()))
+            classes.append((_import_object(path), dict(kwargs or {})))
+        else:
+            raise ValueError(
+                f"{key} entries are dotted class paths or {{path: {{keyword: value}}}}, "
+                f"got {entry!r}"
+            )
+    return classes
+
+
+def env_wrapper_factory(spec: Any) -> Callable[[gym.Env[Any, Any]], gym.Env[Any, Any]] | None:
+    """The ``env_wrapper`` of a hyperparameter file as one function ``env -> wrapped env``.
+
+    The forms of :func:`class_entries`; a list is applied innermost first. Returns None
+    for no wrapper.
 
     Raises:
         ValueError: If ``spec`` has another form (naming it).
     """
-    if spec is None:
-        return None
-    entries = spec if isinstance(spec, list) else [spec]
-    wrappers: list[tuple[Any, dict[str, Any]]] = []
-    for entry in entries:
-        if isinstance(entry, str):
-            wrappers.append((_import_object(entry), {}))
-        elif (isinstance(entry, dict) and len(entry) == 1 and isinstance(next(iter(entry)), str)
-              and isinstance(next(iter(entry.values())) or {}, dict)):  # fmt: skip
-            path, kwargs = next(iter(entry.items()))
-            wrappers.append((_import_object(path), dict(kwargs or {})))
-        else:
-            raise ValueError(
-                f"env_wrapper entries are dotted class paths or {{path: {{keyword: value}}}}, "
-                f"got {entry!r}"
-            )
+    wrappers = class_entries(spec, "env_wrapper")
     if not wrappers:
         return None
 
@@ -232,6 +257,21 @@ def env_wrapper_factory(spec: Any) -> Callable[[gym.Env[Any, Any]], gym.Env[Any,
         return env
 
     return wrap
+
+
+def make_callbacks(spec: Any) -> list[BaseCallback]:
+    """The ``callback`` entry of a hyperparameter file, instantiated.
+
+    The forms of :func:`class_entries`, e.g. :class:`baselines.selection.KeepBestOnValidation`.
+
+    Raises:
+        ValueError: If ``spec`` has another form, or an entry is not an SB3 callback.
+    """
+    entries = class_entries(spec, "callback")
+    for cls, _kwargs in entries:
+        if not (isinstance(cls, type) and issubclass(cls, BaseCallback)):
+            raise ValueError(f"callback entries must be SB3 callbacks, got {cls!r}")
+    return [cls(**kwargs) for cls, kwargs in entries]
 
 
 def make_policy(model: BaseAlgorithm, env_kwargs: Mapping[str, Any] | None = None) -> Policy:
@@ -492,7 +532,7 @@ def train(args: Args) -> TrainResult:
         # over both phases (reset_num_timesteps=False below), as one longer run would.
         vec_env = training_envs(args.env_id, "monitor")
         model.set_env(vec_env)
-    callback = HeldOutEvalCallback(
+    held_out = HeldOutEvalCallback(
         run_dir / CURVE_FILE,
         eval_freq=args.eval_freq,
         n_episodes=args.eval_episodes,
@@ -502,10 +542,16 @@ def train(args: Args) -> TrainResult:
         env_kwargs=env_kwargs,
         step_offset=pretrain_env_steps,
     )
-    model.learn(total_timesteps=total_timesteps, callback=callback, tb_log_name=name,
+    # The held-out curve first: it evaluates the trained policy at the end, before a
+    # selection callback loads its best snapshot back (the policy saved and scored).
+    hyperparam_callbacks = make_callbacks(hyperparams.get("callback"))
+    model.learn(total_timesteps=total_timesteps, tb_log_name=name,
+                callback=CallbackList([held_out, *hyperparam_callbacks]),
                 reset_num_timesteps=not pretraining.steps)  # fmt: skip
     vec_env.close()
     env_steps = int(model.num_timesteps) - pretrain_env_steps
+    selections = [c for c in hyperparam_callbacks if isinstance(c, KeepBestOnValidation)]
+    validation_env_steps = sum(selection.env_steps for selection in selections)
 
     save_model(model, run_dir / MODEL_FILE)  # with its SHA-256 (baselines.model_files)
 
@@ -525,6 +571,8 @@ def train(args: Args) -> TrainResult:
         "env_steps": env_steps,
         "pretrain_env": pretraining.env_id,
         "pretrain_env_steps": pretrain_env_steps,
+        "validation_env_steps": validation_env_steps,
+        "selection": selections[0].summary() if selections else None,
         "wall_time_s": round(wall_time, 3),
         "final_evaluation": final,
     }
@@ -533,7 +581,8 @@ def train(args: Args) -> TrainResult:
         print(
             f"[{name}] final ({args.final_eval_episodes} held-out episodes): "
             f"success {final['success_rate']:.1%}, commands {final['mean_commands_to_ball']:.1f}"
-            f", return {final['mean_return']:.2f}; {env_steps} env steps in "
+            f", return {final['mean_return']:.2f}; {env_steps} env steps"
+            f"{f' (+{validation_env_steps} validation)' if validation_env_steps else ''} in "
             f"{wall_time:.0f} s -> {run_dir}",
             flush=True,
         )
@@ -545,6 +594,7 @@ def train(args: Args) -> TrainResult:
         wall_time_s=wall_time,
         final_evaluation=final,
         pretrain_env_steps=pretrain_env_steps,
+        validation_env_steps=validation_env_steps,
     )
 
 

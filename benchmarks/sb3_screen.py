@@ -22,6 +22,7 @@ Seeds are training seeds (use tuning seeds, never the comparison's reported 0-4)
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import random
 import sys
@@ -38,7 +39,8 @@ from stable_baselines3.common.env_util import make_vec_env
 import envs
 from baselines.algos import algo_class
 from baselines.hyperparams import load_hyperparams
-from baselines.train import constructor_kwargs, env_wrapper_factory, make_policy
+from baselines.selection import KeepBestOnValidation
+from baselines.train import constructor_kwargs, env_wrapper_factory, make_callbacks, make_policy
 from envs.evaluation import EvaluationResult, evaluation_seeds, run_episode
 
 EVAL_ENVS = {"mujoco": envs.ENV_ID, "twin": envs.KINEMATIC_ENV_ID}
@@ -65,7 +67,12 @@ def parse_setting(text: str) -> tuple[str, Any]:
     key, sep, value = text.partition("=")
     if not sep or not key:
         raise argparse.ArgumentTypeError(f"--set takes KEY=VALUE, got {text!r}")
-    return key, yaml.safe_load(value)
+    parsed = yaml.safe_load(value)
+    if isinstance(parsed, str):
+        # YAML 1.1 reads 1e-3 (no dot) as a string; SB3 wants the number.
+        with contextlib.suppress(ValueError):
+            parsed = float(parsed)
+    return key, parsed
 
 
 def screen(
@@ -90,11 +97,15 @@ def screen(
                         wrapper_class=wrapper)  # fmt: skip
     model = algo_class(algo)(params.get("policy", "MlpPolicy"), venv, seed=seed, device="cpu",
                              verbose=0, **kwargs)  # fmt: skip
-    model.learn(total_timesteps=int(params["n_timesteps"]))
+    callbacks = make_callbacks(params.get("callback"))  # e.g. the best-snapshot selection
+    model.learn(total_timesteps=int(params["n_timesteps"]), callback=callbacks or None)
     venv.close()
+    selection = next((c for c in callbacks if isinstance(c, KeepBestOnValidation)), None)
     row: dict[str, Any] = {
         "algo": algo, "seed": seed, "overrides": overrides, "goal_value": goal_value,
         "train_env": train_env, "train_cpu_s": round(time.process_time() - start, 1),
+        "validation_env_steps": 0 if selection is None else selection.env_steps,
+        "chosen_env_steps": None if selection is None else selection.summary()["chosen_env_steps"],
     }  # fmt: skip
     policy = make_policy(model)
     for name in evals:

@@ -1,0 +1,152 @@
+"""Tests of baselines.selection: the best-snapshot selection on validation episodes."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_util import make_vec_env
+
+import envs
+from baselines import train as train_module
+from baselines.selection import (
+    KeepBestOnValidation,
+    ValidationPoint,
+    mean_commands_with_failures,
+    validation_seeds,
+)
+from baselines.train import make_callbacks, make_policy
+from baselines.wrappers import ScaleObservation
+from envs.evaluation import EpisodeResult, EvaluationResult, evaluation_seeds, run_episode
+from envs.spec import EVAL_SEED_BASE, MAX_EPISODE_STEPS
+
+
+def _episode(commands: int | None) -> EpisodeResult:
+    length = MAX_EPISODE_STEPS if commands is None else commands
+    return EpisodeResult(seed=0, success=commands is not None, commands_to_ball=commands,
+                         length=length, episode_return=0.0, fell=False)  # fmt: skip
+
+
+def test_the_score_counts_a_failure_as_the_episode_limit() -> None:
+    result = EvaluationResult((_episode(20), _episode(None), _episode(31)))
+    assert MAX_EPISODE_STEPS == 200
+    assert mean_commands_with_failures(result) == pytest.approx((20 + 200 + 31) / 3)
+    assert mean_commands_with_failures(EvaluationResult((_episode(25),))) == 25.0
+
+
+def test_validation_seeds_are_training_seeds_distinct_and_fixed_by_the_run_seed() -> None:
+    seeds = validation_seeds(7, 40)
+    assert len(seeds) == len(set(seeds)) == 40
+    assert all(0 <= s < EVAL_SEED_BASE for s in seeds)
+    assert not set(seeds) & set(evaluation_seeds(1000))
+    assert validation_seeds(7, 40) == seeds
+    assert validation_seeds(7, 10) == seeds[:10]  # a longer list extends a shorter one
+    assert not set(validation_seeds(8, 40)) & set(seeds)
+    # The fuzzy GA's derivation (spawn key 3), so the two learners validate alike.
+    first = np.random.SeedSequence(7, spawn_key=(3, 0)).generate_state(1, np.uint64)[0]
+    assert seeds[0] == int(first) % EVAL_SEED_BASE
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "message"),
+    [
+        ({"eval_freq": 0}, ValueError, "eval_freq"),
+        ({"n_episodes": 0}, ValueError, "n_episodes"),
+        ({"start_fraction": 1.5}, ValueError, "start_fraction"),
+        ({"n_episodes": 2.0}, TypeError, "n_episodes"),
+    ],
+)
+def test_bad_settings_name_the_setting(kwargs: dict[str, float], error: type, message: str) -> None:
+    with pytest.raises(error, match=message):
+        KeepBestOnValidation(**kwargs)  # type: ignore[arg-type]
+
+
+def test_make_callbacks_reads_the_rl_zoo_forms_and_refuses_other_classes() -> None:
+    entry = [{"baselines.selection.KeepBestOnValidation": {"eval_freq": 500, "n_episodes": 3}}]
+    (callback,) = make_callbacks(entry)
+    assert isinstance(callback, KeepBestOnValidation)
+    assert (callback.eval_freq, callback.n_episodes, callback.start_fraction) == (500, 3, 0.5)
+    assert make_callbacks(None) == []
+    with pytest.raises(ValueError, match="must be SB3 callbacks"):
+        make_callbacks("baselines.wrappers.ScaleObservation")
+    with pytest.raises(ValueError, match="callback entries are dotted class paths"):
+        make_callbacks([42])
+
+
+def _validate_again(model: PPO, seeds: list[int]) -> float:
+    env = gym.make(envs.KINEMATIC_ENV_ID)
+    policy = make_policy(model)
+    result = EvaluationResult(tuple(run_episode(env, policy, s) for s in seeds))
+    env.close()
+    return mean_commands_with_failures(result)
+
+
+def test_training_ends_with_the_best_validated_snapshot_not_the_last() -> None:
+    # PPO on the twin (fast): 12 rollouts of 256 steps, validated after each one.
+    venv = make_vec_env(envs.KINEMATIC_ENV_ID, n_envs=1, seed=5, wrapper_class=ScaleObservation)
+    model = PPO("MlpPolicy", venv, n_steps=256, batch_size=64, learning_rate=3e-3, seed=5,
+                device="cpu")  # fmt: skip
+    selection = KeepBestOnValidation(eval_freq=256, n_episodes=6, start_fraction=0.0)
+    model.learn(total_timesteps=12 * 256, callback=selection)
+    points = selection.points
+    assert [p.env_steps for p in points] == [256 * k for k in range(13)]
+    assert selection.best is not None
+    assert selection.best.score == min(p.score for p in points)
+    # The case that matters: a later snapshot was worse, and the model is not the last one.
+    assert selection.best.score < points[-1].score
+    assert _validate_again(model, selection.summary()["seeds"]) == selection.best.score
+    # Every validation episode's env steps are counted.
+    assert selection.env_steps == sum(p.validation_env_steps for p in points) >= 6 * len(points)
+
+
+def test_the_best_is_the_lowest_score_and_a_tie_keeps_the_later_snapshot() -> None:
+    selection = KeepBestOnValidation()
+
+    def point(steps: int, score: float) -> ValidationPoint:
+        return ValidationPoint(env_steps=steps, score=score, success_rate=1.0,
+                               validation_env_steps=10)  # fmt: skip
+
+    assert selection.consider(point(0, 200.0))
+    assert selection.consider(point(2000, 31.5))
+    assert not selection.consider(point(4000, 40.0))
+    assert selection.consider(point(6000, 31.5))  # a tie: the later, trained longer
+    assert not selection.consider(point(8000, 31.6))
+    assert selection.best == point(6000, 31.5)
+    assert len(selection.points) == 5
+    assert selection.env_steps == 50
+    assert selection.summary()["chosen_env_steps"] == 6000
+
+
+def test_train_saves_the_selected_snapshot_and_counts_its_steps(tmp_path: Path) -> None:
+    entry = yaml.safe_load((Path(train_module.__file__).parent / "ppo.yml").read_text())
+    entry[envs.ENV_ID]["callback"] = [
+        {"baselines.selection.KeepBestOnValidation": {"eval_freq": 512, "n_episodes": 2,
+                                                      "start_fraction": 0.0}}  # fmt: skip
+    ]
+    conf = tmp_path / "ppo.yml"
+    conf.write_text(yaml.safe_dump(entry))
+    args = train_module.Args(
+        algo="ppo", conf_file=str(conf), timesteps=1024, seed=2, run_dir=str(tmp_path / "run"),
+        eval_freq=0, eval_episodes=1, final_eval_episodes=0, tensorboard=False, verbose=0,
+    )  # fmt: skip
+    result = train_module.train(args)
+    info = json.loads((result.run_dir / "run.json").read_text())
+    selection = info["selection"]
+    assert [p["env_steps"] for p in selection["points"]] == [0, 512, 1024]
+    assert result.validation_env_steps == info["validation_env_steps"] > 0
+    assert info["validation_env_steps"] == sum(
+        p["validation_env_steps"] for p in selection["points"]
+    )
+    assert info["env_steps"] == 1024  # training steps only; validation apart
+    chosen = min(selection["points"], key=lambda p: (p["score"], -p["env_steps"]))
+    assert selection["chosen_env_steps"] == chosen["env_steps"]
+    policy = train_module.load_policy(result.run_dir)
+    env = gym.make(envs.ENV_ID)
+    replay = EvaluationResult(tuple(run_episode(env, policy, s) for s in selection["seeds"]))
+    env.close()
+    assert mean_commands_with_failures(replay) == chosen["score"]
