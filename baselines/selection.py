@@ -123,6 +123,7 @@ class KeepBestOnValidation(BaseCallback):
             verbose: 1: print one line per validation.
 
         Raises:
+            TypeError: For a count that is not an integer (naming it).
             ValueError: For a count below 1 or a fraction outside ``[0, 1]`` (naming it).
         """
         super().__init__(verbose=verbose)
@@ -194,7 +195,7 @@ class KeepBestOnValidation(BaseCallback):
             self._best_parameters = {
                 key: value.detach().clone() for key, value in self.model.policy.state_dict().items()
             }
-        if self.verbose >= 1:
+        if self.verbose >= 1 and self.best is not None:
             print(
                 f"[validation] steps {point.env_steps:>7d}  success {point.success_rate:6.1%}"
                 f"  score {point.score:6.2f}  best at {self.best.env_steps}"

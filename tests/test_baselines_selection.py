@@ -125,8 +125,13 @@ def test_the_best_is_the_lowest_score_and_a_tie_keeps_the_later_snapshot() -> No
 def test_train_saves_the_selected_snapshot_and_counts_its_steps(tmp_path: Path) -> None:
     entry = yaml.safe_load((Path(train_module.__file__).parent / "ppo.yml").read_text())
     entry[envs.ENV_ID]["callback"] = [
-        {"baselines.selection.KeepBestOnValidation": {"eval_freq": 512, "n_episodes": 2,
-                                                      "start_fraction": 0.0}}  # fmt: skip
+        {
+            "baselines.selection.KeepBestOnValidation": {
+                "eval_freq": 512,
+                "n_episodes": 2,
+                "start_fraction": 0.0,
+            }
+        }  # fmt: skip
     ]
     conf = tmp_path / "ppo.yml"
     conf.write_text(yaml.safe_dump(entry))
