@@ -83,8 +83,8 @@ def main(argv: list[str] | None = None) -> int:
     """Measure every (backend, CPUs) in its own process; print a Markdown table."""
     options = parse(Options, argv, "python benchmarks/ray_overhead.py", __doc__.splitlines()[0])
     if options.one:
-        kind, cpus = options.one.split(":")
-        print(json.dumps(measure(kind, int(cpus), options.jobs, options.preset)))
+        kind, cpu_text = options.one.split(":")
+        print(json.dumps(measure(kind, int(cpu_text), options.jobs, options.preset)))
         return 0
     rows = []
     for kind in options.backends:
