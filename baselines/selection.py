@@ -40,8 +40,8 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.callbacks import BaseCallback
 
+from baselines.periodic import RolloutBoundaryCallback
 from envs.evaluation import EvaluationResult, run_episode
 from envs.spec import EVAL_SEED_BASE, MAX_EPISODE_STEPS
 from envs.validation import check_float, check_int
@@ -94,7 +94,7 @@ class ValidationPoint:
     validation_env_steps: int
 
 
-class KeepBestOnValidation(BaseCallback):
+class KeepBestOnValidation(RolloutBoundaryCallback):
     """Validate the policy during training; end training with the best snapshot's parameters.
 
     Validates at the first rollout boundary at or after ``start_fraction`` of this
@@ -126,16 +126,14 @@ class KeepBestOnValidation(BaseCallback):
             TypeError: For a count that is not an integer (naming it).
             ValueError: For a count below 1 or a fraction outside ``[0, 1]`` (naming it).
         """
-        super().__init__(verbose=verbose)
-        self.eval_freq = check_int("eval_freq", eval_freq, low=1)
+        super().__init__(period=check_int("eval_freq", eval_freq, low=1), verbose=verbose)
+        self.eval_freq = eval_freq
         self.n_episodes = check_int("n_episodes", n_episodes, low=1)
         self.start_fraction = check_float("start_fraction", start_fraction, low=0.0, high=1.0)
         self.seed = seed
         self.points: list[ValidationPoint] = []
         self.best: ValidationPoint | None = None
         self._best_parameters: dict[str, Any] | None = None
-        self._first_step = 0
-        self._next = 0
         self._env: gym.Env[Any, Any] | None = None
         self._env_kwargs: dict[str, Any] = {}
         self._seeds: list[int] = []
@@ -154,10 +152,6 @@ class KeepBestOnValidation(BaseCallback):
             "points": [asdict(point) for point in self.points],
         }
 
-    @property
-    def _steps(self) -> int:
-        return self.num_timesteps - self._first_step
-
     def _on_training_start(self) -> None:
         from baselines.train import make_policy  # noqa: F401  (fail early, before training)
 
@@ -166,9 +160,11 @@ class KeepBestOnValidation(BaseCallback):
         self._env = gym.make(spec.id, **self._env_kwargs)
         seed = self.seed if self.seed is not None else (self.model.seed or 0)
         self._seeds = validation_seeds(int(seed), self.n_episodes)
-        self._first_step = self.num_timesteps
-        total = self.model._total_timesteps - self._first_step  # this learn() call's steps
-        self._next = int(np.ceil(self.start_fraction * total)) if self.start_fraction < 1 else total
+        self.step_offset = self.num_timesteps
+        total = self.model._total_timesteps - self.step_offset  # this learn() call's steps
+        self.schedule(
+            int(np.ceil(self.start_fraction * total)) if self.start_fraction < 1 else total
+        )
 
     def consider(self, point: ValidationPoint) -> bool:
         """Record a validation; True if it is the new best (lower score; a tie: the later)."""
@@ -178,7 +174,8 @@ class KeepBestOnValidation(BaseCallback):
             return True
         return False
 
-    def _validate(self) -> None:
+    def act(self) -> None:
+        """Validate the current policy; keep its parameters if it is the best so far."""
         from baselines.train import make_policy
 
         assert self._env is not None
@@ -186,7 +183,7 @@ class KeepBestOnValidation(BaseCallback):
         policy = make_policy(self.model, self._env_kwargs)
         result = EvaluationResult(tuple(run_episode(self._env, policy, s) for s in self._seeds))
         point = ValidationPoint(
-            env_steps=self._steps,
+            env_steps=self.steps,
             score=mean_commands_with_failures(result),
             success_rate=result.success_rate,
             validation_env_steps=sum(e.length for e in result.episodes),
@@ -203,20 +200,8 @@ class KeepBestOnValidation(BaseCallback):
                 flush=True,
             )
 
-    def _on_step(self) -> bool:
-        return True
-
-    def _on_rollout_start(self) -> None:
-        # A rollout boundary follows the previous rollout's gradient updates (PPO), so the
-        # validated snapshot is the policy trained on every step so far.
-        if self._steps >= self._next:
-            self._validate()
-            while self._next <= self._steps:
-                self._next += self.eval_freq
-
     def _on_training_end(self) -> None:
-        if not self.points or self.points[-1].env_steps != self._steps:
-            self._validate()
+        super()._on_training_end()  # validates the last snapshot unless it just did
         assert self.best is not None and self._best_parameters is not None
         self.model.policy.load_state_dict(self._best_parameters)
         if self._env is not None:

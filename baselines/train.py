@@ -65,6 +65,7 @@ from baselines.cli import fail, parse
 from baselines.extractors import resolve_policy_kwargs
 from baselines.hyperparams import RUN_KEYS, load_hyperparams
 from baselines.model_files import load_model, save_model
+from baselines.periodic import RolloutBoundaryCallback
 from baselines.selection import KeepBestOnValidation
 from baselines.wrappers import scale_observation
 from envs import KINEMATIC_ENV_ID
@@ -321,7 +322,7 @@ def load_policy(run_dir: str | Path, *, trust_model: bool = False) -> Policy:
     return make_policy(model, run_env_kwargs(info))
 
 
-class HeldOutEvalCallback(BaseCallback):
+class HeldOutEvalCallback(RolloutBoundaryCallback):
     """Evaluate the model on the held-out protocol every ``eval_freq`` env steps.
 
     Writes one row of :data:`CURVE_FIELDS` per evaluation to a CSV (rewritten atomically
@@ -356,7 +357,7 @@ class HeldOutEvalCallback(BaseCallback):
             step_offset: The model's env steps before this phase (pre-training): the
                 curve counts only this phase's steps.
         """
-        super().__init__(verbose=0)
+        super().__init__(period=eval_freq)
         self.curve_path = curve_path
         self.eval_freq = eval_freq
         self.n_episodes = n_episodes
@@ -366,13 +367,11 @@ class HeldOutEvalCallback(BaseCallback):
         self.env_kwargs = dict(env_kwargs or {})
         self.step_offset = step_offset
         self.rows: list[dict[str, Any]] = []
-        self._next_eval = 0
         self._start = time.perf_counter()
 
-    @property
-    def steps(self) -> int:
-        """Env steps of this phase so far (the model's minus ``step_offset``)."""
-        return self.num_timesteps - self.step_offset
+    def act(self) -> None:
+        """Evaluate (the schedule of :class:`~baselines.periodic.RolloutBoundaryCallback`)."""
+        self.evaluate()
 
     def evaluate(self) -> EvaluationResult:
         """Run one held-out evaluation now and record it."""
@@ -410,23 +409,7 @@ class HeldOutEvalCallback(BaseCallback):
 
     def _on_training_start(self) -> None:
         self._start = time.perf_counter()
-        self.evaluate()
-        self._next_eval = self.eval_freq if self.eval_freq > 0 else sys.maxsize
-
-    def _on_step(self) -> bool:
-        return True
-
-    def _on_rollout_start(self) -> None:
-        # Rollout boundaries come after the previous rollout's gradient updates, so the
-        # evaluated policy is the one trained on all ``num_timesteps`` steps so far.
-        if self.steps >= self._next_eval:
-            self.evaluate()
-            while self._next_eval <= self.steps:
-                self._next_eval += self.eval_freq
-
-    def _on_training_end(self) -> None:
-        if not self.rows or self.rows[-1]["env_steps"] != self.steps:
-            self.evaluate()
+        self.schedule(0)  # the model before this phase's first step
 
 
 def validate_args(args: Args) -> None:
