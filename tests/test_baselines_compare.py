@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -135,11 +136,17 @@ def test_micro_preset_end_to_end_rerun_skips_and_agents_merge(tmp_path: Path) ->
     summary = {row["agent"]: row for row in read_rows(out / "summary.csv")}
     assert list(summary) == LINEUP
     assert float(summary["handcrafted"]["success_rate"]) >= 2 / 3
-    assert float(summary["ppo"]["env_steps"]) == 512
-    assert float(summary["dqn"]["env_steps"]) == 256
+    # An SB3 agent's env steps: its training budget (PPO: whole rollouts) plus the
+    # validation episodes of its best-snapshot selection, recorded in its run.json.
+    for name, trained in (("ppo", 512), ("dqn", 256), ("ppo_twin", 512)):
+        info = json.loads(
+            (out / "runs" / f"AiboApproachBall-v0__{name}__0" / "run.json").read_text()
+        )
+        assert info["env_steps"] == trained
+        assert info["validation_env_steps"] > 0
+        assert float(summary[name]["env_steps"]) == trained + info["validation_env_steps"]
     assert float(summary["random"]["env_steps"]) == 0
     # The twin's steps (the micro preset's pretrain_budget) stay apart from MuJoCo's.
-    assert float(summary["ppo_twin"]["env_steps"]) == 512
     assert float(summary["ppo_twin"]["pretrain_env_steps"]) == 4096  # whole PPO rollouts
     assert float(summary["ppo"]["pretrain_env_steps"]) == 0
     # The fuzzy GA's twin steps include its twin validation; its curve starts at step 0
