@@ -42,8 +42,12 @@ import gymnasium as gym
 import numpy as np
 
 from baselines.periodic import RolloutBoundaryCallback
-from envs.evaluation import EvaluationResult, run_episode
-from envs.spec import EVAL_SEED_BASE, MAX_EPISODE_STEPS
+from envs.evaluation import (
+    EvaluationResult,
+    mean_commands_with_failures,
+    run_episodes,
+    training_seed,
+)
 from envs.validation import check_float, check_int
 
 SPAWN_VALIDATION = 3
@@ -53,28 +57,21 @@ SPAWN_VALIDATION = 3
 def validation_seeds(seed: int, n_episodes: int) -> list[int]:
     """``n_episodes`` distinct reset seeds below ``EVAL_SEED_BASE``, drawn from ``seed``.
 
-    Seed ``k`` is drawn from ``SeedSequence(seed, spawn_key=(3, k))``; repeats are skipped.
+    Seed ``k`` is :func:`envs.evaluation.training_seed` ``(seed, 3, k)``; repeats are skipped.
     """
     seeds: list[int] = []
     k = 0
     while len(seeds) < n_episodes:
-        state = np.random.SeedSequence(seed, spawn_key=(SPAWN_VALIDATION, k)).generate_state(
-            1, np.uint64
-        )[0]
+        candidate = training_seed(seed, SPAWN_VALIDATION, k)
         k += 1
-        candidate = int(state) % EVAL_SEED_BASE  # int() first: numpy 1.x uint64 % int -> float
         if candidate not in seeds:
             seeds.append(candidate)
     return seeds
 
 
-def mean_commands_with_failures(result: EvaluationResult) -> float:
-    """The score: mean commands to the ball, a failure counted as ``MAX_EPISODE_STEPS``."""
-    commands = [
-        MAX_EPISODE_STEPS if e.commands_to_ball is None else e.commands_to_ball
-        for e in result.episodes
-    ]
-    return float(np.mean(commands))
+def validation_score(result: EvaluationResult) -> float:
+    """The score: :func:`envs.evaluation.mean_commands_with_failures` of the episodes."""
+    return mean_commands_with_failures(e.commands_to_ball for e in result.episodes)
 
 
 @dataclass(frozen=True)
@@ -83,7 +80,7 @@ class ValidationPoint:
 
     Attributes:
         env_steps: Training env steps of this phase when it ran.
-        score: :func:`mean_commands_with_failures` (lower is better).
+        score: :func:`validation_score` (lower is better).
         success_rate: Fraction of validation episodes that reached the ball.
         validation_env_steps: Env steps the validation episodes took.
     """
@@ -127,7 +124,6 @@ class KeepBestOnValidation(RolloutBoundaryCallback):
             ValueError: For a count below 1 or a fraction outside ``[0, 1]`` (naming it).
         """
         super().__init__(period=check_int("eval_freq", eval_freq, low=1), verbose=verbose)
-        self.eval_freq = eval_freq
         self.n_episodes = check_int("n_episodes", n_episodes, low=1)
         self.start_fraction = check_float("start_fraction", start_fraction, low=0.0, high=1.0)
         self.seed = seed
@@ -137,6 +133,11 @@ class KeepBestOnValidation(RolloutBoundaryCallback):
         self._env: gym.Env[Any, Any] | None = None
         self._env_kwargs: dict[str, Any] = {}
         self._seeds: list[int] = []
+
+    @property
+    def eval_freq(self) -> int:
+        """Env steps between validations (the schedule's period)."""
+        return self.period
 
     @property
     def env_steps(self) -> int:
@@ -153,8 +154,6 @@ class KeepBestOnValidation(RolloutBoundaryCallback):
         }
 
     def _on_training_start(self) -> None:
-        from baselines.train import make_policy  # noqa: F401  (fail early, before training)
-
         spec = self.training_env.get_attr("spec", indices=[0])[0]
         self._env_kwargs = dict(spec.kwargs)
         self._env = gym.make(spec.id, **self._env_kwargs)
@@ -176,15 +175,15 @@ class KeepBestOnValidation(RolloutBoundaryCallback):
 
     def act(self) -> None:
         """Validate the current policy; keep its parameters if it is the best so far."""
-        from baselines.train import make_policy
+        from baselines.train import make_policy  # here: baselines.train imports this module
 
         assert self._env is not None
         started = time.perf_counter()
         policy = make_policy(self.model, self._env_kwargs)
-        result = EvaluationResult(tuple(run_episode(self._env, policy, s) for s in self._seeds))
+        result = run_episodes(self._env, policy, self._seeds)
         point = ValidationPoint(
             env_steps=self.steps,
-            score=mean_commands_with_failures(result),
+            score=validation_score(result),
             success_rate=result.success_rate,
             validation_env_steps=sum(e.length for e in result.episodes),
         )

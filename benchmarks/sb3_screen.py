@@ -41,7 +41,7 @@ from baselines.algos import algo_class
 from baselines.hyperparams import load_hyperparams
 from baselines.selection import KeepBestOnValidation
 from baselines.train import constructor_kwargs, env_wrapper_factory, make_callbacks, make_policy
-from envs.evaluation import EvaluationResult, evaluation_seeds, run_episode
+from envs.evaluation import evaluation_seeds, run_episodes
 
 EVAL_ENVS = {"mujoco": envs.ENV_ID, "twin": envs.KINEMATIC_ENV_ID}
 """Where a trained policy can be trained and scored."""
@@ -110,9 +110,7 @@ def screen(
     policy = make_policy(model)
     for name in evals:
         env = gym.make(EVAL_ENVS[name])
-        result = EvaluationResult(
-            tuple(run_episode(env, policy, s) for s in evaluation_seeds(episodes))
-        )
+        result = run_episodes(env, policy, evaluation_seeds(episodes))
         env.close()
         row[name] = {"success_rate": result.success_rate,
                      "mean_commands_to_ball": round(result.mean_commands_to_ball, 2),

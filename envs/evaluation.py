@@ -9,7 +9,7 @@ Training never uses these seeds: learners train on seeds below ``EVAL_SEED_BASE`
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 import envs
-from envs.spec import EVAL_EPISODES, EVAL_SEED_BASE
+from envs.spec import EVAL_EPISODES, EVAL_SEED_BASE, MAX_EPISODE_STEPS
 
 __all__ = [
     "EVAL_EPISODES",
@@ -28,7 +28,10 @@ __all__ = [
     "Policy",
     "evaluate_policy",
     "evaluation_seeds",
+    "mean_commands_with_failures",
     "run_episode",
+    "run_episodes",
+    "training_seed",
 ]
 
 Policy = Callable[[NDArray[np.float32]], int]
@@ -40,6 +43,33 @@ def evaluation_seeds(n_episodes: int = EVAL_EPISODES) -> list[int]:
     if n_episodes < 1:
         raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
     return [EVAL_SEED_BASE + index for index in range(n_episodes)]
+
+
+def training_seed(seed: int, *key: int) -> int:
+    """A training reset seed, below ``EVAL_SEED_BASE``, drawn from ``seed`` and a spawn key.
+
+    ``SeedSequence(seed, spawn_key=key)``'s first 64-bit word modulo ``EVAL_SEED_BASE``:
+    the fuzzy learner's trial and validation seeds and the SB3 agents' validation seeds.
+    """
+    state = np.random.SeedSequence(seed, spawn_key=key).generate_state(1, np.uint64)[0]
+    # int() first: numpy 1.x promotes uint64 % int to float64, which rounds the draw.
+    return int(state) % EVAL_SEED_BASE
+
+
+def mean_commands_with_failures(commands_to_ball: Iterable[int | None]) -> float:
+    r"""Mean commands to the ball, an episode that never reached it counted as the limit.
+
+    .. math::
+
+        \bar C = \frac{1}{K} \sum_{k=1}^{K} C_k, \qquad
+        C_k = \begin{cases} T_k & \text{episode } k \text{ reached the ball in } T_k
+        \text{ commands} \\ T_{\max} & \text{otherwise (None)} \end{cases}
+
+    with :math:`T_{\max}` = :data:`envs.spec.MAX_EPISODE_STEPS` (200): the fuzzy GA's speed
+    fitness and the SB3 agents' best-snapshot score.
+    """
+    commands = [MAX_EPISODE_STEPS if c is None else c for c in commands_to_ball]
+    return sum(commands) / len(commands)
 
 
 @dataclass(frozen=True)
@@ -142,6 +172,11 @@ def run_episode(env: gym.Env[Any, Any], policy: Policy, seed: int) -> EpisodeRes
     )
 
 
+def run_episodes(env: gym.Env[Any, Any], policy: Policy, seeds: Iterable[int]) -> EvaluationResult:
+    """One episode of ``policy`` per seed on ``env`` (the caller's env, left open)."""
+    return EvaluationResult(tuple(run_episode(env, policy, seed) for seed in seeds))
+
+
 def evaluate_policy(
     policy: Policy,
     n_episodes: int = EVAL_EPISODES,
@@ -159,6 +194,6 @@ def evaluate_policy(
     seed_list = list(seeds) if seeds is not None else evaluation_seeds(n_episodes)
     env = gym.make(envs.ENV_ID, **(env_kwargs or {}))
     try:
-        return EvaluationResult(tuple(run_episode(env, policy, seed) for seed in seed_list))
+        return run_episodes(env, policy, seed_list)
     finally:
         env.close()

@@ -17,12 +17,12 @@ from baselines import train as train_module
 from baselines.selection import (
     KeepBestOnValidation,
     ValidationPoint,
-    mean_commands_with_failures,
+    validation_score,
     validation_seeds,
 )
 from baselines.train import make_callbacks, make_policy
 from baselines.wrappers import ScaleObservation
-from envs.evaluation import EpisodeResult, EvaluationResult, evaluation_seeds, run_episode
+from envs.evaluation import EpisodeResult, EvaluationResult, evaluation_seeds, run_episodes
 from envs.spec import EVAL_SEED_BASE, MAX_EPISODE_STEPS
 
 
@@ -35,8 +35,8 @@ def _episode(commands: int | None) -> EpisodeResult:
 def test_the_score_counts_a_failure_as_the_episode_limit() -> None:
     result = EvaluationResult((_episode(20), _episode(None), _episode(31)))
     assert MAX_EPISODE_STEPS == 200
-    assert mean_commands_with_failures(result) == pytest.approx((20 + 200 + 31) / 3)
-    assert mean_commands_with_failures(EvaluationResult((_episode(25),))) == 25.0
+    assert validation_score(result) == pytest.approx((20 + 200 + 31) / 3)
+    assert validation_score(EvaluationResult((_episode(25),))) == 25.0
 
 
 def test_validation_seeds_are_training_seeds_distinct_and_fixed_by_the_run_seed() -> None:
@@ -80,10 +80,9 @@ def test_make_callbacks_reads_the_rl_zoo_forms_and_refuses_other_classes() -> No
 
 def _validate_again(model: PPO, seeds: list[int]) -> float:
     env = gym.make(envs.KINEMATIC_ENV_ID)
-    policy = make_policy(model)
-    result = EvaluationResult(tuple(run_episode(env, policy, s) for s in seeds))
+    result = run_episodes(env, make_policy(model), seeds)
     env.close()
-    return mean_commands_with_failures(result)
+    return validation_score(result)
 
 
 def test_training_ends_with_the_best_validated_snapshot_not_the_last() -> None:
@@ -152,6 +151,6 @@ def test_train_saves_the_selected_snapshot_and_counts_its_steps(tmp_path: Path) 
     assert selection["chosen_env_steps"] == chosen["env_steps"]
     policy = train_module.load_policy(result.run_dir)
     env = gym.make(envs.ENV_ID)
-    replay = EvaluationResult(tuple(run_episode(env, policy, s) for s in selection["seeds"]))
+    replay = run_episodes(env, policy, selection["seeds"])
     env.close()
-    assert mean_commands_with_failures(replay) == chosen["score"]
+    assert validation_score(replay) == chosen["score"]

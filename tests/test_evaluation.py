@@ -11,11 +11,14 @@ import pytest
 import envs
 from envs import spec
 from envs.evaluation import (
+    EVAL_SEED_BASE,
     EpisodeResult,
     EvaluationResult,
     evaluate_policy,
     evaluation_seeds,
+    mean_commands_with_failures,
     run_episode,
+    training_seed,
 )
 from envs.scripted import greedy_policy
 
@@ -138,3 +141,18 @@ def test_evaluate_policy_uses_the_held_out_seeds_by_default() -> None:
                              env_kwargs={"max_episode_steps": 1})  # fmt: skip
     assert [e.seed for e in result.episodes] == evaluation_seeds(2)
     assert [e.length for e in result.episodes] == [1, 1]
+
+
+def test_mean_commands_with_failures_counts_a_failure_as_the_episode_limit() -> None:
+    assert spec.MAX_EPISODE_STEPS == 200
+    assert mean_commands_with_failures([20, None, 31]) == (20 + 200 + 31) / 3
+    assert mean_commands_with_failures([25]) == 25.0
+    assert mean_commands_with_failures([None, None]) == 200.0
+
+
+def test_training_seeds_are_below_the_held_out_seeds_and_fixed_by_seed_and_key() -> None:
+    draws = [training_seed(7, 3, k) for k in range(200)]
+    assert all(0 <= s < EVAL_SEED_BASE for s in draws)
+    assert draws == [training_seed(7, 3, k) for k in range(200)]
+    assert len(set(draws)) == 200  # 200 draws from a million: no repeat for this seed
+    assert training_seed(7, 3, 0) != training_seed(8, 3, 0) != training_seed(8, 2, 0)

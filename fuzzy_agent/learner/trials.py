@@ -5,7 +5,7 @@ An individual (an actor's genes) runs ``trials`` episodes of the run's env
 of the critic learns by TD(:math:`\lambda`). The trial env uses
 ``episode_ending="absorbing"`` with the discount :data:`RETURN_FITNESS_GAMMA`: its
 episodes end exactly as the paper's trials do (at the ball, at a fall, or after
-:data:`MAX_TRIAL_COMMANDS` commands), the critic learns from the paper's reward
+:data:`~fuzzy_agent.learner.config.MAX_TRIAL_COMMANDS` commands), the critic learns from the paper's reward
 :math:`r = d / 5280` (``info["reward_ball_size"]``), and the ``"return"`` fitness is the
 discounted sum of the env's own rewards, whose last term carries the env's absorbing
 bonus (``info["reward_terminal_bonus"]``).
@@ -30,15 +30,14 @@ from typing import Any
 import numpy as np
 
 from envs import spec
+from envs.evaluation import mean_commands_with_failures, training_seed
 from envs.processes import become_worker
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
 from fuzzy_agent.learner.config import (
     FITNESS_KINDS,
-    MAX_TRIAL_COMMANDS,
     RETURN_FITNESS_GAMMA,
     TD_FITNESS_EPSILON,
-    TRAINING_SEED_LIMIT,
     LearnerConfig,
 )
 from fuzzy_agent.td import TDLearner
@@ -72,14 +71,8 @@ def trial_seeds(config: LearnerConfig, generation: int, index: int) -> tuple[int
     """
     who = 0 if config.shared_trials else index
     return tuple(
-        _training_seed(config.seed, SPAWN_TRIAL, generation, who, k) for k in range(config.trials)
+        training_seed(config.seed, SPAWN_TRIAL, generation, who, k) for k in range(config.trials)
     )
-
-
-def _training_seed(seed: int, *key: int) -> int:
-    state = np.random.SeedSequence(seed, spawn_key=key).generate_state(1, np.uint64)[0]
-    # int() first: numpy 1.x promotes uint64 % int to float64, which rounds the draw.
-    return int(state) % TRAINING_SEED_LIMIT
 
 
 def validation_seeds(config: LearnerConfig, generations: int) -> tuple[int, ...]:
@@ -101,7 +94,7 @@ def validation_seeds(config: LearnerConfig, generations: int) -> tuple[int, ...]
     seeds: list[int] = []
     k = 0
     while len(seeds) < config.validation_episodes:
-        candidate = _training_seed(config.seed, SPAWN_VALIDATION, k)
+        candidate = training_seed(config.seed, SPAWN_VALIDATION, k)
         k += 1
         if candidate not in used and candidate not in seeds:
             seeds.append(candidate)
@@ -138,7 +131,10 @@ class IndividualResult:
 
     @property
     def mean_commands(self) -> float:
-        r"""Mean commands to the ball, a failure counted as :data:`MAX_TRIAL_COMMANDS`.
+        r"""Mean commands to the ball, a failure counted as the episode limit.
+
+        :func:`envs.evaluation.mean_commands_with_failures` of the trials (the limit,
+        :data:`~fuzzy_agent.learner.config.MAX_TRIAL_COMMANDS`, is the env's 200):
 
         .. math::
 
@@ -147,7 +143,7 @@ class IndividualResult:
             \text{ commands} \\ 200 & \text{it fell or hit the time limit} \end{cases}
         """
         failures = self.trials - self.successes
-        return (sum(self.commands_to_ball) + failures * MAX_TRIAL_COMMANDS) / self.trials
+        return mean_commands_with_failures([*self.commands_to_ball, *[None] * failures])
 
     def fitness(self, kind: str) -> float:
         r"""The individual's fitness of the given kind.
