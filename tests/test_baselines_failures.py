@@ -1,0 +1,156 @@
+"""``baselines.failures``: the failure labels by hand, and a replay of a real failed episode."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import gymnasium as gym
+import pytest
+
+import envs
+from baselines.agents import load_random_policy
+from baselines.experiment import EPISODE_FIELDS
+from baselines.failures import CLOSE_M, KICKED_M, StepView, classify, describe, main
+from envs.evaluation import run_episodes
+from envs.files import write_csv_atomic
+
+
+def view(visible: bool = False, *, distance: float = 1.0, ball_x: float = 0.0,
+         fell: bool = False, pixels: int = 0, tilt: float = 0.5) -> StepView:  # fmt: skip
+    return StepView(visible, pixels, -0.4, tilt, distance, ball_x, 0.0, fell)
+
+
+def test_every_ending_by_hand() -> None:
+    near = CLOSE_M - 0.01
+    kicked = KICKED_M + 0.01
+    assert classify([view(), view()]) == ("never_seen", 0)
+    assert classify([view(True), view(fell=True)]) == ("fell", 1)
+    assert classify([view(), view(True), view(True)]) == ("seen_at_timeout", 3)
+    assert classify([view(True, distance=CLOSE_M), view()]) == ("lost_far", 1)
+    assert classify([view(True, distance=near), view(ball_x=KICKED_M)]) == ("lost_close", 1)
+    assert classify([view(), view(True, distance=near), view(ball_x=kicked)]) == (
+        "lost_close_kicked", 2)  # fmt: skip
+    with pytest.raises(ValueError, match="at least one command; got none"):
+        classify([])
+
+
+def test_describe_reports_the_last_sighting_and_the_roll_by_hand() -> None:
+    views = [
+        view(True, distance=0.5, pixels=300, tilt=0.6),
+        view(True, distance=0.2, pixels=1400, tilt=1.0),
+        StepView(False, 0, -1.5, 1.1, 0.9, 0.6, 0.8, False),
+    ]
+    failure = describe(7, views, stored_length=3)
+    assert failure.ending == "lost_close_kicked"
+    assert (failure.seed, failure.commands, failure.seen_commands) == (7, 3, 2)
+    assert (failure.last_seen, failure.last_seen_pixels) == (2, 1400)
+    assert (failure.last_seen_distance_m, failure.last_seen_tilt) == (0.2, 1.0)
+    assert failure.last_seen_pan == -0.4
+    assert failure.rolled_after_m == pytest.approx(1.0)  # (0, 0) to (0.6, 0.8)
+    assert (failure.final_distance_m, failure.final_tilt) == (0.9, 1.1)
+    assert failure.reproduced
+    assert not describe(7, views, stored_length=4).reproduced
+    never = describe(8, [view(), view()])
+    assert never.last_seen_pixels == 0 and math.isnan(never.last_seen_distance_m)
+
+
+def test_step_view_places_the_ball_from_the_pose_and_bearing() -> None:
+    info = {"yaw": math.pi / 2, "ball_bearing": -math.pi / 2, "ball_distance": 2.0,
+            "x": 1.0, "y": -1.0, "ball_visible": True, "ball_pixels": 12,
+            "head_pan": -0.7, "head_tilt": 0.3, "fell": False}  # fmt: skip
+    seen = StepView.from_info(info)
+    assert (seen.ball_x, seen.ball_y) == pytest.approx((3.0, -1.0))  # heading 0: along +x
+    assert (seen.visible, seen.pixels, seen.distance) == (True, 12, 2.0)
+    assert (seen.head_pan, seen.head_tilt) == (-0.7, 0.3)
+
+
+def _job_folder(folder: Path, seeds: list[int], successes: list[bool] | None = None) -> Path:
+    """A finished random-agent job folder whose episodes.csv holds real episodes."""
+    folder.mkdir(parents=True)
+    (folder / "job.json").write_text(json.dumps({"config": {"agent": "random", "seed": 0}}))
+    env = gym.make(envs.ENV_ID)
+    try:
+        # One fresh policy per episode, as the replay makes them.
+        rows = [run_episodes(env, load_random_policy(folder, 0), [s]).to_records()[0]
+                for s in seeds]  # fmt: skip
+    finally:
+        env.close()
+    for row, success in zip(rows, successes or [], strict=False):
+        row["success"] = success
+    write_csv_atomic(folder / "episodes.csv", rows, EPISODE_FIELDS)
+    return folder
+
+
+def test_the_cli_replays_a_real_failed_episode(tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:  # fmt: skip
+    folder = _job_folder(tmp_path / "run", [1_000_001])
+    with (folder / "episodes.csv").open() as stream:
+        stored = next(csv.DictReader(stream))
+    assert stored["success"] == "False"  # this random episode fails
+    out = tmp_path / "failures.csv"
+    assert main([str(folder), "--csv", str(out)]) == 0
+    with out.open() as stream:
+        (row,) = list(csv.DictReader(stream))
+    assert row["seed"] == "1000001" and row["reproduced"] == "True"
+    assert row["commands"] == stored["length"]
+    expected = "fell" if stored["fell"] == "True" else None
+    if expected:
+        assert row["ending"] == expected
+    else:
+        assert row["ending"] in {"never_seen", "lost_far", "lost_close", "lost_close_kicked",
+                                 "seen_at_timeout"}  # fmt: skip
+    text = capsys.readouterr().out
+    assert f"1 failures of 1 episodes: {row['ending']} 1" in text
+
+
+def test_a_replay_that_differs_from_the_stored_episode_is_flagged(tmp_path: Path) -> None:
+    # The stored row says the episode failed after 3 commands; the replay runs it in full.
+    folder = _job_folder(tmp_path / "run", [1_000_001])
+    rows = [{**row, "length": "3"} for row in csv.DictReader((folder / "episodes.csv").open())]
+    write_csv_atomic(folder / "episodes.csv", rows, EPISODE_FIELDS)
+    out = tmp_path / "f.csv"
+    assert main([str(folder), "--csv", str(out)]) == 0
+    assert next(csv.DictReader(out.open()))["reproduced"] == "False"
+
+
+def test_a_folder_without_failures_says_so(tmp_path: Path,
+                                           capsys: pytest.CaptureFixture[str]) -> None:  # fmt: skip
+    folder = _job_folder(tmp_path / "run", [1_000_001], successes=[True])
+    assert main([str(folder)]) == 0
+    assert "no failed episodes" in capsys.readouterr().out
+
+
+def test_bad_folders_are_refused_with_the_reason(tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:  # fmt: skip
+    with pytest.raises(SystemExit) as exit_info:
+        main([str(tmp_path)])
+    assert exit_info.value.code == 2
+    assert "not a finished job folder of baselines.compare: no job.json" in capsys.readouterr().err
+    (tmp_path / "job.json").write_text(json.dumps({"config": {"agent": "nobody", "seed": 0}}))
+    (tmp_path / "episodes.csv").write_text("seed,success,length\n1,False,200\n")
+    with pytest.raises(SystemExit):
+        main([str(tmp_path)])
+    assert "unknown agent 'nobody'; registered: random" in capsys.readouterr().err
+    (tmp_path / "job.json").write_text(json.dumps({"config": {}}))
+    with pytest.raises(SystemExit):
+        main([str(tmp_path)])
+    assert "names no agent and seed" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main([str(tmp_path), "--limit", "0"])
+    assert "--limit must be >= 1, got 0" in capsys.readouterr().err
+
+
+def test_step_view_ball_position_is_the_simulated_one() -> None:
+    env = gym.make(envs.ENV_ID)
+    try:
+        env.reset(seed=5)
+        for command in (0, 0, 3, 1, 0, 4):
+            info = env.step(command)[4]
+            seen = StepView.from_info(info)
+            true_xy = env.unwrapped.field.ball_position(env.unwrapped.data)[:2]  # type: ignore[attr-defined]
+            assert (seen.ball_x, seen.ball_y) == pytest.approx(tuple(true_xy), abs=1e-9)
+    finally:
+        env.close()
