@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from envs import locks
 from envs.locks import LOCK_FILE, DirectoryLock, DirectoryLockedError, is_stale, read_holder
 
 REPO = Path(__file__).resolve().parents[1]
@@ -178,3 +179,126 @@ def test_two_concurrent_trainings_on_one_run_dir_never_both_run(tmp_path: Path) 
     assert codes == [0, 2], results
     assert any("is in use by pid" in err for _, err in results)
     assert not (tmp_path / "run" / LOCK_FILE).exists()
+
+
+# --- the pieces, one at a time (in-process) ----------------------------------------------
+
+
+def _lock_dir_names(directory: Path) -> list[str]:
+    return sorted(path.name for path in directory.iterdir())
+
+
+def test_without_hard_links_the_exclusive_create_fallback_locks_the_same_way(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def no_links(source: object, target: object) -> None:
+        raise PermissionError(1, "hard links not supported here")
+
+    monkeypatch.setattr(locks.os, "link", no_links)
+    with DirectoryLock(tmp_path / "run") as lock:
+        recorded = read_holder(lock.path)
+        assert recorded is not None and recorded.pid == os.getpid()
+        assert recorded.token == locks._HELD[lock.path.resolve()][0]
+        assert _lock_dir_names(tmp_path / "run") == [LOCK_FILE]  # no temporary left
+    assert not (tmp_path / "run").exists()  # created by the lock, empty: removed
+    # A live holder's lock (this pid under another token) is refused, through the fallback.
+    write_stale_lock(tmp_path / "busy", os.getpid(), locks._process_start(os.getpid()))
+    with pytest.raises(DirectoryLockedError, match=f"in use by pid {os.getpid()} on host"):
+        DirectoryLock(tmp_path / "busy").acquire()
+    assert _lock_dir_names(tmp_path / "busy") == [LOCK_FILE]
+    assert json.loads((tmp_path / "busy" / LOCK_FILE).read_text())["token"] == "stale"
+
+
+def test_create_makes_the_file_once_with_its_text(tmp_path: Path) -> None:
+    path = tmp_path / LOCK_FILE
+    assert locks._create(path, "first\n") is True
+    assert locks._create(path, "second\n") is False
+    assert path.read_text() == "first\n"
+    assert _lock_dir_names(tmp_path) == [LOCK_FILE]
+
+
+def test_recover_removes_the_stale_lock_but_puts_a_fresh_one_back(tmp_path: Path) -> None:
+    path = write_stale_lock(tmp_path, dead_pid())
+    stale = read_holder(path)
+    assert stale is not None
+    locks._recover(path, stale)
+    assert _lock_dir_names(tmp_path) == []
+    locks._recover(path, stale)  # already gone (another recoverer won): nothing happens
+    fresh = json.loads(write_stale_lock(tmp_path, os.getpid()).read_text())
+    path.write_text(json.dumps({**fresh, "token": "fresh"}))
+    locks._recover(path, stale)  # judged stale, but what is there now is a fresh lock
+    assert json.loads(path.read_text())["token"] == "fresh"
+    assert _lock_dir_names(tmp_path) == [LOCK_FILE]  # the claimed copy is removed
+    path.write_text("not json")  # unreadable when renamed: removed, nothing put back
+    locks._recover(path, stale)
+    assert _lock_dir_names(tmp_path) == []
+
+
+def test_process_start_and_liveness_of_real_pids() -> None:
+    fields = Path("/proc/self/stat").read_text().rsplit(")", 1)[1].split()
+    assert locks._process_start(os.getpid()) == int(fields[19])  # starttime, field 22
+    gone = dead_pid()
+    assert locks._process_start(gone) is None
+    assert locks._pid_alive(os.getpid()) and not locks._pid_alive(gone)
+
+
+def test_read_holder_of_a_missing_or_foreign_file(tmp_path: Path) -> None:
+    assert read_holder(tmp_path / LOCK_FILE) is None
+    (tmp_path / LOCK_FILE).write_text('{"pid": 1}')
+    with pytest.raises(DirectoryLockedError) as caught:
+        read_holder(tmp_path / LOCK_FILE)
+    message = str(caught.value)
+    assert message.startswith(f"{tmp_path / LOCK_FILE} is not a lock file this code wrote (")
+    assert message.endswith(f"); if no process uses {tmp_path}, remove {tmp_path / LOCK_FILE}")
+
+
+def test_a_lock_of_an_existing_or_non_empty_folder_keeps_the_folder(tmp_path: Path) -> None:
+    with DirectoryLock(tmp_path / "made") as lock:
+        (tmp_path / "made" / "result.json").write_text("{}")
+        assert lock.path == tmp_path / "made" / LOCK_FILE
+    assert _lock_dir_names(tmp_path / "made") == ["result.json"]  # wrote something: kept
+    (tmp_path / "there").mkdir()
+    with DirectoryLock(tmp_path / "there"):
+        pass
+    assert (tmp_path / "there").is_dir()  # existed before: kept, even empty
+
+
+def test_release_without_acquire_and_a_vanished_lock_file_are_harmless(tmp_path: Path) -> None:
+    DirectoryLock(tmp_path).release()  # never acquired: nothing to do
+    with DirectoryLock(tmp_path) as lock:
+        lock.path.unlink()  # someone removed it
+    assert _lock_dir_names(tmp_path) == []
+    with DirectoryLock(tmp_path) as lock:
+        lock.path.write_text("garbage")  # someone overwrote it: left alone
+    assert (tmp_path / LOCK_FILE).read_text() == "garbage"
+    assert lock.path.resolve() not in locks._HELD
+
+
+def test_a_lock_that_keeps_changing_hands_is_reported_as_contended(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    attempts: list[Path] = []
+
+    def never(path: Path, text: str) -> bool:
+        attempts.append(path)
+        return False
+
+    monkeypatch.setattr(locks, "_create", never)
+    monkeypatch.setattr(locks, "read_holder", lambda path: None)  # gone again each time
+    with pytest.raises(DirectoryLockedError) as caught:
+        DirectoryLock(tmp_path, "results folder").acquire()
+    assert str(caught.value) == f"could not lock results folder {tmp_path}: contended"
+    assert len(attempts) == 10
+
+
+def test_the_holder_record_describes_this_process(tmp_path: Path) -> None:
+    with DirectoryLock(tmp_path) as lock:
+        recorded = read_holder(lock.path)
+    assert recorded is not None
+    assert (recorded.pid, recorded.host) == (os.getpid(), socket.gethostname())
+    assert recorded.process_start == locks._process_start(os.getpid())
+    assert recorded.command.startswith(Path(sys.executable).name + " ")
+    assert len(recorded.token) == 32 and recorded.started[:2] == "20"
+    assert recorded.describe() == (
+        f"pid {recorded.pid} on host {recorded.host} since {recorded.started} ({recorded.command})"
+    )
