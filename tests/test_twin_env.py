@@ -220,6 +220,47 @@ def test_disc_rectangle_area_matches_a_fine_grid():
         assert area[0] == pytest.approx(inside.sum() * cell, rel=0.01)
 
 
+def test_the_reference_functions_keep_the_broadcast_shape():
+    # 2-D and scalar inputs come back in their broadcast shape, element by element the flat
+    # call's values (the tests above and the kernel use flat arrays only).
+    cx = np.array([[0.0, 10.0, -30.0], [5.0, 40.0, 44.0]])
+    area = M.disc_rectangle_area(cx, 2.0, np.array([[12.0], [30.0]]), -44.0, 44.0, -30.0, 30.0)
+    assert area.shape == (2, 3)
+    flat = M.disc_rectangle_area(cx.ravel(), np.full(6, 2.0), np.repeat([12.0, 30.0], 3),
+                                 -44.0, 44.0, -30.0, 30.0)  # fmt: skip
+    np.testing.assert_array_equal(area.ravel(), flat)
+    assert np.shape(M.disc_rectangle_area(0.0, 0.0, 5.0, -44.0, 44.0, -30.0, 30.0)) == ()
+    geometry = M.load_calibration().geometry
+    yaw = np.array([[0.0, 0.5], [1.0, -2.0], [3.0, 0.1]])
+    pose = M.camera_pose(geometry, 0.3, -0.2, yaw, np.array([0.4, -0.4]), 0.6)
+    flat_pose = M.camera_pose(geometry, np.full(6, 0.3), np.full(6, -0.2), yaw.ravel(),
+                              np.tile([0.4, -0.4], 3), np.full(6, 0.6))  # fmt: skip
+    for got, want in zip(pose.columns().T, flat_pose.columns().T, strict=True):
+        np.testing.assert_array_equal(got, want)
+    assert pose.pos[0].shape == pose.up[2].shape == pose.right[1].shape == (3, 2)
+    columns = pose.columns()
+    assert columns.shape == (6, 11) and columns.flags["C_CONTIGUOUS"]
+    np.testing.assert_array_equal(columns[:, 0], pose.pos[0].ravel())
+    np.testing.assert_array_equal(columns[:, 10], pose.up[2].ravel())
+
+
+def test_an_obstacle_on_the_line_of_sight_hides_the_ball_in_the_reference_model():
+    cal = M.load_calibration()
+    # The robot 0.8 m behind the ball, looking at it; an obstacle halfway, or none.
+    camera = M.camera_pose(cal.geometry, np.array([-0.8, -0.8]), np.zeros(2), np.zeros(2),
+                           np.zeros(2), np.full(2, 0.3))  # fmt: skip
+    clear, _, _ = M.ball_pixels(cal, camera, 0.0, 0.0, None)
+    empty, _, _ = M.ball_pixels(cal, camera, 0.0, 0.0, np.zeros((2, 0, 2)))
+    assert clear[0] > 0 and clear[0] == clear[1]
+    np.testing.assert_array_equal(clear, empty)  # None is "no obstacles"
+    hidden, _, _ = M.ball_pixels(cal, camera, 0.0, 0.0, np.array([[[-0.4, 0.0]], [[-0.4, 3.0]]]))
+    assert hidden[0] == 0 and hidden[1] == clear[1]  # halfway: hidden; 3 m aside: seen
+    # The ball 0.8 m beyond the origin: seen with no obstacles, hidden by one at the origin.
+    far, _, _ = M.ball_pixels(cal, camera, 0.8, 0.0, None)
+    behind, _, _ = M.ball_pixels(cal, camera, 0.8, 0.0, np.zeros((1, 1, 2)))
+    assert far[0] > 0 and behind[0] == 0
+
+
 def test_calibration_matches_a_fresh_mujoco_measurement():
     """Gait means within 4 standard errors (+1 mm / 0.5 deg); pixel model on fresh poses."""
     cal = M.load_calibration()
