@@ -140,3 +140,46 @@ def test_gait_table_cli_prints_the_table_and_a_fit(capsys: pytest.CaptureFixture
     out = capsys.readouterr().out
     assert out.count("|") > 30 and "falls: 0 in 30 commands" in out
     assert "COMMANDED_STEPS = np.array([[" in out
+
+
+def test_gait_table_markdown_by_hand() -> None:
+    mean = np.arange(15, dtype=float).reshape(5, 3) / 1000 + np.array([0.0, 0.0, 10.0])
+    std = np.arange(15, dtype=float).reshape(5, 3) / 1000 + np.array([0.0, 0.0, 1.0])
+    table = GaitTable(mean=mean, std=std, counts=np.arange(1, 6), falls=0, max_tilt_deg=1.0)
+    lines = table.markdown().split("\n")
+    assert lines[:2] == [
+        "| command | forward m | lateral m | yaw deg | n |",
+        "|---|---|---|---|---|",
+    ]
+    # left_forward: forward 0.003 +- 0.003, lateral 0.004 +- 0.004, yaw 10.005 +- 1.005 deg
+    assert lines[3] == "| left_forward | 0.003 +- 0.003 | 0.004 +- 0.004 | +10.0 +- 1.0 | 2 |"
+    assert lines[6] == "| right_turn | 0.012 +- 0.012 | 0.013 +- 0.013 | +10.0 +- 1.0 | 5 |"
+    assert len(lines) == 7
+
+
+def test_gait_table_cli_passes_its_options_on(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    calls: list[tuple[tuple[object, ...], dict[str, object]]] = []
+    table = GaitTable(mean=np.tile([0.08, 0.0, 5.0], (5, 1)), std=np.zeros((5, 3)),
+                      counts=np.ones(5, dtype=np.int64), falls=2, max_tilt_deg=12.34)  # fmt: skip
+
+    def fake_measure(*args: object, **kwargs: object) -> GaitTable:
+        calls.append((args, kwargs))
+        return table
+
+    monkeypatch.setattr("envs.gait_table.measure_gait", fake_measure)
+    gait_table_main([])
+    gait_table_main(["--commands", "7", "--seed", "3", "--randomize-dynamics",
+                     "--timestep", "0.004", "--fit"])  # fmt: skip
+    defaults, given = calls
+    assert defaults == ((2000, 0), {"randomize_dynamics": False,
+                                    "physics_timestep": C.PHYSICS_TIMESTEP})  # fmt: skip
+    assert given == ((7, 3), {"randomize_dynamics": True, "physics_timestep": 0.004})
+    out = capsys.readouterr().out
+    assert "falls: 2 in 2000 commands; worst tilt 12.3 deg" in out
+    assert "falls: 2 in 7 commands; worst tilt 12.3 deg" in out
+    fitted = fit_commanded_steps(table, C.COMMANDED_STEPS)
+    rows = ", ".join(f"[{arc:.4f}, {yaw:.2f}]" for arc, yaw in fitted)
+    assert out.count("COMMANDED_STEPS = ") == 1
+    assert f"COMMANDED_STEPS = np.array([{rows}])" in out
