@@ -60,6 +60,13 @@ def test_search_oracle_turns_toward_the_ball_until_it_is_seen() -> None:
     assert oracle(np.array([0.3, 0.0, -2.0, 1.0], dtype=np.float32)) == spec.FORWARD
     assert oracle(np.array([0.0, 40.0, -2.0, 1.0], dtype=np.float32)) == spec.FORWARD
     assert calls == [(np.float32(0.3), 0.0), (0.0, 40.0)]
+    # The edges: one pixel is a sighting; |theta| = UNSEEN_PAN is a held angle; a bearing
+    # of exactly 0 turns left.
+    calls.clear()
+    assert oracle(np.array([0.0, 1.0, -2.0, 1.0], dtype=np.float32)) == spec.FORWARD
+    assert oracle(np.array([UNSEEN_PAN, 0.0, -2.0, 1.0], dtype=np.float64)) == spec.FORWARD
+    assert len(calls) == 2
+    assert oracle(np.array([0.0, 0.0, 0.0, 1.0], dtype=np.float32)) == spec.LEFT_TURN
 
 
 def test_the_privileged_references_beat_what_the_observation_allows() -> None:

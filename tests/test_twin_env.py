@@ -300,20 +300,35 @@ def test_greedy_transfers_on_a_small_seed_set():
     assert twin_commands == pytest.approx(mujoco_result.mean_commands_to_ball, rel=0.12)
 
 
-def test_batched_evaluation_equals_episode_by_episode():
+def _one_by_one(policy, seeds, max_episode_steps=200, **kwargs):  # noqa: ANN001, ANN202
+    twin = gym.make(envs.KINEMATIC_ENV_ID, max_episode_steps=max_episode_steps, **kwargs)
+    try:
+        return tuple(run_episode(twin, policy, seed) for seed in seeds)
+    finally:
+        twin.close()
+
+
+def test_batched_evaluation_equals_episode_by_episode_for_every_policy():
     seeds = evaluation_seeds(6)
-    twin = gym.make(envs.KINEMATIC_ENV_ID)
-    one_by_one = [run_episode(twin, greedy_policy, seed) for seed in seeds]
 
-    def batch_greedy(obs: np.ndarray) -> np.ndarray:
-        return np.array([greedy_policy(o) for o in obs])
+    def forward(observation: np.ndarray) -> int:
+        return 0  # walks straight on: into a wall (a fall) unless the ball is ahead
 
-    def turn_left(obs: np.ndarray) -> np.ndarray:
-        return np.full(len(obs), 3)
+    def turn_left(observation: np.ndarray) -> int:
+        return 3  # never reaches the ball: every episode runs to the time limit
 
-    greedy_result, turning = evaluate_batched([batch_greedy, turn_left], seeds)
-    assert greedy_result.episodes == tuple(one_by_one)
-    assert turning.success_rate < greedy_result.success_rate
+    singles = [greedy_policy, forward, turn_left]
+    batch = [lambda obs, p=p: np.array([p(o) for o in obs]) for p in singles]
+    for kwargs, limit in [({}, 200), ({"num_obstacles": 2, "ball_distance_range": (0.5, 1.5)}, 60)]:
+        results = evaluate_batched(batch, seeds, kwargs, limit)
+        assert len(results) == 3
+        for single, result in zip(singles, results, strict=True):
+            assert result.episodes == _one_by_one(single, seeds, limit, **kwargs)
+        episodes = [e for r in results for e in r.episodes]
+        assert any(e.fell for e in episodes) and any(e.success for e in episodes)
+        assert any(e.length == limit and not e.success for e in episodes)  # truncated
+    (default,) = evaluate_batched([batch[1]])
+    assert [e.seed for e in default.episodes] == evaluation_seeds(100)
 
 
 def test_render_is_a_top_down_frame():
