@@ -22,16 +22,18 @@ from envs.arena import Field
 from envs.camera import NOT_VISIBLE, BallView
 from envs.head import Head
 from envs.rendering import OFFSCREEN_HINT, display_unavailable_reason
-from envs.spec import EPISODE_ENDINGS, EpisodeEnding
+from envs.spec import EPISODE_ENDINGS, RESET_OPTIONS, EpisodeEnding
 from envs.task import DEFAULT_GOAL_BALL_PIXELS, BallApproachTask
 from envs.validation import (
     ResetNeededError,
     check_action,
+    check_ball_xy,
     check_bool,
     check_choice,
     check_float,
     check_int,
     check_range,
+    check_reset_options,
 )
 from envs.walker import AiboWalker
 
@@ -52,7 +54,6 @@ __all__ = [
 RENDER_MODES: tuple[str, ...] = ("human", "rgb_array")
 """Every render mode the env implements (``human`` needs a display)."""
 RENDER_CAMERAS: tuple[str, ...] = ("overview", "field", "robot", "side_by_side")
-RESET_OPTIONS: tuple[str, ...] = ("ball_xy",)
 OBSERVATION_MODES: tuple[str, ...] = ("state", "pixels", "pixels_pan", "rgb", "privileged")
 """Every ``observation_mode``: ``[theta, d]``, the ball mask, mask and pan, the RGB view,
 and ``[theta, d]`` with the ball's true bearing and distance (for reference controllers)."""
@@ -537,16 +538,10 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
 
     def _ball_xy_option(self, options: dict[str, Any] | None) -> NDArray[np.float64] | None:
         """The ``ball_xy`` reset option, checked (None if not given)."""
-        unknown = set(options or {}) - set(RESET_OPTIONS)
-        if unknown:
-            raise ValueError(f"unknown reset options {sorted(unknown)}; allowed: {RESET_OPTIONS}")
-        if not options or "ball_xy" not in options:
+        checked = check_reset_options(options, RESET_OPTIONS)
+        if "ball_xy" not in checked:
             return None
-        ball_xy = np.asarray(options["ball_xy"], dtype=float).reshape(2)
-        limit = self.field.half_size - self.field.ball_radius
-        if not np.all(np.abs(ball_xy) <= limit):
-            raise ValueError(f"options['ball_xy'] must lie within +-{limit} m, got {ball_xy}")
-        return ball_xy
+        return check_ball_xy(checked["ball_xy"], self.field.half_size - self.field.ball_radius)
 
     def _has_fallen(self) -> bool:
         low, high = self._healthy_height_range

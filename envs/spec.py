@@ -35,6 +35,8 @@ CAMERA_HEIGHT: Final = 60
 """Head camera image height in pixels."""
 CAMERA_PIXELS: Final = CAMERA_WIDTH * CAMERA_HEIGHT
 """Pixels of the head camera image (5280): the largest ball size ``d`` and the reward scale."""
+RESET_OPTIONS: Final = ("ball_xy",)
+"""The ``reset(options=...)`` keys of every single env: ``ball_xy`` places the ball."""
 
 MAX_EPISODE_STEPS: Final = 200
 """Commands per episode before the registered ``TimeLimit`` truncates it."""

@@ -25,11 +25,13 @@ from envs import spec
 __all__ = [
     "ResetNeededError",
     "check_action",
+    "check_ball_xy",
     "check_bool",
     "check_choice",
     "check_float",
     "check_int",
     "check_range",
+    "check_reset_options",
 ]
 
 T = TypeVar("T")
@@ -175,3 +177,54 @@ def check_action(action: object) -> int:
             f"action {value} is out of range; allowed: {allowed} ({', '.join(spec.COMMAND_NAMES)})"
         )
     return int(value)
+
+
+def check_reset_options(options: object, allowed: Sequence[str]) -> dict[str, object]:
+    """``reset``'s ``options``: None or a dict whose keys are among ``allowed``.
+
+    Raises:
+        TypeError: If ``options`` is neither None nor a dict.
+        ValueError: For a key that is not allowed.
+    """
+    if options is None:
+        return {}
+    if not isinstance(options, dict):
+        raise TypeError(f"options must be a dict or None, got {options!r}")
+    unknown = set(options) - set(allowed)
+    if unknown:
+        raise ValueError(
+            f"unknown reset options {sorted(map(str, unknown))}; allowed: {tuple(allowed)}"
+        )
+    return options
+
+
+def check_ball_xy(
+    value: object, limit: float, num_envs: int | None = None
+) -> np.ndarray[tuple[int, ...], np.dtype[np.float64]]:
+    """The ``ball_xy`` reset option: a field position ``(x, y)`` in metres, inside the walls.
+
+    Args:
+        value: The option's value.
+        limit: How far from the centre the ball may be, per axis (m; the half field size
+            less the ball's radius).
+        num_envs: For a vector env: one position for all, or one row per env
+            (``(num_envs, 2)``); None for a single env.
+
+    Returns:
+        The position(s) as float64, shape ``(2,)`` or ``(num_envs, 2)``.
+
+    Raises:
+        ValueError: For another shape, a value that is not numbers, or a position outside
+            ``[-limit, limit]`` (NaN included).
+    """
+    shapes = "(x, y)" if num_envs is None else f"(x, y) or {num_envs} rows of (x, y)"
+    try:
+        ball_xy = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        ball_xy = None
+    allowed = {(2,)} if num_envs is None else {(2,), (num_envs, 2)}
+    if isinstance(value, (str, bytes)) or ball_xy is None or ball_xy.shape not in allowed:
+        raise ValueError(f"options['ball_xy'] must be {shapes} in metres, got {value!r}")
+    if not np.all(np.abs(ball_xy) <= limit):
+        raise ValueError(f"options['ball_xy'] must lie within +-{limit} m, got {ball_xy}")
+    return ball_xy

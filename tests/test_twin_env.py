@@ -408,3 +408,36 @@ def test_sb3_vec_env_adapter_resets_in_the_same_step_and_trains():
         pytest.fail("no episode ended")
     model = PPO("MlpPolicy", VecMonitor(TwinVecEnv(4, seed=1)), n_steps=64, batch_size=64, seed=0)
     model.learn(total_timesteps=256)
+
+
+def test_reset_options_are_checked_alike_by_every_env() -> None:
+    mujoco_env = AiboApproachBallEnv()
+    twin = AiboApproachBallKinematicEnv()
+    vec = gym.make_vec(envs.KINEMATIC_ENV_ID, num_envs=2, **VEC).unwrapped
+    limit = mujoco_env.field.half_size - mujoco_env.field.ball_radius
+    assert twin.batch.geometry.ball_limit == pytest.approx(limit)  # the twin's walls are MuJoCo's
+    try:
+        for env in (mujoco_env, twin, vec):
+            env.reset(seed=0, options={"ball_xy": (limit, -limit)})  # on the limit: allowed
+            bad = [
+                ({"ball_xy": (limit + 1e-6, 0.0)}, f"must lie within \\+-{limit} m"),
+                ({"ball_xy": (float("nan"), 0.0)}, f"must lie within \\+-{limit} m"),
+                ({"ball_xy": (1.0, 0.0, 0.0)}, r"must be \(x, y\)"),
+                ({"ball_xy": "12"}, r"must be \(x, y\)"),
+                ({"ball_xy": ("a", "b")}, r"must be \(x, y\).* in metres, got \('a', 'b'\)"),
+                ({"ball_xy": (1.0, 0.0), "ball_pos": 1}, r"unknown reset options \['ball_pos'\]"),
+            ]
+            for options, message in bad:
+                with pytest.raises(ValueError, match=message):
+                    env.reset(seed=0, options=options)
+            with pytest.raises(TypeError, match="options must be a dict or None, got"):
+                env.reset(seed=0, options=[("ball_xy", (1.0, 0.0))])
+        # The vector env: one position for all, or one row per env; 3 rows for 2 envs is refused.
+        obs, info = vec.reset(seed=0, options={"ball_xy": [(1.0, 0.0), (-1.0, 0.5)]})
+        assert info["ball_distance"][0] != info["ball_distance"][1]
+        with pytest.raises(ValueError, match=r"must be \(x, y\) or 2 rows of \(x, y\)"):
+            vec.reset(seed=0, options={"ball_xy": np.zeros((3, 2))})
+    finally:
+        mujoco_env.close()
+        twin.close()
+        vec.close()

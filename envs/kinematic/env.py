@@ -10,11 +10,17 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from envs.kinematic import model as M
-from envs.kinematic.options import RESET_OPTIONS, TwinOptions, observation_space
+from envs.kinematic.options import TwinOptions, observation_space
 from envs.kinematic.simulator import TwinBatch
-from envs.spec import N_COMMANDS, OBSERVATION_NAMES
+from envs.spec import N_COMMANDS, OBSERVATION_NAMES, RESET_OPTIONS
 from envs.task import BallApproachTask
-from envs.validation import ResetNeededError, check_action, check_choice
+from envs.validation import (
+    ResetNeededError,
+    check_action,
+    check_ball_xy,
+    check_choice,
+    check_reset_options,
+)
 
 _ONE = np.zeros(1, dtype=np.int64)
 
@@ -125,12 +131,10 @@ class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
             seed: Seeds ``np_random`` (only the first reset needs one).
             options: ``{"ball_xy": (x, y)}`` puts the ball at a given field position.
         """
-        unknown = set(options or {}) - set(RESET_OPTIONS)
-        if unknown:
-            raise ValueError(f"unknown reset options {sorted(unknown)}; allowed: {RESET_OPTIONS}")
+        checked = check_reset_options(options, RESET_OPTIONS)
         ball = None
-        if options and "ball_xy" in options:
-            ball = self.options.check_ball_xy(options["ball_xy"], self.batch.geometry).reshape(1, 2)
+        if "ball_xy" in checked:
+            ball = check_ball_xy(checked["ball_xy"], self.batch.geometry.ball_limit).reshape(1, 2)
         super().reset(seed=seed)
         self.batch.seed(0, self.np_random)
         self.batch.reset(_ONE, ball)

@@ -102,6 +102,11 @@ class Geometry:
     footprint: tuple[float, float]
     """Torso half-length and half-width (feet included) that must stay inside the walls."""
 
+    @property
+    def ball_limit(self) -> float:
+        """How far from the centre, per axis, the ball's centre can be (m): inside the walls."""
+        return self.field_half_size - self.ball_radius
+
 
 @dataclass(frozen=True)
 class Servo:

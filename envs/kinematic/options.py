@@ -15,13 +15,9 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from envs import spec
-from envs.kinematic.model import Geometry
 from envs.kinematic.simulator import MAX_OBSTACLES, TaskSettings
 from envs.task import DEFAULT_GOAL_BALL_PIXELS, BallApproachTask
 from envs.validation import check_bool, check_choice, check_float, check_int, check_range
-
-RESET_OPTIONS = ("ball_xy",)
-"""Reset options of the single env (as the MuJoCo env's)."""
 
 
 @dataclass(frozen=True)
@@ -85,17 +81,6 @@ class TwinOptions:
             head_updates_per_command=self.head_updates_per_command,
             tracker_gain=self.tracker_gain,
         )
-
-    @staticmethod
-    def check_ball_xy(value: Any, geometry: Geometry) -> NDArray[np.float64]:
-        """A ``ball_xy`` reset option: ``(2,)`` or ``(n, 2)`` positions inside the walls."""
-        ball_xy = np.asarray(value, dtype=float)
-        if ball_xy.shape[-1:] != (2,):
-            raise ValueError(f"options['ball_xy'] must be (x, y), got {value!r}")
-        limit = geometry.field_half_size - geometry.ball_radius
-        if not np.all(np.abs(ball_xy) <= limit):
-            raise ValueError(f"options['ball_xy'] must lie within +-{limit} m, got {ball_xy}")
-        return ball_xy
 
 
 def observation_space() -> spaces.Box:

@@ -30,7 +30,11 @@ from numpy.typing import NDArray
 from envs.kinematic import model as M
 from envs.kinematic.options import TwinOptions, observation_space, validate_actions
 from envs.kinematic.simulator import TwinBatch
-from envs.spec import MAX_EPISODE_STEPS, N_COMMANDS
+from envs.spec import MAX_EPISODE_STEPS, N_COMMANDS, RESET_OPTIONS
+from envs.validation import check_ball_xy, check_reset_options
+
+VECTOR_RESET_OPTIONS: tuple[str, ...] = (*RESET_OPTIONS, "reset_mask")
+"""The vector env's reset options: the single env's, and ``reset_mask`` (which envs reset)."""
 
 
 class AiboApproachBallKinematicVectorEnv(
@@ -109,13 +113,9 @@ class AiboApproachBallKinematicVectorEnv(
             options: ``{"reset_mask": bool array}`` resets only some envs;
                 ``{"ball_xy": (x, y) or (n, 2)}`` places the ball.
         """
-        options = dict(options or {})
-        mask = options.pop("reset_mask", None)
-        ball = options.pop("ball_xy", None)
-        if options:
-            raise ValueError(
-                f"unknown reset options {sorted(options)}; allowed: ('ball_xy', 'reset_mask')"
-            )
+        checked = check_reset_options(options, VECTOR_RESET_OPTIONS)
+        mask = checked.get("reset_mask")
+        ball = checked.get("ball_xy")
         if mask is None:
             mask = np.ones(self.num_envs, dtype=bool)
         mask = np.asarray(mask)
@@ -141,7 +141,8 @@ class AiboApproachBallKinematicVectorEnv(
         ball_xy = None
         if ball is not None:
             ball_xy = np.broadcast_to(
-                self.options.check_ball_xy(ball, self.batch.geometry), (self.num_envs, 2)
+                check_ball_xy(ball, self.batch.geometry.ball_limit, self.num_envs),
+                (self.num_envs, 2),
             )[indices]
         self.batch.reset(indices, ball_xy)
         self._autoreset[indices] = False
