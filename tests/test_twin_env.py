@@ -15,6 +15,7 @@ from envs.kinematic import calibrate as K
 from envs.kinematic import model as M
 from envs.kinematic.env import AiboApproachBallKinematicEnv
 from envs.kinematic.evaluation import evaluate_batched
+from envs.kinematic.vector_env import AiboApproachBallKinematicVectorEnv
 from envs.scripted import greedy_policy
 
 VEC = {"vectorization_mode": "vector_entry_point"}
@@ -441,3 +442,80 @@ def test_reset_options_are_checked_alike_by_every_env() -> None:
         mujoco_env.close()
         twin.close()
         vec.close()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "message"),
+    [
+        ({"num_envs": 0}, ValueError, "num_envs must be in 1..inf, got 0"),
+        ({"num_envs": True}, TypeError, r"num_envs must be an integer, got True \(bool\)"),
+        ({"num_envs": 2.0}, TypeError, r"num_envs must be an integer, got 2.0 \(float\)"),
+        ({"max_episode_steps": 0}, ValueError, "max_episode_steps must be in 1..inf, got 0"),
+        ({"max_episode_steps": False}, TypeError, "max_episode_steps must be an integer"),
+        ({"render_mode": "human"}, ValueError,
+         r"render_mode must be one of \('rgb_array',\), got 'human'"),
+    ],
+)  # fmt: skip
+def test_the_vector_env_refuses_bad_arguments_naming_them(
+    kwargs: dict[str, object], error: type[Exception], message: str
+) -> None:
+    with pytest.raises(error, match=message):
+        AiboApproachBallKinematicVectorEnv(**kwargs)  # type: ignore[arg-type]
+
+
+def test_the_vector_env_defaults_and_smallest_settings() -> None:
+    vec = AiboApproachBallKinematicVectorEnv()
+    assert vec.num_envs == 1 and vec.max_episode_steps == 200 and vec.render_mode is None
+    assert vec.observation_space.shape == (1, 2) and vec.action_space.shape == (1,)
+    tiny = AiboApproachBallKinematicVectorEnv(num_envs=1, max_episode_steps=1,
+                                              render_mode="rgb_array")  # fmt: skip
+    tiny.reset(seed=0)
+    _, _, _, truncated, _ = tiny.step(np.array([3]))
+    assert truncated.tolist() == [True]  # one command is the whole episode
+    assert tiny.render_mode == "rgb_array"
+
+
+def test_the_vector_env_resets_the_masked_envs_and_checks_the_mask_and_seeds() -> None:
+    vec = AiboApproachBallKinematicVectorEnv(num_envs=3)
+    _, first = vec.reset(seed=5)
+    _, listed = AiboApproachBallKinematicVectorEnv(num_envs=3).reset(seed=[5, 6, 7])
+    np.testing.assert_array_equal(first["ball_distance"], listed["ball_distance"])
+    assert first["_ball_distance"].dtype == np.bool_ and first["_ball_distance"].all()
+    for _ in range(3):
+        _, _, _, _, stepped = vec.step(np.array([0, 0, 0]))
+    _, partly = vec.reset(options={"reset_mask": np.array([False, True, False])})
+    assert partly["commands"].tolist() == [3, 0, 3]  # env 1 only starts again
+    np.testing.assert_array_equal(partly["x"][[0, 2]], stepped["x"][[0, 2]])
+    with pytest.raises(ValueError, match=r"reset_mask'\] must be a bool array of shape \(3,\)"):
+        vec.reset(options={"reset_mask": np.array([True, False])})
+    with pytest.raises(ValueError, match=r"reset_mask'\] must be a bool array of shape \(3,\)"):
+        vec.reset(options={"reset_mask": np.array([1, 0, 1])})
+    with pytest.raises(ValueError, match="seed must be an int, None or 3 seeds, got 2"):
+        vec.reset(seed=[1, 2])
+
+
+def test_an_unseeded_reset_goes_on_with_the_generators_of_the_last_seed() -> None:
+    one, two = (AiboApproachBallKinematicVectorEnv(num_envs=2) for _ in range(2))
+    one.reset(seed=11)
+    two.reset(seed=11)
+    _, again_one = one.reset()  # no seed: the same generators go on, in both
+    _, again_two = two.reset()
+    np.testing.assert_array_equal(again_one["ball_distance"], again_two["ball_distance"])
+    assert not np.array_equal(again_one["ball_distance"], one.reset(seed=11)[1]["ball_distance"])
+
+
+def test_the_vector_env_refuses_a_bool_or_out_of_range_action_batch() -> None:
+    vec = AiboApproachBallKinematicVectorEnv(num_envs=2)
+    vec.reset(seed=0)
+    with pytest.raises(TypeError, match=r"integer array of shape \(2,\) in 0\.\.4, got shape "
+                                        r"\(2,\) and dtype bool"):  # fmt: skip
+        vec.step(np.array([True, False]))
+    with pytest.raises(TypeError, match="dtype float64"):
+        vec.step(np.array([0.0, 1.0]))
+    with pytest.raises(
+        ValueError, match=r"actions \[5\] are out of range; allowed: 0\.\.4 \(forward"
+    ):
+        vec.step(np.array([4, 5]))
+    with pytest.raises(ValueError, match=r"actions \[-1\] are out of range"):
+        vec.step(np.array([-1, 0]))
+    vec.step(np.array([4, 0]))  # the range's ends are commands

@@ -31,7 +31,7 @@ from envs.kinematic import model as M
 from envs.kinematic.options import TwinOptions, observation_space, validate_actions
 from envs.kinematic.simulator import TwinBatch
 from envs.spec import MAX_EPISODE_STEPS, N_COMMANDS, RESET_OPTIONS
-from envs.validation import check_ball_xy, check_reset_options
+from envs.validation import check_ball_xy, check_choice, check_int, check_reset_options
 
 VECTOR_RESET_OPTIONS: tuple[str, ...] = (*RESET_OPTIONS, "reset_mask")
 """The vector env's reset options: the single env's, and ``reset_mask`` (which envs reset)."""
@@ -69,26 +69,12 @@ class AiboApproachBallKinematicVectorEnv(
         **kwargs: Any,
     ) -> None:
         options = TwinOptions(**kwargs)
-        if (
-            isinstance(num_envs, bool)
-            or not isinstance(num_envs, (int, np.integer))
-            or num_envs < 1
-        ):
-            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
-        if (
-            isinstance(max_episode_steps, bool)
-            or not isinstance(max_episode_steps, (int, np.integer))
-            or max_episode_steps < 1
-        ):
-            raise ValueError(
-                f"max_episode_steps must be a positive integer, got {max_episode_steps!r}"
-            )
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode must be one of {tuple(self.metadata['render_modes'])} or None, got {render_mode!r}"
-            )
-        self.num_envs = int(num_envs)
-        self.max_episode_steps = int(max_episode_steps)
+        num_envs = check_int("num_envs", num_envs, 1)
+        max_episode_steps = check_int("max_episode_steps", max_episode_steps, 1)
+        if render_mode is not None:
+            check_choice("render_mode", render_mode, tuple(self.metadata["render_modes"]))
+        self.num_envs = num_envs
+        self.max_episode_steps = max_episode_steps
         self.render_mode = render_mode
         self.options = options
         self.batch = TwinBatch(self.num_envs, options.settings(), calibration)
