@@ -54,7 +54,8 @@ def add_run(
     return job, record
 
 
-def test_report_on_a_tiny_set(tmp_path: Path) -> None:
+def tiny_report(tmp_path: Path) -> list[Any]:
+    """The tiny set's report: fixed, learner (2 seeds), poor (2 seeds) and a failed job."""
     runs = [
         add_run(tmp_path, "fixed", 0, [20, 30, 25, 25], []),
         # A learner whose seeds share no evaluation step; seed 0 reaches 90 % then drops.
@@ -73,8 +74,11 @@ def test_report_on_a_tiny_set(tmp_path: Path) -> None:
     info = ReportInfo(title="Tiny", description="A tiny set.", settings="Seeds [0, 1].",
                       workers=2, wall_time_s=30.0, curve_episodes=4,
                       left_out=("other seed 0, 1k steps",))  # fmt: skip
-    summaries = write_report(tmp_path, jobs, records, info)
+    return write_report(tmp_path, jobs, records, info)
 
+
+def test_report_on_a_tiny_set(tmp_path: Path) -> None:
+    summaries = tiny_report(tmp_path)
     by_group = {s.group: s for s in summaries}
     learner = by_group["learner"]
     assert (learner.success.value, learner.success.n) == (0.75, 8)  # pooled episodes
@@ -165,3 +169,66 @@ def test_pretraining_steps_get_a_column_of_their_own(tmp_path: Path) -> None:
         rows = list(csv.DictReader(stream))
     assert [row["pretrain_env_steps"] for row in rows] == ["0", "30000", "31000"]
     assert [row["env_steps"] for row in rows] == ["4000", "4000", "4000"]
+
+
+def _csv(path: Path) -> list[dict[str, str]]:
+    with path.open() as stream:
+        return list(csv.DictReader(stream))
+
+
+def test_the_reports_csvs_and_text_by_hand(tmp_path: Path) -> None:
+    tiny_report(tmp_path)
+    runs = {(row["agent"], row["seed"]): row for row in _csv(tmp_path / "runs.csv")}
+    assert list(runs) == [("fixed", "0"), ("learner", "0"), ("learner", "1"), ("poor", "0"),
+                          ("poor", "1"), ("broken", "0")]  # fmt: skip
+    learner = runs[("learner", "0")]  # episodes 30, -, -, 40; returns 40, 1, 1, 40
+    assert {k: learner[k] for k in ("label", "status", "success_rate", "mean_commands_to_ball",
+            "std_commands_to_ball", "successful_episodes", "mean_return", "falls", "env_steps",
+            "pretrain_env_steps", "steps_to_90", "wall_time_s", "error")} == {
+        "label": "LEARNER", "status": "ok", "success_rate": "0.5",
+        "mean_commands_to_ball": "35.0", "std_commands_to_ball": "0.0",
+        "successful_episodes": "2", "mean_return": "20.5", "falls": "0", "env_steps": "5000",
+        "pretrain_env_steps": "0", "steps_to_90": "3000", "wall_time_s": "60.0", "error": ""}  # fmt: skip
+    assert runs[("poor", "1")]["steps_to_90"] == "" and runs[("fixed", "0")]["steps_to_90"] == ""
+    assert runs[("poor", "0")]["successful_episodes"] == "1"
+    broken = runs[("broken", "0")]
+    assert (broken["status"], broken["error"], broken["wall_time_s"]) == (
+        "failed", "RuntimeError: boom", "2.0")  # fmt: skip
+    assert broken["success_rate"] == ""  # no evaluation of a failed run
+
+    curves = _csv(tmp_path / "learning_curves.csv")
+    assert [(r["agent"], r["seed"], r["env_steps"]) for r in curves] == [
+        ("learner", "0", "1000"), ("learner", "0", "3000"), ("learner", "0", "5000"),
+        ("learner", "1", "2000"), ("learner", "1", "4000"),
+        ("poor", "0", "1000"), ("poor", "0", "5000"), ("poor", "1", "1000"), ("poor", "1", "5000"),
+    ]  # fmt: skip
+    assert curves[1] == {"agent": "learner", "seed": "0", "env_steps": "3000",
+                         "success_rate": "0.95", "mean_return": "9.5",
+                         "mean_commands_to_ball": "30.0"}  # fmt: skip
+
+    episodes = _csv(tmp_path / "episodes.csv")
+    assert len(episodes) == 20 and list(episodes[0]) == ["agent", "run_seed", *EPISODE_FIELDS]
+    assert [(e["agent"], e["run_seed"], e["seed"]) for e in episodes[4:6]] == [
+        ("learner", "0", "1000000"), ("learner", "0", "1000001")]  # fmt: skip
+    assert [e["commands_to_ball"] for e in episodes[4:8]] == ["30", "", "", "40"]
+
+    text = (tmp_path / "summary.txt").read_text().splitlines()
+    assert text[0] == "A tiny set."
+    assert text[2].startswith("- LEARNER: success 75.0 % (40.9–92.9) over 2 run(s), commands "
+                              "to the ball ")  # fmt: skip
+    assert "; 1/2 runs end at ≥ 90 %; " in text[2] and "; first ≥ 90 %: 3500 (2/2 runs)." in text[2]
+    assert text[3].startswith("- POOR: success 12.5 % (2.2–47.1) over 2 run(s), commands to "
+                              "the ball 26.0 (only 1 successful episode), ")  # fmt: skip
+    assert text[4] == "- BROKEN: no finished run (1 failed)."
+    assert text[5] == "FAILED: broken: RuntimeError: boom"
+    assert text[6] == "Not in this report (not finished here): other seed 0, 1k steps."
+    assert len(text) == 7
+
+
+def test_a_run_ending_exactly_at_90_percent_counts_as_ending_there(tmp_path: Path) -> None:
+    runs = [add_run(tmp_path, "edge", 0, [30] * 9 + [None], [(1000, 0.9)])]
+    info = ReportInfo(title="Edge", description="", settings="", workers=1, wall_time_s=1.0,
+                      curve_episodes=10)  # fmt: skip
+    (summary,) = write_report(tmp_path, [j for j, _ in runs], [r for _, r in runs], info)
+    assert summary.ending_90() == 1 and summary.reached_90() == [1000]
+    assert _csv(tmp_path / "summary.csv")[0]["runs_ending_90"] == "1"
