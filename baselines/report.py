@@ -35,7 +35,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -55,6 +55,9 @@ from baselines.stats import (
 )
 from envs.files import save_figure_atomic, write_csv_atomic, write_text_atomic
 from envs.spec import MAX_EPISODE_STEPS
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 SUCCESS_THRESHOLD = 0.9
 """The success rate the "first >= 90 %" and "runs ending >= 90 %" columns count."""
@@ -364,6 +367,11 @@ def write_report(
 
 
 def plot_learning_curves(path: Path, summaries: Sequence[GroupSummary], info: ReportInfo) -> None:
+    """Save :func:`learning_curves_figure` to ``path`` (PNG, 110 dpi)."""
+    save_figure_atomic(learning_curves_figure(summaries, info), path, dpi=110)
+
+
+def learning_curves_figure(summaries: Sequence[GroupSummary], info: ReportInfo) -> Figure:
     """Success rate and return against env steps: each run thin, the mean bold.
 
     Runs are put on a common grid by :func:`baselines.stats.curves_on_grid` (a run keeps
@@ -401,10 +409,15 @@ def plot_learning_curves(path: Path, summaries: Sequence[GroupSummary], info: Re
         f"{info.curve_episodes} held-out episodes per point",
         fontsize=10,
     )
-    save_figure_atomic(figure, path, dpi=110)
+    return figure
 
 
 def plot_commands(path: Path, summaries: Sequence[GroupSummary]) -> None:
+    """Save :func:`commands_figure` to ``path`` (PNG, 110 dpi)."""
+    save_figure_atomic(commands_figure(summaries), path, dpi=110)
+
+
+def commands_figure(summaries: Sequence[GroupSummary]) -> Figure:
     """Box plots of commands to the ball over all successful final-evaluation episodes."""
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
@@ -432,7 +445,7 @@ def plot_commands(path: Path, summaries: Sequence[GroupSummary]) -> None:
         loc="lower right",
         fontsize=8,
     )
-    save_figure_atomic(figure, path, dpi=110)
+    return figure
 
 
 def summary_text(summaries: Sequence[GroupSummary], info: ReportInfo) -> str:

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import csv
+import math
 import stat
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from baselines.experiment import EPISODE_FIELDS, Job, JobContext, JobOutput, job_dir
@@ -232,3 +234,58 @@ def test_a_run_ending_exactly_at_90_percent_counts_as_ending_there(tmp_path: Pat
     (summary,) = write_report(tmp_path, [j for j, _ in runs], [r for _, r in runs], info)
     assert summary.ending_90() == 1 and summary.reached_90() == [1000]
     assert _csv(tmp_path / "summary.csv")[0]["runs_ending_90"] == "1"
+
+
+def test_the_learning_curve_figure_plots_each_run_and_the_mean(tmp_path: Path) -> None:
+    from baselines.report import learning_curves_figure
+
+    summaries = tiny_report(tmp_path)
+    info = ReportInfo(title="`Tiny`", description="", settings="", workers=1, wall_time_s=1.0,
+                      curve_episodes=4)  # fmt: skip
+    figure = learning_curves_figure(summaries, info)
+    success, returns = figure.axes[:2]
+    assert figure.get_suptitle() == (
+        "Tiny: thin lines = runs, bold = mean over runs; 4 held-out episodes per point"
+    )
+    assert success.get_ylabel() == "held-out success rate (%)"
+    assert returns.get_ylabel() == "held-out mean return"
+    assert success.get_xlabel() == returns.get_xlabel() == "env steps (commands)"
+    lines = {line.get_label(): line for line in success.lines}
+    mean = lines["LEARNER (mean of 2)"]
+    # Seed 0: 20, 95, 50 % at 1k/3k/5k; seed 1: 40, 100 % at 2k/4k, held beyond its ends
+    # and linear between points: at 2k, (57.5 + 40) / 2; at 3k, (95 + 70) / 2.
+    assert list(mean.get_xdata()) == [1000, 2000, 3000, 4000, 5000]
+    np.testing.assert_allclose(mean.get_ydata(), [30, 48.75, 82.5, 86.25, 75], atol=1e-9)
+    assert mean.get_linewidth() == 2 and mean.get_color() == "C1"
+    thin = [line for line in success.lines if line.get_alpha() == 0.25 and line.get_color() == "C1"]
+    assert [list(line.get_ydata()) for line in thin] == [[20.0, 95.0, 50.0], [40.0, 100.0]]
+    fixed = lines["FIXED (fixed)"]
+    assert fixed.get_linestyle() == "--" and list(fixed.get_ydata()) == [100.0, 100.0]
+    threshold = [line for line in success.lines if line.get_linestyle() == ":"]
+    assert len(threshold) == 1 and list(threshold[0].get_ydata()) == [90.0, 90.0]
+    return_mean = {line.get_label(): line for line in returns.lines}["LEARNER (mean of 2)"]
+    np.testing.assert_allclose(return_mean.get_ydata(), [3, 4.875, 8.25, 8.625, 7.5], atol=1e-9)
+    assert {line.get_label() for line in returns.lines} >= {"FIXED (fixed)", "POOR (mean of 2)"}
+    legend = figure.legends[0]
+    assert [text.get_text() for text in legend.get_texts()] == [
+        "FIXED (fixed)", "LEARNER (mean of 2)", "POOR (mean of 2)"]  # fmt: skip
+
+
+def test_the_commands_figure_has_one_box_per_row_first_on_top(tmp_path: Path) -> None:
+    from baselines.report import commands_figure
+
+    summaries = tiny_report(tmp_path)
+    figure = commands_figure(summaries)
+    (axis,) = figure.axes
+    labels = [tick.get_text() for tick in axis.get_yticklabels()]
+    positions = list(axis.get_yticks())
+    rows = dict(zip(labels, positions, strict=True))
+    assert rows == {"FIXED (n=4)": 4, "LEARNER (n=6)": 3, "POOR (n=1)": 2, "BROKEN (n=0)": 1}
+    means = [line for line in axis.lines if line.get_marker() == "^"]
+    # Each box's mean at its row: fixed 25 (20, 30, 25, 25), learner 31.7 (30, 40, 4 x 30), poor 26
+    by_row = {float(line.get_ydata()[0]): float(line.get_xdata()[0]) for line in means}
+    assert by_row[4.0] == 25.0 and by_row[3.0] == pytest.approx(190 / 6) and by_row[2.0] == 26.0
+    assert 1.0 not in by_row or math.isnan(by_row[1.0])  # no successful episode: no mean
+    assert axis.get_xlabel() == "commands to the ball (successful episodes of all runs)"
+    assert axis.get_title() == "Commands to the ball, final evaluations"
+    assert [t.get_text() for t in axis.get_legend().get_texts()] == ["median", "mean"]
