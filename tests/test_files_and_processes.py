@@ -178,6 +178,9 @@ def test_a_worker_ignores_ctrl_c_unless_told_not_to() -> None:
     code = """
         import os, signal, time
         from envs import processes
+        # Python's own handler, whatever this process inherited (nohup and background
+        # jobs start with SIGINT ignored).
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         processes.become_worker(os.getppid(), ignore_interrupt={flag})
         os.kill(os.getpid(), signal.SIGINT)
         time.sleep(0.5)
