@@ -195,3 +195,40 @@ def test_a_worker_ignores_ctrl_c_unless_told_not_to() -> None:
 def test_the_watchdog_polls_often() -> None:
     assert 0 < processes.PARENT_POLL_S <= 0.5
     assert 128 + int(signal.SIGINT) == processes.INTERRUPTED_EXIT_STATUS
+
+
+@linux_only
+def test_the_mechanisms_in_this_process_and_their_restoration(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # In-process (mutation testing maps a function to the tests that run it in-process);
+    # the watchdog thread is recorded, not started: it would end this test process.
+    import ctypes
+
+    started: list[dict[str, object]] = []
+
+    class RecordedThread:
+        def __init__(self, **kwargs: object) -> None:
+            self.kwargs = kwargs
+
+        def start(self) -> None:
+            started.append(self.kwargs)
+
+    monkeypatch.setattr(processes.threading, "Thread", RecordedThread)
+    libc = ctypes.CDLL(None, use_errno=True)
+    value = ctypes.c_int(-1)
+    libc.prctl(2, ctypes.byref(value), 0, 0, 0)
+    before_signal, before_handler = value.value, signal.getsignal(signal.SIGINT)
+    try:
+        processes.become_worker(os.getppid(), ignore_interrupt=True)
+        libc.prctl(2, ctypes.byref(value), 0, 0, 0)
+        assert value.value == int(signal.SIGKILL)
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+        assert started == [{"target": processes._watch, "args": (os.getppid(),),
+                            "name": "parent-watchdog", "daemon": True}]  # fmt: skip
+        signal.signal(signal.SIGINT, before_handler)
+        processes.become_worker(os.getppid(), ignore_interrupt=False)
+        assert signal.getsignal(signal.SIGINT) is before_handler and len(started) == 2
+    finally:
+        libc.prctl(1, before_signal, 0, 0, 0)  # PR_SET_PDEATHSIG back as it was
+        signal.signal(signal.SIGINT, before_handler)

@@ -395,20 +395,63 @@ def test_sb3_vec_env_adapter_resets_in_the_same_step_and_trains():
 
     from envs.kinematic.sb3 import TwinVecEnv
 
-    vec = TwinVecEnv(4, seed=0, ball_distance_range=(0.5, 0.6))
-    obs = vec.reset()
-    for _ in range(60):
-        obs, rewards, dones, infos = vec.step(np.array([greedy_policy(o) for o in obs]))
-        if dones.any():
-            i = int(np.flatnonzero(dones)[0])
-            assert infos[i]["terminal_observation"].shape == (2,)
-            assert infos[i]["commands"] >= 1 and not infos[i]["TimeLimit.truncated"]
-            assert vec.vector_env.batch.commands[i] == 0  # already reset
-            break
-    else:
-        pytest.fail("no episode ended")
     model = PPO("MlpPolicy", VecMonitor(TwinVecEnv(4, seed=1)), n_steps=64, batch_size=64, seed=0)
     model.learn(total_timesteps=256)
+    assert model.num_timesteps == 256
+
+
+def test_sb3_vec_env_adapter_equals_the_single_env_and_resets_in_the_same_step():
+    from envs.kinematic.sb3 import TwinVecEnv
+
+    vec = TwinVecEnv(2, seed=0, max_episode_steps=30, ball_distance_range=(0.5, 0.6))
+    singles = [AiboApproachBallKinematicEnv(ball_distance_range=(0.5, 0.6)) for _ in range(2)]
+    obs = vec.reset()
+    expected = [env.reset(seed=i)[0] for i, env in enumerate(singles)]
+    np.testing.assert_array_equal(obs, np.stack(expected))
+    ended = {"terminated": 0, "truncated": 0}
+    for _ in range(70):
+        actions = [greedy_policy(o) if i == 0 else 3 for i, o in enumerate(obs)]  # 1 only turns
+        obs, rewards, dones, infos = vec.step(np.array(actions))
+        for i, env in enumerate(singles):
+            single, reward, terminated, truncated, info = env.step(actions[i])
+            truncated = truncated or info["commands"] >= 30
+            assert rewards[i] == pytest.approx(reward) and rewards.dtype == np.float32
+            assert dones[i] == (terminated or truncated)
+            assert infos[i]["x"] == pytest.approx(info["x"])
+            if dones[i]:
+                np.testing.assert_array_equal(infos[i]["terminal_observation"], single)
+                assert infos[i]["TimeLimit.truncated"] == (truncated and not terminated)
+                ended["truncated" if infos[i]["TimeLimit.truncated"] else "terminated"] += 1
+                assert vec.vector_env.batch.commands[i] == 0  # already reset, in this step
+                single = env.reset()[0]
+            else:
+                assert "terminal_observation" not in infos[i]
+        if ended["terminated"] and ended["truncated"]:
+            break
+    assert ended["terminated"] >= 1 and ended["truncated"] >= 1
+
+
+def test_sb3_vec_env_adapter_methods():
+    from envs.kinematic.sb3 import TwinVecEnv
+
+    vec = TwinVecEnv(3)
+    assert vec.seed(7) == [7, 8, 9] and vec.seed() == [None, None, None]
+    vec.seed(7)
+    first = vec.reset()
+    np.testing.assert_array_equal(first, TwinVecEnv(3, seed=7).reset())
+    assert vec.reset_infos == [{}, {}, {}]
+    assert vec.get_attr("max_episode_steps") == [200, 200, 200]
+    assert vec.get_attr("max_episode_steps", indices=[0, 2]) == [200, 200]
+    vec.set_attr("max_episode_steps", 50)
+    assert vec.vector_env.max_episode_steps == 50
+    assert vec.env_method("render", indices=1) == [None]
+    assert vec.env_is_wrapped(gym.Wrapper) == [False, False, False]
+    assert vec.env_is_wrapped(gym.Wrapper, indices=[1]) == [False]
+    with pytest.raises(ValueError, match=r"actions \[9\] are out of range"):
+        vec.step_async(np.array([0, 9, 0]))
+    vec.step_async(np.array([[0], [1], [2]]))  # SB3's (n, 1) discrete actions
+    assert vec.step_wait()[0].shape == (3, 2)
+    vec.close()
 
 
 def test_reset_options_are_checked_alike_by_every_env() -> None:
