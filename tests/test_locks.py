@@ -302,3 +302,31 @@ def test_the_holder_record_describes_this_process(tmp_path: Path) -> None:
     assert recorded.describe() == (
         f"pid {recorded.pid} on host {recorded.host} since {recorded.started} ({recorded.command})"
     )
+
+
+def test_lock_details_nested_folder_start_time_depth_and_the_fallbacks_mode(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import re
+
+    with DirectoryLock(tmp_path / "a" / "b" / "run") as lock:  # parents created
+        recorded = read_holder(lock.path)
+        assert recorded is not None
+        assert re.fullmatch(r"20\d\d-[01]\d-[0-3]\dT[0-2]\d:[0-5]\d:[0-5]\d", recorded.started)
+        with DirectoryLock(tmp_path / "a" / "b" / "run"):
+            with DirectoryLock(tmp_path / "a" / "b" / "run"):
+                pass
+            assert lock.path.exists()  # depth 3 -> 2 -> 1: still held
+        assert lock.path.exists()
+    assert not lock.path.exists()
+
+    def no_links(source: object, target: object) -> None:
+        raise PermissionError(1, "hard links not supported here")
+
+    monkeypatch.setattr(locks.os, "link", no_links)
+    old = os.umask(0o022)
+    try:
+        assert locks._create(tmp_path / "x.lock", "held\n")
+    finally:
+        os.umask(old)
+    assert (tmp_path / "x.lock").stat().st_mode & 0o777 == 0o644
