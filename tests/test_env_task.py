@@ -183,3 +183,19 @@ def test_gait_table_cli_passes_its_options_on(
     rows = ", ".join(f"[{arc:.4f}, {yaw:.2f}]" for arc, yaw in fitted)
     assert out.count("COMMANDED_STEPS = ") == 1
     assert f"COMMANDED_STEPS = np.array([{rows}])" in out
+
+
+def test_measure_gait_is_seeded_passes_its_env_kwargs_and_refuses_no_commands() -> None:
+    first, again = measure_gait(12, seed=3), measure_gait(12, seed=3)
+    np.testing.assert_array_equal(first.mean, again.mean)
+    np.testing.assert_array_equal(first.counts, again.counts)
+    other = measure_gait(12, seed=4)
+    assert not np.array_equal(first.counts, other.counts) or not np.allclose(
+        first.mean, other.mean, equal_nan=True)  # fmt: skip
+    assert first.counts.sum() == 12 and first.falls == 0 and first.max_tilt_deg > 0
+    finer = measure_gait(12, seed=3, physics_timestep=C.PHYSICS_TIMESTEP / 2)
+    assert not np.allclose(finer.mean, first.mean, equal_nan=True)  # the kwarg reached the env
+    one = measure_gait(1, seed=0)
+    assert one.counts.sum() == 1 and int(np.isnan(one.mean[:, 0]).sum()) == 4
+    with pytest.raises(ValueError, match="n_commands must be >= 1, got 0"):
+        measure_gait(0)
