@@ -13,7 +13,17 @@ import pytest
 import envs
 from baselines.agents import load_random_policy
 from baselines.experiment import EPISODE_FIELDS
-from baselines.failures import CLOSE_M, KICKED_M, StepView, classify, describe, main
+from baselines.failures import (
+    CLOSE_M,
+    KICKED_M,
+    Failure,
+    StepView,
+    classify,
+    describe,
+    main,
+    run_failures,
+    summary_text,
+)
 from envs.evaluation import run_episodes
 from envs.files import write_csv_atomic
 
@@ -33,7 +43,11 @@ def test_every_ending_by_hand() -> None:
     assert classify([view(True, distance=near), view(ball_x=KICKED_M)]) == ("lost_close", 1)
     assert classify([view(), view(True, distance=near), view(ball_x=kicked)]) == (
         "lost_close_kicked", 2)  # fmt: skip
-    with pytest.raises(ValueError, match="at least one command; got none"):
+    assert classify([view(), view(fell=True), view(fell=True)]) == ("fell", 0)  # never seen
+    # The roll counts both axes: 0.08 m along x and y is 0.113 m, more than KICKED_M.
+    rolled = StepView(False, 0, 0.0, 0.5, 1.0, 0.08, 0.08, False)
+    assert classify([view(True, distance=near), rolled]) == ("lost_close_kicked", 1)
+    with pytest.raises(ValueError, match="^an episode has at least one command; got none$"):
         classify([])
 
 
@@ -63,6 +77,7 @@ def test_step_view_places_the_ball_from_the_pose_and_bearing() -> None:
             "head_pan": -0.7, "head_tilt": 0.3, "fell": False}  # fmt: skip
     seen = StepView.from_info(info)
     assert (seen.ball_x, seen.ball_y) == pytest.approx((3.0, -1.0))  # heading 0: along +x
+    assert seen.fell is False and StepView.from_info({**info, "fell": True}).fell is True
     assert (seen.visible, seen.pixels, seen.distance) == (True, 12, 2.0)
     assert (seen.head_pan, seen.head_tilt) == (-0.7, 0.3)
 
@@ -102,11 +117,24 @@ def test_the_cli_replays_a_real_failed_episode(tmp_path: Path,
     else:
         assert row["ending"] in {"never_seen", "lost_far", "lost_close", "lost_close_kicked",
                                  "seen_at_timeout"}  # fmt: skip
-    text = capsys.readouterr().out
-    assert f"1 failures of 1 episodes: {row['ending']} 1" in text
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].split() == ["seed", "ending", "cmds", "seen", "last", "px", "dist", "m",
+                                "pan", "tilt", "rolled", "end", "m"]  # fmt: skip
+    cells = lines[1].split()
+    assert cells[:5] == ["1000001", row["ending"], row["commands"], row["seen_commands"],
+                         row["last_seen"]]  # fmt: skip
+    assert cells[5] == row["last_seen_pixels"]
+    for cell, key in zip(cells[6:], ["last_seen_distance_m", "last_seen_pan", "last_seen_tilt",
+                                     "rolled_after_m", "final_distance_m"], strict=True):  # fmt: skip
+        assert cell == f"{float(row[key]):.2f}"
+    assert lines[2] == f"1 failures of 1 episodes: {row['ending']} 1"
+    assert lines[3] == f"written: {out}" and len(lines) == 4
+    assert list(row) == list(Failure.__dataclass_fields__)
 
 
-def test_a_replay_that_differs_from_the_stored_episode_is_flagged(tmp_path: Path) -> None:
+def test_a_replay_that_differs_from_the_stored_episode_is_flagged(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     # The stored row says the episode failed after 3 commands; the replay runs it in full.
     folder = _job_folder(tmp_path / "run", [1_000_001])
     rows = [{**row, "length": "3"} for row in csv.DictReader((folder / "episodes.csv").open())]
@@ -114,6 +142,25 @@ def test_a_replay_that_differs_from_the_stored_episode_is_flagged(tmp_path: Path
     out = tmp_path / "f.csv"
     assert main([str(folder), "--csv", str(out)]) == 0
     assert next(csv.DictReader(out.open()))["reproduced"] == "False"
+    assert "(replay differs from the stored episode)" in capsys.readouterr().out
+
+
+def test_summary_counts_every_ending_in_order_and_limit_replays_the_first(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    def failure(seed: int, ending: str) -> Failure:
+        return Failure(seed, ending, 200, 0, 0, 0, math.nan, math.nan, math.nan, math.nan,  # type: ignore[arg-type]
+                       1.0, 0.5, True)  # fmt: skip
+
+    text = summary_text([failure(1, "lost_far"), failure(2, "fell"), failure(3, "lost_far")])
+    assert text.splitlines()[-1] == "3 failures: fell 1, lost_far 2"
+    assert summary_text([]) == "no failed episodes"
+    folder = _job_folder(tmp_path / "run", [1_000_001, 1_000_002, 1_000_003])
+    stored = list(csv.DictReader((folder / "episodes.csv").open()))
+    assert [r["success"] for r in stored] == ["False"] * 3
+    assert [f.seed for f in run_failures(folder, limit=2)] == [1_000_001, 1_000_002]
+    assert main([str(folder), "--limit", "1"]) == 0
+    assert "1 failures of 3 episodes" in capsys.readouterr().out
 
 
 def test_a_folder_without_failures_says_so(tmp_path: Path,
@@ -130,6 +177,10 @@ def test_bad_folders_are_refused_with_the_reason(tmp_path: Path,
     assert exit_info.value.code == 2
     assert "not a finished job folder of baselines.compare: no job.json" in capsys.readouterr().err
     (tmp_path / "job.json").write_text(json.dumps({"config": {"agent": "nobody", "seed": 0}}))
+    with pytest.raises(SystemExit):
+        main([str(tmp_path)])  # job.json but no episodes.csv
+    assert "not a finished job folder of baselines.compare: no episodes.csv" in (
+        capsys.readouterr().err)  # fmt: skip
     (tmp_path / "episodes.csv").write_text("seed,success,length\n1,False,200\n")
     with pytest.raises(SystemExit):
         main([str(tmp_path)])

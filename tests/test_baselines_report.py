@@ -289,3 +289,29 @@ def test_the_commands_figure_has_one_box_per_row_first_on_top(tmp_path: Path) ->
     assert axis.get_xlabel() == "commands to the ball (successful episodes of all runs)"
     assert axis.get_title() == "Commands to the ball, final evaluations"
     assert [t.get_text() for t in axis.get_legend().get_texts()] == ["median", "mean"]
+
+
+def test_summary_text_and_notes_of_pretrained_failed_and_resumed_runs(tmp_path: Path) -> None:
+    runs = [add_run(tmp_path, "twin", 0, [30, 30], [(0, 0.5), (4000, 1.0)]),
+            add_run(tmp_path, "twin", 1, [30, None], [(0, 0.5), (4000, 0.5)]),
+            add_run(tmp_path, "plain", 0, [30, 30], [(0, 0.5), (4000, 1.0)])]  # fmt: skip
+    runs[0][1]["pretrain_env_steps"] = runs[1][1]["pretrain_env_steps"] = 1
+    runs[0][1]["resumed"] = True
+    failed = Job(name="twin__2", group="twin", label="TWIN", seed=2, title="twin seed 2",
+                 runner=never_run)  # fmt: skip
+    info = ReportInfo(title="Notes", description="Notes.", settings="", workers=1,
+                      wall_time_s=1.0, curve_episodes=2, left_out=("a seed 0", "b seed 1"))  # fmt: skip
+    write_report(tmp_path, [j for j, _ in runs] + [failed],
+                 [r for _, r in runs] + [{"status": "failed", "error": "E: x"}], info)  # fmt: skip
+    text = (tmp_path / "summary.txt").read_text().splitlines()
+    twin = next(line for line in text if line.startswith("- TWIN:"))
+    assert ", return 30.25 (" in twin  # two decimals: runs at (40 + 40) / 2 and (40 + 1) / 2
+    assert "(after 1 pre-training env steps)" in twin and twin.endswith("; 1 run(s) FAILED.")
+    assert twin.startswith("- TWIN: success 75.0 % ")
+    plain = next(line for line in text if line.startswith("- PLAIN:"))
+    assert "pre-training" not in plain and "FAILED" not in plain
+    assert text[-2:] == ["FAILED: twin seed 2: E: x",
+                         "Not in this report (not finished here): a seed 0, b seed 1."]  # fmt: skip
+    markdown = (tmp_path / "summary.md").read_text()
+    assert "reused; 1 job(s) resumed an interrupted run and count only their last session)" in (
+        markdown)  # fmt: skip
