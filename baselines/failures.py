@@ -23,8 +23,8 @@ failure gets one :data:`ENDINGS` label:
   front of it).
 
 The policies are deterministic, so the replay is the evaluated episode; a replay that
-does not reproduce the stored episode (different length or outcome) is reported, not
-hidden. Nothing is written unless ``--csv`` is given. The ball's position comes from the
+does not reproduce the stored episode (another length, outcome, fall or return) is
+reported, not hidden. Nothing is written unless ``--csv`` is given. The ball's position comes from the
 env's ``info`` (the robot's pose plus the ball's true bearing and distance): no
 simulator internals.
 """
@@ -123,8 +123,8 @@ class Failure:
         rolled_after_m: How far the ball moved from the last sighting to the end (m).
         final_distance_m: The ball's distance at the end (m).
         final_tilt: The head tilt at the end (rad).
-        reproduced: Whether the replay ended like the stored episode (same length, no
-            success).
+        reproduced: Whether the replay is the stored episode (same length, no success,
+            the same fall and return).
     """
 
     seed: int
@@ -199,15 +199,28 @@ def describe(seed: int, views: Sequence[StepView], stored_length: int | None = N
     )
 
 
-def replay(env: gym.Env[Any, Any], policy: Policy, seed: int) -> tuple[list[StepView], bool]:
-    """Run ``policy`` from ``env.reset(seed=seed)``: the views and whether it succeeded."""
+def replay(env: gym.Env[Any, Any], policy: Policy, seed: int) -> tuple[list[StepView], bool, float]:
+    """Run ``policy`` from ``env.reset(seed=seed)``: the views, success and return."""
     observation, info = env.reset(seed=seed)
     views: list[StepView] = []
+    total = 0.0
     while True:
-        observation, _, terminated, truncated, info = env.step(policy(observation))
+        observation, reward, terminated, truncated, info = env.step(policy(observation))
         views.append(StepView.from_info(info))
+        total += float(reward)
         if terminated or truncated:
-            return views, bool(info["is_success"])
+            return views, bool(info["is_success"]), total
+
+
+def _same_episode(row: dict[str, str], views: Sequence[StepView], success: bool,
+                  episode_return: float) -> bool:  # fmt: skip
+    """Whether a replay is the stored episode ``row``: length, outcome, fall and return."""
+    return (
+        not success
+        and int(row["length"]) == len(views)
+        and (row["fell"] == "True") == views[-1].fell
+        and math.isclose(float(row["episode_return"]), episode_return, rel_tol=1e-9, abs_tol=1e-9)
+    )
 
 
 def run_failures(run_dir: str | os.PathLike[str], limit: int | None = None) -> list[Failure]:
@@ -241,9 +254,11 @@ def run_failures(run_dir: str | os.PathLike[str], limit: int | None = None) -> l
         failures = []
         for row in failed:
             seed = int(row["seed"])
-            views, success = replay(env, policy, seed)
-            failure = describe(seed, views, int(row["length"]))
-            failures.append(failure if not success else _not_reproduced(failure))
+            views, success, episode_return = replay(env, policy, seed)
+            failure = describe(seed, views)
+            if not _same_episode(row, views, success, episode_return):
+                failure = _not_reproduced(failure)
+            failures.append(failure)
         return failures
     finally:
         env.close()

@@ -143,6 +143,19 @@ def test_a_replay_that_differs_from_the_stored_episode_is_flagged(
     assert main([str(folder), "--csv", str(out)]) == 0
     assert next(csv.DictReader(out.open()))["reproduced"] == "False"
     assert "(replay differs from the stored episode)" in capsys.readouterr().out
+    # The same length but another return, or another fall: not the stored episode either.
+    stored = list(csv.DictReader((_job_folder(tmp_path / "again", [1_000_001]) /
+                                  "episodes.csv").open()))  # fmt: skip
+    for change in ({"episode_return": str(float(stored[0]["episode_return"]) + 0.5)},
+                   {"fell": str(stored[0]["fell"] != "True")}):  # fmt: skip
+        write_csv_atomic(folder / "episodes.csv", [{**stored[0], **change}], EPISODE_FIELDS)
+        assert [f.reproduced for f in run_failures(folder)] == [False]
+    write_csv_atomic(folder / "episodes.csv", stored, EPISODE_FIELDS)
+    assert [f.reproduced for f in run_failures(folder)] == [True]
+    # A stored failure of a controller that reaches the ball: the replay succeeds.
+    (folder / "job.json").write_text(json.dumps({"config": {"agent": "handcrafted", "seed": 0}}))
+    (replayed,) = run_failures(folder)
+    assert not replayed.reproduced and replayed.commands < 200
 
 
 def test_summary_counts_every_ending_in_order_and_limit_replays_the_first(
