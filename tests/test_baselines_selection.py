@@ -154,3 +154,19 @@ def test_train_saves_the_selected_snapshot_and_counts_its_steps(tmp_path: Path) 
     replay = run_episodes(env, policy, selection["seeds"])
     env.close()
     assert validation_score(replay) == chosen["score"]
+
+
+def test_validation_uses_the_training_envs_kwargs_the_model_seed_and_this_learn_calls_steps() -> (
+    None
+):
+    kwargs = {"ball_distance_range": (0.5, 1.0)}
+    venv = make_vec_env(envs.KINEMATIC_ENV_ID, n_envs=1, seed=3, env_kwargs=kwargs,
+                        wrapper_class=ScaleObservation)  # fmt: skip
+    model = PPO("MlpPolicy", venv, n_steps=128, batch_size=64, seed=3, device="cpu")
+    model.learn(total_timesteps=256)  # a first learn() call: 256 steps before the next one
+    selection = KeepBestOnValidation(eval_freq=128, n_episodes=2, start_fraction=0.5)
+    model.learn(total_timesteps=512, callback=selection, reset_num_timesteps=False)
+    assert selection.summary()["seeds"] == validation_seeds(3, 2)  # the model's seed
+    assert selection._env_kwargs["ball_distance_range"] == (0.5, 1.0)  # validated like training
+    # This call's 512 steps (counted from its start), validated over their second half.
+    assert [p.env_steps for p in selection.points] == [256, 384, 512]
