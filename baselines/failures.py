@@ -10,8 +10,8 @@ its ``job.json`` names the agent and seed, its ``episodes.csv`` the final evalua
 episodes. Every episode that did not reach the ball is replayed with the run's own policy
 (the agent's ``load_policy``, its evaluation env) from the same reset seed, and what the
 robot saw is summarised: when it last saw the ball, how big and how far away the ball was
-then, where the head was pointing (pan and tilt), and how far the ball had rolled by the end. Each
-failure gets one :data:`ENDINGS` label:
+then, where the head was pointing (pan and tilt), and how far the ball had rolled by the
+end. Each failure gets one :data:`ENDINGS` label:
 
 - ``fell``: the robot fell;
 - ``never_seen``: the ball never came into view;
@@ -24,9 +24,9 @@ failure gets one :data:`ENDINGS` label:
 
 The policies are deterministic, so the replay is the evaluated episode; a replay that
 does not reproduce the stored episode (another length, outcome, fall or return) is
-reported, not hidden. Nothing is written unless ``--csv`` is given. The ball's position comes from the
-env's ``info`` (the robot's pose plus the ball's true bearing and distance): no
-simulator internals.
+reported, not hidden. Nothing is written unless ``--csv`` is given. The ball's position
+comes from the env's ``info`` (the robot's pose plus the ball's true bearing and
+distance): no simulator internals.
 """
 
 from __future__ import annotations
@@ -105,6 +105,10 @@ class StepView:
             fell=bool(info["fell"]),
         )
 
+    def distance_to(self, other: StepView) -> float:
+        """How far the ball is from where it was in ``other`` (m)."""
+        return math.hypot(self.ball_x - other.ball_x, self.ball_y - other.ball_y)
+
 
 @dataclass(frozen=True)
 class Failure:
@@ -161,18 +165,17 @@ def classify(views: Sequence[StepView]) -> tuple[Ending, int]:
     sighting, end = views[seen[-1]], views[-1]
     if sighting.distance >= CLOSE_M:
         return "lost_far", last_seen
-    rolled = math.hypot(end.ball_x - sighting.ball_x, end.ball_y - sighting.ball_y)
-    return ("lost_close_kicked" if rolled > KICKED_M else "lost_close"), last_seen
+    kicked = end.distance_to(sighting) > KICKED_M
+    return ("lost_close_kicked" if kicked else "lost_close"), last_seen
 
 
-def describe(seed: int, views: Sequence[StepView], stored_length: int | None = None) -> Failure:
+def describe(seed: int, views: Sequence[StepView], reproduced: bool = True) -> Failure:
     """The :class:`Failure` record of a replayed episode's views.
 
     Args:
         seed: Its reset seed.
         views: One :class:`StepView` per command.
-        stored_length: The evaluated episode's length, to check the replay against (None:
-            not checked).
+        reproduced: Whether the replay is the stored episode (:func:`same_episode`).
     """
     ending, last_seen = classify(views)
     end = views[-1]
@@ -188,14 +191,10 @@ def describe(seed: int, views: Sequence[StepView], stored_length: int | None = N
         last_seen_distance_m=sighting.distance if sighting else nan,
         last_seen_pan=sighting.head_pan if sighting else nan,
         last_seen_tilt=sighting.head_tilt if sighting else nan,
-        rolled_after_m=(
-            math.hypot(end.ball_x - sighting.ball_x, end.ball_y - sighting.ball_y)
-            if sighting
-            else nan
-        ),
+        rolled_after_m=end.distance_to(sighting) if sighting else nan,
         final_distance_m=end.distance,
         final_tilt=end.head_tilt,
-        reproduced=stored_length is None or stored_length == len(views),
+        reproduced=reproduced,
     )
 
 
@@ -212,9 +211,12 @@ def replay(env: gym.Env[Any, Any], policy: Policy, seed: int) -> tuple[list[Step
             return views, bool(info["is_success"]), total
 
 
-def _same_episode(row: dict[str, str], views: Sequence[StepView], success: bool,
-                  episode_return: float) -> bool:  # fmt: skip
-    """Whether a replay is the stored episode ``row``: length, outcome, fall and return."""
+def same_episode(row: dict[str, str], views: Sequence[StepView], success: bool,
+                 episode_return: float) -> bool:  # fmt: skip
+    """Whether a replay is the stored (failed) episode ``row`` of ``episodes.csv``.
+
+    The same length, no success, the same fall and the same return.
+    """
     return (
         not success
         and int(row["length"]) == len(views)
@@ -255,17 +257,11 @@ def run_failures(run_dir: str | os.PathLike[str], limit: int | None = None) -> l
         for row in failed:
             seed = int(row["seed"])
             views, success, episode_return = replay(env, policy, seed)
-            failure = describe(seed, views)
-            if not _same_episode(row, views, success, episode_return):
-                failure = _not_reproduced(failure)
-            failures.append(failure)
+            reproduced = same_episode(row, views, success, episode_return)
+            failures.append(describe(seed, views, reproduced))
         return failures
     finally:
         env.close()
-
-
-def _not_reproduced(failure: Failure) -> Failure:
-    return Failure(**{**asdict(failure), "reproduced": False})
 
 
 def summary_text(failures: Sequence[Failure], episodes: int | None = None) -> str:
@@ -281,7 +277,8 @@ def summary_text(failures: Sequence[Failure], episodes: int | None = None) -> st
         lines.append(
             f"{f.seed:>8} {f.ending:<18} {f.commands:>4} {f.seen_commands:>4} "
             f"{f.last_seen:>4} {f.last_seen_pixels:>5} {f.last_seen_distance_m:>6.2f} "
-            f"{f.last_seen_pan:>5.2f} {f.last_seen_tilt:>5.2f} {f.rolled_after_m:>6.2f} {f.final_distance_m:>5.2f}"
+            f"{f.last_seen_pan:>5.2f} {f.last_seen_tilt:>5.2f} {f.rolled_after_m:>6.2f} "
+            f"{f.final_distance_m:>5.2f}"
             + ("" if f.reproduced else "  (replay differs from the stored episode)")
         )
     counts = Counter(f.ending for f in failures)

@@ -359,7 +359,6 @@ class HeldOutEvalCallback(RolloutBoundaryCallback):
         """
         super().__init__(period=eval_freq)
         self.curve_path = curve_path
-        self.eval_freq = eval_freq
         self.n_episodes = n_episodes
         self.total_timesteps = total_timesteps
         self.label = label
@@ -368,6 +367,11 @@ class HeldOutEvalCallback(RolloutBoundaryCallback):
         self.step_offset = step_offset
         self.rows: list[dict[str, Any]] = []
         self._start = time.perf_counter()
+
+    @property
+    def eval_freq(self) -> int:
+        """Env steps between evaluations (the schedule's period)."""
+        return self.period
 
     def act(self) -> None:
         """Evaluate (the schedule of :class:`~baselines.periodic.RolloutBoundaryCallback`)."""

@@ -22,6 +22,7 @@ from baselines.failures import (
     describe,
     main,
     run_failures,
+    same_episode,
     summary_text,
 )
 from envs.evaluation import run_episodes
@@ -57,7 +58,7 @@ def test_describe_reports_the_last_sighting_and_the_roll_by_hand() -> None:
         view(True, distance=0.2, pixels=1400, tilt=1.0),
         StepView(False, 0, -1.5, 1.1, 0.9, 0.6, 0.8, False),
     ]
-    failure = describe(7, views, stored_length=3)
+    failure = describe(7, views)
     assert failure.ending == "lost_close_kicked"
     assert (failure.seed, failure.commands, failure.seen_commands) == (7, 3, 2)
     assert (failure.last_seen, failure.last_seen_pixels) == (2, 1400)
@@ -66,7 +67,14 @@ def test_describe_reports_the_last_sighting_and_the_roll_by_hand() -> None:
     assert failure.rolled_after_m == pytest.approx(1.0)  # (0, 0) to (0.6, 0.8)
     assert (failure.final_distance_m, failure.final_tilt) == (0.9, 1.1)
     assert failure.reproduced
-    assert not describe(7, views, stored_length=4).reproduced
+    assert not describe(7, views, reproduced=False).reproduced
+    # The replay check: a failed stored episode of the same length, fall and return.
+    row = {"length": "3", "fell": "False", "episode_return": "1.25"}
+    assert same_episode(row, views, False, 1.25)
+    assert not same_episode({**row, "length": "4"}, views, False, 1.25)
+    assert not same_episode(row, views, True, 1.25)  # the replay reached the ball
+    assert not same_episode({**row, "fell": "True"}, views, False, 1.25)
+    assert not same_episode(row, views, False, 1.26)
     never = describe(8, [view(), view()])
     assert never.last_seen_pixels == 0 and math.isnan(never.last_seen_distance_m)
 
