@@ -170,3 +170,40 @@ def test_validation_uses_the_training_envs_kwargs_the_model_seed_and_this_learn_
     assert selection._env_kwargs["ball_distance_range"] == (0.5, 1.0)  # validated like training
     # This call's 512 steps (counted from its start), validated over their second half.
     assert [p.env_steps for p in selection.points] == [256, 384, 512]
+
+
+def test_a_verbose_validation_prints_its_line_and_training_end_closes_its_env(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    venv = make_vec_env(envs.KINEMATIC_ENV_ID, n_envs=1, seed=4, wrapper_class=ScaleObservation)
+    model = PPO("MlpPolicy", venv, n_steps=128, batch_size=64, seed=4, device="cpu")
+    selection = KeepBestOnValidation(eval_freq=128, n_episodes=3, start_fraction=0.0, verbose=1)
+    model.learn(total_timesteps=256, callback=selection)
+    lines = [line for line in capsys.readouterr().out.splitlines() if "[validation]" in line]
+    assert len(lines) == len(selection.points) == 3
+    best_so_far = None
+    for line, point in zip(lines, selection.points, strict=True):
+        if best_so_far is None or point.score <= best_so_far.score:
+            best_so_far = point
+        head = (f"[validation] steps {point.env_steps:>7d}  success {point.success_rate:6.1%}"
+                f"  score {point.score:6.2f}  best at {best_so_far.env_steps}  (")  # fmt: skip
+        assert line.startswith(head), line
+        seconds = float(line[len(head) :].removesuffix(" s)"))
+        assert 0.0 <= seconds < 600.0  # the validation's own wall time, not a clock reading
+    # The model ends with the best snapshot: re-validating it gives that point's numbers.
+    env = gym.make(envs.KINEMATIC_ENV_ID)
+    again = run_episodes(env, make_policy(model), selection.summary()["seeds"])
+    env.close()
+    assert selection.best is not None
+    assert (validation_score(again), again.success_rate) == (
+        selection.best.score,
+        selection.best.success_rate,
+    )
+    assert selection._env is None  # the validation env is closed and dropped
+
+
+def test_a_quiet_selection_prints_nothing(capsys: pytest.CaptureFixture[str]) -> None:
+    venv = make_vec_env(envs.KINEMATIC_ENV_ID, n_envs=1, seed=4, wrapper_class=ScaleObservation)
+    model = PPO("MlpPolicy", venv, n_steps=128, batch_size=64, seed=4, device="cpu")
+    model.learn(total_timesteps=128, callback=KeepBestOnValidation(eval_freq=128, n_episodes=1))
+    assert "[validation]" not in capsys.readouterr().out

@@ -170,3 +170,41 @@ def test_parked_obstacles_wait_outside_the_walls(model: mujoco.MjModel) -> None:
     field = Field(model)
     assert field.parked_xy.shape == (field.max_obstacles, 2)
     assert np.all(np.abs(field.parked_xy).max(axis=1) > field.half_size + 1.0)
+
+
+def test_ball_placement_puts_it_at_rest_unrotated_where_asked(model: mujoco.MjModel) -> None:
+    """``Field.place_ball`` sets position, identity orientation and zero velocity; the
+    position accessor reads back the 3-vector MuJoCo's kinematics put the ball at."""
+    from envs.arena import Field
+
+    field = Field(model)
+    data = mujoco.MjData(model)
+    ball = model.body(C.BALL_BODY).id
+    data.qpos[field.ball_qpos_adr + 3 : field.ball_qpos_adr + 7] = [0.5, 0.5, 0.5, 0.5]
+    data.qvel[:] = 1.0
+    field.place_ball(data, np.array([0.3, -0.2]))
+    mujoco.mj_forward(model, data)
+    position = field.ball_position(data)
+    assert position.shape == (3,)
+    np.testing.assert_allclose(position, [0.3, -0.2, field.ball_radius])
+    np.testing.assert_allclose(data.xpos[ball], position)
+    np.testing.assert_array_equal(data.xquat[ball], [1.0, 0.0, 0.0, 0.0])
+    np.testing.assert_array_equal(data.qvel[field.ball_dof_adr : field.ball_dof_adr + 6], 0.0)
+
+
+def test_planar_pose_is_the_torso_heading_for_any_orientation(model: mujoco.MjModel) -> None:
+    """The yaw read from the root quaternion is the heading of the torso's x axis in MuJoCo's
+    own rotation matrix, also for a tilted torso (every quaternion component non-zero)."""
+    walker = W.AiboWalker(model, n_ticks=8)
+    data = mujoco.MjData(model)
+    adr = walker.root_qpos_adr
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        quat = rng.normal(size=4)
+        quat /= np.linalg.norm(quat)
+        data.qpos[adr : adr + 7] = [0.4, -0.7, 0.2, *quat]
+        mujoco.mj_forward(model, data)
+        x_pos, y_pos, yaw = walker.planar_pose(data)
+        rotation = data.xmat[walker.torso_body].reshape(3, 3)
+        assert (x_pos, y_pos) == pytest.approx(data.xpos[walker.torso_body, :2])
+        assert yaw == pytest.approx(np.arctan2(rotation[1, 0], rotation[0, 0]), abs=1e-9)
