@@ -229,6 +229,21 @@ def test_the_mechanisms_in_this_process_and_their_restoration(
         signal.signal(signal.SIGINT, before_handler)
         processes.become_worker(os.getppid(), ignore_interrupt=False)
         assert signal.getsignal(signal.SIGINT) is before_handler and len(started) == 2
+        processes.become_worker(os.getppid())  # by default a worker leaves Ctrl-C to its parent
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+        signal.signal(signal.SIGINT, before_handler)
+
+        # A parent already gone: exit status 1 at once, no watchdog started.
+        class Exited(Exception):
+            pass
+
+        def record_exit(status: int) -> None:
+            raise Exited(status)
+
+        monkeypatch.setattr(processes.os, "_exit", record_exit)
+        with pytest.raises(Exited) as exited:
+            processes.become_worker(os.getppid() + 123456)
+        assert exited.value.args == (1,) and len(started) == 3
     finally:
         libc.prctl(1, before_signal, 0, 0, 0)  # PR_SET_PDEATHSIG back as it was
         signal.signal(signal.SIGINT, before_handler)

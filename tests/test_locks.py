@@ -330,3 +330,63 @@ def test_lock_details_nested_folder_start_time_depth_and_the_fallbacks_mode(
     finally:
         os.umask(old)
     assert (tmp_path / "x.lock").stat().st_mode & 0o777 == 0o644
+
+
+def test_liveness_probe_sends_no_signal_and_the_start_time_survives_a_paren_in_the_name() -> None:
+    # A child with SIGHUP at its default action (a nohup'd parent passes it on ignored):
+    # a probe that sent a real signal would end it. Then it renames itself "x) 1 2 (y",
+    # which /proc/PID/stat shows inside the parentheses of field 2.
+    child = subprocess.Popen(
+        [sys.executable, "-c", textwrap.dedent("""
+            import ctypes, signal, sys, time
+            signal.signal(signal.SIGHUP, signal.SIG_DFL)
+            print("ready", flush=True)
+            sys.stdin.readline()
+            ctypes.CDLL(None).prctl(15, b"x) 1 2 (y", 0, 0, 0)  # PR_SET_NAME
+            print("renamed", flush=True)
+            time.sleep(30)
+        """)],
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        assert child.stdout is not None and child.stdin is not None
+        assert child.stdout.readline() == "ready\n"
+        started = locks._process_start(child.pid)
+        assert started is not None
+        assert locks._pid_alive(child.pid)
+        child.stdin.write("\n")
+        child.stdin.flush()
+        assert child.stdout.readline() == "renamed\n"
+        assert "(x) 1 2 (y)" in Path(f"/proc/{child.pid}/stat").read_text()
+        assert locks._process_start(child.pid) == started
+        assert child.poll() is None  # the probe did not signal it
+    finally:
+        child.kill()
+        child.wait()
+
+
+def test_messages_name_a_directory_by_default(tmp_path: Path) -> None:
+    (tmp_path / "file").write_text("")
+    with pytest.raises(NotADirectoryError) as caught:
+        DirectoryLock(tmp_path / "file").acquire()
+    assert str(caught.value) == f"directory {tmp_path / 'file'} is a file, not a directory"
+
+
+def test_recover_leaves_a_third_processs_lock_taken_while_putting_one_back(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    path = write_stale_lock(tmp_path, dead_pid())
+    stale = read_holder(path)
+    assert stale is not None
+    fresh = json.loads(path.read_text())
+    path.write_text(json.dumps({**fresh, "token": "fresh"}))  # a fresh lock, judged stale
+    rename = os.rename
+
+    def rename_then_third_locks(source: Path, target: Path) -> None:
+        rename(source, target)
+        path.write_text(json.dumps({**fresh, "token": "third"}))  # the name is taken again
+
+    monkeypatch.setattr(locks.os, "rename", rename_then_third_locks)
+    locks._recover(path, stale)  # the put-back finds the name taken: the third's stays
+    assert json.loads(path.read_text())["token"] == "third"
+    assert _lock_dir_names(tmp_path) == [LOCK_FILE]

@@ -426,6 +426,7 @@ def test_sb3_vec_env_adapter_equals_the_single_env_and_resets_in_the_same_step()
                 single = env.reset()[0]
             else:
                 assert "terminal_observation" not in infos[i]
+            np.testing.assert_array_equal(obs[i], single)  # after a reset: the new episode's
         if ended["terminated"] and ended["truncated"]:
             break
     assert ended["terminated"] >= 1 and ended["truncated"] >= 1
@@ -435,16 +436,36 @@ def test_sb3_vec_env_adapter_methods():
     from envs.kinematic.sb3 import TwinVecEnv
 
     vec = TwinVecEnv(3)
+    assert vec.observation_space == vec.vector_env.single_observation_space
+    assert vec.action_space == vec.vector_env.single_action_space == gym.spaces.Discrete(5)
     assert vec.seed(7) == [7, 8, 9] and vec.seed() == [None, None, None]
     vec.seed(7)
     first = vec.reset()
-    np.testing.assert_array_equal(first, TwinVecEnv(3, seed=7).reset())
+    seeded = TwinVecEnv(3, seed=7)
+    np.testing.assert_array_equal(first, seeded.reset())
+    # The whole state, not only the observation (often [0, 0] at a reset).
+    np.testing.assert_array_equal(vec.vector_env.batch.state, seeded.vector_env.batch.state)
+    unseeded = TwinVecEnv(3)
+    unseeded.reset()
+    assert not np.array_equal(vec.vector_env.batch.state, unseeded.vector_env.batch.state)
+    # The seed is used once: later resets go on along its stream, the same for both.
+    state_at_seeding = vec.vector_env.batch.state.copy()
+    vec.reset()
+    seeded.reset()
+    np.testing.assert_array_equal(vec.vector_env.batch.state, seeded.vector_env.batch.state)
+    assert not np.array_equal(vec.vector_env.batch.state, state_at_seeding)
     assert vec.reset_infos == [{}, {}, {}]
     assert vec.get_attr("max_episode_steps") == [200, 200, 200]
     assert vec.get_attr("max_episode_steps", indices=[0, 2]) == [200, 200]
     vec.set_attr("max_episode_steps", 50)
     assert vec.vector_env.max_episode_steps == 50
     assert vec.env_method("render", indices=1) == [None]
+    # Positional and keyword arguments reach the vector env's method.
+    assert vec.env_method("__getattribute__", "max_episode_steps", indices=[0, 1]) == [50, 50]
+    [(reset_observation, _)] = vec.env_method("reset", seed=3, indices=[0])
+    reseeded = TwinVecEnv(3, seed=3)
+    np.testing.assert_array_equal(reset_observation, reseeded.reset())
+    np.testing.assert_array_equal(vec.vector_env.batch.state, reseeded.vector_env.batch.state)
     assert vec.env_is_wrapped(gym.Wrapper) == [False, False, False]
     assert vec.env_is_wrapped(gym.Wrapper, indices=[1]) == [False]
     with pytest.raises(ValueError, match=r"actions \[9\] are out of range"):
