@@ -5,7 +5,9 @@ from __future__ import annotations
 import csv
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import pytest
@@ -150,7 +152,8 @@ def test_a_replay_that_differs_from_the_stored_episode_is_flagged(
     out = tmp_path / "f.csv"
     assert main([str(folder), "--csv", str(out)]) == 0
     assert next(csv.DictReader(out.open()))["reproduced"] == "False"
-    assert "(replay differs from the stored episode)" in capsys.readouterr().out
+    flagged = capsys.readouterr().out.splitlines()[1]
+    assert flagged.endswith("  (replay differs from the stored episode)")
     # The same length but another return, or another fall: not the stored episode either.
     stored = list(csv.DictReader((_job_folder(tmp_path / "again", [1_000_001]) /
                                   "episodes.csv").open()))  # fmt: skip
@@ -212,7 +215,30 @@ def test_bad_folders_are_refused_with_the_reason(tmp_path: Path,
     assert "names no agent and seed" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main([str(tmp_path), "--limit", "0"])
-    assert "--limit must be >= 1, got 0" in capsys.readouterr().err
+    assert (
+        capsys.readouterr().err
+        == "python -m baselines.failures: error: --limit must be >= 1, got 0\n"
+    )
+    (tmp_path / "job.json").write_text(json.dumps({"config": {"agent": "nobody", "seed": 0}}))
+    with pytest.raises(SystemExit):
+        main([str(tmp_path)])
+    assert capsys.readouterr().err.startswith(
+        "python -m baselines.failures: error: unknown agent 'nobody'; registered: random, "
+    )
+
+
+def test_the_help_names_the_command_and_says_what_it_does(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--help"])
+    assert exit_info.value.code == 0
+    text = capsys.readouterr().out
+    assert "usage: python -m baselines.failures " in text
+    first_line = (
+        "Why a run's failed held-out episodes failed: replay each one and say how it ended."
+    )
+    assert f"\n\n{first_line}\n\n" in text  # the docstring's first line, only
 
 
 def test_step_view_ball_position_is_the_simulated_one() -> None:
@@ -226,3 +252,83 @@ def test_step_view_ball_position_is_the_simulated_one() -> None:
             assert (seen.ball_x, seen.ball_y) == pytest.approx(tuple(true_xy), abs=1e-9)
     finally:
         env.close()
+
+
+def test_the_roll_and_the_checks_read_the_right_views_by_hand() -> None:
+    a = StepView(True, 10, 0.0, 0.5, 1.0, 1.0, 2.0, False)
+    b = StepView(False, 0, 0.0, 0.5, 1.0, 4.0, 6.0, False)
+    assert a.distance_to(b) == b.distance_to(a) == pytest.approx(5.0)  # (3, 4) apart
+    # Only the last view fell: the episode fell (not any earlier view's verdict).
+    views = [view(True), view(), view(fell=True)]
+    assert classify(views) == ("fell", 1)
+    row = {"length": "3", "fell": "True", "episode_return": "0.0"}
+    assert same_episode(row, views, False, 0.0)
+    assert same_episode(row, views, False, 1e-12)  # a return of 0 summed in another order
+    assert not same_episode(row, views, False, 1e-6)
+
+
+def test_a_job_config_without_agent_or_seed_or_with_an_unknown_agent_is_refused(
+    tmp_path: Path,
+) -> None:
+    (tmp_path / "episodes.csv").write_text("seed,success,length\n1,False,200\n")
+    for config in ({"agent": "random"}, {"seed": 0}, 5, ["agent", "seed"]):
+        (tmp_path / "job.json").write_text(json.dumps({"config": config}))
+        with pytest.raises(ValueError) as caught:
+            run_failures(tmp_path)
+        assert (
+            str(caught.value) == f"{tmp_path / 'job.json'} names no agent and seed in its 'config'"
+        )
+    (tmp_path / "job.json").write_text(json.dumps({"config": {"agent": "nobody", "seed": 0}}))
+    with pytest.raises(ValueError) as caught:
+        run_failures(tmp_path)
+    assert str(caught.value).startswith("unknown agent 'nobody'; registered: random, ")
+
+
+def _turning_policy_of(folder: Path, seed: int) -> Callable[[Any], int]:
+    """Privileged: turn in place towards the ball's true bearing (``observation[2]``), with
+    the commands stored in the run folder (left, right)."""
+    left, right = (int(c) for c in (folder / "commands.txt").read_text().split())
+    return lambda observation: left if observation[2] > 0 else right
+
+
+def test_the_replay_loads_the_policy_from_the_folder_and_uses_the_agents_env(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from baselines import agents
+    from baselines.agents import AgentSpec
+
+    spec = AgentSpec("turner", "Turner", "turns in place: never reaches the ball",
+                     _turning_policy_of, eval_env_kwargs={"observation_mode": "privileged"})  # fmt: skip
+    monkeypatch.setitem(agents.AGENTS, "turner", spec)
+    folder = tmp_path / "run"
+    folder.mkdir()
+    (folder / "commands.txt").write_text("3 4")
+    (folder / "job.json").write_text(json.dumps({"config": {"agent": "turner", "seed": 0}}))
+    env = gym.make(envs.ENV_ID, observation_mode="privileged")
+    try:
+        rows = run_episodes(env, _turning_policy_of(folder, 0), [1_000_002]).to_records()
+    finally:
+        env.close()
+    write_csv_atomic(folder / "episodes.csv", rows, EPISODE_FIELDS)
+    (failure,) = run_failures(folder)
+    assert failure.reproduced and failure.commands == 200
+    # The policy really comes from the folder:
+    (folder / "commands.txt").write_text("0 0")  # now it walks forward: another episode
+    (changed,) = run_failures(folder)
+    assert not changed.reproduced
+
+
+def test_replay_reports_a_success() -> None:
+    from baselines.agents import load_handcrafted_policy
+    from baselines.failures import replay
+
+    env = gym.make(envs.ENV_ID)
+    try:
+        policy = load_handcrafted_policy(Path("."), 0)
+        stored = run_episodes(env, policy, [1_000_001]).episodes[0]
+        views, success, episode_return = replay(env, policy, 1_000_001)
+    finally:
+        env.close()
+    assert stored.success and success
+    assert len(views) == stored.length
+    assert episode_return == pytest.approx(stored.episode_return, abs=1e-12)
