@@ -461,9 +461,16 @@ def test_tick_callback_sees_every_control_tick_of_a_command() -> None:
     env = AiboApproachBallEnv()
     env.reset(seed=0)
     ticks: list[int] = []
-    env.tick_callback = lambda callback_env, tick: ticks.append(tick)
+    envs_seen: set[int] = set()
+
+    def record(callback_env: AiboApproachBallEnv, tick: int) -> None:
+        ticks.append(tick)
+        envs_seen.add(id(callback_env))
+
+    env.tick_callback = record
     env.step(spec.FORWARD)
     assert ticks == list(range(round(env.dt / 0.01)))  # 10 ms ticks, 50 per command
+    assert envs_seen == {id(env)}  # the callback is handed the env itself
     env.tick_callback = None
     env.step(spec.FORWARD)
     assert len(ticks) == 50
@@ -475,3 +482,25 @@ def test_stepping_without_a_render_mode_renders_nothing() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # render() without a mode would warn
         env.step(spec.FORWARD)
+
+
+def test_the_head_reaims_only_on_its_update_ticks() -> None:
+    """Between full looks the tracker re-aims ``head_updates_per_command - 1`` times per
+    command, at evenly spaced ticks; on every other tick the head's targets hold."""
+    env = AiboApproachBallEnv(head_updates_per_command=4)
+    env.reset(seed=0, options={"ball_xy": (0.8, 0.3)})  # in view, off centre
+    head = env.head
+    targets: list[tuple[float, float]] = []
+
+    def record(callback_env: AiboApproachBallEnv, tick: int) -> None:
+        ctrl = callback_env.data.ctrl
+        targets.append((float(ctrl[head.pan_actuator]), float(ctrl[head.tilt_actuator])))
+
+    env.tick_callback = record
+    before = (float(env.data.ctrl[head.pan_actuator]), float(env.data.ctrl[head.tilt_actuator]))
+    env.step(spec.LEFT_TURN)  # the ball moves across the image while the robot turns
+    previous = [before, *targets[:-1]]
+    changed = {tick for tick, (now, then) in enumerate(zip(targets, previous)) if now != then}
+    # Ticks round(50 k / 4) - 1 for k = 1, 2, 3 (Python rounds 12.5 to 12); the 4th update
+    # is the full look after the command's last tick.
+    assert changed == {11, 24, 37}
