@@ -55,15 +55,25 @@ def test_validation_seeds_are_training_seeds_distinct_and_fixed_by_the_run_seed(
 @pytest.mark.parametrize(
     ("kwargs", "error", "message"),
     [
-        ({"eval_freq": 0}, ValueError, "eval_freq"),
-        ({"n_episodes": 0}, ValueError, "n_episodes"),
-        ({"start_fraction": 1.5}, ValueError, "start_fraction"),
-        ({"n_episodes": 2.0}, TypeError, "n_episodes"),
+        ({"eval_freq": 0}, ValueError, "^eval_freq must be in 1..inf, got 0$"),
+        ({"n_episodes": 0}, ValueError, "^n_episodes must be in 1..inf, got 0$"),
+        ({"start_fraction": 1.5}, ValueError, r"^start_fraction must be in \[0, 1\], got 1.5$"),
+        ({"start_fraction": -0.1}, ValueError, r"^start_fraction must be in \[0, 1\], got -0.1$"),
+        ({"n_episodes": 2.0}, TypeError, "^n_episodes must be an integer, got 2.0 "),
     ],
 )
 def test_bad_settings_name_the_setting(kwargs: dict[str, float], error: type, message: str) -> None:
     with pytest.raises(error, match=message):
         KeepBestOnValidation(**kwargs)  # type: ignore[arg-type]
+
+
+def test_the_documented_defaults_and_the_smallest_settings() -> None:
+    default = KeepBestOnValidation()
+    assert (default.eval_freq, default.n_episodes, default.start_fraction) == (2000, 30, 0.5)
+    assert default.seed is None and default.summary() == {
+        "chosen_env_steps": None, "validation_env_steps": 0, "seeds": [], "points": []}  # fmt: skip
+    smallest = KeepBestOnValidation(eval_freq=1, n_episodes=1, start_fraction=0.0, seed=9)
+    assert (smallest.eval_freq, smallest.n_episodes, smallest.seed) == (1, 1, 9)
 
 
 def test_make_callbacks_reads_the_rl_zoo_forms_and_refuses_other_classes() -> None:
@@ -156,9 +166,18 @@ def test_train_saves_the_selected_snapshot_and_counts_its_steps(tmp_path: Path) 
     assert validation_score(replay) == chosen["score"]
 
 
-def test_validation_uses_the_training_envs_kwargs_the_model_seed_and_this_learn_calls_steps() -> (
-    None
-):
+def test_validation_uses_the_training_envs_kwargs_the_model_seed_and_this_learn_calls_steps(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from baselines import selection as selection_module
+
+    validated_kwargs: list[dict[str, object]] = []
+
+    def run_recording(env: gym.Env, policy: object, seeds: list[int]) -> EvaluationResult:  # type: ignore[type-arg]
+        validated_kwargs.append(dict(env.spec.kwargs))  # type: ignore[union-attr]  # the env made
+        return run_episodes(env, policy, seeds)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(selection_module, "run_episodes", run_recording)
     kwargs = {"ball_distance_range": (0.5, 1.0)}
     venv = make_vec_env(envs.KINEMATIC_ENV_ID, n_envs=1, seed=3, env_kwargs=kwargs,
                         wrapper_class=ScaleObservation)  # fmt: skip
@@ -168,6 +187,9 @@ def test_validation_uses_the_training_envs_kwargs_the_model_seed_and_this_learn_
     model.learn(total_timesteps=512, callback=selection, reset_num_timesteps=False)
     assert selection.summary()["seeds"] == validation_seeds(3, 2)  # the model's seed
     assert selection._env_kwargs["ball_distance_range"] == (0.5, 1.0)  # validated like training
+    assert validated_kwargs and all(
+        k["ball_distance_range"] == (0.5, 1.0) for k in validated_kwargs
+    )
     # This call's 512 steps (counted from its start), validated over their second half.
     assert [p.env_steps for p in selection.points] == [256, 384, 512]
 
@@ -207,3 +229,17 @@ def test_a_quiet_selection_prints_nothing(capsys: pytest.CaptureFixture[str]) ->
     model = PPO("MlpPolicy", venv, n_steps=128, batch_size=64, seed=4, device="cpu")
     model.learn(total_timesteps=128, callback=KeepBestOnValidation(eval_freq=128, n_episodes=1))
     assert "[validation]" not in capsys.readouterr().out
+
+
+def test_validation_seeds_come_from_the_callbacks_seed_else_the_models_else_0() -> None:
+    for model_seed, callback_seed, expected in ((3, 11, 11), (None, None, 0), (0, None, 0)):
+        venv = make_vec_env(envs.KINEMATIC_ENV_ID, n_envs=1, seed=1, wrapper_class=ScaleObservation)
+        model = PPO("MlpPolicy", venv, n_steps=64, batch_size=64, seed=model_seed, device="cpu")
+        selection = KeepBestOnValidation(eval_freq=64, n_episodes=2, start_fraction=1.0,
+                                         seed=callback_seed)  # fmt: skip
+        model.learn(total_timesteps=64, callback=selection)
+        assert selection.summary()["seeds"] == validation_seeds(expected, 2), (
+            model_seed,
+            callback_seed,
+        )
+        assert [p.env_steps for p in selection.points] == [64]  # start_fraction 1: the end only
