@@ -71,7 +71,7 @@ def test_reset_info_has_the_state() -> None:
     env = AiboApproachBallEnv()
     obs, info = env.reset(seed=3)
     assert info.keys() >= INFO_KEYS
-    assert info["commands"] == 0 and not info["fell"]
+    assert info["commands"] == 0 and info["fell"] is False
     assert 0.5 - 0.05 <= info["ball_distance"] <= 3.0 + 0.05
     # The info is the simulator's state, measured independently here.
     torso, ball = env.data.body(C.TORSO_BODY).xpos, env.data.body(C.BALL_BODY).xpos
@@ -478,9 +478,9 @@ def test_tick_callback_sees_every_control_tick_of_a_command() -> None:
 
 def test_stepping_without_a_render_mode_renders_nothing() -> None:
     env = AiboApproachBallEnv()
-    env.reset(seed=0)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # render() without a mode would warn
+        env.reset(seed=0)
         env.step(spec.FORWARD)
 
 

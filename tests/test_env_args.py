@@ -183,3 +183,28 @@ def test_xml_file_as_a_shipped_name_an_absolute_and_a_relative_path(
 def test_xml_file_that_does_not_exist_is_named(name: str) -> None:
     with pytest.raises(FileNotFoundError, match=rf"xml_file '{name}' is no file"):
         AiboApproachBallEnv(xml_file=name)
+
+
+def test_randomisation_scales_the_torso_of_any_model_and_touches_no_other_body(
+    tmp_path: Path,
+) -> None:
+    # A model whose torso is not 1 kg (the shipped one is): the draw scales its own mass.
+    for name in (SCENE_XML, ROBOT_XML):
+        shutil.copy(asset_path(name), tmp_path / name)
+    robot = tmp_path / ROBOT_XML
+    old = '<inertial pos="0 0 0" mass="1.0" diaginertia="0.00121 0.00354 0.00368"/>'
+    assert robot.read_text().count(old) == 1
+    robot.write_text(robot.read_text().replace(old, old.replace('mass="1.0"', 'mass="1.3"')))
+    plain = AiboApproachBallEnv(xml_file=tmp_path / SCENE_XML)
+    env = AiboApproachBallEnv(xml_file=tmp_path / SCENE_XML, randomize_dynamics=True)
+    torso = env.walker.torso_body
+    assert plain.model.body_mass[torso] == pytest.approx(1.3)
+    others = np.arange(env.model.nbody) != torso
+    for seed in range(3):
+        env.reset(seed=seed)
+        scale = env.model.body_mass[torso] / 1.3
+        assert C.TORSO_MASS_SCALE_RANGE[0] <= scale <= C.TORSO_MASS_SCALE_RANGE[1]
+        np.testing.assert_array_equal(env.model.body_mass[others], plain.model.body_mass[others])
+        np.testing.assert_array_equal(
+            env.model.body_inertia[others], plain.model.body_inertia[others]
+        )

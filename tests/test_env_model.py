@@ -208,3 +208,13 @@ def test_planar_pose_is_the_torso_heading_for_any_orientation(model: mujoco.MjMo
         rotation = data.xmat[walker.torso_body].reshape(3, 3)
         assert (x_pos, y_pos) == pytest.approx(data.xpos[walker.torso_body, :2])
         assert yaw == pytest.approx(np.arctan2(rotation[1, 0], rotation[0, 0]), abs=1e-9)
+
+
+def test_torso_tilt_survives_rounding_beyond_unit_length(model: mujoco.MjModel) -> None:
+    """A rotation matrix entry a rounding error beyond +-1 is upright (or upside down)."""
+    walker = W.AiboWalker(model, n_ticks=8)
+    data = mujoco.MjData(model)
+    data.xmat[walker.torso_body, 8] = 1.0 + 1e-12
+    assert walker.torso_tilt(data) == 0.0
+    data.xmat[walker.torso_body, 8] = -1.0 - 1e-12
+    assert walker.torso_tilt(data) == pytest.approx(np.pi)
