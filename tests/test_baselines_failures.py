@@ -167,6 +167,19 @@ def test_a_replay_that_differs_from_the_stored_episode_is_flagged(
     (folder / "job.json").write_text(json.dumps({"config": {"agent": "handcrafted", "seed": 0}}))
     (replayed,) = run_failures(folder)
     assert not replayed.reproduced and replayed.commands < 200
+    # Even when the stored row has the replay's length, fall and return: it succeeded.
+    from baselines.agents import load_handcrafted_policy
+
+    env = gym.make(envs.ENV_ID)
+    try:
+        (success_row,) = run_episodes(
+            env, load_handcrafted_policy(folder, 0), [1_000_001]
+        ).to_records()
+    finally:
+        env.close()
+    write_csv_atomic(folder / "episodes.csv", [{**success_row, "success": False}], EPISODE_FIELDS)
+    (replayed,) = run_failures(folder)
+    assert not replayed.reproduced
 
 
 def test_summary_counts_every_ending_in_order_and_limit_replays_the_first(

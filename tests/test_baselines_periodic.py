@@ -68,3 +68,10 @@ def test_steps_are_counted_from_the_phase_offset() -> None:
 def test_act_is_for_subclasses() -> None:
     with pytest.raises(NotImplementedError):
         RolloutBoundaryCallback(period=10).act()
+
+
+def test_a_new_schedule_is_quiet_and_counts_from_step_0() -> None:
+    callback = _Recorder(100)
+    assert callback.verbose == 0 and callback.step_offset == 0
+    callback.num_timesteps = 42
+    assert callback.steps == 42

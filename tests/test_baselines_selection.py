@@ -50,6 +50,10 @@ def test_validation_seeds_are_training_seeds_distinct_and_fixed_by_the_run_seed(
     # The fuzzy GA's derivation (spawn key 3), so the two learners validate alike.
     first = np.random.SeedSequence(7, spawn_key=(3, 0)).generate_state(1, np.uint64)[0]
     assert seeds[0] == int(first) % EVAL_SEED_BASE
+    # Seed k is spawn key (3, k), k = 0, 1, 2, ... (none repeats here).
+    expected = [np.random.SeedSequence(7, spawn_key=(3, k)).generate_state(1, np.uint64)[0]
+                for k in range(5)]  # fmt: skip
+    assert seeds[:5] == [int(state) % EVAL_SEED_BASE for state in expected]
 
 
 @pytest.mark.parametrize(
