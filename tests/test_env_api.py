@@ -366,6 +366,17 @@ def test_sb3_subproc_vec_env() -> None:
         ({"tracker_gain": 0.0}, r"tracker_gain must be in \(0, 1\], got 0.0"),
         ({"fall_tilt": 4.0}, r"fall_tilt must be in \(0, 3.14159\), got 4.0"),
         ({"height": 8}, r"height must be in 16..960, got 8"),
+        ({"width": 15}, r"^width must be in 16..1280, got 15$"),
+        ({"width": 1281}, r"^width must be in 16..1280, got 1281$"),
+        (
+            {"healthy_height_range": (-0.1, 0.2)},
+            r"^healthy_height_range\[0\] must be in \[0, 1\], got -0.1$",
+        ),
+        (
+            {"healthy_height_range": (0.05, 1.5)},
+            r"^healthy_height_range\[1\] must be in \[0, 1\], got 1.5$",
+        ),
+        ({"observation_mode": "image"}, r"^observation_mode must be one of \("),
     ],
 )
 def test_bad_argument_values_are_named(kwargs: dict, message: str) -> None:
@@ -504,3 +515,25 @@ def test_the_head_reaims_only_on_its_update_ticks() -> None:
     # Ticks round(50 k / 4) - 1 for k = 1, 2, 3 (Python rounds 12.5 to 12); the 4th update
     # is the full look after the command's last tick.
     assert changed == {11, 24, 37}
+
+
+def test_the_smallest_and_largest_frames_and_height_ranges_are_allowed() -> None:
+    for kwargs in ({"width": 16, "height": 16}, {"width": 1280, "height": 960},
+                   {"healthy_height_range": (0.0, 1.0)}):  # fmt: skip
+        AiboApproachBallEnv(**kwargs).close()
+
+
+def test_human_mode_is_listed_only_with_a_display(monkeypatch: pytest.MonkeyPatch) -> None:
+    from envs import aibo_approach_ball_v0 as module
+
+    monkeypatch.setattr(module, "display_unavailable_reason", lambda: "no DISPLAY")
+    assert module.available_render_modes() == ["rgb_array"]
+    assert AiboApproachBallEnv().metadata["render_modes"] == ["rgb_array"]
+    with pytest.raises(
+        RuntimeError, match=r"^render_mode='human' needs a display .* \(no DISPLAY\); "
+    ):
+        AiboApproachBallEnv(render_mode="human")
+    monkeypatch.setattr(module, "display_unavailable_reason", lambda: None)
+    assert module.available_render_modes() == ["human", "rgb_array"]
+    assert AiboApproachBallEnv(render_mode="rgb_array").render_mode == "rgb_array"
+    assert AiboApproachBallEnv().render_mode is None

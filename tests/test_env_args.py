@@ -185,6 +185,25 @@ def test_xml_file_that_does_not_exist_is_named(name: str) -> None:
         AiboApproachBallEnv(xml_file=name)
 
 
+def test_a_bare_name_is_a_shipped_model_else_a_file_here(
+    big_ball_scene: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    with pytest.raises(FileNotFoundError) as caught:
+        AiboApproachBallEnv(xml_file="nope.xml")
+    # The message says what was looked for among the shipped models too.
+    assert str(caught.value).startswith(
+        "xml_file 'nope.xml' is no file; no model file 'nope.xml' in "
+    )
+    assert str(caught.value).endswith("; shipped: ['aibo.xml', 'scene.xml']")
+    with pytest.raises(
+        FileNotFoundError, match=r"^xml_file 'missing/scene.xml' is no file \(an MJCF scene\)$"
+    ):
+        AiboApproachBallEnv(xml_file="missing/scene.xml")
+    (big_ball_scene.parent / "big.xml").write_text(big_ball_scene.read_text())
+    monkeypatch.chdir(big_ball_scene.parent)
+    assert AiboApproachBallEnv(xml_file="big.xml").field.ball_radius == 0.06  # a file here
+
+
 def test_randomisation_scales_the_torso_of_any_model_and_touches_no_other_body(
     tmp_path: Path,
 ) -> None:

@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium.utils.env_checker import check_env
 
 import envs
-from envs import spec
+from envs import AiboApproachBallEnv, spec
 from envs.evaluation import evaluate_policy
 from envs.scripted import (
     BEARING_ARC_ANGLE,
@@ -83,3 +83,12 @@ def test_the_privileged_references_beat_what_the_observation_allows() -> None:
     # Same episodes: knowing the search direction saves commands, full state saves more.
     assert bearing.mean_commands_to_ball < oracle.mean_commands_to_ball
     assert oracle.mean_commands_to_ball < handcrafted.mean_commands_to_ball - 1.5
+
+
+def test_the_true_distance_is_bounded_by_the_fields_diagonal() -> None:
+    env = AiboApproachBallEnv(observation_mode="privileged")
+    half = env.field.half_size
+    np.testing.assert_allclose(env.observation_space.low[2:], [-np.pi, 0.0], rtol=1e-7)
+    np.testing.assert_allclose(env.observation_space.high[2:], [np.pi, 2.0 * np.sqrt(2.0) * half],
+                               rtol=1e-7)  # fmt: skip
+    assert env.observation_space.dtype == np.float32
