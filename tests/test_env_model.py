@@ -218,3 +218,42 @@ def test_torso_tilt_survives_rounding_beyond_unit_length(model: mujoco.MjModel) 
     assert walker.torso_tilt(data) == 0.0
     data.xmat[walker.torso_body, 8] = -1.0 - 1e-12
     assert walker.torso_tilt(data) == pytest.approx(np.pi)
+
+
+def test_obstacles_stand_clear_inside_the_margin_and_the_first_between_robot_and_ball() -> None:
+    from envs.arena import (
+        BETWEEN_FRACTION_RANGE,
+        OBSTACLE_CLEARANCE,
+        WALL_MARGIN,
+        draw_obstacle_positions,
+    )
+
+    half = 4.0
+    robot, ball = np.array([-2.0, 1.0]), np.array([2.0, -1.5])  # 4.7 m apart: room between
+    line = ball - robot
+    free = []
+    for seed in range(200):
+        obstacles = draw_obstacle_positions(np.random.default_rng(seed), 3, half, robot, ball)
+        assert obstacles.shape == (3, 2)
+        for index, xy in enumerate(obstacles):
+            others = [robot, ball, *np.delete(obstacles, index, axis=0)]
+            assert min(np.linalg.norm(xy - p) for p in others) > OBSTACLE_CLEARANCE
+        # The first near the robot-ball line, between them (scatter 0.1 m per axis).
+        along = float(np.dot(obstacles[0] - robot, line) / np.dot(line, line))
+        across = abs(float(np.cross(line, obstacles[0] - robot))) / float(np.linalg.norm(line))
+        low, high = BETWEEN_FRACTION_RANGE
+        assert low - 0.2 < along < high + 0.2 and across < 0.5
+        free.extend(obstacles[1:])
+    free_xy = np.array(free)
+    assert np.abs(free_xy).max() <= half - WALL_MARGIN
+    assert free_xy.max() > 2.0 and free_xy.min() < -2.0  # anywhere on the field
+
+
+def test_a_field_too_small_for_an_obstacle_is_an_error() -> None:
+    from envs.arena import draw_obstacle_positions
+
+    with pytest.raises(RuntimeError, match=r"^no clear position for obstacle 0 on the field$"):
+        draw_obstacle_positions(np.random.default_rng(0), 1, 0.5, np.zeros(2), np.array([0.2, 0.0]))
+    assert draw_obstacle_positions(
+        np.random.default_rng(0), 0, 0.5, np.zeros(2), np.ones(2)
+    ).shape == (0, 2)
