@@ -122,8 +122,13 @@ def test_inverse_kinematics_matches_mujoco_forward_kinematics(model: mujoco.MjMo
 
 
 def test_unreachable_foot_target_is_rejected() -> None:
-    with pytest.raises(ValueError, match="reach"):
+    message = r"^foot target out of the leg's reach \(\|cos knee\| > 1\)$"
+    with pytest.raises(ValueError, match=message):
         W.leg_inverse_kinematics(np.tile([0.0, 0.0, -0.5], (4, 1)), C.KNEE_BENDS_BACKWARD)
+    # Just out of reach (5 % beyond the straight leg): |cos knee| is 1.2, not far beyond 1.
+    just_beyond = [0.0, 0.0, -1.05 * (C.THIGH_LENGTH + C.SHIN_LENGTH)]
+    with pytest.raises(ValueError, match=message):
+        W.leg_inverse_kinematics(np.tile(just_beyond, (4, 1)), C.KNEE_BENDS_BACKWARD)
 
 
 def test_gait_cycle_starts_and_ends_standing() -> None:
@@ -257,3 +262,40 @@ def test_a_field_too_small_for_an_obstacle_is_an_error() -> None:
     assert draw_obstacle_positions(
         np.random.default_rng(0), 0, 0.5, np.zeros(2), np.ones(2)
     ).shape == (0, 2)
+
+
+def test_the_ease_is_flat_outside_the_cycle_and_a_straight_arc_is_a_line() -> None:
+    np.testing.assert_array_equal(W._smooth(np.array([-0.5, 0.0, 1.0, 1.5])), [0.0, 0.0, 1.0, 1.0])
+    assert W._smooth(np.array([0.5]))[0] == pytest.approx(0.5)
+    progress = np.array([0.0, 0.25, 1.0])
+    straight = W.body_pose_along_arc(W.StepCommand(arc_length=0.08, yaw=0.0), progress)
+    np.testing.assert_allclose(straight, [[0.0, 0.0, 0.0], [0.02, 0.0, 0.0], [0.08, 0.0, 0.0]])
+    # A tiny turn is the straight line's limit.
+    nearly = W.body_pose_along_arc(W.StepCommand(arc_length=0.08, yaw=1e-6), progress)
+    np.testing.assert_allclose(nearly[:, :2], straight[:, :2], atol=1e-7)
+
+
+def test_a_gait_cycle_ends_exactly_at_the_stand_so_cycles_chain() -> None:
+    for command in W.calibrated_commands():
+        plan = W.plan_step(command, 50)
+        np.testing.assert_array_equal(plan[-1], W.STAND_ANGLES.ravel())
+        assert not np.allclose(plan[1], W.STAND_ANGLES.ravel())  # moving just after the start
+
+
+def test_a_walker_uses_the_commands_it_is_given(model: mujoco.MjModel) -> None:
+    turn = W.StepCommand(arc_length=0.0, yaw=0.2)
+    walker = W.AiboWalker(model, n_ticks=50, commands=(turn,))
+    assert walker.step_targets.shape[0] == 1
+    np.testing.assert_array_equal(walker.step_targets[0], W.plan_step(turn, 50))
+
+
+def test_a_new_head_has_seen_nothing_and_holds_still(model: mujoco.MjModel) -> None:
+    from envs.head import Head
+
+    head = Head(model)
+    assert head.tracker.gain == 1.0 and not head.locked
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    before = data.ctrl.copy()
+    head.reaim(data)  # nothing seen yet: nothing to follow
+    np.testing.assert_array_equal(data.ctrl, before)
