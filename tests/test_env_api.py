@@ -537,3 +537,11 @@ def test_human_mode_is_listed_only_with_a_display(monkeypatch: pytest.MonkeyPatc
     assert module.available_render_modes() == ["human", "rgb_array"]
     assert AiboApproachBallEnv(render_mode="rgb_array").render_mode == "rgb_array"
     assert AiboApproachBallEnv().render_mode is None
+
+
+def test_the_env_class_is_imported_on_first_use() -> None:
+    from envs.aibo_approach_ball_v0 import AiboApproachBallEnv as EnvClass
+
+    assert envs.AiboApproachBallEnv is EnvClass  # module __getattr__: MuJoCo loads on use
+    with pytest.raises(AttributeError, match=r"^module 'envs' has no attribute 'Nope'$"):
+        envs.Nope  # noqa: B018

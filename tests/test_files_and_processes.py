@@ -244,6 +244,21 @@ def test_the_mechanisms_in_this_process_and_their_restoration(
         with pytest.raises(Exited) as exited:
             processes.become_worker(os.getppid() + 123456)
         assert exited.value.args == (1,) and len(started) == 3
+
+        # The watchdog's loop: exit 1 once re-parented, else poll every PARENT_POLL_S.
+        with pytest.raises(Exited) as exited:
+            processes._watch(os.getppid() + 123456)
+        assert exited.value.args == (1,)
+        sleeps: list[float] = []
+
+        def one_poll(seconds: float) -> None:
+            sleeps.append(seconds)
+            raise Exited("polled")
+
+        monkeypatch.setattr(processes.time, "sleep", one_poll)
+        with pytest.raises(Exited):
+            processes._watch(os.getppid())
+        assert sleeps == [processes.PARENT_POLL_S]
     finally:
         libc.prctl(1, before_signal, 0, 0, 0)  # PR_SET_PDEATHSIG back as it was
         signal.signal(signal.SIGINT, before_handler)
