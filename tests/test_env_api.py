@@ -5,6 +5,7 @@ from __future__ import annotations
 import inspect
 import math
 import pickle
+import re
 import warnings
 
 import gymnasium as gym
@@ -428,7 +429,10 @@ def test_numpy_scalars_are_accepted() -> None:
 def test_out_of_range_action(action: object) -> None:
     env = AiboApproachBallEnv()
     env.reset(seed=0)
-    with pytest.raises(ValueError, match=r"out of range; allowed: 0\.\.4"):
+    names = "forward, left_forward, right_forward, left_turn, right_turn"
+    with pytest.raises(
+        ValueError, match=rf"^action {int(action)} is out of range; allowed: 0\.\.4 \({names}\)$"
+    ):
         env.step(action)
 
 
@@ -436,7 +440,14 @@ def test_out_of_range_action(action: object) -> None:
 def test_wrong_action_type(action: object) -> None:
     env = AiboApproachBallEnv()
     env.reset(seed=0)
-    with pytest.raises(TypeError, match="action must be an integer"):
+    if isinstance(action, np.ndarray):  # arrays are described by shape and dtype
+        message = (
+            rf"^action must be an integer scalar in 0\.\.4, got an array of shape "
+            + re.escape(str(action.shape))
+        )
+    else:  # the type named is the action's own
+        message = rf"^action must be an integer in 0\.\.4, got .* \({type(action).__name__}\)$"
+    with pytest.raises(TypeError, match=message):
         env.step(action)
 
 
