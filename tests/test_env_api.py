@@ -442,7 +442,7 @@ def test_wrong_action_type(action: object) -> None:
     env.reset(seed=0)
     if isinstance(action, np.ndarray):  # arrays are described by shape and dtype
         message = (
-            rf"^action must be an integer scalar in 0\.\.4, got an array of shape "
+            r"^action must be an integer scalar in 0\.\.4, got an array of shape "
             + re.escape(str(action.shape))
         )
     else:  # the type named is the action's own
