@@ -38,7 +38,7 @@ def test_writers_write_exactly_and_leave_no_temporary_file(tmp_path: Path) -> No
     assert (tmp_path / "c.bin").read_bytes() == b"xyz"
     rows = [{"a": 1, "b": "x"}, {"a": 2}]
     assert files.write_csv_atomic(tmp_path / "d.csv", rows, ["a", "b"]) == tmp_path / "d.csv"
-    assert (tmp_path / "d.csv").read_text() == "a,b\n1,x\n2,\n"
+    assert (tmp_path / "d.csv").read_bytes() == b"a,b\n1,x\n2,\n"  # "\n" line ends, not "\r\n"
     assert _files_in(tmp_path) == ["b.bin", "c.bin", "d.csv", "new"]
     assert _files_in(target.parent) == ["a.txt"]
 
