@@ -221,3 +221,16 @@ def test_pixel_mode_survives_pickling() -> None:
     env = pickle.loads(pickle.dumps(AiboApproachBallEnv(observation_mode="pixels_pan")))
     assert env.observation_mode == "pixels_pan"
     assert isinstance(env.observation_space, gym.spaces.Dict)
+
+
+def test_image_spaces_have_the_cameras_shape_and_hold_the_observations() -> None:
+    """GL-free (no reset in rgb mode): 1 channel for the masks, 3 for the colour image."""
+    assert AiboApproachBallEnv(observation_mode="rgb").observation_space.shape == (60, 88, 3)
+    for mode in ("pixels", "pixels_pan"):
+        env = AiboApproachBallEnv(observation_mode=mode)
+        observation, _ = env.reset(seed=0, options={"ball_xy": (0.6, 0.0)})
+        image_space = env.observation_space if mode == "pixels" else env.observation_space["image"]
+        assert image_space.shape == (60, 88, 1) and image_space.dtype == np.uint8
+        assert (image_space.low.min(), image_space.high.max()) == (0, 255)
+        assert env.observation_space.contains(observation), mode
+        env.close()

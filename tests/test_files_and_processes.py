@@ -229,6 +229,7 @@ def test_the_mechanisms_in_this_process_and_their_restoration(
         signal.signal(signal.SIGINT, before_handler)
         processes.become_worker(os.getppid(), ignore_interrupt=False)
         assert signal.getsignal(signal.SIGINT) is before_handler and len(started) == 2
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # whatever was inherited
         processes.become_worker(os.getppid())  # by default a worker leaves Ctrl-C to its parent
         assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
         signal.signal(signal.SIGINT, before_handler)
