@@ -156,3 +156,6 @@ def test_training_seeds_are_below_the_held_out_seeds_and_fixed_by_seed_and_key()
     assert draws == [training_seed(7, 3, k) for k in range(200)]
     assert len(set(draws)) == 200  # 200 draws from a million: no repeat for this seed
     assert training_seed(7, 3, 0) != training_seed(8, 3, 0) != training_seed(8, 2, 0)
+    # The documented draw: the sequence's first 64-bit word, modulo EVAL_SEED_BASE, exactly
+    # (13998879582043975642 for seed 7 and key (3, 0): a 32-bit word would give another).
+    assert training_seed(7, 3, 0) == 13998879582043975642 % EVAL_SEED_BASE
