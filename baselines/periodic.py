@@ -37,6 +37,11 @@ class RolloutBoundaryCallback(BaseCallback):
         self._last_acted: int | None = None
 
     @property
+    def eval_freq(self) -> int:
+        """Env steps between acts, as SB3's evaluation callbacks name it (``period``)."""
+        return self.period
+
+    @property
     def steps(self) -> int:
         """Env steps of this phase so far (the model's minus ``step_offset``)."""
         return self.num_timesteps - self.step_offset

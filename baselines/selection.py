@@ -135,11 +135,6 @@ class KeepBestOnValidation(RolloutBoundaryCallback):
         self._seeds: list[int] = []
 
     @property
-    def eval_freq(self) -> int:
-        """Env steps between validations (the schedule's period)."""
-        return self.period
-
-    @property
     def env_steps(self) -> int:
         """Env steps of all validation episodes so far."""
         return sum(point.validation_env_steps for point in self.points)

@@ -368,11 +368,6 @@ class HeldOutEvalCallback(RolloutBoundaryCallback):
         self.rows: list[dict[str, Any]] = []
         self._start = time.perf_counter()
 
-    @property
-    def eval_freq(self) -> int:
-        """Env steps between evaluations (the schedule's period)."""
-        return self.period
-
     def act(self) -> None:
         """Evaluate (the schedule of :class:`~baselines.periodic.RolloutBoundaryCallback`)."""
         self.evaluate()

@@ -221,7 +221,9 @@ def test_bad_folders_are_refused_with_the_reason(tmp_path: Path,
     (tmp_path / "episodes.csv").write_text("seed,success,length\n1,False,200\n")
     with pytest.raises(SystemExit):
         main([str(tmp_path)])
-    assert "unknown agent 'nobody'; registered: random" in capsys.readouterr().err
+    assert capsys.readouterr().err.startswith(
+        "python -m baselines.failures: error: unknown agent 'nobody'; registered: random, "
+    )
     (tmp_path / "job.json").write_text(json.dumps({"config": {}}))
     with pytest.raises(SystemExit):
         main([str(tmp_path)])
@@ -231,12 +233,6 @@ def test_bad_folders_are_refused_with_the_reason(tmp_path: Path,
     assert (
         capsys.readouterr().err
         == "python -m baselines.failures: error: --limit must be >= 1, got 0\n"
-    )
-    (tmp_path / "job.json").write_text(json.dumps({"config": {"agent": "nobody", "seed": 0}}))
-    with pytest.raises(SystemExit):
-        main([str(tmp_path)])
-    assert capsys.readouterr().err.startswith(
-        "python -m baselines.failures: error: unknown agent 'nobody'; registered: random, "
     )
 
 

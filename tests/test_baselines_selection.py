@@ -47,10 +47,8 @@ def test_validation_seeds_are_training_seeds_distinct_and_fixed_by_the_run_seed(
     assert validation_seeds(7, 40) == seeds
     assert validation_seeds(7, 10) == seeds[:10]  # a longer list extends a shorter one
     assert not set(validation_seeds(8, 40)) & set(seeds)
-    # The fuzzy GA's derivation (spawn key 3), so the two learners validate alike.
-    first = np.random.SeedSequence(7, spawn_key=(3, 0)).generate_state(1, np.uint64)[0]
-    assert seeds[0] == int(first) % EVAL_SEED_BASE
-    # Seed k is spawn key (3, k), k = 0, 1, 2, ... (none repeats here).
+    # The fuzzy GA's derivation, so the two learners validate alike: seed k is spawn key
+    # (3, k), k = 0, 1, 2, ... (none repeats here).
     expected = [np.random.SeedSequence(7, spawn_key=(3, k)).generate_state(1, np.uint64)[0]
                 for k in range(5)]  # fmt: skip
     assert seeds[:5] == [int(state) % EVAL_SEED_BASE for state in expected]
@@ -92,6 +90,15 @@ def test_make_callbacks_reads_the_rl_zoo_forms_and_refuses_other_classes() -> No
         make_callbacks([42])
 
 
+def _twin_ppo(n_steps: int, seed: int | None, *, env_seed: int | None = None,
+              env_kwargs: dict[str, object] | None = None, **ppo_kwargs: object) -> PPO:  # fmt: skip
+    """PPO on one scaled kinematic twin (fast), the env seeded ``env_seed`` (default ``seed``)."""
+    venv = make_vec_env(envs.KINEMATIC_ENV_ID, n_envs=1, seed=seed if env_seed is None else env_seed,
+                        env_kwargs=env_kwargs, wrapper_class=ScaleObservation)  # fmt: skip
+    return PPO("MlpPolicy", venv, n_steps=n_steps, batch_size=64, seed=seed, device="cpu",
+               **ppo_kwargs)  # type: ignore[arg-type]  # fmt: skip
+
+
 def _validate_again(model: PPO, seeds: list[int]) -> float:
     env = gym.make(envs.KINEMATIC_ENV_ID)
     result = run_episodes(env, make_policy(model), seeds)
@@ -101,9 +108,7 @@ def _validate_again(model: PPO, seeds: list[int]) -> float:
 
 def test_training_ends_with_the_best_validated_snapshot_not_the_last() -> None:
     # PPO on the twin (fast): 12 rollouts of 256 steps, validated after each one.
-    venv = make_vec_env(envs.KINEMATIC_ENV_ID, n_envs=1, seed=5, wrapper_class=ScaleObservation)
-    model = PPO("MlpPolicy", venv, n_steps=256, batch_size=64, learning_rate=3e-3, seed=5,
-                device="cpu")  # fmt: skip
+    model = _twin_ppo(256, 5, learning_rate=3e-3)
     selection = KeepBestOnValidation(eval_freq=256, n_episodes=6, start_fraction=0.0)
     model.learn(total_timesteps=12 * 256, callback=selection)
     points = selection.points
@@ -183,9 +188,7 @@ def test_validation_uses_the_training_envs_kwargs_the_model_seed_and_this_learn_
 
     monkeypatch.setattr(selection_module, "run_episodes", run_recording)
     kwargs = {"ball_distance_range": (0.5, 1.0)}
-    venv = make_vec_env(envs.KINEMATIC_ENV_ID, n_envs=1, seed=3, env_kwargs=kwargs,
-                        wrapper_class=ScaleObservation)  # fmt: skip
-    model = PPO("MlpPolicy", venv, n_steps=128, batch_size=64, seed=3, device="cpu")
+    model = _twin_ppo(128, 3, env_kwargs=kwargs)
     model.learn(total_timesteps=256)  # a first learn() call: 256 steps before the next one
     selection = KeepBestOnValidation(eval_freq=128, n_episodes=2, start_fraction=0.5)
     model.learn(total_timesteps=512, callback=selection, reset_num_timesteps=False)
@@ -201,8 +204,7 @@ def test_validation_uses_the_training_envs_kwargs_the_model_seed_and_this_learn_
 def test_a_verbose_validation_prints_its_line_and_training_end_closes_its_env(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    venv = make_vec_env(envs.KINEMATIC_ENV_ID, n_envs=1, seed=4, wrapper_class=ScaleObservation)
-    model = PPO("MlpPolicy", venv, n_steps=128, batch_size=64, seed=4, device="cpu")
+    model = _twin_ppo(128, 4)
     selection = KeepBestOnValidation(eval_freq=128, n_episodes=3, start_fraction=0.0, verbose=1)
     model.learn(total_timesteps=256, callback=selection)
     lines = [line for line in capsys.readouterr().out.splitlines() if "[validation]" in line]
@@ -229,16 +231,14 @@ def test_a_verbose_validation_prints_its_line_and_training_end_closes_its_env(
 
 
 def test_a_quiet_selection_prints_nothing(capsys: pytest.CaptureFixture[str]) -> None:
-    venv = make_vec_env(envs.KINEMATIC_ENV_ID, n_envs=1, seed=4, wrapper_class=ScaleObservation)
-    model = PPO("MlpPolicy", venv, n_steps=128, batch_size=64, seed=4, device="cpu")
+    model = _twin_ppo(128, 4)
     model.learn(total_timesteps=128, callback=KeepBestOnValidation(eval_freq=128, n_episodes=1))
     assert "[validation]" not in capsys.readouterr().out
 
 
 def test_validation_seeds_come_from_the_callbacks_seed_else_the_models_else_0() -> None:
     for model_seed, callback_seed, expected in ((3, 11, 11), (None, None, 0), (0, None, 0)):
-        venv = make_vec_env(envs.KINEMATIC_ENV_ID, n_envs=1, seed=1, wrapper_class=ScaleObservation)
-        model = PPO("MlpPolicy", venv, n_steps=64, batch_size=64, seed=model_seed, device="cpu")
+        model = _twin_ppo(64, model_seed, env_seed=1)
         selection = KeepBestOnValidation(eval_freq=64, n_episodes=2, start_fraction=1.0,
                                          seed=callback_seed)  # fmt: skip
         model.learn(total_timesteps=64, callback=selection)
