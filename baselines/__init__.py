@@ -1,19 +1,23 @@
-"""Stable-Baselines3 baselines for ``AiboApproachBall-v0`` and the agent comparison.
+"""Stable-Baselines3 agents for ``AiboApproachBall-v0`` and the comparison of every agent.
 
-- :mod:`baselines.algos`: the SB3 algorithms, one table (``ALGOS``: DQN, PPO, A2C,
-  QR-DQN); each has its RL Zoo style hyperparameter file ``baselines/<algo>.yml``
-  (:mod:`baselines.hyperparams` reads them).
-- :mod:`baselines.wrappers`: the fixed observation scaling every deep-RL agent sees.
-- :mod:`baselines.train`: train one SB3 agent (``python -m baselines.train``), with
-  held-out periodic evaluation, a learning-curve CSV and TensorBoard logs.
-- :mod:`baselines.agents`: the registry of comparable agents (random, handcrafted fuzzy
-  controller, the fuzzy actor-critic learner twice, one agent per ``ALGOS`` entry).
-- :mod:`baselines.experiment`, :mod:`baselines.stats`, :mod:`baselines.report`: the
-  experiment harness (jobs, run folders, cache rule, backends), its statistics and its
-  report, shared by :mod:`baselines.compare` and the benchmark studies.
-- :mod:`baselines.compare`: agents x seeds on the shared evaluation protocol
-  (``python -m baselines.compare --preset quick``; presets in ``baselines/presets.yml``).
+The commands (each ``python -m baselines.<name>``):
+
+- :mod:`baselines.compare`: agents x seeds on the shared held-out episodes
+  (``--preset quick``; presets in ``baselines/presets.yml``);
+- :mod:`baselines.train`: train one SB3 agent with a held-out learning curve;
+- :mod:`baselines.sweep`: hyperparameter sweeps, locally or on Ray Tune with ASHA;
+- :mod:`baselines.failures`: how each failed held-out episode of a run ended.
+
+The libraries behind them:
+
+- :mod:`baselines.agents`: the registry of comparable agents (fixed controllers, the
+  fuzzy learners, one agent per SB3 algorithm);
+- :mod:`baselines.sb3`: the SB3 side (the ``ALGOS`` table and one RL Zoo style YAML per
+  algorithm, training, the held-out curve, best-snapshot selection, model files);
+- :mod:`baselines.harness`: the experiment harness (jobs, fingerprints and the cache rule,
+  local and Ray backends, statistics, the report), shared with the benchmark studies.
 
 The same hyperparameter files drive ``baselines.train`` and
-``python -m rl_zoo3.train --conf-file ...``.
+``python -m rl_zoo3.train --conf-file ...``. The module paths of 0.1 (``baselines.harness.jobs``,
+``baselines.sb3.algos``, ...) are deprecated aliases until 0.3.0.
 """

@@ -5,30 +5,19 @@ budget into a folder (``None`` for fixed controllers), and how to load what that
 holds as a policy ``[theta, d] -> command``. Every agent is then evaluated the same way,
 by :func:`envs.evaluation.evaluate_policy` on the held-out seeds.
 
-A trainer receives a :class:`TrainRequest` and returns a :class:`TrainOutcome`. Its
-contract:
-
-- write everything under ``request.run_dir`` (it may be deleted and rerun);
-- train only on reset seeds below :data:`envs.spec.EVAL_SEED_BASE`;
-- use at most ``request.budget`` env steps (commands) of ``AiboApproachBall-v0``,
-  rounding up only to whole batches/rollouts, and report the number used (steps on a
-  pre-training env, the kinematic twin, are reported apart: ``pretrain_env_steps``);
-- every ``request.eval_freq`` env steps, evaluate with
-  ``evaluate_policy(policy, n_episodes=request.eval_episodes)`` and write a learning-curve
-  CSV with at least the columns ``env_steps``, ``success_rate``, ``mean_return`` (see
-  :data:`CURVE_FIELDS`), with a row at step 0 and one at the end;
-- be deterministic for a given seed, single-threaded (``torch.set_num_threads(1)``);
-- if ``request.resume`` and it can, continue the interrupted run in ``run_dir``.
+A trainer receives a :class:`~baselines.harness.contract.TrainRequest` and returns a
+:class:`~baselines.harness.contract.TrainOutcome`; the contract it follows is
+:mod:`baselines.harness.contract`.
 
 The agents are generated from tables: the fixed controllers, the fuzzy actor-critic
 learner twice (as in the paper, and with the best measured alternative), then one agent
-per entry of :data:`baselines.algos.ALGOS`. This module imports neither torch nor SB3.
+per entry of :data:`baselines.sb3.algos.ALGOS`. This module imports neither torch nor SB3.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from functools import partial
 from pathlib import Path
@@ -38,95 +27,30 @@ from typing import Any, Literal
 import numpy as np
 import yaml
 
-from baselines.algos import ALGOS, default_conf_file
-from baselines.experiment import read_csv_rows
+from aibo_common.deprecation import warn_moved_name
+from aibo_common.files import write_bytes_atomic, write_csv_atomic, write_text_atomic
+from aibo_common.spec import ENV_ID, N_COMMANDS
+from baselines.harness.contract import (
+    CURVE_FIELDS,
+    CURVE_FILE,
+    PolicyLoader,
+    Trainer,
+    TrainOutcome,
+    TrainRequest,
+)
+from baselines.harness.jobs import read_csv_rows
+from baselines.sb3.algos import ALGOS, default_conf_file
 from envs.evaluation import Policy, evaluate_policy
-from envs.files import write_bytes_atomic, write_csv_atomic, write_text_atomic
-from envs.spec import ENV_ID, EVAL_SEED_BASE, N_COMMANDS
 from fuzzy_agent.learner.config import PAPER_SETTINGS
 
-CURVE_FIELDS: tuple[str, ...] = (
-    "env_steps", "wall_time_s", "episodes", "success_rate", "mean_commands_to_ball",
-    "std_commands_to_ball", "mean_return", "falls",
-)  # fmt: skip
-"""Columns of a trainer's ``learning_curve.csv`` (one row per held-out evaluation)."""
-CURVE_FILE = "learning_curve.csv"
-"""The learning-curve file name in a run folder."""
 SWEPT_HYPERPARAMS_FILE = "hyperparams.yml"
 """The hyperparameter file an SB3 run with overrides writes into its folder and trains from."""
-TRAINING_SEED_LIMIT = EVAL_SEED_BASE - 1000
-"""Run seeds are below this, so seeds ``seed + i`` of its training envs stay below
-:data:`envs.spec.EVAL_SEED_BASE` (up to 1000 envs per run)."""
 
 PRIVILEGED_ENV_KWARGS: Mapping[str, Any] = MappingProxyType({"observation_mode": "privileged"})
 """Evaluation env of the privileged reference agents: ``[theta, d, bearing, distance]``."""
 
 AgentKind = Literal["fixed", "fuzzy", "sb3"]
 """What an agent is: a fixed controller, the fuzzy learner or an SB3 algorithm."""
-
-
-def check_training_seed(seed: int) -> None:
-    """Raise ``ValueError`` unless ``0 <= seed <`` :data:`TRAINING_SEED_LIMIT`."""
-    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < TRAINING_SEED_LIMIT:
-        raise ValueError(
-            f"seed must be an integer in [0, {TRAINING_SEED_LIMIT}) so training envs never use "
-            f"the held-out evaluation seeds (>= {EVAL_SEED_BASE}), got {seed!r}"
-        )
-
-
-@dataclass(frozen=True)
-class TrainRequest:
-    """What a trainer is asked to do.
-
-    Attributes:
-        seed: The run's seed (training env seeds derive from it, all < EVAL_SEED_BASE).
-        budget: Training budget in env steps (commands).
-        run_dir: Folder the trainer owns for this run.
-        eval_freq: Env steps between periodic held-out evaluations.
-        eval_episodes: Held-out episodes per periodic evaluation.
-        verbose: 0 silent, 1 progress lines.
-        resume: ``run_dir`` holds an interrupted run of this request: continue it if the
-            trainer can (else it starts over).
-        hyperparams: Overrides of the agent's hyperparameters (a sweep's configuration):
-            SB3 constructor arguments over ``baselines/<algo>.yml``, or
-            :class:`~fuzzy_agent.learner.LearnerConfig` fields of the fuzzy learner.
-        pretrain_budget: Env steps on the agent's pre-training env (the kinematic twin)
-            before ``budget`` (0: no pre-training).
-    """
-
-    seed: int
-    budget: int
-    run_dir: Path
-    eval_freq: int
-    eval_episodes: int
-    verbose: int = 1
-    resume: bool = False
-    hyperparams: Mapping[str, Any] = field(default_factory=dict)
-    pretrain_budget: int = 0
-
-
-@dataclass(frozen=True)
-class TrainOutcome:
-    """What a trainer produced.
-
-    Attributes:
-        env_steps: Env steps actually used for training on ``AiboApproachBall-v0``,
-            validation episodes included (a best-snapshot selection's, the fuzzy GA's
-            final validation).
-        learning_curve: The learning-curve CSV (None if the trainer writes none).
-        pretrain_env_steps: Env steps on a pre-training env first (the kinematic twin;
-            0: none), reported apart from ``env_steps``.
-    """
-
-    env_steps: int
-    learning_curve: Path | None
-    pretrain_env_steps: int = 0
-
-
-Trainer = Callable[[TrainRequest], TrainOutcome]
-"""Train one agent as described by a :class:`TrainRequest`."""
-PolicyLoader = Callable[[Path, int], Policy]
-"""``(run_dir, seed) -> policy``: the agent's evaluation policy."""
 
 
 @dataclass(frozen=True)
@@ -172,9 +96,6 @@ class AgentSpec:
         return self.train is not None
 
 
-# --- fixed controllers ---------------------------------------------------------------
-
-
 def load_random_policy(run_dir: Path, seed: int) -> Policy:
     """A uniformly random command policy, its draws seeded by ``seed``."""
     del run_dir
@@ -215,17 +136,14 @@ def load_search_oracle_policy(run_dir: Path, seed: int) -> Policy:
     return with_search_oracle(load_handcrafted_policy(run_dir, seed))
 
 
-# --- Stable-Baselines3 learners: one per entry of baselines.algos.ALGOS -------------------
-
-
 def train_sb3(algo: str, request: TrainRequest) -> TrainOutcome:
-    """Train SB3 ``algo`` with ``baselines/<algo>.yml`` (see :func:`baselines.train.train`).
+    """Train SB3 ``algo`` with ``baselines/sb3/<algo>.yml`` (see :func:`baselines.sb3.training.train`).
 
     SB3 runs cannot resume; an interrupted one starts over. ``request.hyperparams``
     override the YAML's entries; the merged file is written to the run folder
     (``hyperparams.yml``) and trained from, so the run records what it used.
     """
-    from baselines.train import Args, train
+    from baselines.sb3.training import Args, train
 
     conf_file = None
     if request.hyperparams:
@@ -258,7 +176,7 @@ def train_sb3(algo: str, request: TrainRequest) -> TrainOutcome:
 def load_sb3_policy(run_dir: Path, seed: int) -> Policy:
     """The deterministic policy of a finished :mod:`baselines.train` run folder."""
     del seed
-    from baselines.train import load_policy
+    from baselines.sb3.policy import load_policy
 
     return load_policy(run_dir)
 
@@ -266,9 +184,9 @@ def load_sb3_policy(run_dir: Path, seed: int) -> Policy:
 def sb3_agent(algo: str) -> AgentSpec:
     """The comparison agent of SB3 algorithm ``algo`` (an entry of ``ALGOS``).
 
-    Its default budget is the ``n_timesteps`` of ``baselines/<algo>.yml``.
+    Its default budget is the ``n_timesteps`` of ``baselines/sb3/<algo>.yml``.
     """
-    from baselines.hyperparams import load_hyperparams
+    from baselines.sb3.hyperparams import load_hyperparams
 
     entry = ALGOS[algo]
     hyperparams = load_hyperparams(algo, ENV_ID)
@@ -281,7 +199,7 @@ def sb3_agent(algo: str) -> AgentSpec:
     return AgentSpec(
         name=algo,
         label=entry.label,
-        description=f"{entry.package} {entry.label}, baselines/{algo}.yml, {seen}",
+        description=f"{entry.package} {entry.label}, baselines/sb3/{algo}.yml, {seen}",
         load_policy=load_sb3_policy,
         train=partial(train_sb3, algo),
         kind="sb3",
@@ -291,15 +209,15 @@ def sb3_agent(algo: str) -> AgentSpec:
     )
 
 
-# --- the fuzzy actor-critic + GA learner (fuzzy_agent.learner) -------------------------
-
 FUZZY_GENERATION_CAP = 10_000
 """Generations allowed to fuzzy runs: high enough that the env-step budget always binds."""
+
 FUZZY_ACTOR_FILE = "actor.json"
 """The best controller in a fuzzy run folder."""
-_LEARNER_DIR = "learner"
-_CHECKPOINT = "checkpoint.json"  # the learner's checkpoint: present once a generation ended
 
+_LEARNER_DIR = "learner"
+
+_CHECKPOINT = "checkpoint.json"  # the learner's checkpoint: present once a generation ended
 
 FUZZY_VALIDATION_COMMANDS = 30
 """Commands per validation episode assumed when reserving budget for the final validation
@@ -429,8 +347,6 @@ def load_fuzzy_ahc_policy(run_dir: Path, seed: int) -> Policy:
     return load_policy(run_dir / FUZZY_ACTOR_FILE)
 
 
-# --- the registry ----------------------------------------------------------------------
-
 AGENTS: dict[str, AgentSpec] = {}
 """Registered agents by name, in the order tables and plots list them."""
 
@@ -486,8 +402,10 @@ _FIXED = (
               load_bearing_policy, seeded=False,
               eval_env_kwargs=dict(PRIVILEGED_ENV_KWARGS), privileged=True),
 )  # fmt: skip
+
 FUZZY_PRETRAIN_BUDGET = 50_000
 """Kinematic-twin env steps of ``fuzzy_ga_twin`` when a preset names none."""
+
 # (name, label, description, LearnerConfig settings, default pre-training budget on the
 # twin) of the fuzzy learner's variants.
 _FUZZY: tuple[tuple[str, str, str, Mapping[str, Any], int], ...] = (
@@ -505,6 +423,7 @@ _FUZZY: tuple[tuple[str, str, str, Mapping[str, Any], int], ...] = (
      {}, FUZZY_PRETRAIN_BUDGET),
 )  # fmt: skip
 
+
 for _spec in _FIXED:
     register_agent(_spec)
 for _name, _label, _description, _settings, _pretrain in _FUZZY:
@@ -515,3 +434,16 @@ for _name, _label, _description, _settings, _pretrain in _FUZZY:
     )  # fmt: skip
 for _algo in ALGOS:
     register_agent(sb3_agent(_algo))
+
+
+_MOVED = {
+    "check_training_seed": "baselines.harness.contract",
+    "TRAINING_SEED_LIMIT": "baselines.harness.contract",
+}
+"""Names this module held before 0.2.0, and where they are now."""
+
+
+def __getattr__(name: str) -> Any:
+    if name in _MOVED:
+        return warn_moved_name(__name__, name, _MOVED[name])
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

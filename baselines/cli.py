@@ -1,26 +1,6 @@
-"""The command-line style of ``baselines.train`` and ``baselines.compare``: ``tyro``.
+"""Deprecated alias of :mod:`baselines.harness.cli` (moved in 0.2.0, removed in 0.3.0)."""
 
-A command's options are the fields of its config dataclass, with the docstring under
-each field as its help (CleanRL style); this module adds the one error convention.
-"""
+from aibo_common.deprecation import warn_moved
+from baselines.harness.cli import *  # noqa: F403
 
-from __future__ import annotations
-
-import sys
-from collections.abc import Sequence
-from typing import NoReturn, TypeVar
-
-T = TypeVar("T")
-
-
-def parse(config: type[T], argv: Sequence[str] | None, prog: str, description: str) -> T:
-    """Parse ``argv`` (default ``sys.argv[1:]``) into an instance of dataclass ``config``."""
-    import tyro
-
-    return tyro.cli(config, args=argv, prog=prog, description=description)
-
-
-def fail(prog: str, message: str) -> NoReturn:
-    """Print ``prog: error: message`` to stderr and exit with status 2 (as argparse does)."""
-    print(f"{prog}: error: {message}", file=sys.stderr)
-    raise SystemExit(2)
+warn_moved(__name__, "baselines.harness.cli")

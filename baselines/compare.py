@@ -4,7 +4,7 @@ Usage::
 
     python -m baselines.compare --preset quick --output-dir results/quick --workers 2
 
-Each (agent, seed) is one job of the harness (:mod:`baselines.experiment`): train the
+Each (agent, seed) is one job of the harness (:mod:`baselines.harness.jobs`): train the
 agent (learners only) for its env-step budget, with periodic held-out evaluations (the
 learning curve), then evaluate the final policy with
 :func:`envs.evaluation.evaluate_policy`. Jobs run in ``--workers`` processes, each single
@@ -13,7 +13,7 @@ workers or on the order jobs finish in. A job's folder is
 ``{output_dir}/runs/{env}__{agent}__{seed}/``; the harness's cache rule skips finished jobs
 (same settings and code), resumes interrupted fuzzy runs and reruns the rest (``--force``
 reruns all). A failed job is reported (``error.txt`` in its folder, a line in the summary
-and a non-zero exit status) and the others go on. The report (:mod:`baselines.report`) is
+and a non-zero exit status) and the others go on. The report (:mod:`baselines.harness.report`) is
 then written: ``summary.md``, ``summary.csv``, ``runs.csv``, ``learning_curves.csv``,
 ``episodes.csv``, ``learning_curves.png``, ``commands_to_ball.png`` and ``summary.txt``.
 
@@ -35,25 +35,24 @@ from typing import Annotated, Any
 import tyro
 import yaml
 
-from baselines.agents import AGENTS, AgentSpec, TrainRequest, check_training_seed, get_agent
-from baselines.cli import fail, parse
-from baselines.experiment import (
+from aibo_common.locks import DirectoryLock, DirectoryLockedError
+from aibo_common.processes import INTERRUPTED_EXIT_STATUS
+from aibo_common.spec import ENV_ID, MAX_EPISODE_STEPS
+from baselines.agents import AGENTS, AgentSpec, get_agent
+from baselines.harness.cli import fail, parse
+from baselines.harness.contract import TrainRequest, check_training_seed
+from baselines.harness.jobs import (
     INTERRUPTED,
-    Backend,
     Job,
     JobContext,
     JobOutput,
-    LocalBackend,
-    RunSummary,
     collect_finished,
     evaluate_into,
-    run_jobs,
     seeded_jobs,
 )
-from baselines.ray_backend import BackendKind, RayOptions, make_backend
-from envs.locks import DirectoryLock, DirectoryLockedError
-from envs.processes import INTERRUPTED_EXIT_STATUS
-from envs.spec import ENV_ID, MAX_EPISODE_STEPS
+from baselines.harness.local import Backend, LocalBackend
+from baselines.harness.ray_backend import BackendKind, RayOptions, make_backend
+from baselines.harness.run import RunSummary, run_jobs
 
 PRESETS_FILE = "presets.yml"
 """The presets' file in the ``baselines`` package."""
@@ -146,7 +145,7 @@ def run_agent_job(config: Mapping[str, Any], context: JobContext) -> JobOutput:
     """The runner of one comparison job: train (learners), then the final evaluation.
 
     ``config`` may hold ``"hyperparams"``: overrides of the agent's hyperparameters
-    (:attr:`baselines.agents.TrainRequest.hyperparams`, set by :mod:`baselines.sweep`).
+    (:attr:`baselines.harness.contract.TrainRequest.hyperparams`, set by :mod:`baselines.sweep`).
     """
     agent = get_agent(config["agent"])
     env_steps, pretrain_env_steps, curve = 0, 0, None
@@ -274,7 +273,7 @@ def run_comparison(
         The run, and what the report holds and leaves out.
 
     Raises:
-        envs.locks.DirectoryLockedError: If another live process uses ``output_dir``.
+        aibo_common.locks.DirectoryLockedError: If another live process uses ``output_dir``.
     """
     output = Path(output_dir)
     # Held over the jobs and the report (the harness takes the same lock, re-entrant).
@@ -292,7 +291,7 @@ def _run_comparison(
     agents: Sequence[str] | None,
     backend: Backend | None,
 ) -> Comparison:
-    from baselines.report import ReportInfo, write_report
+    from baselines.harness.report import ReportInfo, write_report
 
     every = make_jobs(preset)
     wanted = set(agents) if agents is not None else set(preset.agents)
@@ -359,7 +358,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry point; returns 0 if every job succeeded, 1 otherwise.
 
     Ctrl-C stops the running jobs, keeps the finished ones, writes the report of what
-    finished and returns :data:`~envs.processes.INTERRUPTED_EXIT_STATUS`; the same command
+    finished and returns :data:`~aibo_common.processes.INTERRUPTED_EXIT_STATUS`; the same command
     continues.
     """
     prog = "python -m baselines.compare"

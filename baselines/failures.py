@@ -45,11 +45,11 @@ import gymnasium as gym
 import tyro
 
 import envs
+from aibo_common.files import write_csv_atomic
 from baselines.agents import get_agent
-from baselines.cli import fail, parse
-from baselines.experiment import EPISODES_FILE, JOB_FILE, read_csv_rows
+from baselines.harness.cli import fail, parse
+from baselines.harness.jobs import EPISODES_FILE, JOB_FILE, read_csv_rows
 from envs.evaluation import Policy
-from envs.files import write_csv_atomic
 
 CLOSE_M: Final = 0.3
 """A ball last seen nearer than this (m) was lost at close range (goal sizes are 0.15-0.3 m)."""

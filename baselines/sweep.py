@@ -25,18 +25,18 @@ every combination) or a distribution (random search, ``samples`` draws from
 
 Distributions for ``search: random``: ``{loguniform: [low, high]}``, ``{uniform: [low,
 high]}``, ``{randint: [low, high]}`` (high excluded) or ``{choice: [a, b, ...]}``. SB3
-agents take constructor arguments of ``baselines/<algo>.yml`` (``learning_rate``,
+agents take constructor arguments of ``baselines/sb3/<algo>.yml`` (``learning_rate``,
 ``n_steps``, ``exploration_fraction``, ...); the fuzzy learners take
 :class:`~fuzzy_agent.learner.LearnerConfig` fields (``population``, ``p_m``,
 ``sigma_fraction``, ``trials``, ...).
 
 The configurations are drawn here, once, so both backends run the same ones. Each
-(configuration, seed) is one job of :mod:`baselines.experiment` (folder
+(configuration, seed) is one job of :mod:`baselines.harness.jobs` (folder
 ``runs/{env}__{agent}__c{k}__{seed}/``, the cache rule, :mod:`baselines.compare`'s
 runner with the configuration as ``hyperparams``), so a sweep writes the per-run outputs
 of a comparison. The backends:
 
-- ``local``: every job runs to the end on :class:`~baselines.experiment.LocalBackend`.
+- ``local``: every job runs to the end on :class:`~baselines.harness.local.LocalBackend`.
 - ``ray``: every job is a Ray Tune trial; a trial reports each new learning-curve point
   (``env_steps``, the metric), and ASHA (:class:`ray.tune.schedulers.ASHAScheduler`,
   ``time_attr="env_steps"``) stops the trials whose curve falls behind at its rungs.
@@ -51,14 +51,9 @@ the harness's report (``summary.md``, ...) over the finished jobs.
 from __future__ import annotations
 
 import itertools
-import json
 import math
 import os
-import pickle
-import subprocess
 import sys
-import tempfile
-import threading
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
@@ -69,24 +64,24 @@ import numpy as np
 import tyro
 import yaml
 
-from baselines.agents import CURVE_FILE, check_training_seed, get_agent
-from baselines.cli import fail, parse
+from aibo_common.deprecation import warn_moved_name
+from aibo_common.files import write_csv_atomic, write_text_atomic
+from aibo_common.ray_cluster import require_ray
+from aibo_common.spec import ENV_ID, MAX_EPISODE_STEPS
+from baselines.agents import get_agent
 from baselines.compare import run_agent_job
-from baselines.experiment import (
-    Backend,
+from baselines.harness.cli import fail, parse
+from baselines.harness.contract import check_training_seed, read_curve
+from baselines.harness.jobs import (
     Job,
-    can_resume,
-    execute,
     job_dir,
     job_fingerprint,
     load_finished,
-    read_csv_rows,
-    run_jobs,
 )
-from baselines.ray_backend import BackendKind, RayBackend, RayOptions, make_backend
-from envs.files import write_csv_atomic, write_text_atomic
-from envs.ray_cluster import require_ray
-from envs.spec import ENV_ID, MAX_EPISODE_STEPS
+from baselines.harness.local import Backend
+from baselines.harness.ray_backend import BackendKind, RayBackend, RayOptions, make_backend
+from baselines.harness.run import run_jobs
+from baselines.harness.tune import AshaSettings, run_tune
 
 METRICS: dict[str, Literal["max", "min"]] = {
     "success_rate": "max",
@@ -94,29 +89,17 @@ METRICS: dict[str, Literal["max", "min"]] = {
     "mean_commands_to_ball": "min",
 }
 """Metrics a sweep can rank by (learning-curve and final-evaluation columns) and their mode."""
+
 DISTRIBUTIONS: tuple[str, ...] = ("loguniform", "uniform", "randint", "choice")
 """The distributions of ``search: random``."""
+
 RANKING_FIELDS: tuple[str, ...] = (
     "rank", "config", "agent", "params", "status", "seeds", "env_steps", "metric",
 )  # fmt: skip
 """Columns of ``ranking.csv``."""
+
 RESERVED_PARAMS: tuple[str, ...] = ("seed", "budget_steps", "n_timesteps", "generations")
 """Hyperparameters a sweep sets itself (from ``seeds`` and ``budget``), so none may be swept."""
-CURVE_POLL_S = 1.0
-"""Seconds between a Tune trial's looks at its job's learning-curve file."""
-
-
-@dataclass(frozen=True)
-class AshaSettings:
-    """ASHA's early stopping on the held-out learning curve (Ray backend only).
-
-    Attributes:
-        grace_period: Env steps every trial runs before it can be stopped.
-        reduction_factor: A rung keeps the best ``1 / reduction_factor`` of the trials.
-    """
-
-    grace_period: int = 1
-    reduction_factor: float = 2.0
 
 
 @dataclass(frozen=True)
@@ -303,124 +286,6 @@ def make_jobs(spec: SweepSpec) -> list[Job]:
     return jobs
 
 
-# --- Ray Tune -----------------------------------------------------------------------------
-
-
-def _curve(folder: Path) -> list[dict[str, str]]:
-    try:
-        return read_csv_rows(folder / CURVE_FILE)
-    except (OSError, ValueError):
-        return []  # not written yet (an atomic write: never half a file)
-
-
-def job_process(task_file: str, parent: int) -> None:
-    """Entry of a trial's job process: run the pickled task, write its record beside it.
-
-    The process exits when its parent (the Tune trial) is gone, so a trial that ASHA
-    stops ends its job too.
-    """
-    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True).start()
-    path = Path(task_file)
-    record = execute(*pickle.loads(path.read_bytes()))
-    write_text_atomic(path.with_suffix(".json"), json.dumps(record))
-
-
-def _exit_with_parent(parent: int) -> None:
-    while os.getppid() == parent:
-        time.sleep(CURVE_POLL_S)
-    os._exit(1)
-
-
-def _start_job(job: Job, folder: Path, fingerprint: str, scratch: Path) -> subprocess.Popen[bytes]:
-    task_file = scratch / "task.pickle"
-    resume = can_resume(job, folder, fingerprint)
-    task_file.write_bytes(pickle.dumps((job, folder, fingerprint, resume, 0)))
-    code = (
-        f"from baselines.sweep import job_process; job_process({str(task_file)!r}, {os.getpid()})"
-    )
-    return subprocess.Popen([sys.executable, "-c", code])
-
-
-def tune_trial(params: Mapping[str, Any], jobs: Mapping[str, Job], output_dir: str) -> None:
-    """Ray Tune trainable of one job: run it, report each new learning-curve point.
-
-    The job runs in a fresh process of its own (as on the local backend), which this
-    trial watches: it reports ``{"env_steps", metric}`` for each new row of the job's
-    learning curve (ASHA's input). A job finished before (the cache rule) reports its
-    stored curve. ``params["job"]`` names the job; ``params["metric"]`` is the column.
-
-    Raises:
-        RuntimeError: If the job failed (Tune records the trial as errored).
-    """
-    from ray import tune
-
-    job, metric = jobs[params["job"]], params["metric"]
-    folder, fingerprint = job_dir(Path(output_dir), job), job_fingerprint(job)
-    with tempfile.TemporaryDirectory() as scratch:
-        child = None
-        if load_finished(folder, fingerprint) is None:
-            child = _start_job(job, folder, fingerprint, Path(scratch))
-        reported = 0
-        while True:
-            running = child is not None and child.poll() is None
-            rows = _curve(folder)
-            if running:
-                # The last point (at the budget, ASHA's max_t) ends the trial: not before
-                # the job has finished (its final evaluation).
-                rows = [row for row in rows if int(row["env_steps"]) < job.config["budget"]]
-            for row in rows[reported:]:
-                value = float(row[metric]) if row[metric] not in ("", "nan") else math.nan
-                tune.report({"env_steps": int(row["env_steps"]), metric: value})
-            reported = len(rows)
-            if not running:
-                break
-            time.sleep(CURVE_POLL_S)
-        output = Path(scratch) / "task.json"
-        if child is not None:
-            record = json.loads(output.read_text()) if output.exists() else None
-            if record is None or record["status"] != "ok":
-                error = record["error"] if record else f"exit status {child.returncode}"
-                raise RuntimeError(f"job {job.name} failed: {error}")
-
-
-def run_tune(spec: SweepSpec, jobs: Sequence[Job], output_dir: Path, backend: RayBackend) -> None:
-    """Run ``jobs`` as Ray Tune trials with ASHA on the learning curve (results on disk)."""
-    require_ray(tune=True)
-    backend.start()
-    from ray import tune
-    from ray.tune.schedulers import ASHAScheduler
-
-    scheduler = ASHAScheduler(
-        time_attr="env_steps",
-        max_t=spec.budget,
-        grace_period=spec.asha.grace_period,
-        reduction_factor=spec.asha.reduction_factor,
-    )
-    trainable = tune.with_resources(
-        tune.with_parameters(
-            tune_trial, jobs={job.name: job for job in jobs}, output_dir=str(output_dir.resolve())
-        ),
-        {"cpu": backend.cpus_per_job},
-    )
-    tuner = tune.Tuner(
-        trainable,
-        param_space={"job": tune.grid_search([job.name for job in jobs]), "metric": spec.metric},
-        tune_config=tune.TuneConfig(
-            metric=spec.metric, mode=spec.mode, scheduler=scheduler, reuse_actors=False
-        ),
-        run_config=tune.RunConfig(
-            name=spec.name,
-            storage_path=str((output_dir / "tune").resolve()),
-            failure_config=tune.FailureConfig(max_failures=backend.max_retries),
-            verbose=0,
-        ),
-    )
-    tuner.fit()
-
-
-# --- the ranking ----------------------------------------------------------------------------
-
-
 @dataclass(frozen=True)
 class RankedConfig:
     """One configuration of a finished sweep.
@@ -462,7 +327,7 @@ def rank(spec: SweepSpec, jobs: Sequence[Job], output_dir: Path) -> list[RankedC
             record = load_finished(folder, job_fingerprint(job))
             if record is not None and record["status"] == "ok":
                 finals.append(float(record["evaluation"][spec.metric]))
-            rows = _curve(folder)
+            rows = read_curve(folder)
             if rows:
                 lasts.append(float(rows[-1][spec.metric]))
                 steps.append(int(rows[-1]["env_steps"]))
@@ -539,22 +404,23 @@ def run_sweep(
     Args:
         spec: The sweep.
         output_dir: The results folder.
-        backend: :class:`~baselines.ray_backend.RayBackend`: Ray Tune with ASHA; anything
+        backend: :class:`~baselines.harness.ray_backend.RayBackend`: Ray Tune with ASHA; anything
             else (default: one local process): every job to the end through
-            :func:`baselines.experiment.run_jobs`.
+            :func:`baselines.harness.run.run_jobs`.
         verbose: 0 quiet, 1 progress (local backend).
         command: The command line to record in the report.
 
     Returns:
         The jobs and the ranking.
     """
-    from baselines.report import ReportInfo, write_report
+    from baselines.harness.report import ReportInfo, write_report
 
     start = time.perf_counter()
     output = Path(output_dir)
     jobs = make_jobs(spec)
     if isinstance(backend, RayBackend):
-        run_tune(spec, jobs, output, backend)
+        run_tune(jobs, output, backend, name=spec.name, metric=spec.metric, mode=spec.mode,
+                 budget=spec.budget, asha=spec.asha)  # fmt: skip
     else:
         run_jobs(jobs, output, backend, verbose=verbose, description=f"sweep {spec.name}")
     ranking = rank(spec, jobs, output)
@@ -619,6 +485,20 @@ def main(argv: Sequence[str] | None = None) -> int:
               f"{entry.metric:.4g}, {entry.status} at {entry.env_steps} env steps")  # fmt: skip
     print(f"ranking: {Path(output_dir) / 'ranking.md'}")
     return 0
+
+
+_MOVED = {
+    "job_process": "baselines.harness.tune",
+    "tune_trial": "baselines.harness.tune",
+    "CURVE_POLL_S": "baselines.harness.tune",
+}
+"""Names this module held before 0.2.0, and where they are now."""
+
+
+def __getattr__(name: str) -> Any:
+    if name in _MOVED:
+        return warn_moved_name(__name__, name, _MOVED[name])
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 if __name__ == "__main__":

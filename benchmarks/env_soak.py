@@ -36,7 +36,7 @@ import mujoco
 import numpy as np
 
 import envs
-from envs import spec
+from aibo_common import spec
 from envs.scripted import greedy_policy
 
 RANDOM_SHARE = 0.25

@@ -31,8 +31,8 @@ import mujoco
 import numpy as np
 
 import envs
+from aibo_common import spec
 from envs import constants as C
-from envs import spec
 from envs.scripted import greedy_policy
 
 Policy = Callable[[np.ndarray, np.random.Generator], int]

@@ -1,11 +1,11 @@
 """PPO on each ``episode_ending`` mode of AiboApproachBall-v0, evaluated on one protocol.
 
-Trains PPO (the shipped hyperparameters, ``baselines/ppo.yml``) with the env's
-``episode_ending`` set to each of :data:`envs.spec.EPISODE_ENDINGS`, several seeds each,
+Trains PPO (the shipped hyperparameters, ``baselines/sb3/ppo.yml``) with the env's
+``episode_ending`` set to each of :data:`aibo_common.spec.EPISODE_ENDINGS`, several seeds each,
 and evaluates every final policy on the shared held-out protocol (``envs.evaluation``:
 100 episodes of the default env; success = the ball filled ``goal_ball_pixels``). Every
-(mode, seed) is a job of :mod:`baselines.experiment` (finished jobs are skipped, a changed
-config or code reruns) and the report is :mod:`baselines.report`'s, one row per mode::
+(mode, seed) is a job of :mod:`baselines.harness.jobs` (finished jobs are skipped, a changed
+config or code reruns) and the report is :mod:`baselines.harness.report`'s, one row per mode::
 
     python benchmarks/episode_endings.py --timesteps 30000 --seeds 0 1 2 --output-dir runs/endings
 
@@ -23,20 +23,14 @@ from typing import Any
 
 import yaml
 
-from baselines.algos import default_conf_file
-from baselines.cli import fail, parse
-from baselines.experiment import (
-    Job,
-    JobContext,
-    JobOutput,
-    LocalBackend,
-    evaluate_into,
-    run_jobs,
-    seeded_jobs,
-)
-from baselines.report import ReportInfo, write_report
-from envs.files import write_text_atomic
-from envs.spec import ENV_ID, EPISODE_ENDINGS, EVAL_EPISODES
+from aibo_common.files import write_text_atomic
+from aibo_common.spec import ENV_ID, EPISODE_ENDINGS, EVAL_EPISODES
+from baselines.harness.cli import fail, parse
+from baselines.harness.jobs import Job, JobContext, JobOutput, evaluate_into, seeded_jobs
+from baselines.harness.local import LocalBackend
+from baselines.harness.report import ReportInfo, write_report
+from baselines.harness.run import run_jobs
+from baselines.sb3.algos import default_conf_file
 
 MIN_TIMESTEPS = 1000
 """Smallest budget that gives a learning curve of a few points."""
@@ -51,7 +45,7 @@ class Study:
     seeds: tuple[int, ...] = (0, 1, 2)
     """Training seeds of every mode."""
     modes: tuple[str, ...] = EPISODE_ENDINGS
-    """The training envs' episode endings (envs.spec.EPISODE_ENDINGS)."""
+    """The training envs' episode endings (aibo_common.spec.EPISODE_ENDINGS)."""
     eval_episodes: int = 20
     """Held-out episodes of each of the three learning-curve points (on the default env)."""
     final_eval_episodes: int = EVAL_EPISODES
@@ -64,7 +58,8 @@ class Study:
 
 def run_mode(config: Mapping[str, Any], context: JobContext) -> JobOutput:
     """Train PPO with the env's ``episode_ending`` set to the mode, then evaluate it."""
-    from baselines.train import Args, load_policy, train
+    from baselines.sb3.policy import load_policy
+    from baselines.sb3.training import Args, train
 
     conf = yaml.safe_load(default_conf_file("ppo").read_text())
     conf[ENV_ID]["env_kwargs"] = {"episode_ending": config["mode"]}
@@ -116,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
         study.output_dir, jobs, run.records,
         ReportInfo(
             title="PPO on each episode ending of AiboApproachBall-v0",
-            description="PPO (baselines/ppo.yml) trained with each episode_ending, every "
+            description="PPO (baselines/sb3/ppo.yml) trained with each episode_ending, every "
             "final policy evaluated on the default env's held-out protocol.",
             settings=f"Seeds {list(study.seeds)}; {study.timesteps} env steps per run; "
             f"learning curve every {study.timesteps // 3} env steps on {study.eval_episodes} "

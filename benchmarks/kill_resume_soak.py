@@ -13,8 +13,8 @@ each time (``--resume`` for the learner) until it completes:
   ``episodes.csv``, byte for byte.
 
 After each kill it counts worker processes that outlived their parent by more than two
-seconds (orphans; the workers must exit by themselves, ``envs.processes``) and whether
-the next start met the dead run's lock (recovered as stale, ``envs.locks``). Prints one
+seconds (orphans; the workers must exit by themselves, ``aibo_common.processes``) and whether
+the next start met the dead run's lock (recovered as stale, ``aibo_common.locks``). Prints one
 line per target (a run that completes before all the requested kills ends the soak of
 its target: the kills made are printed). Linux only (reads ``/proc``)::
 
@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from envs.locks import LOCK_FILE
+from aibo_common.locks import LOCK_FILE
 
 REPO = Path(__file__).resolve().parents[1]
 TRAIN = ["--population", "4", "--trials", "1", "--seed", "3", "--budget-steps", "None",

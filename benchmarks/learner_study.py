@@ -4,10 +4,10 @@ Trains every variant of the fuzzy AHC learner on every training seed (50,000 env
 budget), evaluates the best controller on the shared held-out protocol (100 episodes,
 ``envs.evaluation``), and also evaluates the handcrafted controller and random initial
 actors (generation 0, 4 per seed). The study is data (:class:`Study`, its variants a
-table); every run is a job of :mod:`baselines.experiment` (folder
+table); every run is a job of :mod:`baselines.harness.jobs` (folder
 ``runs/learner_study/runs/<variant>__<seed>/``; finished jobs are skipped, interrupted
 learner runs resume from their checkpoint, a changed config or code reruns), and the
-report is :mod:`baselines.report`'s (``summary.md`` with 95 % intervals, plots, CSVs).
+report is :mod:`baselines.harness.report`'s (``summary.md`` with 95 % intervals, plots, CSVs).
 
 Usage (two processes at a time on a 2-core machine)::
 
@@ -29,9 +29,11 @@ from typing import Annotated, Any
 
 import tyro
 
-from baselines.agents import TrainRequest, load_fuzzy_ahc_policy, train_fuzzy_ahc
-from baselines.cli import fail, parse
-from baselines.experiment import (
+from aibo_common.files import write_csv_atomic
+from baselines.agents import load_fuzzy_ahc_policy, train_fuzzy_ahc
+from baselines.harness.cli import fail, parse
+from baselines.harness.contract import TrainRequest
+from baselines.harness.jobs import (
     EPISODE_FIELDS,
     EPISODES_FILE,
     Job,
@@ -39,13 +41,12 @@ from baselines.experiment import (
     JobOutput,
     collect_finished,
     evaluate_into,
-    run_jobs,
     seeded_jobs,
 )
-from baselines.ray_backend import BackendKind, RayOptions, make_backend
-from baselines.report import ReportInfo, write_report
+from baselines.harness.ray_backend import BackendKind, RayOptions, make_backend
+from baselines.harness.report import ReportInfo, write_report
+from baselines.harness.run import run_jobs
 from envs.evaluation import EvaluationResult, evaluate_policy
-from envs.files import write_csv_atomic
 from fuzzy_agent import handcrafted_actor
 from fuzzy_agent.learner import PAPER_SETTINGS, LearnerConfig, as_policy, initial_population
 

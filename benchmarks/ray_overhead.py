@@ -28,8 +28,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from baselines.cli import parse
-from baselines.experiment import Job, JobContext, JobOutput, run_jobs
+from baselines.harness.cli import parse
+from baselines.harness.jobs import Job, JobContext, JobOutput
+from baselines.harness.run import run_jobs
 
 
 def run_noop(config: Mapping[str, Any], context: JobContext) -> JobOutput:
@@ -57,7 +58,7 @@ class Options:
 def measure(backend_kind: str, cpus: int, jobs: int, preset: str | None) -> dict[str, Any]:
     """The figures of one backend and CPU count, measured in this process."""
     from baselines.compare import PRESETS, run_comparison
-    from baselines.ray_backend import RayOptions, make_backend
+    from baselines.harness.ray_backend import RayOptions, make_backend
 
     start = time.perf_counter()
     backend = make_backend(backend_kind, cpus, RayOptions())  # type: ignore[arg-type]

@@ -1,18 +1,18 @@
-r"""Screen SB3 hyperparameters: train with overrides of ``baselines/<algo>.yml``, score held out.
+r"""Screen SB3 hyperparameters: train with overrides of ``baselines/sb3/<algo>.yml``, score held out.
 
 A tuning tool, lighter than :mod:`baselines.sweep` (no run folders, no learning curve):
 each ``(seed, configuration)`` trains once and is scored on the held-out protocol
 (``envs.evaluation``, 100 episodes), on MuJoCo, on the twin or on both. One JSON line per
-run is appended to ``--output`` and a table is printed. How ``baselines/ppo.yml`` and
-``baselines/dqn.yml`` were revisited on 2026-12-17 (docs/baselines.md)::
+run is appended to ``--output`` and a table is printed. How ``baselines/sb3/ppo.yml`` and
+``baselines/sb3/dqn.yml`` were revisited on 2026-12-17 (docs/baselines.md)::
 
     python benchmarks/sb3_screen.py --algo ppo --seeds 100 101 --set learning_rate=3e-4
     python benchmarks/sb3_screen.py --algo ppo --seeds 100 101 --set learning_rate=1e-3
     # DQN without the reward scale, the goal paying 28.4 and then 100: the same policies
     python benchmarks/sb3_screen.py --algo dqn --seeds 100 101 \
-        --set 'env_wrapper="baselines.wrappers.ScaleObservation"'
+        --set 'env_wrapper="baselines.sb3.wrappers.ScaleObservation"'
     python benchmarks/sb3_screen.py --algo dqn --seeds 100 101 --goal-value 100 \
-        --set 'env_wrapper="baselines.wrappers.ScaleObservation"'
+        --set 'env_wrapper="baselines.sb3.wrappers.ScaleObservation"'
     python benchmarks/sb3_screen.py --algo dqn --seeds 100 101 102 103 104   # as shipped
 
 ``--set KEY=VALUE`` takes a YAML value (``1e-3``, ``[64, 64]``, ``{net_arch: [256]}``).
@@ -37,10 +37,11 @@ import yaml
 from stable_baselines3.common.env_util import make_vec_env
 
 import envs
-from baselines.algos import algo_class
-from baselines.hyperparams import load_hyperparams
-from baselines.selection import KeepBestOnValidation
-from baselines.train import constructor_kwargs, env_wrapper_factory, make_callbacks, make_policy
+from baselines.sb3.algos import algo_class
+from baselines.sb3.hyperparams import load_hyperparams
+from baselines.sb3.policy import make_policy
+from baselines.sb3.selection import KeepBestOnValidation
+from baselines.sb3.training import constructor_kwargs, env_wrapper_factory, make_callbacks
 from envs.evaluation import evaluation_seeds, run_episodes
 
 EVAL_ENVS = {"mujoco": envs.ENV_ID, "twin": envs.KINEMATIC_ENV_ID}
@@ -120,7 +121,7 @@ def screen(
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--algo", required=True, help="a name of baselines.algos.ALGOS")
+    parser.add_argument("--algo", required=True, help="a name of baselines.sb3.algos.ALGOS")
     parser.add_argument("--seeds", type=int, nargs="+", default=[100])
     parser.add_argument("--set", type=parse_setting, action="append", default=[],
                         metavar="KEY=VALUE", help="override a hyperparameter (YAML value)")  # fmt: skip

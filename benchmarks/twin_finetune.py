@@ -28,9 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
-from baselines.cli import parse
 from baselines.compare import PRESETS, run_comparison
-from baselines.stats import steps_to_threshold
+from baselines.harness.cli import parse
+from baselines.harness.stats import steps_to_threshold
 
 THRESHOLD = 0.95
 """Held-out success rate the study counts MuJoCo steps to."""

@@ -30,10 +30,10 @@ import gymnasium as gym
 import numpy as np
 
 import envs
+from aibo_common.files import save_figure_atomic, write_text_atomic
+from aibo_common.spec import EVAL_EPISODES, N_COMMANDS
 from envs.evaluation import EvaluationResult, evaluation_seeds, run_episode
-from envs.files import save_figure_atomic, write_text_atomic
 from envs.scripted import greedy_policy
-from envs.spec import EVAL_EPISODES, N_COMMANDS
 from fuzzy_agent.handcrafted import handcrafted_actor
 from fuzzy_agent.learner import LearnerConfig, as_policy, load_policy, train
 
@@ -58,9 +58,10 @@ def train_ppo(run_dir: Path, steps: int, on_twin: bool = False, seed: int = 0) -
 
     ``on_twin``: all ``steps`` on the kinematic twin (pre-training) and none on MuJoCo.
     """
-    from baselines.train import RUN_FILE, Args
-    from baselines.train import load_policy as load_sb3_policy
-    from baselines.train import train as train_sb3
+    from baselines.sb3.policy import RUN_FILE
+    from baselines.sb3.policy import load_policy as load_sb3_policy
+    from baselines.sb3.training import Args
+    from baselines.sb3.training import train as train_sb3
 
     if not (run_dir / RUN_FILE).is_file():
         twin = {"pretrain_env": envs.KINEMATIC_ENV_ID, "pretrain_steps": steps, "timesteps": 0}

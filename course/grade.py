@@ -17,8 +17,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from aibo_common.files import write_text_atomic
 from course.grading import ASSIGNMENTS, grade
-from envs.files import write_text_atomic
 
 __all__ = ["main"]
 

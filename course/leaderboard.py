@@ -23,9 +23,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from aibo_common.files import write_text_atomic
 from course.evaluation import grader_seeds, seeds_hash
 from course.results import env_version, load_results
-from envs.files import write_text_atomic
 
 __all__ = ["Leaderboard", "build", "main", "to_html", "to_markdown"]
 

@@ -46,8 +46,8 @@ import gymnasium as gym
 import numpy as np
 
 import envs
+from aibo_common.files import write_text_atomic
 from envs.evaluation import EvaluationResult
-from envs.files import write_text_atomic
 
 __all__ = [
     "PACKAGE",

@@ -10,7 +10,7 @@ is imported only when the env is made)::
 
 Without the import, ``gym.make("envs:AiboApproachBall-v0")`` imports it first. The
 task's shared facts (command names, image size, episode length, evaluation seeds) are
-in :mod:`envs.spec`, which imports neither MuJoCo nor Gymnasium.
+in :mod:`aibo_common.spec`, which imports neither MuJoCo nor Gymnasium.
 
 On a Linux machine without a display, importing this package also sets ``MUJOCO_GL`` to
 a headless OpenGL back-end (EGL, else OSMesa) unless the user set it, so ``rgb_array``
@@ -24,8 +24,8 @@ from typing import TYPE_CHECKING, Any
 
 from gymnasium.envs.registration import register, registry
 
+from aibo_common.spec import ENV_ID, MAX_EPISODE_STEPS
 from envs.rendering import choose_headless_gl
-from envs.spec import ENV_ID, MAX_EPISODE_STEPS
 
 choose_headless_gl()
 

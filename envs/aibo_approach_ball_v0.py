@@ -15,26 +15,17 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 from numpy.typing import NDArray
 
+from aibo_common import spec
+from aibo_common.spec import EPISODE_ENDINGS, RESET_OPTIONS, EpisodeEnding
+from aibo_common.task import DEFAULT_GOAL_BALL_PIXELS, BallApproachTask
+from aibo_common.validation import check_bool, check_choice, check_float, check_int, check_range
 from assets import SCENE_XML, asset_path
 from envs import constants as C
-from envs import spec
 from envs.arena import Field
 from envs.camera import NOT_VISIBLE, BallView
 from envs.head import Head
 from envs.rendering import OFFSCREEN_HINT, display_unavailable_reason
-from envs.spec import EPISODE_ENDINGS, RESET_OPTIONS, EpisodeEnding
-from envs.task import DEFAULT_GOAL_BALL_PIXELS, BallApproachTask
-from envs.validation import (
-    ResetNeededError,
-    check_action,
-    check_ball_xy,
-    check_bool,
-    check_choice,
-    check_float,
-    check_int,
-    check_range,
-    check_reset_options,
-)
+from envs.validation import ResetNeededError, check_action, check_ball_xy, check_reset_options
 from envs.walker import AiboWalker
 
 __all__ = [
@@ -172,8 +163,8 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
     staying at the goal size for ever would pay. It is the same for every goal step, so
     a return maximiser gains by reaching the ball sooner, not by a bigger last frame.
     The reward is the sum of the two terms. The env's `task`
-    (:class:`envs.task.BallApproachTask`) computes both; its table
-    :data:`envs.task.ENDING_RULES` says what each episode ending does.
+    (:class:`aibo_common.task.BallApproachTask`) computes both; its table
+    :data:`aibo_common.task.ENDING_RULES` says what each episode ending does.
 
     ## Starting State
 
@@ -345,7 +336,7 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
         self.task = BallApproachTask(
             goal_ball_pixels, episode_ending, gamma, camera_pixels=self.head.camera.pixels
         )
-        """Reward, termination and absorbing value (pure Python, see :mod:`envs.task`)."""
+        """Reward, termination and absorbing value (pure Python, see :mod:`aibo_common.task`)."""
 
         self._ticks_per_command = round(C.GAIT_PERIOD / C.CONTROL_PERIOD)
         self._substeps = round(C.CONTROL_PERIOD / timestep)

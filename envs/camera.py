@@ -23,8 +23,8 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from aibo_common.validation import check_float
 from envs import constants as C
-from envs.validation import check_float
 
 FloatArray = NDArray[np.float64]
 

@@ -2,7 +2,7 @@
 
 The physical numbers the env depends on live here, so the model file and the gait agree;
 the task's shared facts (command names and count, pan limit, image size, episode length,
-discount, episode endings) live in :mod:`envs.spec`. Lengths in metres, angles in radians, times in seconds.
+discount, episode endings) live in :mod:`aibo_common.spec`. Lengths in metres, angles in radians, times in seconds.
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 import envs
-from envs.spec import EVAL_EPISODES, EVAL_SEED_BASE, MAX_EPISODE_STEPS
+from aibo_common.spec import EVAL_EPISODES, EVAL_SEED_BASE, MAX_EPISODE_STEPS
 
 __all__ = [
     "EVAL_EPISODES",
@@ -65,7 +65,7 @@ def mean_commands_with_failures(commands_to_ball: Iterable[int | None]) -> float
         C_k = \begin{cases} T_k & \text{episode } k \text{ reached the ball in } T_k
         \text{ commands} \\ T_{\max} & \text{otherwise (None)} \end{cases}
 
-    with :math:`T_{\max}` = :data:`envs.spec.MAX_EPISODE_STEPS` (200): the fuzzy GA's speed
+    with :math:`T_{\max}` = :data:`aibo_common.spec.MAX_EPISODE_STEPS` (200): the fuzzy GA's speed
     fitness and the SB3 agents' best-snapshot score.
     """
     commands = [MAX_EPISODE_STEPS if c is None else c for c in commands_to_ball]

@@ -17,9 +17,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from aibo_common.spec import COMMAND_NAMES, N_COMMANDS
 from envs import constants as C
 from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
-from envs.spec import COMMAND_NAMES, N_COMMANDS
 
 COMMANDS_PER_EPISODE = 100
 """Random commands between resets (keeps the robot well inside the walls)."""

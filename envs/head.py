@@ -13,9 +13,9 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from aibo_common.spec import PAN_LIMIT
 from envs import constants as C
 from envs.camera import BallCamera, BallView, HeadTracker
-from envs.spec import PAN_LIMIT
 
 
 class Head:

@@ -21,7 +21,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from envs.spec import FORWARD, LEFT_FORWARD, LEFT_TURN, RIGHT_FORWARD, RIGHT_TURN
+from aibo_common.spec import FORWARD, LEFT_FORWARD, LEFT_TURN, RIGHT_FORWARD, RIGHT_TURN
 
 TURN_ANGLE = 0.55
 """|theta| (rad) above which the robot turns in place."""

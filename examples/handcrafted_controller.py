@@ -16,7 +16,7 @@ import gymnasium as gym
 import numpy as np
 
 import envs  # noqa: F401  (registers AiboApproachBall-v0)
-from envs.spec import ENV_ID
+from aibo_common.spec import ENV_ID
 from fuzzy_agent import handcrafted_actor
 
 

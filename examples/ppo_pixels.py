@@ -2,8 +2,8 @@
 
     python examples/ppo_pixels.py --timesteps 10000 --seed 0 --episodes 100
 
-Hyperparameters come from ``baselines/ppo_pixels.yml`` (``CnnPolicy`` with
-:class:`baselines.extractors.SmallCNN`, ``observation_mode="pixels"``). The evaluation is
+Hyperparameters come from ``baselines/sb3/ppo_pixels.yml`` (``CnnPolicy`` with
+:class:`baselines.sb3.extractors.SmallCNN`, ``observation_mode="pixels"``). The evaluation is
 the project's protocol (:func:`envs.evaluation.evaluate_policy`: the held-out seeds, the
 default env) with the env in pixels mode: the episodes are the same as in state mode for
 the same seeds and commands, only the observation differs. No OpenGL needed.
@@ -23,12 +23,12 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.monitor import Monitor
 
-from baselines.extractors import resolve_policy_kwargs
-from baselines.hyperparams import ZOO_KEYS, load_hyperparams
-from envs import spec
+from aibo_common import spec
+from baselines.sb3.extractors import resolve_policy_kwargs
+from baselines.sb3.hyperparams import ZOO_KEYS, load_hyperparams
 from envs.evaluation import EvaluationResult, Policy, evaluate_policy
 
-CONF_FILE = Path(__file__).resolve().parents[1] / "baselines" / "ppo_pixels.yml"
+CONF_FILE = Path(__file__).resolve().parents[1] / "baselines" / "sb3" / "ppo_pixels.yml"
 
 
 def train(timesteps: int, seed: int, conf_file: Path = CONF_FILE) -> tuple[PPO, dict[str, str]]:

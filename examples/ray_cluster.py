@@ -15,8 +15,9 @@ import os
 from pathlib import Path
 
 from baselines.compare import PRESETS, run_comparison
-from baselines.ray_backend import RayBackend
-from baselines.sweep import AshaSettings, SweepSpec, run_sweep
+from baselines.harness.ray_backend import RayBackend
+from baselines.harness.tune import AshaSettings
+from baselines.sweep import SweepSpec, run_sweep
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -17,9 +17,10 @@ import gymnasium as gym
 import imageio.v2 as imageio
 import numpy as np
 
-from envs import AiboApproachBallEnv, spec
+from aibo_common import spec
+from aibo_common.files import atomic_path
+from envs import AiboApproachBallEnv
 from envs.constants import CONTROL_PERIOD
-from envs.files import atomic_path
 from envs.scripted import greedy_policy
 
 

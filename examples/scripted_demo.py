@@ -15,8 +15,8 @@ import argparse
 import gymnasium as gym
 import numpy as np
 
+from aibo_common.spec import COMMAND_NAMES, ENV_ID
 from envs.scripted import greedy_policy
-from envs.spec import COMMAND_NAMES, ENV_ID
 
 
 def main() -> None:

@@ -27,10 +27,11 @@ from typing import Annotated, Any, Literal
 
 import tyro
 
-from envs import KINEMATIC_ENV_ID, spec
-from envs.locks import DirectoryLockedError
-from envs.processes import INTERRUPTED_EXIT_STATUS
-from envs.ray_cluster import connect
+from aibo_common import spec
+from aibo_common.locks import DirectoryLockedError
+from aibo_common.processes import INTERRUPTED_EXIT_STATUS
+from aibo_common.ray_cluster import connect
+from envs import KINEMATIC_ENV_ID
 from fuzzy_agent.io import load_actor, load_critic
 from fuzzy_agent.learner import (
     PRETRAIN_DIR,
@@ -213,7 +214,7 @@ def run_evaluate(command: Evaluate) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; bad values exit with status 2 and a one-line message.
 
-    Ctrl-C exits with :data:`~envs.processes.INTERRUPTED_EXIT_STATUS` and says how to
+    Ctrl-C exits with :data:`~aibo_common.processes.INTERRUPTED_EXIT_STATUS` and says how to
     continue (``--resume``).
 
     Args:

@@ -3,12 +3,12 @@ r"""The handcrafted approach-the-ball controller (the paper's starting point).
 **Inputs and signs.** State ``[theta, d]`` as the env observes it:
 
 - ``theta``: head pan angle in radians on :math:`[-1.6, 1.6]`
-  (``envs.spec.PAN_LIMIT``); positive means
+  (``aibo_common.spec.PAN_LIMIT``); positive means
   the ball is to the robot's *left* (counter-clockwise seen from above). When
   the ball is lost the pan angle keeps its last value. Sets, left to right on
   the axis: ``Right`` (negative), ``Zero``, ``Left`` (positive).
 - ``d``: ball size in pixels on :math:`[0, 5280]` (88 x 60 image,
-  ``envs.spec.CAMERA_PIXELS``); ``d = 0``
+  ``aibo_common.spec.CAMERA_PIXELS``); ``d = 0``
   means not visible. Typical sizes with the head on the ball: ~2000 px at
   0.15-0.3 m, ~400 at 0.3-0.5 m, ~110 at 0.5-1 m, ~19 at 1-2 m, ~7 at 2-3 m.
   Sets: ``Small`` (the ball is not visible: a triangle on ``[0, 3]`` px),
@@ -60,7 +60,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from envs import spec
+from aibo_common import spec
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
 from fuzzy_agent.outputs import SingletonOutput
@@ -69,7 +69,7 @@ from fuzzy_agent.variables import InputVariable
 
 
 class Command(IntEnum):
-    """The env's discrete walking commands (action indices, from :mod:`envs.spec`)."""
+    """The env's discrete walking commands (action indices, from :mod:`aibo_common.spec`)."""
 
     FORWARD = spec.FORWARD
     LEFT_FORWARD = spec.LEFT_FORWARD

@@ -11,7 +11,7 @@ trip is exact::
 
 A critic has ``"format": "fuzzy_agent.critic"`` and ``"consequents": [v_0, ...]``
 in place of ``output`` and ``rules``. Writes are atomic
-(:func:`envs.files.write_text_atomic`: readers see the old file or the new one).
+(:func:`aibo_common.files.write_text_atomic`: readers see the old file or the new one).
 
 FLL export uses the fuzzylite settings that reproduce equations (2) and (6)
 exactly: ``Constant`` output terms, ``WeightedAverage`` defuzzifier,
@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from envs.files import write_text_atomic
+from aibo_common.files import write_text_atomic
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
 from fuzzy_agent.outputs import SingletonOutput

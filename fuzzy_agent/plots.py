@@ -5,7 +5,7 @@
 ``a(theta, d)`` with the command regions. :func:`plot_membership_comparison`
 overlays two controllers' membership functions (e.g. before/after learning).
 :func:`plot_run` draws a learner run's curves from its log rows. Files are written
-atomically (:func:`envs.files.save_figure_atomic`).
+atomically (:func:`aibo_common.files.save_figure_atomic`).
 A very skewed input axis (breakpoints crowded near one end, like the ball
 size) is drawn on a symmetric-log scale.
 """
@@ -21,7 +21,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from envs.files import save_figure_atomic
+from aibo_common.files import save_figure_atomic
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.outputs import SingletonOutput
 from fuzzy_agent.terms import FloatArray

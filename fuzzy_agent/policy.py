@@ -8,7 +8,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from envs import spec
+from aibo_common import spec
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.io import load_actor
 
@@ -20,7 +20,7 @@ def check_observation_inputs(
 ) -> None:
     r"""Check that ``actor`` reads the env's observation: its inputs' names, order and ranges.
 
-    The inputs must be named :data:`envs.spec.OBSERVATION_NAMES` (``theta`` then ``d``,
+    The inputs must be named :data:`aibo_common.spec.OBSERVATION_NAMES` (``theta`` then ``d``,
     the observation's order) and each range :math:`[m_i, M_i]` must lie within the
     observation's bounds :math:`[\ell_i, h_i]` (``theta`` in :math:`[-1.6, 1.6]` rad, ``d``
     in :math:`[0, \text{pixels}]`); a narrower range is allowed (inputs beyond it clamp).
@@ -28,7 +28,7 @@ def check_observation_inputs(
     Args:
         actor: The controller.
         observation_high: Upper bounds of ``[theta, d]`` (default:
-            :func:`envs.spec.observation_high` of the shipped camera).
+            :func:`aibo_common.spec.observation_high` of the shipped camera).
         what: How the message names the controller (e.g. a file name).
 
     Raises:

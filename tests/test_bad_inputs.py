@@ -9,7 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from baselines.experiment import job_dir, job_fingerprint, run_jobs
+from baselines.harness.jobs import job_dir, job_fingerprint
+from baselines.harness.run import run_jobs
 from fuzzy_agent import FuzzyActor, handcrafted_actor, load_policy, save
 from fuzzy_agent.learner import LearnerConfig, initial_population
 from fuzzy_agent.variables import InputVariable

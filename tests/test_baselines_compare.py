@@ -11,12 +11,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from aibo_common.spec import EVAL_SEED_BASE, N_COMMANDS
 from baselines import agents as agents_module
-from baselines.agents import AGENTS, AgentSpec, TrainOutcome, TrainRequest, get_agent
-from baselines.algos import ALGOS
+from baselines.agents import AGENTS, AgentSpec, get_agent
 from baselines.compare import PRESETS, Preset, load_presets, main, make_jobs, run_comparison
-from baselines.experiment import LocalBackend
-from envs.spec import EVAL_SEED_BASE, N_COMMANDS
+from baselines.harness.contract import TrainOutcome, TrainRequest
+from baselines.harness.local import LocalBackend
+from baselines.sb3.algos import ALGOS
 
 REPO = Path(__file__).resolve().parents[1]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

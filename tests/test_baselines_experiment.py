@@ -1,4 +1,4 @@
-"""Tests of baselines.experiment: the job model, the cache rule, failures, fingerprints."""
+"""Tests of baselines.harness.jobs: the job model, the cache rule, failures, fingerprints."""
 
 from __future__ import annotations
 
@@ -13,17 +13,10 @@ from typing import Any
 
 import pytest
 
-from baselines import experiment
-from baselines.experiment import (
-    Job,
-    JobContext,
-    JobOutput,
-    LocalBackend,
-    code_digest,
-    job_dir,
-    job_fingerprint,
-    run_jobs,
-)
+from baselines.harness import jobs as experiment
+from baselines.harness.jobs import Job, JobContext, JobOutput, code_digest, job_dir, job_fingerprint
+from baselines.harness.local import LocalBackend
+from baselines.harness.run import run_jobs
 
 SUMMARY = {"episodes": 2.0, "success_rate": 0.5, "mean_commands_to_ball": 30.0,
            "std_commands_to_ball": 0.0, "mean_return": 10.0, "falls": 0.0}  # fmt: skip
@@ -101,8 +94,8 @@ def test_changed_code_changes_the_fingerprint_and_reruns(
     # A report-only file does not rerun anything.
     code_digest.cache_clear()
     digest = code_digest()
-    report = experiment._package_dir("baselines") / "report.py"
-    assert "baselines/report.py" in experiment.REPORT_ONLY and report.is_file()
+    report = experiment._package_dir("baselines") / "harness" / "report.py"
+    assert "baselines/harness/report.py" in experiment.REPORT_ONLY and report.is_file()
     assert digest == experiment.digest_files(
         experiment._source_files(experiment.CODE_SOURCES, experiment.REPORT_ONLY)
     )
@@ -162,9 +155,9 @@ def test_every_job_runs_in_a_fresh_process(tmp_path: Path) -> None:
 
 
 def test_writing_a_report_imports_no_torch() -> None:
-    modules = ("baselines.report", "baselines.compare", "baselines.agents",
-               "baselines.experiment", "baselines.stats", "baselines.algos",
-               "baselines.hyperparams", "baselines.wrappers")  # fmt: skip
+    modules = ("baselines.harness.report", "baselines.compare", "baselines.agents",
+               "baselines.harness.jobs", "baselines.harness.stats", "baselines.sb3.algos",
+               "baselines.sb3.hyperparams", "baselines.sb3.wrappers")  # fmt: skip
     code = (
         "import sys\n"
         + "".join(f"import {m}\n" for m in modules)

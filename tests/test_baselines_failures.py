@@ -13,8 +13,8 @@ import gymnasium as gym
 import pytest
 
 import envs
+from aibo_common.files import write_csv_atomic
 from baselines.agents import load_random_policy
-from baselines.experiment import EPISODE_FIELDS
 from baselines.failures import (
     CLOSE_M,
     KICKED_M,
@@ -27,8 +27,8 @@ from baselines.failures import (
     same_episode,
     summary_text,
 )
+from baselines.harness.jobs import EPISODE_FIELDS
 from envs.evaluation import run_episodes
-from envs.files import write_csv_atomic
 
 
 def view(visible: bool = False, *, distance: float = 1.0, ball_x: float = 0.0,

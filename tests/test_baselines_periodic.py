@@ -1,10 +1,10 @@
-"""Tests of baselines.periodic: the rollout-boundary schedule, driven step by step."""
+"""Tests of baselines.sb3.periodic: the rollout-boundary schedule, driven step by step."""
 
 from __future__ import annotations
 
 import pytest
 
-from baselines.periodic import RolloutBoundaryCallback
+from baselines.sb3.periodic import RolloutBoundaryCallback
 
 
 class _Recorder(RolloutBoundaryCallback):

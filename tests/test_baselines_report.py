@@ -1,4 +1,4 @@
-"""Tests of baselines.report on a tiny hand-made set of jobs (no training)."""
+"""Tests of baselines.harness.report on a tiny hand-made set of jobs (no training)."""
 
 from __future__ import annotations
 
@@ -12,9 +12,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-from baselines.experiment import EPISODE_FIELDS, Job, JobContext, JobOutput, job_dir
-from baselines.report import ReportInfo, write_report
-from envs.files import write_csv_atomic
+from aibo_common.files import write_csv_atomic
+from baselines.harness.jobs import EPISODE_FIELDS, Job, JobContext, JobOutput, job_dir
+from baselines.harness.report import ReportInfo, write_report
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -123,8 +123,8 @@ def test_report_on_a_tiny_set(tmp_path: Path) -> None:
 
 def test_table_cells_by_hand() -> None:
     """The cell texts of summary.md, by hand (mutation testing found them unchecked)."""
-    from baselines.report import _ci, _commands_cell, _fmt, _minutes, _range_cell
-    from baselines.stats import Interval
+    from baselines.harness.report import _ci, _commands_cell, _fmt, _minutes, _range_cell
+    from baselines.harness.stats import Interval
 
     nan = float("nan")
     assert _fmt(None) == "n/a" and _fmt(nan) == "n/a"
@@ -237,7 +237,7 @@ def test_a_run_ending_exactly_at_90_percent_counts_as_ending_there(tmp_path: Pat
 
 
 def test_the_learning_curve_figure_plots_each_run_and_the_mean(tmp_path: Path) -> None:
-    from baselines.report import learning_curves_figure
+    from baselines.harness.report import learning_curves_figure
 
     summaries = tiny_report(tmp_path)
     info = ReportInfo(title="`Tiny`", description="", settings="", workers=1, wall_time_s=1.0,
@@ -272,7 +272,7 @@ def test_the_learning_curve_figure_plots_each_run_and_the_mean(tmp_path: Path) -
 
 
 def test_the_commands_figure_has_one_box_per_row_first_on_top(tmp_path: Path) -> None:
-    from baselines.report import commands_figure
+    from baselines.harness.report import commands_figure
 
     summaries = tiny_report(tmp_path)
     figure = commands_figure(summaries)

@@ -1,4 +1,4 @@
-"""Tests of baselines.selection: the best-snapshot selection on validation episodes."""
+"""Tests of baselines.sb3.selection: the best-snapshot selection on validation episodes."""
 
 from __future__ import annotations
 
@@ -13,17 +13,18 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 
 import envs
-from baselines import train as train_module
-from baselines.selection import (
+from aibo_common.spec import EVAL_SEED_BASE, MAX_EPISODE_STEPS
+from baselines.sb3 import training as train_module
+from baselines.sb3.policy import load_policy, make_policy
+from baselines.sb3.selection import (
     KeepBestOnValidation,
     ValidationPoint,
     validation_score,
     validation_seeds,
 )
-from baselines.train import make_callbacks, make_policy
-from baselines.wrappers import ScaleObservation
+from baselines.sb3.training import make_callbacks
+from baselines.sb3.wrappers import ScaleObservation
 from envs.evaluation import EpisodeResult, EvaluationResult, evaluation_seeds, run_episodes
-from envs.spec import EVAL_SEED_BASE, MAX_EPISODE_STEPS
 
 
 def _episode(commands: int | None) -> EpisodeResult:
@@ -79,13 +80,13 @@ def test_the_documented_defaults_and_the_smallest_settings() -> None:
 
 
 def test_make_callbacks_reads_the_rl_zoo_forms_and_refuses_other_classes() -> None:
-    entry = [{"baselines.selection.KeepBestOnValidation": {"eval_freq": 500, "n_episodes": 3}}]
+    entry = [{"baselines.sb3.selection.KeepBestOnValidation": {"eval_freq": 500, "n_episodes": 3}}]
     (callback,) = make_callbacks(entry)
     assert isinstance(callback, KeepBestOnValidation)
     assert (callback.eval_freq, callback.n_episodes, callback.start_fraction) == (500, 3, 0.5)
     assert make_callbacks(None) == []
     with pytest.raises(ValueError, match="must be SB3 callbacks"):
-        make_callbacks("baselines.wrappers.ScaleObservation")
+        make_callbacks("baselines.sb3.wrappers.ScaleObservation")
     with pytest.raises(ValueError, match="callback entries are dotted class paths"):
         make_callbacks([42])
 
@@ -144,7 +145,7 @@ def test_train_saves_the_selected_snapshot_and_counts_its_steps(tmp_path: Path) 
     entry = yaml.safe_load((Path(train_module.__file__).parent / "ppo.yml").read_text())
     entry[envs.ENV_ID]["callback"] = [
         {
-            "baselines.selection.KeepBestOnValidation": {
+            "baselines.sb3.selection.KeepBestOnValidation": {
                 "eval_freq": 512,
                 "n_episodes": 2,
                 "start_fraction": 0.0,
@@ -168,7 +169,7 @@ def test_train_saves_the_selected_snapshot_and_counts_its_steps(tmp_path: Path) 
     assert info["env_steps"] == 1024  # training steps only; validation apart
     chosen = min(selection["points"], key=lambda p: (p["score"], -p["env_steps"]))
     assert selection["chosen_env_steps"] == chosen["env_steps"]
-    policy = train_module.load_policy(result.run_dir)
+    policy = load_policy(result.run_dir)
     env = gym.make(envs.ENV_ID)
     replay = run_episodes(env, policy, selection["seeds"])
     env.close()
@@ -178,7 +179,7 @@ def test_train_saves_the_selected_snapshot_and_counts_its_steps(tmp_path: Path) 
 def test_validation_uses_the_training_envs_kwargs_the_model_seed_and_this_learn_calls_steps(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    from baselines import selection as selection_module
+    from baselines.sb3 import selection as selection_module
 
     validated_kwargs: list[dict[str, object]] = []
 

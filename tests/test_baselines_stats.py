@@ -1,4 +1,4 @@
-"""Tests of baselines.stats: the intervals of every table, against hand values."""
+"""Tests of baselines.harness.stats: the intervals of every table, against hand values."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from baselines.stats import (
+from baselines.harness.stats import (
     curves_on_grid,
     steps_to_threshold,
     t_interval,

@@ -1,4 +1,4 @@
-"""Tests of baselines.train, baselines.wrappers and the RL Zoo config: tiny real runs."""
+"""Tests of baselines.train, baselines.sb3.wrappers and the RL Zoo config: tiny real runs."""
 
 from __future__ import annotations
 
@@ -14,14 +14,16 @@ import numpy as np
 import pytest
 
 import envs
-from baselines import train as train_module
-from baselines.agents import AGENTS, CURVE_FIELDS
-from baselines.algos import ALGOS, default_conf_file
-from baselines.hyperparams import load_hyperparams
-from baselines.train import load_policy, main
-from baselines.wrappers import ScaleObservation, ScaleReward, scale_observation
-from envs.spec import CAMERA_PIXELS, DEFAULT_GAMMA, N_COMMANDS, PAN_LIMIT
-from envs.task import DEFAULT_GOAL_BALL_PIXELS
+from aibo_common.spec import CAMERA_PIXELS, DEFAULT_GAMMA, N_COMMANDS, PAN_LIMIT
+from aibo_common.task import DEFAULT_GOAL_BALL_PIXELS
+from baselines.agents import AGENTS
+from baselines.harness.contract import CURVE_FIELDS
+from baselines.sb3 import training as train_module
+from baselines.sb3.algos import ALGOS, default_conf_file
+from baselines.sb3.hyperparams import load_hyperparams
+from baselines.sb3.policy import load_policy
+from baselines.sb3.wrappers import ScaleObservation, ScaleReward, scale_observation
+from baselines.train import main
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -146,19 +148,19 @@ def test_scale_reward_errors() -> None:
 def test_env_wrapper_factory_reads_the_rl_zoo_forms() -> None:
     factory = train_module.env_wrapper_factory
     assert factory(None) is None and factory([]) is None
-    one = factory("baselines.wrappers.ScaleObservation")
+    one = factory("baselines.sb3.wrappers.ScaleObservation")
     assert one is not None and isinstance(one(gym.make(envs.ENV_ID)), ScaleObservation)
-    both = factory(["baselines.wrappers.ScaleObservation",
-                    {"baselines.wrappers.ScaleReward": {"scale": 0.25}}])  # fmt: skip
+    both = factory(["baselines.sb3.wrappers.ScaleObservation",
+                    {"baselines.sb3.wrappers.ScaleReward": {"scale": 0.25}}])  # fmt: skip
     assert both is not None
     wrapped = both(gym.make(envs.ENV_ID))
     assert isinstance(wrapped, ScaleReward) and wrapped.scale == 0.25  # the last is outermost
     assert isinstance(wrapped.env, ScaleObservation)
-    bare = factory([{"baselines.wrappers.ScaleReward": None}])
+    bare = factory([{"baselines.sb3.wrappers.ScaleReward": None}])
     assert bare is not None and isinstance(bare(gym.make(envs.ENV_ID)), ScaleReward)
     for bad in (
         3,
-        ["baselines.wrappers.ScaleObservation", 3],
+        ["baselines.sb3.wrappers.ScaleObservation", 3],
         [{"a.B": 1}],
         [{"a.B": {}, "c.D": {}}],
     ):
@@ -176,7 +178,7 @@ def test_shipped_hyperparams_are_zoo_format_with_env_gamma(algo: str) -> None:
     if mode == "state":  # [theta, d] is scaled by the wrapper; images by SB3 itself
         wrappers = params["env_wrapper"]
         first = wrappers[0] if isinstance(wrappers, list) else wrappers
-        assert first == "baselines.wrappers.ScaleObservation"
+        assert first == "baselines.sb3.wrappers.ScaleObservation"
     else:
         assert "env_wrapper" not in params and params["policy"] == "CnnPolicy"
     assert params["n_timesteps"] > 0
@@ -354,14 +356,14 @@ def test_rl_zoo_trains_ppo_with_the_shipped_config(tmp_path: Path) -> None:
     completed = run_cli(
         "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "AiboApproachBall-v0",
         "--gym-packages", "envs", "-n", "256", "--seed", "0", "--num-threads", "1",
-        "--eval-freq", "-1", "--conf-file", str(REPO / "baselines" / "ppo.yml"),
+        "--eval-freq", "-1", "--conf-file", str(REPO / "baselines" / "sb3" / "ppo.yml"),
         "-f", str(tmp_path),
     )  # fmt: skip
     assert completed.returncode == 0, completed.stderr[-3000:]
     run_dir = tmp_path / "ppo" / "AiboApproachBall-v0_1"
     assert (run_dir / "AiboApproachBall-v0.zip").stat().st_size > 0
     config = (run_dir / "AiboApproachBall-v0" / "config.yml").read_text()
-    assert "baselines.wrappers.ScaleObservation" in config
+    assert "baselines.sb3.wrappers.ScaleObservation" in config
     monitors = list(run_dir.glob("*.monitor.csv"))
     assert monitors
     header = monitors[0].read_text().splitlines()[1]
@@ -378,14 +380,14 @@ def _tiny_run(tmp_path: Path, algo: str, seed: int, name: str, steps: int = 300)
 
 
 def _weights(run_dir: Path, algo: str) -> list[np.ndarray]:
-    from baselines.algos import algo_class
+    from baselines.sb3.algos import algo_class
 
     model = algo_class(algo).load(run_dir / "model.zip", device="cpu")
     return [p.detach().numpy().copy() for p in model.policy.parameters()]
 
 
 def test_dqn_same_seed_same_weights_another_seed_other_weights(tmp_path: Path) -> None:
-    from baselines.algos import algo_class
+    from baselines.sb3.algos import algo_class
 
     # The model trained on the scaled observation (ScaleObservation), not the raw [theta, d].
     model = algo_class("dqn").load(_tiny_run(tmp_path, "dqn", 3, "scaled") / "model.zip")
@@ -459,7 +461,7 @@ def test_pretraining_on_the_twin_then_mujoco_counts_the_steps_apart(tmp_path: Pa
 
 
 def test_ppo_twin_config_is_ppo_plus_the_pretraining_keys() -> None:
-    from baselines.hyperparams import PRETRAIN_KEYS
+    from baselines.sb3.hyperparams import PRETRAIN_KEYS
 
     twin, ppo = load_hyperparams("ppo_twin", envs.ENV_ID), load_hyperparams("ppo", envs.ENV_ID)
     assert {key: twin.pop(key) for key in PRETRAIN_KEYS} == {

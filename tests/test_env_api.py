@@ -15,7 +15,8 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import envs
-from envs import AiboApproachBallEnv, spec
+from aibo_common import spec
+from envs import AiboApproachBallEnv
 from envs import constants as C
 from envs.scripted import greedy_policy
 

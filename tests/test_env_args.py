@@ -10,8 +10,9 @@ import mujoco
 import numpy as np
 import pytest
 
+from aibo_common import spec
 from assets import ROBOT_XML, SCENE_XML, asset_path
-from envs import AiboApproachBallEnv, spec
+from envs import AiboApproachBallEnv
 from envs import constants as C
 from envs.camera import HeadTracker
 

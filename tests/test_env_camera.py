@@ -9,8 +9,9 @@ import mujoco
 import numpy as np
 import pytest
 
+from aibo_common import spec
 from assets import ROBOT_XML, SCENE_XML, asset_path
-from envs import AiboApproachBallEnv, spec
+from envs import AiboApproachBallEnv
 
 
 def varied_poses(env: AiboApproachBallEnv, count: int, seed: int):  # noqa: ANN201

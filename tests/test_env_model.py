@@ -6,9 +6,9 @@ import mujoco
 import numpy as np
 import pytest
 
+from aibo_common import spec
 from assets import ROBOT_XML, SCENE_XML, asset_path
 from envs import constants as C
-from envs import spec
 from envs import walker as W
 
 

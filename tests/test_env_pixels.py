@@ -19,8 +19,9 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import envs
-from baselines.extractors import SmallCNN, SmallCombinedExtractor, resolve_policy_kwargs
-from envs import AiboApproachBallEnv, spec
+from aibo_common import spec
+from baselines.sb3.extractors import SmallCNN, SmallCombinedExtractor, resolve_policy_kwargs
+from envs import AiboApproachBallEnv
 from envs.aibo_approach_ball_v0 import OBSERVATION_MODES
 from envs.camera import BallCamera
 
@@ -185,7 +186,9 @@ def test_small_cnn_features_for_the_camera_image() -> None:
 
 
 def test_resolve_policy_kwargs_imports_the_extractor() -> None:
-    resolved = resolve_policy_kwargs({"features_extractor_class": "baselines.extractors.SmallCNN"})
+    resolved = resolve_policy_kwargs(
+        {"features_extractor_class": "baselines.sb3.extractors.SmallCNN"}
+    )
     assert resolved["features_extractor_class"] is SmallCNN
     with pytest.raises(ValueError, match="must be a dotted path, got 'SmallCNN'"):
         resolve_policy_kwargs({"features_extractor_class": "SmallCNN"})

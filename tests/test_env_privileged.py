@@ -9,7 +9,8 @@ import numpy as np
 from gymnasium.utils.env_checker import check_env
 
 import envs
-from envs import AiboApproachBallEnv, spec
+from aibo_common import spec
+from envs import AiboApproachBallEnv
 from envs.evaluation import evaluate_policy
 from envs.scripted import (
     BEARING_ARC_ANGLE,

@@ -9,11 +9,12 @@ import sys
 import numpy as np
 import pytest
 
-from envs import AiboApproachBallEnv, spec
+from aibo_common import spec
+from aibo_common.task import ENDING_RULES, REWARD_TERMS, BallApproachTask, EndingRule
+from aibo_common.validation import check_bool, check_choice, check_float, check_int, check_range
+from envs import AiboApproachBallEnv
 from envs import constants as C
 from envs.aibo_approach_ball_v0 import ResetNeededError
-from envs.task import ENDING_RULES, REWARD_TERMS, BallApproachTask, EndingRule
-from envs.validation import check_bool, check_choice, check_float, check_int, check_range
 
 NEAR_BALL = {"ball_xy": (0.45, 0.0)}
 
@@ -88,7 +89,9 @@ def test_an_ending_that_pays_without_terminating_is_refused() -> None:
 
 
 def test_task_imports_without_mujoco() -> None:
-    code = "import sys, envs.task; print('mujoco' in sys.modules, 'gymnasium' in sys.modules)"
+    code = (
+        "import sys, aibo_common.task; print('mujoco' in sys.modules, 'gymnasium' in sys.modules)"
+    )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert result.stdout.split()[0] == "False"

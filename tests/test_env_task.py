@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import envs
+from aibo_common import spec
 from envs import constants as C
-from envs import spec
 from envs.gait_table import GaitTable, fit_commanded_steps, measure_gait
 from envs.gait_table import main as gait_table_main
 from envs.scripted import ARC_ANGLE, TURN_ANGLE, greedy_policy

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import envs
-from envs import spec
+from aibo_common import spec
 from envs.evaluation import (
     EVAL_SEED_BASE,
     EpisodeResult,

@@ -1,4 +1,4 @@
-"""``envs.files`` (atomic writers) and ``envs.processes`` (workers die with their parent).
+"""``aibo_common.files`` (atomic writers) and ``aibo_common.processes`` (workers die with their parent).
 
 The harness tests (``test_workers.py``, ``test_baselines_experiment.py``) use both through
 the comparison; these check each mechanism on its own, so that breaking one of two
@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from envs import files, processes
+from aibo_common import files, processes
 
 REPO = Path(__file__).resolve().parents[1]
 linux_only = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="Linux prctl")
@@ -98,7 +98,7 @@ def _python(code: str, *, timeout: float = 60) -> subprocess.CompletedProcess[st
 def test_the_parent_death_signal_is_sigkill() -> None:
     result = _python("""
         import ctypes, signal
-        from envs import processes
+        from aibo_common import processes
         libc = ctypes.CDLL(None, use_errno=True)
         value = ctypes.c_int(-1)
         libc.prctl(2, ctypes.byref(value), 0, 0, 0)  # PR_GET_PDEATHSIG
@@ -116,7 +116,7 @@ def _worker_of_a_dying_parent(tmp_path: Path, *, kernel_signal: bool) -> tuple[f
     pid_file = tmp_path / "worker.pid"
     worker = f"""
         import os, sys, time
-        from envs import processes
+        from aibo_common import processes
         if not {kernel_signal}:
             processes._set_parent_death_signal = lambda: None  # the watchdog alone
         processes.become_worker(int(sys.argv[1]))
@@ -166,7 +166,7 @@ def test_a_worker_whose_parent_is_already_gone_exits_at_once() -> None:
     # A pid that is not the parent: as if the parent died before become_worker ran.
     result = _python("""
         import os, time
-        from envs import processes
+        from aibo_common import processes
         processes.become_worker(os.getppid() + 123456)
         time.sleep(30)
         print("still running")
@@ -177,7 +177,7 @@ def test_a_worker_whose_parent_is_already_gone_exits_at_once() -> None:
 def test_a_worker_ignores_ctrl_c_unless_told_not_to() -> None:
     code = """
         import os, signal, time
-        from envs import processes
+        from aibo_common import processes
         # Python's own handler, whatever this process inherited (nohup and background
         # jobs start with SIGINT ignored).
         signal.signal(signal.SIGINT, signal.default_int_handler)

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from envs import spec
+from aibo_common import spec
 from fuzzy_agent import (
     FuzzyActor,
     FuzzyCritic,

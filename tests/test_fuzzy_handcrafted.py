@@ -107,7 +107,7 @@ def test_inputs_and_commands_are_the_envs() -> None:
     import gymnasium as gym
 
     import envs  # noqa: F401  (registers the env)
-    from envs import spec
+    from aibo_common import spec
 
     env = gym.make(spec.ENV_ID)
     actor = handcrafted_actor()

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import envs  # noqa: F401  (registers the env id)
-from envs import spec
+from aibo_common import spec
 from envs.evaluation import EVAL_SEED_BASE, evaluate_policy
 from fuzzy_agent import FuzzyActor, FuzzyCritic, InputVariable, handcrafted_actor, load_actor, save
 from fuzzy_agent.handcrafted import THETA_SETS

@@ -13,8 +13,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-from envs import KINEMATIC_ENV_ID, spec
-from envs.locks import LOCK_FILE, read_holder
+from aibo_common import spec
+from aibo_common.locks import LOCK_FILE, read_holder
+from envs import KINEMATIC_ENV_ID
 from fuzzy_agent import FuzzyActor
 from fuzzy_agent import io as fio
 from fuzzy_agent.cli import main

@@ -266,7 +266,7 @@ def test_return_fitness_is_the_envs_absorbing_return() -> None:
     """The fitness equals the absorbing return re-derived on the "terminate" env."""
     import gymnasium as gym
 
-    from envs import spec
+    from aibo_common import spec
     from fuzzy_agent.learner.trials import TrialRunner, TrialSetup, TrialTask
 
     actor, critic = handcrafted_actor(), handcrafted_critic()

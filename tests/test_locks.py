@@ -1,4 +1,4 @@
-"""Directory locks (envs.locks) with real processes, and the commands that take them."""
+"""Directory locks (aibo_common.locks) with real processes, and the commands that take them."""
 
 from __future__ import annotations
 
@@ -13,15 +13,15 @@ from pathlib import Path
 
 import pytest
 
-from envs import locks
-from envs.locks import LOCK_FILE, DirectoryLock, DirectoryLockedError, is_stale, read_holder
+from aibo_common import locks
+from aibo_common.locks import LOCK_FILE, DirectoryLock, DirectoryLockedError, is_stale, read_holder
 
 REPO = Path(__file__).resolve().parents[1]
 
 HOLD = textwrap.dedent(
     """
     import os, sys, time
-    from envs.locks import DirectoryLock, DirectoryLockedError
+    from aibo_common.locks import DirectoryLock, DirectoryLockedError
     if len(sys.argv) > 3:  # a start line: wait for the go file, so racers start together
         print("ready", flush=True)
         while not os.path.exists(sys.argv[3]):

@@ -12,14 +12,14 @@ from pathlib import Path
 
 import pytest
 
-from baselines.model_files import (
+from baselines.sb3.model_files import (
     UntrustedModelError,
     digest_path,
     file_sha256,
     load_model,
     save_model,
 )
-from baselines.train import MODEL_FILE, RUN_FILE, load_policy
+from baselines.sb3.policy import MODEL_FILE, RUN_FILE, load_policy
 
 stable_baselines3 = pytest.importorskip("stable_baselines3")
 DQN = stable_baselines3.DQN

@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("envs", "fuzzy_agent", "baselines", "assets", "course")
+PACKAGES = ("aibo_common", "envs", "fuzzy_agent", "baselines", "assets", "course")
 """The distribution's top-level packages (pyproject's ``[tool.setuptools] packages``)."""
 BUILD_LEFTOVERS = (
     ".git",
@@ -102,7 +102,7 @@ def test_wheel_carries_every_package_file(fresh_venv: Path) -> None:
         if not (purelib / name).is_file()
     ]
     assert not missing, f"files of the checkout missing from the wheel: {missing}"
-    assert (purelib / "baselines" / "ppo.yml").is_file()  # data files, not only modules
+    assert (purelib / "baselines" / "sb3" / "ppo.yml").is_file()  # data files, not only modules
 
 
 def test_installed_wheel_runs_the_env_and_the_controller_from_elsewhere(

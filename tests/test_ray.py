@@ -21,12 +21,15 @@ from typing import Any
 
 import pytest
 
+from aibo_common.ray_cluster import PROBE_TIMEOUT_S, RAY_EXTRA, connect
 from baselines import compare, sweep
 from baselines.compare import PRESETS, make_jobs, run_comparison
-from baselines.experiment import JobContext, LocalBackend, run_jobs
-from baselines.ray_backend import RayBackend
-from baselines.sweep import AshaSettings, SweepSpec, run_sweep
-from envs.ray_cluster import PROBE_TIMEOUT_S, RAY_EXTRA, connect
+from baselines.harness.jobs import JobContext
+from baselines.harness.local import LocalBackend
+from baselines.harness.ray_backend import RayBackend
+from baselines.harness.run import run_jobs
+from baselines.harness.tune import AshaSettings
+from baselines.sweep import SweepSpec, run_sweep
 from fuzzy_agent import cli as fuzzy_cli
 
 ROOT = Path(__file__).resolve().parents[1]

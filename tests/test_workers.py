@@ -14,7 +14,9 @@ from typing import Any
 
 import pytest
 
-from baselines.experiment import Job, JobContext, JobOutput, LocalBackend, job_dir, run_jobs
+from baselines.harness.jobs import Job, JobContext, JobOutput, job_dir
+from baselines.harness.local import LocalBackend
+from baselines.harness.run import run_jobs
 
 REPO = Path(__file__).resolve().parents[1]
 SUMMARY = {"episodes": 2.0, "success_rate": 0.5, "mean_commands_to_ball": 30.0,

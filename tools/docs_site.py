@@ -89,7 +89,7 @@ def write_gif(path: Path = GIF) -> Path:
     import imageio.v2 as imageio
 
     import envs
-    from envs.files import atomic_path
+    from aibo_common.files import atomic_path
     from fuzzy_agent import as_policy, handcrafted_actor
 
     env = gym.make(envs.ENV_ID, render_mode="rgb_array", width=GIF_SIZE[0], height=GIF_SIZE[1])
@@ -119,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "gif":
         print("wrote", write_gif())
         return 0
-    from envs.files import write_text_atomic
+    from aibo_common.files import write_text_atomic
 
     stale = []
     for path, text in all_pages().items():

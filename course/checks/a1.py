@@ -11,9 +11,9 @@ import gymnasium as gym
 import numpy as np
 
 import envs
+from aibo_common.spec import N_COMMANDS
 from course.checks import actor_from, board, describe, evaluate
 from course.grading import Assignment, Check, CheckFailed, Context
-from envs.spec import N_COMMANDS
 from fuzzy_agent import as_policy, handcrafted_actor
 
 PASS_SUCCESS = 0.9

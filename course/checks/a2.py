@@ -20,9 +20,9 @@ from typing import Any
 
 import numpy as np
 
+from aibo_common.spec import CAMERA_PIXELS, PAN_LIMIT
 from course.grading import Assignment, Check, CheckFailed, Context
 from course.trajectories import Trajectory, collect_trajectories, discounted_returns
-from envs.spec import CAMERA_PIXELS, PAN_LIMIT
 from fuzzy_agent import FuzzyCritic, as_policy, handcrafted_actor
 from fuzzy_agent.td import TDLearner
 

@@ -20,11 +20,11 @@ from typing import Any
 
 import numpy as np
 
+from aibo_common.spec import EPISODE_ENDINGS, N_COMMANDS, command_range_text
 from course.checks import describe, evaluate
 from course.evaluation import LockedEvaluationEnv
 from course.grading import Assignment, Check, CheckFailed, Context
 from envs.evaluation import EvaluationResult
-from envs.spec import EPISODE_ENDINGS, N_COMMANDS, command_range_text
 
 ABSORBING_SUCCESS = 0.7
 """Share of the grader's episodes the ``"absorbing"`` model must reach the ball in."""

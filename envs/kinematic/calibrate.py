@@ -32,16 +32,16 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from aibo_common import spec
+from aibo_common.files import write_text_atomic
+from aibo_common.spec import CAMERA_PIXELS, MAX_EPISODE_STEPS, N_COMMANDS
 from envs import constants as C
-from envs import spec
 from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
-from envs.files import write_text_atomic
 from envs.kinematic import model as M
 from envs.kinematic.model import FloatArray
 from envs.kinematic.options import TwinOptions
 from envs.kinematic.simulator import CONTACT_MARGIN, TaskSettings, TwinBatch
 from envs.scripted import greedy_policy
-from envs.spec import CAMERA_PIXELS, MAX_EPISODE_STEPS, N_COMMANDS
 
 PARKED_BALL_XY = (3.7, 3.7)
 """Ball position while the gait is measured (out of the way, as ``envs.gait_table``)."""

@@ -9,18 +9,13 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from aibo_common.spec import N_COMMANDS, OBSERVATION_NAMES, RESET_OPTIONS
+from aibo_common.task import BallApproachTask
+from aibo_common.validation import check_choice
 from envs.kinematic import model as M
 from envs.kinematic.options import TwinOptions, observation_space
 from envs.kinematic.simulator import TwinBatch
-from envs.spec import N_COMMANDS, OBSERVATION_NAMES, RESET_OPTIONS
-from envs.task import BallApproachTask
-from envs.validation import (
-    ResetNeededError,
-    check_action,
-    check_ball_xy,
-    check_choice,
-    check_reset_options,
-)
+from envs.validation import ResetNeededError, check_action, check_ball_xy, check_reset_options
 
 _ONE = np.zeros(1, dtype=np.int64)
 
@@ -46,7 +41,7 @@ class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
 
     ## Rewards, Episode End
 
-    As ``AiboApproachBall-v0`` (the same :class:`envs.task.BallApproachTask`): reward
+    As ``AiboApproachBall-v0`` (the same :class:`aibo_common.task.BallApproachTask`): reward
     ``d / 5280`` plus the terminal bonus under ``"absorbing"``; terminated by a fall (a
     wall) or, unless ``"continue"``, by the ball filling ``goal_ball_pixels``;
     ``info["is_success"]`` and ``info["commands_to_success"]`` as there. Truncated by the

@@ -15,9 +15,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from aibo_common.spec import EVAL_EPISODES, MAX_EPISODE_STEPS
 from envs.evaluation import EpisodeResult, EvaluationResult, evaluation_seeds
 from envs.kinematic.vector_env import AiboApproachBallKinematicVectorEnv
-from envs.spec import EVAL_EPISODES, MAX_EPISODE_STEPS
 
 BatchPolicy = Callable[[NDArray[np.float32]], Any]
 """Observations ``(m, 2)`` -> commands ``(m,)``."""

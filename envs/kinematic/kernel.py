@@ -32,7 +32,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from envs.spec import CAMERA_HEIGHT, CAMERA_WIDTH, MAX_EPISODE_STEPS, N_COMMANDS, PAN_LIMIT
+from aibo_common.spec import CAMERA_HEIGHT, CAMERA_WIDTH, MAX_EPISODE_STEPS, N_COMMANDS, PAN_LIMIT
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -342,7 +342,7 @@ def store_head(
 def finish(p: Any, state: Any, ints: Any, i: int, fell: bool) -> None:
     """Env ``i``'s success count, episode end, reward terms and ball relations after a look.
 
-    The task's rule (:meth:`envs.task.BallApproachTask.step_reward`): ``d / N``, plus
+    The task's rule (:meth:`aibo_common.task.BallApproachTask.step_reward`): ``d / N``, plus
     ``V* - d / N`` at a goal that pays the absorbing value without a fall.
     """
     pixels = ints[PIXELS, i]

@@ -54,8 +54,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from aibo_common.spec import N_COMMANDS
 from envs.kinematic import kernel as K
-from envs.spec import N_COMMANDS
 
 FloatArray = NDArray[np.floating[Any]]
 """A float array (float32 in the batch, float64 in the fits)."""

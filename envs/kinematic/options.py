@@ -1,7 +1,7 @@
 """The twin's kwargs and inputs, checked with the project's shared validators.
 
 The kwargs are those of ``AiboApproachBall-v0`` that a kinematic model has, with the
-same defaults, ranges and error messages (:mod:`envs.validation`, :class:`envs.task.BallApproachTask`).
+same defaults, ranges and error messages (:mod:`envs.validation`, :class:`aibo_common.task.BallApproachTask`).
 """
 
 from __future__ import annotations
@@ -14,10 +14,10 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from envs import spec
+from aibo_common import spec
+from aibo_common.task import DEFAULT_GOAL_BALL_PIXELS, BallApproachTask
+from aibo_common.validation import check_bool, check_choice, check_float, check_int, check_range
 from envs.kinematic.simulator import MAX_OBSTACLES, TaskSettings
-from envs.task import DEFAULT_GOAL_BALL_PIXELS, BallApproachTask
-from envs.validation import check_bool, check_choice, check_float, check_int, check_range
 
 
 @dataclass(frozen=True)

@@ -12,8 +12,8 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from aibo_common.spec import CAMERA_WIDTH
 from envs.kinematic.simulator import TwinBatch
-from envs.spec import CAMERA_WIDTH
 
 FRAME_SIZE = 400
 """Frame side in pixels."""

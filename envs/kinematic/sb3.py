@@ -12,7 +12,7 @@ on ``n`` twins without ``n`` Python env objects::
     model = PPO("MlpPolicy", VecMonitor(TwinVecEnv(16, seed=0)), gamma=0.99)
 
 Observations are the raw ``[theta, d]``; scale them as the baselines do (e.g. SB3's
-``VecNormalize``, or :func:`baselines.wrappers.scale_observation` in a ``VecEnvWrapper``).
+``VecNormalize``, or :func:`baselines.sb3.wrappers.scale_observation` in a ``VecEnvWrapper``).
 """
 
 from __future__ import annotations
@@ -24,9 +24,9 @@ import numpy as np
 from numpy.typing import NDArray
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
+from aibo_common.spec import MAX_EPISODE_STEPS
 from envs.kinematic.options import validate_actions
 from envs.kinematic.vector_env import AiboApproachBallKinematicVectorEnv
-from envs.spec import MAX_EPISODE_STEPS
 
 
 class TwinVecEnv(VecEnv):

@@ -24,12 +24,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from aibo_common.spec import MAX_EPISODE_STEPS, N_COMMANDS, command_range_text
+from aibo_common.task import BallApproachTask
 from envs.arena import draw_obstacle_positions
 from envs.kinematic import kernel as K
 from envs.kinematic import model as M
 from envs.kinematic.model import FloatArray
-from envs.spec import MAX_EPISODE_STEPS, N_COMMANDS, command_range_text
-from envs.task import BallApproachTask
 
 IntArray = NDArray[np.int64]
 NOISE = 4

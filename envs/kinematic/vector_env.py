@@ -27,11 +27,12 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
+from aibo_common.spec import MAX_EPISODE_STEPS, N_COMMANDS, RESET_OPTIONS
+from aibo_common.validation import check_choice, check_int
 from envs.kinematic import model as M
 from envs.kinematic.options import TwinOptions, observation_space, validate_actions
 from envs.kinematic.simulator import TwinBatch
-from envs.spec import MAX_EPISODE_STEPS, N_COMMANDS, RESET_OPTIONS
-from envs.validation import check_ball_xy, check_choice, check_int, check_reset_options
+from envs.validation import check_ball_xy, check_reset_options
 
 VECTOR_RESET_OPTIONS: tuple[str, ...] = (*RESET_OPTIONS, "reset_mask")
 """The vector env's reset options: the single env's, and ``reset_mask`` (which envs reset)."""

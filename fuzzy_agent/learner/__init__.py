@@ -48,7 +48,7 @@ a new best fitness.
 **Seeds** (:mod:`~fuzzy_agent.learner.trials`): everything random derives from
 ``seed``; same config, same result, bit for bit, whatever ``workers``; a resumed run
 (:mod:`~fuzzy_agent.learner.checkpoint`) ends exactly like an uninterrupted one (the
-wall time aside). Training env seeds are below ``envs.spec.EVAL_SEED_BASE``.
+wall time aside). Training env seeds are below ``aibo_common.spec.EVAL_SEED_BASE``.
 
 **Best controller**: :mod:`~fuzzy_agent.learner.archive` (no extra env steps); with
 ``final_candidates`` > 0 the top archived individuals are then re-evaluated on

@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from envs import spec
-from envs.files import write_text_atomic
+from aibo_common import spec
+from aibo_common.files import write_text_atomic
 from fuzzy_agent import io as fio
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic

@@ -16,7 +16,8 @@ from typing import Any, Literal
 
 import numpy as np
 
-from envs import KINEMATIC_ENV_ID, spec
+from aibo_common import spec
+from envs import KINEMATIC_ENV_ID
 from fuzzy_agent.encodings import ENCODING_KINDS
 from fuzzy_agent.genetic import SELECTION_KINDS, check_probability
 from fuzzy_agent.td import TD_FORMS, TDForm, check_td_parameters

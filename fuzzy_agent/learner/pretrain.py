@@ -28,8 +28,8 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from envs.files import write_text_atomic
-from envs.locks import DirectoryLock
+from aibo_common.files import write_text_atomic
+from aibo_common.locks import DirectoryLock
 from fuzzy_agent.learner.checkpoint import CheckpointError
 from fuzzy_agent.learner.config import LearnerConfig, check_env_id
 from fuzzy_agent.learner.procedure import Callback, TrainResult, load_result, train
@@ -109,7 +109,7 @@ def train_with_pretraining(
     Args:
         config: The run's settings; ``env_id`` and ``budget_steps`` are phase 2's.
         run_dir: Output directory: phase 2's run, with phase 1's in ``pretrain/``. Locked
-            (:class:`~envs.locks.DirectoryLock`) for the whole run, both phases.
+            (:class:`~aibo_common.locks.DirectoryLock`) for the whole run, both phases.
         pretrain_env: Phase 1's env (one of
             :data:`~fuzzy_agent.learner.config.TRAINING_ENV_IDS`, not ``config.env_id``),
             e.g. ``"AiboApproachBallKinematic-v0"``.
@@ -132,7 +132,7 @@ def train_with_pretraining(
         CheckpointError: As ``train``; also without ``resume`` when ``run_dir`` already
             holds a run, and on resume with another ``pretrain_steps`` than phase 1 ran
             with once phase 2 has started from its actor.
-        envs.locks.DirectoryLockedError: If another process is training in ``run_dir``.
+        aibo_common.locks.DirectoryLockedError: If another process is training in ``run_dir``.
     """
     first = pretrain_config(config, pretrain_env, pretrain_steps)
     directory = Path(run_dir)

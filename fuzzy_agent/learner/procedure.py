@@ -18,9 +18,9 @@ from typing import Any
 
 import numpy as np
 
-from envs import spec
-from envs.files import write_csv_atomic, write_text_atomic
-from envs.locks import DirectoryLock
+from aibo_common import spec
+from aibo_common.files import write_csv_atomic, write_text_atomic
+from aibo_common.locks import DirectoryLock
 from fuzzy_agent import io as fio
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
@@ -279,7 +279,7 @@ def train(
     Raises:
         CheckpointError: On resume without a checkpoint, a corrupted checkpoint or one of a
             different run; or without resume when the directory holds a run.
-        envs.locks.DirectoryLockedError: If another live process is training in
+        aibo_common.locks.DirectoryLockedError: If another live process is training in
             ``run_dir`` (the directory is locked for the whole run).
     """
     template = template or handcrafted_actor()

@@ -16,7 +16,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from envs.ray_cluster import connect
+from aibo_common.ray_cluster import connect
 from fuzzy_agent.learner.trials import (
     IndividualResult,
     TrialPool,
@@ -32,13 +32,13 @@ class RayTrialPool(TrialPool):
     Args:
         setup: Sent to every actor once.
         workers: Actors (>= 1); also the CPUs of a local Ray instance started here.
-        address: Ray cluster to join (:func:`envs.ray_cluster.connect`); None starts a
+        address: Ray cluster to join (:func:`aibo_common.ray_cluster.connect`); None starts a
             local instance unless Ray is already initialised in this process.
         max_retries: Restarts of a dead actor, and reruns of the task it was running.
 
     Raises:
         ValueError: For ``workers < 1``.
-        envs.ray_cluster.RayNotInstalledError: Without the ``ray`` extra.
+        aibo_common.ray_cluster.RayNotInstalledError: Without the ``ray`` extra.
         ConnectionError: If no Ray cluster answers at ``address``.
     """
 

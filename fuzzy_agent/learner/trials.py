@@ -29,9 +29,9 @@ from typing import Any
 
 import numpy as np
 
-from envs import spec
+from aibo_common import spec
+from aibo_common.processes import become_worker
 from envs.evaluation import mean_commands_with_failures, training_seed
-from envs.processes import become_worker
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
 from fuzzy_agent.learner.config import (
@@ -336,7 +336,7 @@ class TrialPool:
 
     def __exit__(self, kind: type[BaseException] | None, *exc: object) -> None:
         if self._executor is not None and kind is not None and issubclass(kind, KeyboardInterrupt):
-            # Ctrl-C: the workers ignore it (envs.processes); stop them now, not after
+            # Ctrl-C: the workers ignore it (aibo_common.processes); stop them now, not after
             # their current trials. The executor keeps no public handle on its processes.
             # Its helper threads may then fail on the broken pipes; the process is ending
             # with the interrupt's own message, so their tracebacks would only mislead.

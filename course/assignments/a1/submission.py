@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from envs.spec import CAMERA_PIXELS, COMMAND_NAMES, OBSERVATION_NAMES, PAN_LIMIT  # noqa: F401
+from aibo_common.spec import CAMERA_PIXELS, COMMAND_NAMES, OBSERVATION_NAMES, PAN_LIMIT  # noqa: F401
 from fuzzy_agent import FuzzyActor, InputVariable, RuleTable, SingletonOutput  # noqa: F401
 
 
@@ -31,7 +31,7 @@ def reward_from_observation(observation: NDArray[np.float32]) -> float:
     # TODO(1a): the reward is the share of the camera image the ball fills.
     raise NotImplementedError(
         "TODO(1a) in reward_from_observation: return the share of the camera image the "
-        "ball fills, from the observation [theta, d] (see envs.spec.CAMERA_PIXELS)"
+        "ball fills, from the observation [theta, d] (see aibo_common.spec.CAMERA_PIXELS)"
     )
 
 

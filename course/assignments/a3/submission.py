@@ -15,8 +15,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from aibo_common.spec import MAX_EPISODE_STEPS  # noqa: F401
 from envs.evaluation import evaluate_policy  # noqa: F401
-from envs.spec import MAX_EPISODE_STEPS  # noqa: F401
 from fuzzy_agent import FuzzyActor, as_policy, handcrafted_actor, save  # noqa: F401
 from fuzzy_agent.genetic import gaussian_mutation, next_generation, repair  # noqa: F401
 

@@ -20,8 +20,7 @@ from stable_baselines3 import DQN, PPO  # noqa: F401
 from stable_baselines3.common.env_util import make_vec_env  # noqa: F401
 
 import envs  # noqa: F401
-from baselines.wrappers import ScaleObservation, scale_observation  # noqa: F401
-from envs.spec import DEFAULT_GAMMA  # noqa: F401
+from aibo_common.spec import DEFAULT_GAMMA  # noqa: F401
 
 
 def train(episode_ending: str, timesteps: int, seed: int, path: Path) -> Path:

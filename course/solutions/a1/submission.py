@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from envs.spec import CAMERA_PIXELS, COMMAND_NAMES, OBSERVATION_NAMES, PAN_LIMIT
+from aibo_common.spec import CAMERA_PIXELS, COMMAND_NAMES, OBSERVATION_NAMES, PAN_LIMIT
 from fuzzy_agent import FuzzyActor, InputVariable, RuleTable, SingletonOutput
 
 

@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from aibo_common.spec import CAMERA_PIXELS
 from course.trajectories import Trajectory
-from envs.spec import CAMERA_PIXELS
 from fuzzy_agent import FuzzyCritic, InputVariable, handcrafted_actor
 from fuzzy_agent.td import TRACE_THRESHOLD
 

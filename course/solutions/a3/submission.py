@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from aibo_common.spec import MAX_EPISODE_STEPS
 from envs.evaluation import evaluate_policy
-from envs.spec import MAX_EPISODE_STEPS
 from fuzzy_agent import FuzzyActor, as_policy
 from fuzzy_agent.genetic import gaussian_mutation, next_generation, repair
 

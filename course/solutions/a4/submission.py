@@ -17,15 +17,15 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 
 import envs
-from baselines.wrappers import ScaleObservation, scale_observation
-from envs.spec import DEFAULT_GAMMA
+from aibo_common.spec import DEFAULT_GAMMA
+from baselines.sb3.wrappers import ScaleObservation, scale_observation
 
 
 def train(episode_ending: str, timesteps: int, seed: int, path: Path) -> Path:
     """Train PPO on ``episode_ending`` for ``timesteps`` env steps and save it to ``path``.
 
     Args:
-        episode_ending: One of ``envs.spec.EPISODE_ENDINGS``.
+        episode_ending: One of ``aibo_common.spec.EPISODE_ENDINGS``.
         timesteps: Env steps (commands) of training.
         seed: Training seed (training resets use seeds below ``EVAL_SEED_BASE``).
         path: Where to save the model (``.zip``).

@@ -1,10 +1,10 @@
 # PPO on the robot's view (observation_mode="pixels": the 88 x 60 ball mask, uint8), in
 # RL Zoo format (keyed by env id), beside ppo.yml (the [theta, d] agent).
 #
-# policy_kwargs names the features extractor by dotted path; baselines.extractors.
-# resolve_policy_kwargs imports it (SB3's NatureCNN is too coarse for 88 x 60, see that
+# policy_kwargs names the features extractor by dotted path;
+# baselines.sb3.extractors.resolve_policy_kwargs imports it (SB3's NatureCNN is too coarse for 88 x 60, see that
 # module). No env_wrapper: SB3 scales uint8 images by 1/255 itself (normalize_images),
-# and baselines.wrappers.ScaleObservation is for the [theta, d] observation.
+# and baselines.sb3.wrappers.ScaleObservation is for the [theta, d] observation.
 #
 # How chosen: not tuned. ppo.yml's rollout and optimisation settings, so the two rows of
 # the comparison differ in the observation and the network only. Measured on a busy
@@ -22,7 +22,7 @@ AiboApproachBall-v0:
   # A Python literal string, as the RL Zoo evaluates it (Monitor needs a tuple).
   monitor_kwargs: "{'info_keywords': ('is_success', 'commands_to_success')}"
   policy_kwargs:
-    features_extractor_class: baselines.extractors.SmallCNN
+    features_extractor_class: baselines.sb3.extractors.SmallCNN
     features_extractor_kwargs:
       features_dim: 128
   n_steps: 256

@@ -17,14 +17,14 @@ AiboApproachBall-v0:
   pretrain_steps: 100000
   policy: MlpPolicy
   n_envs: 2
-  env_wrapper: baselines.wrappers.ScaleObservation
+  env_wrapper: baselines.sb3.wrappers.ScaleObservation
   # A Python literal string, as the RL Zoo evaluates it (Monitor needs a tuple).
   monitor_kwargs: "{'info_keywords': ('is_success', 'commands_to_success')}"
   # The best snapshot over the second half of training, on 25 validation episodes
   # (training seeds) every 2500 env steps; their env steps are counted apart
-  # (baselines/selection.py, docs/baselines.md "The best snapshot").
+  # (baselines/sb3/selection.py, docs/baselines.md "The best snapshot").
   callback:
-    - baselines.selection.KeepBestOnValidation:
+    - baselines.sb3.selection.KeepBestOnValidation:
         eval_freq: 2500
         n_episodes: 25
         start_fraction: 0.5

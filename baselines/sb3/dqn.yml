@@ -2,7 +2,7 @@
 #
 # Used by `python -m baselines.train --algo dqn` and by
 # `python -m rl_zoo3.train --algo dqn --env AiboApproachBall-v0 --gym-packages envs
-#  --conf-file baselines/dqn.yml`.
+#  --conf-file baselines/sb3/dqn.yml`.
 #
 # How chosen: start from a feasibility study on a prototype of this env (lr 5e-4,
 # replay buffer 50k, a gradient step every 4 env steps, target network copied every 1000
@@ -19,7 +19,7 @@
 # 100 / 78 / 100 / 100 / 100 % after. Exploring over 40 % (100 / 98 / 82 / 100 / 81 %), a
 # target copy every 500 steps and the RL Zoo's LunarLander settings did no better. The
 # screen: docs/baselines.md ("PPO and DQN, revisited"), benchmarks/sb3_screen.py.
-# gamma must equal the env's `gamma` kwarg (envs.spec.DEFAULT_GAMMA; a test ties them): the
+# gamma must equal the env's `gamma` kwarg (aibo_common.spec.DEFAULT_GAMMA; a test ties them): the
 # absorbing goal step pays (1500 / 5280) / (1 - gamma), the value of staying at the goal size.
 # n_timesteps is the documented training budget (see docs/baselines.md).
 AiboApproachBall-v0:
@@ -29,15 +29,15 @@ AiboApproachBall-v0:
   # Innermost first (the RL Zoo's list form). ScaleReward: rewards in units of the goal
   # value (the goal step pays 1): the Huber loss's gradient no longer saturates on it.
   env_wrapper:
-    - baselines.wrappers.ScaleObservation
-    - baselines.wrappers.ScaleReward
+    - baselines.sb3.wrappers.ScaleObservation
+    - baselines.sb3.wrappers.ScaleReward
   # A Python literal string, as the RL Zoo evaluates it (Monitor needs a tuple).
   monitor_kwargs: "{'info_keywords': ('is_success', 'commands_to_success')}"
   # The best snapshot over the second half of training, on 25 validation episodes
   # (training seeds) every 2500 env steps; their env steps are counted apart
-  # (baselines/selection.py, docs/baselines.md "The best snapshot").
+  # (baselines/sb3/selection.py, docs/baselines.md "The best snapshot").
   callback:
-    - baselines.selection.KeepBestOnValidation:
+    - baselines.sb3.selection.KeepBestOnValidation:
         eval_freq: 2500
         n_episodes: 25
         start_fraction: 0.5

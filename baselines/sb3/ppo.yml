@@ -2,7 +2,7 @@
 #
 # Used by `python -m baselines.train --algo ppo` and by
 # `python -m rl_zoo3.train --algo ppo --env AiboApproachBall-v0 --gym-packages envs
-#  --conf-file baselines/ppo.yml`.
+#  --conf-file baselines/sb3/ppo.yml`.
 #
 # How chosen: the settings of a feasibility study on a prototype of this env (PPO reached
 # 100 % held-out success at ~20k env steps with the absorbing episode ending and this fixed
@@ -12,7 +12,7 @@
 # ball (1.10x the handcrafted controller) and one was at 97 %. On tuning seeds (100-104,
 # never reported), lr 1e-3 against 3e-4 and four other variants: docs/baselines.md
 # ("PPO and DQN, revisited"), `python -m baselines.sweep examples/sweeps/ppo_tuning.yml`.
-# gamma must equal the env's `gamma` kwarg (envs.spec.DEFAULT_GAMMA; a test ties them): the
+# gamma must equal the env's `gamma` kwarg (aibo_common.spec.DEFAULT_GAMMA; a test ties them): the
 # absorbing goal step pays (1500 / 5280) / (1 - gamma), the value of staying at the goal size.
 # n_timesteps is the documented training budget (see docs/baselines.md for the measured
 # learning curves).
@@ -20,14 +20,14 @@ AiboApproachBall-v0:
   n_timesteps: 30000
   policy: MlpPolicy
   n_envs: 2
-  env_wrapper: baselines.wrappers.ScaleObservation
+  env_wrapper: baselines.sb3.wrappers.ScaleObservation
   # A Python literal string, as the RL Zoo evaluates it (Monitor needs a tuple).
   monitor_kwargs: "{'info_keywords': ('is_success', 'commands_to_success')}"
   # The best snapshot over the second half of training, on 25 validation episodes
   # (training seeds) every 2500 env steps; their env steps are counted apart
-  # (baselines/selection.py, docs/baselines.md "The best snapshot").
+  # (baselines/sb3/selection.py, docs/baselines.md "The best snapshot").
   callback:
-    - baselines.selection.KeepBestOnValidation:
+    - baselines.sb3.selection.KeepBestOnValidation:
         eval_freq: 2500
         n_episodes: 25
         start_fraction: 0.5

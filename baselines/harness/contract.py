@@ -1,0 +1,117 @@
+"""The trainer contract: what every agent's trainer is asked, may use and writes.
+
+A trainer receives a :class:`TrainRequest` and returns a :class:`TrainOutcome`. It must:
+
+- write everything under ``request.run_dir`` (it may be deleted and rerun);
+- train only on reset seeds below :data:`aibo_common.spec.EVAL_SEED_BASE`;
+- use at most ``request.budget`` env steps (commands) of ``AiboApproachBall-v0``,
+  rounding up only to whole batches/rollouts, and report the number used (steps on a
+  pre-training env, the kinematic twin, are reported apart: ``pretrain_env_steps``);
+- every ``request.eval_freq`` env steps, evaluate with
+  ``evaluate_policy(policy, n_episodes=request.eval_episodes)`` and write a learning-curve
+  CSV (:data:`CURVE_FILE`) with at least the columns ``env_steps``, ``success_rate``,
+  ``mean_return`` (see :data:`CURVE_FIELDS`), with a row at step 0 and one at the end;
+- be deterministic for a given seed, single-threaded (``torch.set_num_threads(1)``);
+- if ``request.resume`` and it can, continue the interrupted run in ``run_dir``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from aibo_common.spec import EVAL_SEED_BASE
+from baselines.harness.jobs import read_csv_rows
+from envs.evaluation import Policy
+
+CURVE_FIELDS: tuple[str, ...] = (
+    "env_steps", "wall_time_s", "episodes", "success_rate", "mean_commands_to_ball",
+    "std_commands_to_ball", "mean_return", "falls",
+)  # fmt: skip
+"""Columns of a trainer's ``learning_curve.csv`` (one row per held-out evaluation)."""
+
+CURVE_FILE = "learning_curve.csv"
+"""The learning-curve file name in a run folder."""
+
+TRAINING_SEED_LIMIT = EVAL_SEED_BASE - 1000
+"""Run seeds are below this, so seeds ``seed + i`` of its training envs stay below
+:data:`aibo_common.spec.EVAL_SEED_BASE` (up to 1000 envs per run)."""
+
+
+def check_training_seed(seed: int) -> None:
+    """Raise ``ValueError`` unless ``0 <= seed <`` :data:`TRAINING_SEED_LIMIT`."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < TRAINING_SEED_LIMIT:
+        raise ValueError(
+            f"seed must be an integer in [0, {TRAINING_SEED_LIMIT}) so training envs never use "
+            f"the held-out evaluation seeds (>= {EVAL_SEED_BASE}), got {seed!r}"
+        )
+
+
+@dataclass(frozen=True)
+class TrainRequest:
+    """What a trainer is asked to do.
+
+    Attributes:
+        seed: The run's seed (training env seeds derive from it, all < EVAL_SEED_BASE).
+        budget: Training budget in env steps (commands).
+        run_dir: Folder the trainer owns for this run.
+        eval_freq: Env steps between periodic held-out evaluations.
+        eval_episodes: Held-out episodes per periodic evaluation.
+        verbose: 0 silent, 1 progress lines.
+        resume: ``run_dir`` holds an interrupted run of this request: continue it if the
+            trainer can (else it starts over).
+        hyperparams: Overrides of the agent's hyperparameters (a sweep's configuration):
+            SB3 constructor arguments over ``baselines/sb3/<algo>.yml``, or
+            :class:`~fuzzy_agent.learner.LearnerConfig` fields of the fuzzy learner.
+        pretrain_budget: Env steps on the agent's pre-training env (the kinematic twin)
+            before ``budget`` (0: no pre-training).
+    """
+
+    seed: int
+    budget: int
+    run_dir: Path
+    eval_freq: int
+    eval_episodes: int
+    verbose: int = 1
+    resume: bool = False
+    hyperparams: Mapping[str, Any] = field(default_factory=dict)
+    pretrain_budget: int = 0
+
+
+@dataclass(frozen=True)
+class TrainOutcome:
+    """What a trainer produced.
+
+    Attributes:
+        env_steps: Env steps actually used for training on ``AiboApproachBall-v0``,
+            validation episodes included (a best-snapshot selection's, the fuzzy GA's
+            final validation).
+        learning_curve: The learning-curve CSV (None if the trainer writes none).
+        pretrain_env_steps: Env steps on a pre-training env first (the kinematic twin;
+            0: none), reported apart from ``env_steps``.
+    """
+
+    env_steps: int
+    learning_curve: Path | None
+    pretrain_env_steps: int = 0
+
+
+Trainer = Callable[[TrainRequest], TrainOutcome]
+"""Train one agent as described by a :class:`TrainRequest`."""
+
+PolicyLoader = Callable[[Path, int], Policy]
+"""``(run_dir, seed) -> policy``: the agent's evaluation policy."""
+
+
+def read_curve(run_dir: Path) -> list[dict[str, str]]:
+    """The rows of a run folder's learning curve so far (none before the first is written).
+
+    The trainers write the curve atomically, so a file is never half written; a missing
+    or unreadable one gives no rows.
+    """
+    try:
+        return read_csv_rows(run_dir / CURVE_FILE)
+    except (OSError, ValueError):
+        return []

@@ -1,0 +1,403 @@
+"""The job model of the experiment harness: jobs, run folders, fingerprints, the cache rule.
+
+Every experiment of the project (:mod:`baselines.compare`, ``benchmarks/learner_study.py``,
+``benchmarks/episode_endings.py``) is a list of :class:`Job` run by
+:func:`baselines.harness.run.run_jobs` on a backend (:mod:`baselines.harness.local`,
+:mod:`baselines.harness.ray_backend`) and reported by
+:func:`baselines.harness.report.write_report`.
+
+**Job model.** A job is a module-level *runner* function, a JSON-ready *config* and a
+folder. ``runner(config, context)`` trains and/or evaluates, writes its files into
+``context.job_dir`` and returns a :class:`JobOutput` (the final held-out evaluation,
+written by :func:`evaluate_into`, the env steps used and the learning-curve file).
+:func:`execute` runs one job in its folder and never raises.
+
+**Run-folder layout.** ``{output_dir}/runs/{job.name}/`` holds ``job.json`` (written
+first: the config and fingerprint), the runner's files, ``episodes.csv`` (every
+final-evaluation episode) and ``result.json`` (written last, atomically: its presence with
+the job's fingerprint means the job finished). A failed job writes ``error.txt`` (its
+traceback) instead of ``result.json``. The report files go into ``output_dir``.
+
+**Cache rule.** A job's fingerprint (:func:`job_fingerprint`) digests its runner, its
+config and the source of all the code it can run (:func:`code_digest`). Then:
+
+- ``result.json`` with the same fingerprint: the job is finished and skipped;
+- otherwise, a job whose runner can resume (``Job.resumable``) and whose ``job.json`` has
+  the same fingerprint was interrupted: it is resumed in its folder;
+- otherwise (never started, failed, or a changed config or code) the folder is emptied and
+  the job runs from the start. ``force`` reruns everything.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import shutil
+import sys
+import time
+import traceback
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, fields
+from functools import cache
+from importlib.util import find_spec
+from pathlib import Path
+from typing import Any
+
+from aibo_common.files import write_csv_atomic, write_text_atomic
+from envs.evaluation import EpisodeResult, Policy, evaluate_policy
+
+RUNS_DIR = "runs"
+"""Sub-folder of the output folder holding one folder per job."""
+
+JOB_FILE = "job.json"
+
+RESULT_FILE = "result.json"
+
+ERROR_FILE = "error.txt"
+
+EPISODES_FILE = "episodes.csv"
+
+INTERRUPTED = "interrupted"
+"""``status`` of a job that Ctrl-C stopped (besides ``"ok"`` and ``"failed"``)."""
+
+EPISODE_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(EpisodeResult))
+"""Columns of ``episodes.csv``: the fields of :class:`envs.evaluation.EpisodeResult`."""
+
+CODE_SOURCES: tuple[tuple[str, str], ...] = (
+    ("aibo_common", "**/*.py"),
+    ("envs", "**/*.py"),
+    ("fuzzy_agent", "**/*.py"),
+    ("baselines", "**/*.py"),
+    ("baselines", "**/*.yml"),
+    ("assets", "*.xml"),
+)
+"""``(package, glob)`` of every file a job's result can depend on (:func:`code_digest`)."""
+
+REPORT_ONLY: tuple[str, ...] = (
+    "baselines/harness/cli.py", "baselines/presets.yml", "baselines/harness/report.py",
+    "baselines/harness/stats.py", "baselines/harness/ray_backend.py", "baselines/harness/tune.py",
+    "baselines/sweep.py", "aibo_common/ray_cluster.py",
+)  # fmt: skip
+"""Files of :data:`CODE_SOURCES` that no job runs (command lines, presets whose values are
+in each job's config, the report, where jobs run): changing them reruns nothing."""
+
+
+@dataclass(frozen=True)
+class JobContext:
+    """What a runner is told besides its config.
+
+    Attributes:
+        job_dir: The job's folder (the runner owns it).
+        resume: The folder holds an interrupted run of this very job: continue it.
+        verbose: 0 quiet, 1 the runner may print progress lines.
+    """
+
+    job_dir: Path
+    resume: bool = False
+    verbose: int = 0
+
+
+@dataclass(frozen=True)
+class JobOutput:
+    """What a runner returns.
+
+    Attributes:
+        evaluation: The final held-out evaluation summary
+            (:meth:`envs.evaluation.EvaluationResult.summary`).
+        env_steps: Env steps used for training (0 for fixed controllers).
+        learning_curve: The learning-curve CSV relative to the job folder, or None.
+        pretrain_env_steps: Env steps on a pre-training env (the kinematic twin) before
+            the ``env_steps``; kept apart, never summed with them.
+    """
+
+    evaluation: Mapping[str, float]
+    env_steps: int = 0
+    learning_curve: str | None = None
+    pretrain_env_steps: int = 0
+
+
+Runner = Callable[[Mapping[str, Any], JobContext], JobOutput]
+"""``runner(config, context) -> JobOutput``; must be a module-level function (pickled)."""
+
+
+@dataclass(frozen=True)
+class Job:
+    """One unit of an experiment.
+
+    Attributes:
+        name: Folder name under ``runs/``, unique in the experiment.
+        group: The table row it belongs to (an agent, a variant, a mode).
+        label: The row's name in tables and plots.
+        seed: Its seed.
+        title: Its progress-line name, e.g. ``"ppo seed 0, 10k steps"``.
+        runner: The function that runs it.
+        config: Everything the result depends on besides code (JSON-ready).
+        cost: Expected relative cost; longer jobs start first.
+        resumable: The runner can continue an interrupted run (``JobContext.resume``).
+    """
+
+    name: str
+    group: str
+    label: str
+    seed: int
+    title: str
+    runner: Runner
+    config: Mapping[str, Any] = field(default_factory=dict)
+    cost: float = 1.0
+    resumable: bool = False
+
+
+def read_csv_rows(path: Path) -> list[dict[str, str]]:
+    """The rows of a CSV file with a header, as dicts of strings."""
+    with Path(path).open(newline="") as stream:
+        return list(csv.DictReader(stream))
+
+
+def seeded_jobs(
+    group: str,
+    label: str,
+    seeds: Sequence[int],
+    runner: Runner,
+    config: Mapping[str, Any],
+    *,
+    title: str,
+    cost: float = 1.0,
+    resumable: bool = False,
+    prefix: str = "",
+) -> list[Job]:
+    """The jobs of one row, one per seed.
+
+    Each is named ``{prefix}{group}__{seed}``, titled ``"{group} seed {seed}, {title}"``
+    and has ``config`` plus ``"seed"``.
+    """
+    return [
+        Job(
+            name=f"{prefix}{group}__{seed}",
+            group=group,
+            label=label,
+            seed=seed,
+            title=f"{group} seed {seed}, {title}",
+            runner=runner,
+            config={**config, "seed": seed},
+            cost=cost,
+            resumable=resumable,
+        )  # fmt: skip
+        for seed in seeds
+    ]
+
+
+def _package_dir(package: str) -> Path:
+    spec = find_spec(package)
+    if spec is None or not spec.submodule_search_locations:
+        raise ModuleNotFoundError(f"package {package!r} not found")
+    return Path(next(iter(spec.submodule_search_locations)))
+
+
+def _source_files(
+    sources: Iterable[tuple[str, str]], exclude: Iterable[str] = REPORT_ONLY
+) -> list[tuple[str, Path]]:
+    files: dict[str, Path] = {}
+    for package, pattern in sources:
+        root = _package_dir(package)
+        for path in root.glob(pattern):
+            name = f"{package}/{path.relative_to(root).as_posix()}"
+            if path.is_file() and "__pycache__" not in path.parts and name not in exclude:
+                files[name] = path
+    return sorted(files.items())
+
+
+def digest_files(files: Iterable[tuple[str, Path]]) -> str:
+    """SHA-256 (hex, 16 digits) of the names and bytes of ``(name, path)`` pairs."""
+    hasher = hashlib.sha256()
+    for name, path in files:
+        hasher.update(name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return hasher.hexdigest()[:16]
+
+
+@cache
+def code_digest(
+    sources: tuple[tuple[str, str], ...] = CODE_SOURCES, exclude: tuple[str, ...] = REPORT_ONLY
+) -> str:
+    """Digest of every file in ``sources`` but ``exclude`` (default: the whole code a job runs).
+
+    Coarse on purpose: any change to the env, the fuzzy package, the baselines or their
+    hyperparameter files changes every job's fingerprint, so no stored result outlives a
+    change of the code it ran (cached per process).
+    """
+    return digest_files(_source_files(sources, exclude))
+
+
+def _runner_name(runner: Runner) -> str:
+    return f"{runner.__module__}.{runner.__qualname__}"
+
+
+def _runner_file(runner: Runner) -> Path | None:
+    module = sys.modules.get(runner.__module__)
+    path = getattr(module, "__file__", None)
+    return Path(path) if path else None
+
+
+def job_fingerprint(job: Job) -> str:
+    """Digest of the job's runner, config and code (:func:`code_digest`).
+
+    A runner defined outside the packages of :data:`CODE_SOURCES` (a benchmark script)
+    adds its own file to the digest.
+    """
+    parts: dict[str, Any] = {
+        "runner": _runner_name(job.runner),
+        "config": job.config,
+        "code": code_digest(),
+    }
+    runner_file = _runner_file(job.runner)
+    if runner_file is not None and not any(
+        runner_file.is_relative_to(_package_dir(p)) for p, _ in CODE_SOURCES
+    ):
+        parts["runner_file"] = digest_files([(runner_file.name, runner_file)])
+    text = json.dumps(parts, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def job_dir(output_dir: Path, job: Job) -> Path:
+    """The folder of ``job`` in the experiment folder ``output_dir``."""
+    return Path(output_dir) / RUNS_DIR / job.name
+
+
+def _read_json(path: Path) -> dict[str, Any] | None:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):  # missing, binary, not JSON, absurdly nested
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _well_formed(result: dict[str, Any]) -> bool:
+    """Whether a stored ``result.json`` has the fields and types :func:`execute` writes."""
+    evaluation = result.get("evaluation")
+    return (
+        result.get("status") == "ok"
+        and isinstance(evaluation, dict)
+        and all(isinstance(k, str) and _is_number(v) for k, v in evaluation.items())
+        and isinstance(result.get("env_steps"), int)
+        and isinstance(result.get("pretrain_env_steps", 0), int)
+        and _is_number(result.get("wall_time_s"))
+        and (result.get("learning_curve") is None or isinstance(result["learning_curve"], str))
+    )
+
+
+def load_finished(folder: Path, fingerprint: str) -> dict[str, Any] | None:
+    """The stored result in ``folder`` if it finished with ``fingerprint``, else None.
+
+    A ``result.json`` that is unreadable, not JSON or of the wrong shape counts as not
+    finished (the job reruns), never as an error of the whole experiment.
+    """
+    result = _read_json(folder / RESULT_FILE)
+    if result is None or result.get("fingerprint") != fingerprint or not _well_formed(result):
+        return None
+    return result
+
+
+def collect_finished(
+    jobs: Sequence[Job], output_dir: str | Path
+) -> tuple[list[Job], list[dict[str, Any]], list[Job]]:
+    """The jobs of ``jobs`` finished in ``output_dir`` (with their records) and the others.
+
+    For reports over jobs that this invocation did not run: a job counts only if its
+    ``result.json`` has the job's current fingerprint (same config, same code).
+
+    Returns:
+        ``(finished_jobs, their_records, missing_jobs)``, each in the order of ``jobs``.
+    """
+    finished, records, missing = [], [], []
+    for job in jobs:
+        record = load_finished(job_dir(Path(output_dir), job), job_fingerprint(job))
+        if record is None:
+            missing.append(job)
+        else:
+            finished.append(job)
+            records.append(record)
+    return finished, records, missing
+
+
+def can_resume(job: Job, folder: Path, fingerprint: str) -> bool:
+    """Whether ``folder`` holds an interrupted run of ``job`` that its runner can continue."""
+    started = _read_json(folder / JOB_FILE)
+    return job.resumable and started is not None and started.get("fingerprint") == fingerprint
+
+
+def evaluate_into(
+    policy: Policy,
+    job_dir: Path,
+    n_episodes: int,
+    env_kwargs: Mapping[str, Any] | None = None,
+) -> dict[str, float]:
+    """Evaluate ``policy`` on the held-out protocol; write ``episodes.csv``; the summary.
+
+    Args:
+        policy: The policy.
+        job_dir: Where ``episodes.csv`` goes.
+        n_episodes: Held-out episodes.
+        env_kwargs: ``gym.make`` keyword arguments of the evaluation env (e.g. an
+            ``observation_mode``; the episodes are the same).
+    """
+    evaluation = evaluate_policy(policy, n_episodes=n_episodes, env_kwargs=env_kwargs)
+    write_csv_atomic(job_dir / EPISODES_FILE, evaluation.to_records(), EPISODE_FIELDS)
+    return evaluation.summary()
+
+
+def _base_record(job: Job, fingerprint: str) -> dict[str, Any]:
+    return {"name": job.name, "group": job.group, "seed": job.seed, "fingerprint": fingerprint}
+
+
+def execute(job: Job, folder: Path, fingerprint: str, resume: bool, verbose: int) -> dict[str, Any]:
+    """Run one job in ``folder``; never raises.
+
+    Returns:
+        The job's result record: ``status`` ``"ok"`` with the :class:`JobOutput` fields and
+        ``wall_time_s`` (also written to ``result.json``), or ``"failed"`` with ``error``
+        (the traceback is in ``error.txt``).
+    """
+    start = time.perf_counter()
+    base = _base_record(job, fingerprint)
+    try:
+        if not resume and folder.exists():
+            shutil.rmtree(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / ERROR_FILE).unlink(missing_ok=True)
+        started = {**base, "title": job.title, "runner": _runner_name(job.runner),
+                   "config": job.config, "code": code_digest()}  # fmt: skip
+        write_text_atomic(folder / JOB_FILE, json.dumps(started, indent=2, default=str) + "\n")
+        output = job.runner(job.config, JobContext(folder, resume=resume, verbose=verbose))
+        result = {
+            **base,
+            "status": "ok",
+            "evaluation": dict(output.evaluation),
+            "env_steps": int(output.env_steps),
+            "pretrain_env_steps": int(output.pretrain_env_steps),
+            "learning_curve": output.learning_curve,
+            "resumed": resume,
+            "wall_time_s": round(time.perf_counter() - start, 3),
+        }
+        write_text_atomic(folder / RESULT_FILE, json.dumps(result, indent=2) + "\n")
+        return result
+    except Exception as error:  # noqa: BLE001  (a failed job must not stop the others)
+        folder.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(folder / ERROR_FILE, traceback.format_exc())
+        return {
+            **base,
+            "status": "failed",
+            "error": f"{type(error).__name__}: {error}",
+            "wall_time_s": round(time.perf_counter() - start, 3),
+        }
+
+
+def _execute_task(task: tuple[Job, Path, str, bool, int]) -> dict[str, Any]:
+    return execute(*task)
+
+
+Task = tuple[Job, Path, str, bool, int]
+"""The arguments of :func:`execute` for one job."""

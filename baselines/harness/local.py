@@ -1,0 +1,160 @@
+"""The local backend of the experiment harness: each job in a fresh process of this machine.
+
+A backend is anything with :meth:`Backend.map_unordered`, so a cluster backend is one class
+(:mod:`baselines.harness.ray_backend`). Each job is single-threaded and seeded only by its
+own config, so results do not depend on the backend, the number of workers or the order
+jobs finish in.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+import time
+from collections import deque
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass
+from multiprocessing.connection import wait as wait_connections
+from typing import Any, Protocol
+
+from aibo_common.files import write_text_atomic
+from aibo_common.processes import become_worker
+from baselines.harness.jobs import ERROR_FILE, Task, _base_record, _execute_task, can_resume
+
+
+class Backend(Protocol):
+    """Where jobs run."""
+
+    def map_unordered(self, tasks: Sequence[Task]) -> Iterator[tuple[int, dict[str, Any]]]:
+        """Run :func:`execute` on every task; yield ``(index, record)`` as each finishes."""
+        ...
+
+
+@dataclass(frozen=True)
+class LocalBackend:
+    """This machine: each job in a fresh spawned process, ``workers`` at a time.
+
+    A fresh process per job keeps a job from seeing what an
+    earlier job left in its process, so results cannot depend on the scheduling (the
+    2026-12-13 quick-preset PPO seed-1 run, made in a reused worker, could not be
+    reproduced by the same code in a fresh process on 2026-12-16).
+
+    Attributes:
+        workers: Worker processes (>= 1).
+        in_process: Run the jobs one by one in this process instead (``workers`` must be
+            1): for debugging, and for agents registered at run time. Results can then
+            depend on the jobs run before.
+    """
+
+    workers: int = 1
+    in_process: bool = False
+
+    def __post_init__(self) -> None:
+        if isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1:
+            raise ValueError(f"workers must be an integer >= 1, got {self.workers!r}")
+        if self.in_process and self.workers != 1:
+            raise ValueError(f"in_process needs workers=1, got {self.workers}")
+
+    def map_unordered(self, tasks: Sequence[Task]) -> Iterator[tuple[int, dict[str, Any]]]:
+        """Run the tasks; a worker that dies costs its own job only.
+
+        Each job runs in its own spawned process (:func:`_job_process`). A process that
+        ends without sending its record (killed by a signal, out of memory) is retried once
+        (resuming, if its runner can); a second death is reported as a failed job with an
+        ``error.txt`` saying how the process ended. Closing the iterator (the caller's
+        Ctrl-C, an exception) stops the running processes, and the processes exit by
+        themselves if this one dies (:func:`aibo_common.processes.become_worker`).
+        """
+        if self.in_process:
+            for index, task in enumerate(tasks):
+                yield index, _execute_task(task)
+            return
+        context = multiprocessing.get_context("spawn")
+        queue = deque(range(len(tasks)))
+        attempts = [0] * len(tasks)
+        running: dict[Any, tuple[int, Any]] = {}
+        try:
+            while queue or running:
+                while queue and len(running) < self.workers:
+                    index = queue.popleft()
+                    attempts[index] += 1
+                    job, folder, fingerprint, resume, verbose = tasks[index]
+                    if attempts[index] > 1:  # a retry continues what the dead worker saved
+                        resume = can_resume(job, folder, fingerprint)
+                    receiver: Any
+                    receiver, sender = context.Pipe(duplex=False)
+                    process = context.Process(
+                        target=_job_process,
+                        args=(sender, (job, folder, fingerprint, resume, verbose), os.getpid()),
+                        name=f"job {job.name}",
+                    )
+                    process.start()
+                    sender.close()  # our copy: the child's end closing is how death shows
+                    running[receiver] = (index, process)
+                for ready in wait_connections(list(running)):
+                    receiver, (index, process) = ready, running.pop(ready)
+                    record: dict[str, Any] | None
+                    try:
+                        record = receiver.recv()
+                    except EOFError:
+                        record = None
+                    receiver.close()
+                    process.join()
+                    if record is None and attempts[index] < WORKER_ATTEMPTS:
+                        queue.appendleft(index)
+                        continue
+                    if record is None:
+                        record = _worker_died(tasks[index], process.exitcode, attempts[index])
+                    if attempts[index] > 1:
+                        record = {**record, "attempts": attempts[index]}
+                    yield index, record
+        finally:
+            _stop(process for _, process in running.values())
+
+
+WORKER_ATTEMPTS = 2
+"""Runs of a job whose worker process dies before the job ends (the first, one retry)."""
+
+
+def _job_process(sender: Any, task: Task, parent: int) -> None:
+    """The body of a job's worker process: run it, send its record to the parent."""
+    become_worker(parent)
+    sender.send(_execute_task(task))
+    sender.close()
+
+
+def _exit_text(exitcode: int | None) -> str:
+    if exitcode is not None and exitcode < 0:
+        try:
+            return f"was killed by {signal.Signals(-exitcode).name} (exit code {exitcode})"
+        except ValueError:
+            pass
+    return f"exited with code {exitcode} before sending its result"
+
+
+def _worker_died(task: Task, exitcode: int | None, attempts: int) -> dict[str, Any]:
+    """The failed record of a job whose worker died ``attempts`` times; writes error.txt."""
+    job, folder, fingerprint, _, _ = task
+    message = f"worker process {_exit_text(exitcode)}, {attempts} times"
+    write_text_atomic(
+        folder / ERROR_FILE,
+        f"{job.title}: {message}. The process ended without a Python error (a signal such "
+        "as kill -9 or the out-of-memory killer), so there is no traceback; rerun the "
+        "command to try again.\n",
+    )
+    return {**_base_record(job, fingerprint), "status": "failed",
+            "error": message, "wall_time_s": None}  # fmt: skip
+
+
+def _stop(processes: Iterable[Any], grace_s: float = 5.0) -> None:
+    """Terminate ``processes`` (SIGTERM, then SIGKILL after ``grace_s``) and reap them."""
+    processes = list(processes)
+    for process in processes:
+        process.terminate()
+    deadline = time.monotonic() + grace_s
+    for process in processes:
+        process.join(max(0.0, deadline - time.monotonic()))
+        if process.is_alive():
+            process.kill()
+            process.join()

@@ -1,0 +1,73 @@
+"""A trained SB3 run as a policy: the deterministic raw-observation policy of a model.
+
+A run folder of :mod:`baselines.sb3.training` holds ``run.json`` and ``model.zip``;
+:func:`load_policy` loads the model (after checking its recorded SHA-256,
+:mod:`baselines.sb3.model_files`) and :func:`make_policy` wraps it as a policy
+``[theta, d] -> command`` that scales the observation as the training wrapper did.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.base_class import BaseAlgorithm
+
+from baselines.sb3.algos import algo_class
+from baselines.sb3.model_files import load_model
+from baselines.sb3.wrappers import scale_observation
+from envs.evaluation import Policy
+
+MODEL_FILE = "model.zip"
+
+RUN_FILE = "run.json"
+
+
+def make_policy(model: BaseAlgorithm, env_kwargs: Mapping[str, Any] | None = None) -> Policy:
+    """The deterministic raw-observation policy of a model: observation -> command.
+
+    Args:
+        model: The trained model.
+        env_kwargs: The env kwargs it was trained with (its YAML's ``env_kwargs``). In
+            ``observation_mode="state"`` (the default) the policy scales ``[theta, d]``
+            as the training wrapper did; image modes go to the model as they are (SB3
+            scales uint8 images itself).
+    """
+    scale = (env_kwargs or {}).get("observation_mode", "state") == "state"
+
+    def policy(observation: np.ndarray) -> int:
+        model_input = scale_observation(observation) if scale else observation
+        action, _state = model.predict(model_input, deterministic=True)
+        return int(np.asarray(action).item())
+
+    return policy
+
+
+def run_env_kwargs(info: Mapping[str, Any]) -> dict[str, Any]:
+    """The env kwargs a run's model was trained with (its YAML's), from its ``run.json``."""
+    return dict(info["hyperparams"].get("env_kwargs") or {})
+
+
+def load_policy(run_dir: str | Path, *, trust_model: bool = False) -> Policy:
+    """Load the trained policy of a finished run folder (see :func:`make_policy`).
+
+    Loading a ``model.zip`` runs the pickled code inside it, so the file must match the
+    SHA-256 recorded when this project saved it (:mod:`baselines.sb3.model_files`).
+
+    Args:
+        run_dir: The run folder (``run.json`` and ``model.zip``).
+        trust_model: Load a model without a matching recorded SHA-256 (only a file from
+            a source you trust).
+
+    Raises:
+        baselines.sb3.model_files.UntrustedModelError: If the model's SHA-256 is not
+            recorded or differs, and ``trust_model`` is False.
+    """
+    run_dir = Path(run_dir)
+    info = json.loads((run_dir / RUN_FILE).read_text())
+    model = load_model(algo_class(info["args"]["algo"]), run_dir / MODEL_FILE,
+                       trust_model=trust_model, device="cpu")  # fmt: skip
+    return make_policy(model, run_env_kwargs(info))
