@@ -35,6 +35,7 @@ from typing import Annotated, Any
 import tyro
 import yaml
 
+from aibo_common.deprecation import RenamedFlag
 from aibo_common.locks import DirectoryLock, DirectoryLockedError
 from aibo_common.processes import INTERRUPTED_EXIT_STATUS
 from aibo_common.spec import ENV_ID, MAX_EPISODE_STEPS
@@ -55,6 +56,8 @@ from baselines.harness.ray_backend import BackendKind, RayOptions, make_backend
 from baselines.harness.run import RunSummary, run_jobs
 
 PRESETS_FILE = "presets.yml"
+RENAMED_FLAGS = {"--quiet": RenamedFlag(("--verbose", "0"), takes_value=False)}
+"""Flags of 0.1 and their replacements (they warn; removed in 0.3.0)."""
 """The presets' file in the ``baselines`` package."""
 
 
@@ -367,7 +370,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         + "; ".join(f"{p.name}: {p.description}" for p in PRESETS.values())
         + f". Agents: {', '.join(AGENTS)}."
     )
-    args = parse(CompareArgs, argv, prog, description)
+    args = parse(CompareArgs, argv, prog, description, renamed=RENAMED_FLAGS)
     if args.preset not in PRESETS:
         fail(prog, f"unknown preset {args.preset!r}; choose from {', '.join(PRESETS)}")
     if args.workers < 1:

@@ -252,7 +252,13 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
     `check_env` passes headless.
 
     ## Version History
-    - v0: initial release.
+    - v0 (frozen since 0.2.0): the behaviour described here. Under this id, two changes
+      were made before the versioning policy (docs/versioning.md) existed, on main after
+      release 0.1.0: on 2026-12-16 the goal step's reward became $V^\ast$ for every goal
+      step, and on 2026-12-17 `theta` became the head's pan target. Figures made before
+      2026-12-17 are not comparable with later ones; CHANGELOG.md has the details. Since
+      0.2.0, golden trajectories (`tests/test_v0_frozen.py`) keep v0 as it is: any new
+      behaviour is a keyword whose default keeps v0, or a new version.
     """
 
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 2}

@@ -28,6 +28,7 @@ from typing import Annotated, Any, Literal
 import tyro
 
 from aibo_common import spec
+from aibo_common.deprecation import RenamedFlag, rewrite_renamed_flags
 from aibo_common.locks import DirectoryLockedError
 from aibo_common.processes import INTERRUPTED_EXIT_STATUS
 from aibo_common.ray_cluster import connect
@@ -109,6 +110,13 @@ class TrainPaper(Train):
         default_factory=LearnerConfig.paper
     )
 
+
+RENAMED_FLAGS = {
+    "--budget": RenamedFlag(("--budget-steps",), takes_value=True),
+    "--sigma": RenamedFlag(("--sigma-fraction",), takes_value=True),
+    "--individual-trials": RenamedFlag(("--no-shared-trials",), takes_value=False),
+}
+"""Flags of 0.1 and their replacements (they warn; removed in 0.3.0)."""
 
 Command = (
     Annotated[Train, tyro.conf.subcommand("train")]
@@ -223,15 +231,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns:
         The exit status.
     """
+    prog = "python -m fuzzy_agent"
+    args = rewrite_renamed_flags(sys.argv[1:] if argv is None else argv, RENAMED_FLAGS, prog)
     try:
         command = tyro.cli(
             Command,
-            args=argv,
-            prog="python -m fuzzy_agent",
+            args=args,
+            prog=prog,
             description="Fuzzy actor-critic (AHC) + GA or CMA-ES, after Gu & Hu (2002).",
         )
         if isinstance(command, Train):
-            return run_train(command, sys.argv[1:] if argv is None else argv)
+            return run_train(command, args)
         return run_evaluate(command)
     except (ValueError, CheckpointError, DirectoryLockedError, OSError, ImportError) as error:
         print(f"error: {error}", file=sys.stderr)

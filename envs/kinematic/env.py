@@ -73,7 +73,9 @@ class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
     | `calibration` | Calibration or None | `None` | A fitted model (default: the shipped file). |
 
     ## Version History
-    - v0: initial release (calibration file version 1).
+    - v0 (frozen since 0.2.0): the twin of `AiboApproachBall-v0` with calibration file
+      version 1, as described here. Golden trajectories (`tests/test_v0_frozen.py`) keep
+      it as it is.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
