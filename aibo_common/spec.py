@@ -14,17 +14,42 @@ reward scale. :data:`CAMERA_WIDTH` and :data:`CAMERA_HEIGHT` are the shipped mod
 
 from __future__ import annotations
 
+from enum import IntEnum
+from fractions import Fraction
 from typing import Final, Literal
 
 ENV_ID: Final = "AiboApproachBall-v0"
 """The registered Gymnasium id of the MuJoCo env."""
 
 COMMAND_NAMES: Final = ("forward", "left_forward", "right_forward", "left_turn", "right_turn")
-"""The one-step walking commands, in the paper's (and the action space's) order."""
+"""The one-step walking commands, in the paper's (and the action space's) order: the one
+list of commands (the enum, the indices, the action space and the gait tables follow it)."""
 N_COMMANDS: Final = len(COMMAND_NAMES)
 """Size of the ``Discrete`` action space."""
-FORWARD, LEFT_FORWARD, RIGHT_FORWARD, LEFT_TURN, RIGHT_TURN = range(N_COMMANDS)
-"""Command indices by name (the order of :data:`COMMAND_NAMES`)."""
+# Built from COMMAND_NAMES, so a new name is a new member (mypy cannot see the members of a
+# computed enum; the index names below are typed).
+Command = IntEnum(  # type: ignore[misc]
+    "Command", [(name.upper(), index) for index, name in enumerate(COMMAND_NAMES)]
+)
+"""The commands as an ``IntEnum`` (``Command.FORWARD == 0``), members in action order."""
+
+
+def _command(name: str) -> int:
+    """The index of the paper's command ``name`` (an ``ImportError`` naming it if it is gone)."""
+    if name not in COMMAND_NAMES:  # pragma: no cover - a contract check
+        raise ImportError(
+            f"aibo_common.spec: the paper's command {name!r} is not in COMMAND_NAMES "
+            f"{COMMAND_NAMES}; the scripted policies use it by name ({name.upper()})"
+        )
+    return Command[name.upper()]
+
+
+FORWARD: Final = _command("forward")
+LEFT_FORWARD: Final = _command("left_forward")
+RIGHT_FORWARD: Final = _command("right_forward")
+LEFT_TURN: Final = _command("left_turn")
+RIGHT_TURN: Final = _command("right_turn")
+"""The paper's command indices by name (members of :data:`Command`)."""
 
 PAN_LIMIT: Final = 1.6
 """The head pan joint's range is [-PAN_LIMIT, PAN_LIMIT] rad; the observation's ``theta``."""
@@ -35,6 +60,11 @@ CAMERA_HEIGHT: Final = 60
 """Head camera image height in pixels."""
 CAMERA_PIXELS: Final = CAMERA_WIDTH * CAMERA_HEIGHT
 """Pixels of the head camera image (5280): the largest ball size ``d`` and the reward scale."""
+GOAL_IMAGE_SHARE: Final = Fraction(1500, 88 * 60)
+"""The goal size as a share of the image, ``d* / N``: how much of the image the ball fills
+when the robot has reached it (1500 of the 88 x 60 image's 5280 pixels, 28.4 %; with the
+head at the ball, 0.15-0.3 m away, it fills ~2000). A ball's pixel count grows with the
+image's, so the goal is a share: a camera of another resolution gets the same task."""
 RESET_OPTIONS: Final = ("ball_xy",)
 """The ``reset(options=...)`` keys of every single env: ``ball_xy`` places the ball."""
 
@@ -58,6 +88,19 @@ EVAL_EPISODES: Final = 100
 
 OBSERVATION_NAMES: Final = ("theta", "d")
 """The observation's components, in order: head pan angle (rad), ball size (px)."""
+
+
+def default_goal_ball_pixels(camera_pixels: int = CAMERA_PIXELS) -> int:
+    """The default goal size (px) of a camera with ``camera_pixels`` pixels.
+
+    :data:`GOAL_IMAGE_SHARE` of the image, rounded to a whole pixel (at least 1): 1500 for
+    the shipped 88 x 60 camera, 375 for 44 x 30, 6000 for 176 x 120.
+    """
+    return max(1, round(GOAL_IMAGE_SHARE * camera_pixels))
+
+
+DEFAULT_GOAL_BALL_PIXELS: Final = default_goal_ball_pixels()
+"""The default goal size of the shipped camera (px): ``goal_ball_pixels``' default."""
 
 
 def command_range_text() -> str:

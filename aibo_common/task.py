@@ -37,7 +37,14 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
-from aibo_common.spec import CAMERA_PIXELS, DEFAULT_GAMMA, EPISODE_ENDINGS, EpisodeEnding
+from aibo_common.spec import (
+    CAMERA_PIXELS,
+    DEFAULT_GAMMA,
+    DEFAULT_GOAL_BALL_PIXELS,
+    EPISODE_ENDINGS,
+    EpisodeEnding,
+    default_goal_ball_pixels,
+)
 from aibo_common.validation import check_choice, check_float, check_int
 
 __all__ = [
@@ -48,9 +55,6 @@ __all__ = [
     "EndingRule",
     "StepOutcome",
 ]
-
-DEFAULT_GOAL_BALL_PIXELS = 1500
-"""About the ball's size when the robot's head is at it (0.15-0.3 m away: ~2000 px)."""
 
 REWARD_TERMS = ("reward_ball_size", "reward_terminal_bonus")
 """Names of the reward's terms, as they appear in the env's ``info`` (the reward is their sum)."""
@@ -99,7 +103,10 @@ ENDING_RULES: Mapping[EpisodeEnding, EndingRule] = MappingProxyType(
 """The episode endings, one rule each (keys in the order of ``spec.EPISODE_ENDINGS``)."""
 
 if tuple(ENDING_RULES) != EPISODE_ENDINGS:  # pragma: no cover - a contract check
-    raise ImportError(f"ENDING_RULES {tuple(ENDING_RULES)} != spec.EPISODE_ENDINGS")
+    raise ImportError(
+        f"aibo_common.task.ENDING_RULES {tuple(ENDING_RULES)} != aibo_common.spec."
+        f"EPISODE_ENDINGS {EPISODE_ENDINGS}: give every ending one rule, in the same order"
+    )
 
 
 @dataclass(frozen=True)
@@ -111,20 +118,25 @@ class StepOutcome:
         terms: The reward's terms by name (:data:`REWARD_TERMS`).
         terminated: Whether the episode ends (a fall, or the goal under a terminating
             ending).
+        success: Whether the step reaches the ball: the goal size without a fall (a step
+            that reaches the ball and falls is a fall, under every ending).
     """
 
     reward: float
     terms: dict[str, float] = field(default_factory=dict)
     terminated: bool = False
+    success: bool = False
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class BallApproachTask:
     r"""Reward, termination and absorbing value of the ball-approach task.
 
     Args:
         goal_ball_pixels: Ball size $d^\ast$ (px) that counts as reaching the ball,
-            in ``1..camera_pixels``.
+            in ``1..camera_pixels``; None (the default): the share
+            :data:`aibo_common.spec.GOAL_IMAGE_SHARE` of the image
+            (:func:`aibo_common.spec.default_goal_ball_pixels`, 1500 for 88 x 60).
         episode_ending: One of :data:`ENDING_RULES`' keys.
         gamma: Discount $\gamma \in [0, 1)$ of the absorbing value.
         camera_pixels: Pixels $N$ of the camera image (the reward's scale); the env
@@ -134,20 +146,34 @@ class BallApproachTask:
         TypeError, ValueError: If an argument is of the wrong type or out of range.
     """
 
-    goal_ball_pixels: int = DEFAULT_GOAL_BALL_PIXELS
-    episode_ending: EpisodeEnding = "absorbing"
-    gamma: float = DEFAULT_GAMMA
-    camera_pixels: int = CAMERA_PIXELS
+    goal_ball_pixels: int
+    episode_ending: EpisodeEnding
+    gamma: float
+    camera_pixels: int
 
-    def __post_init__(self) -> None:
+    def __init__(
+        self,
+        goal_ball_pixels: int | None = None,
+        episode_ending: EpisodeEnding = "absorbing",
+        gamma: float = DEFAULT_GAMMA,
+        camera_pixels: int = CAMERA_PIXELS,
+    ) -> None:
         # Frozen: store the checked values in their plain types.
-        pixels = check_int("camera_pixels", self.camera_pixels, 1)
-        object.__setattr__(self, "camera_pixels", pixels)
-        goal = check_int("goal_ball_pixels", self.goal_ball_pixels, 1, pixels)
-        object.__setattr__(self, "goal_ball_pixels", goal)
-        check_choice("episode_ending", self.episode_ending, EPISODE_ENDINGS)
-        gamma = check_float("gamma", self.gamma, 0.0, 1.0, high_open=True)
-        object.__setattr__(self, "gamma", gamma)
+        pixels = check_int("camera_pixels", camera_pixels, 1)
+        goal = (
+            default_goal_ball_pixels(pixels)
+            if goal_ball_pixels is None
+            else check_int("goal_ball_pixels", goal_ball_pixels, 1, pixels)
+        )
+        check_choice("episode_ending", episode_ending, EPISODE_ENDINGS)
+        checked_gamma = check_float("gamma", gamma, 0.0, 1.0, high_open=True)
+        for name, value in (
+            ("goal_ball_pixels", goal),
+            ("episode_ending", episode_ending),
+            ("gamma", checked_gamma),
+            ("camera_pixels", pixels),
+        ):
+            object.__setattr__(self, name, value)
 
     @property
     def rule(self) -> EndingRule:
@@ -190,7 +216,12 @@ class BallApproachTask:
         pays = at_goal and rule.pays_absorbing_value and not fell
         bonus = self.goal_value - ball_term if pays else 0.0
         terms = dict(zip(REWARD_TERMS, (ball_term, bonus), strict=True))
-        return StepOutcome(reward=ball_term + bonus, terms=terms, terminated=fell or at_goal)
+        return StepOutcome(
+            reward=ball_term + bonus,
+            terms=terms,
+            terminated=fell or at_goal,
+            success=reached and not fell,
+        )
 
     def no_reward(self) -> dict[str, float]:
         """The reward terms of a reset (all zero)."""

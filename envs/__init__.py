@@ -32,7 +32,13 @@ choose_headless_gl()
 if TYPE_CHECKING:
     from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
 
-__all__ = ["AiboApproachBallEnv", "ENV_ID", "MAX_EPISODE_STEPS"]
+__all__ = [
+    "AiboApproachBallEnv",
+    "ENV_ID",
+    "KINEMATIC_ENV_ID",
+    "KINEMATIC_V1_ENV_ID",
+    "MAX_EPISODE_STEPS",
+]
 
 if ENV_ID not in registry:
     register(
@@ -53,11 +59,16 @@ def __getattr__(name: str) -> Any:
 
 KINEMATIC_ENV_ID = "AiboApproachBallKinematic-v0"
 """The kinematic twin of ``AiboApproachBall-v0`` (``envs.kinematic``; MuJoCo is not stepped)."""
+KINEMATIC_V1_ENV_ID = "AiboApproachBallKinematic-v1"
+"""The twin with the MuJoCo env's rule for a goal step that falls (no success); else v0."""
 
-if KINEMATIC_ENV_ID not in registry:
-    register(
-        id=KINEMATIC_ENV_ID,
-        entry_point="envs.kinematic.env:AiboApproachBallKinematicEnv",
-        vector_entry_point="envs.kinematic.vector_env:AiboApproachBallKinematicVectorEnv",
-        max_episode_steps=MAX_EPISODE_STEPS,
-    )
+for _id, _suffix in ((KINEMATIC_ENV_ID, ""), (KINEMATIC_V1_ENV_ID, "V1")):
+    if _id not in registry:
+        register(
+            id=_id,
+            entry_point=f"envs.kinematic.env:AiboApproachBallKinematic{_suffix}Env",
+            vector_entry_point=(
+                f"envs.kinematic.vector_env:AiboApproachBallKinematic{_suffix}VectorEnv"
+            ),
+            max_episode_steps=MAX_EPISODE_STEPS,
+        )

@@ -16,14 +16,16 @@ from gymnasium.utils import EzPickle
 from numpy.typing import NDArray
 
 from aibo_common import spec
-from aibo_common.spec import EPISODE_ENDINGS, RESET_OPTIONS, EpisodeEnding
-from aibo_common.task import DEFAULT_GOAL_BALL_PIXELS, BallApproachTask
-from aibo_common.validation import check_bool, check_choice, check_float, check_int, check_range
+from aibo_common.spec import DEFAULT_GOAL_BALL_PIXELS, EPISODE_ENDINGS, RESET_OPTIONS, EpisodeEnding
+from aibo_common.task import BallApproachTask
+from aibo_common.validation import check_choice, check_float, check_int, check_range
 from assets import SCENE_XML, asset_path
 from envs import constants as C
 from envs.arena import Field
 from envs.camera import NOT_VISIBLE, BallView
+from envs.docfacts import fill
 from envs.head import Head
+from envs.options import TaskOptions
 from envs.rendering import OFFSCREEN_HINT, display_unavailable_reason
 from envs.validation import ResetNeededError, check_action, check_ball_xy, check_reset_options
 from envs.walker import AiboWalker
@@ -92,35 +94,31 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
 
     The task of Gu & Hu, "Reinforcement learning of fuzzy logic controllers for quadruped
     walking robots" (IFAC 2002): a Sony AIBO (ERS-210 scale, 1.5 kg, simulated in MuJoCo)
-    walks up to a ball guided only by its own 88 x 60 pixel camera. The head pans and tilts
-    to keep the ball centred, like the AIBO's colour tracker; the agent sees only the pan
-    angle and how many pixels the ball fills, and picks one of five one-step walking
-    commands, each executed by a real gait controller (a start-stop trot: leg trajectories
-    and inverse kinematics to the 12 position-servoed leg joints, 0.5 s a command).
+    walks up to a ball guided only by its own {{camera_width}} x {{camera_height}} pixel
+    camera. The head pans and tilts to keep the ball centred, like the AIBO's colour
+    tracker; the agent sees only the pan angle and how many pixels the ball fills, and
+    picks one of {{n_commands}} one-step walking commands, each executed by a real gait
+    controller (a start-stop trot: leg trajectories and inverse kinematics to the 12
+    position-servoed leg joints, {{gait_period}} s a command).
 
     ## Action Space
 
-    `Discrete(5)`, the paper's commands, each one gait cycle (calibrated mean effect over
-    random command sequences; see the gait table in the README):
+    `Discrete({{n_commands}})`, the paper's commands, each one gait cycle (calibrated mean
+    effect over random command sequences; see the gait table in the README):
 
-    | Num | Command | Forward (m) | Yaw (deg) |
-    |-----|---------|-------------|-----------|
-    | 0 | MOVE FORWARD | 0.080 | 0 |
-    | 1 | LEFT FORWARD (arc to the left) | 0.060 | +15 |
-    | 2 | RIGHT FORWARD (arc to the right) | 0.060 | -15 |
-    | 3 | LEFT TURN (in place) | 0 | +25 |
-    | 4 | RIGHT TURN (in place) | 0 | -25 |
+    {{command_table}}
 
     Actions must be integers (Python or NumPy, or a one-element integer array).
 
     ## Observation Space
 
-    `Box(low=[-1.6, 0], high=[1.6, 5280], dtype=float32)`, `observation_structure`:
+    `Box(low=[-{{pan_limit}}, 0], high=[{{pan_limit}}, {{camera_pixels}}], dtype=float32)`,
+    `observation_structure`:
 
     | Num | Observation | Min | Max | Unit |
     |-----|-------------|-----|-----|------|
-    | 0 | `theta`: head pan angle the tracker is turning to, positive = ball to the robot's left (counter-clockwise seen from above) | -1.6 | 1.6 | rad |
-    | 1 | `d`: pixels of the 88 x 60 image in which the ball is the first thing seen | 0 | 5280 | px |
+    | 0 | `theta`: head pan angle the tracker is turning to, positive = ball to the robot's left (counter-clockwise seen from above) | -{{pan_limit}} | {{pan_limit}} | rad |
+    | 1 | `d`: pixels of the {{camera_width}} x {{camera_height}} image in which the ball is the first thing seen | 0 | {{camera_pixels}} | px |
 
     `theta` is the pan servo's target that the tracker sets from the command's last frame,
     as the AIBO's tracker would turn the head between commands: on the command where the
@@ -133,17 +131,18 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
     pinhole camera (one ray through each pixel centre, occlusion by the robot's own legs
     and by obstacles included) and needs no OpenGL. The image size is the head camera's
     `resolution` in the model (`assets/aibo.xml`); a scene with another resolution gets
-    the matching upper bound of `d` and reward scale (`goal_ball_pixels` must then fit).
+    the matching upper bound of `d`, reward scale and default goal size (the same share of
+    the image), so it poses the same task.
 
     That is `observation_mode="state"` (the default). The other modes show the robot's
-    view instead, as images of the camera's size (H = 60 rows, W = 88 columns for the
-    shipped model), channel-last as Stable-Baselines3's `CnnPolicy` expects:
+    view instead, as images of the camera's size (H = {{camera_height}} rows, W =
+    {{camera_width}} columns for the shipped model), channel-last as Stable-Baselines3's `CnnPolicy` expects:
 
     | `observation_mode` | Observation | Needs OpenGL |
     |--------------------|-------------|--------------|
     | `"state"` | `[theta, d]` as above | no |
     | `"pixels"` | `Box(0, 255, (H, W, 1), uint8)`: the ball mask, 255 where the ball is the first thing a pixel's ray hits, else 0 | no |
-    | `"pixels_pan"` | `Dict(image=` the mask above`, pan=Box(-1.6, 1.6, (1,), float32))`, for SB3's `MultiInputPolicy` | no |
+    | `"pixels_pan"` | `Dict(image=` the mask above`, pan=Box(-{{pan_limit}}, {{pan_limit}}, (1,), float32))`, for SB3's `MultiInputPolicy` | no |
     | `"rgb"` | `Box(0, 255, (H, W, 3), uint8)`: the head camera rendered by MuJoCo | yes |
     | `"privileged"` | `[theta, d, bearing, distance]` float32: the state plus the ball's true bearing from the torso (rad, positive left, in [-pi, pi]) and distance (m, up to the field's diagonal); not what the robot can see, for reference controllers that measure what the observation costs | no |
 
@@ -155,12 +154,13 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
 
     ## Rewards
 
-    $r = d / N$ after each command, with $N = 88 \cdot 60 = 5280$ the image's pixels; 0 when
-    the ball is not visible: the paper's reward. `info["reward_ball_size"]` holds it. With
+    $r = d / N$ after each command, with $N = {{camera_width}} \cdot {{camera_height}} =
+    {{camera_pixels}}$ the image's pixels; 0 when the ball is not visible: the paper's reward. `info["reward_ball_size"]` holds it. With
     `episode_ending="absorbing"` the step that reaches the ball also earns
     `info["reward_terminal_bonus"]` $= V^\ast - d/N$, so that the whole reward of that
     step is $V^\ast = \frac{d^\ast/N}{1-\gamma}$ with $d^\ast$ = `goal_ball_pixels`: what
-    staying at the goal size for ever would pay. It is the same for every goal step, so
+    staying at the goal size for ever would pay ({{goal_value}} with the defaults,
+    $d^\ast$ = {{goal_ball_pixels}} px and $\gamma$ = {{gamma}}). It is the same for every goal step, so
     a return maximiser gains by reaching the ball sooner, not by a bigger last frame.
     The reward is the sum of the two terms. The env's `task`
     (:class:`aibo_common.task.BallApproachTask`) computes both; its table
@@ -169,11 +169,12 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
     ## Starting State
 
     The robot stands at the field's centre facing +x (home keyframe, head 0.2 rad down),
-    then stands still for 0.1 s while its head tracks. The ball rests at a distance drawn
+    then stands still for {{settle_time}} s while its head tracks. The ball rests at a distance drawn
     uniformly from `ball_distance_range` and a bearing from `ball_bearing_range` (default
-    0.5-3 m, any bearing, so it often starts out of sight). Optional obstacles: the first
-    between the robot and the ball, the others anywhere. With `randomize_dynamics`, foot
-    friction ~ U(0.4, 1.2), torso mass x U(0.8, 1.2) and leg servo gains x U(0.7, 1.3)
+    {{ball_distance_range}} m, any bearing, so it often starts out of sight). Optional
+    obstacles: the first between the robot and the ball, the others anywhere. With
+    `randomize_dynamics`, foot friction ~ {{friction_range}}, torso mass x
+    {{mass_scale_range}} and leg servo gains x {{gain_scale_range}}
     (`envs.constants.FOOT_FRICTION_RANGE` and its neighbours).
 
     ## Episode End
@@ -201,7 +202,7 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
       goal size ends it.
 
     ### Truncation
-    By the `TimeLimit` that `gym.make` adds: 200 commands by default.
+    By the `TimeLimit` that `gym.make` adds: {{max_episode_steps}} commands by default.
 
     ### After the end
     `step()` after a step that returned `terminated=True` (or before the first `reset()`)
@@ -218,12 +219,12 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
     |-----------|------|---------|-------------|
     | `xml_file` | str | `"scene.xml"` | A shipped model name or a path to an MJCF scene with the same element names. |
     | `episode_ending` | str | `"absorbing"` | `"absorbing"`, `"terminate"` or `"continue"`, see Episode End. |
-    | `gamma` | float | `0.99` | Discount of the absorbing value; use the same discount in the agent. |
-    | `goal_ball_pixels` | int | `1500` | Ball size (px) that counts as reaching the ball. |
-    | `ball_distance_range` | (float, float) | `(0.5, 3.0)` | Start distance of the ball from the torso (m), at most 3.5. |
+    | `gamma` | float | `{{gamma}}` | Discount of the absorbing value; use the same discount in the agent. |
+    | `goal_ball_pixels` | int or None | `None` | Ball size (px) that counts as reaching the ball; None: {{goal_share}} of the image, {{goal_ball_pixels}} px for {{camera_width}} x {{camera_height}}. |
+    | `ball_distance_range` | (float, float) | `{{ball_distance_range}}` | Start distance of the ball from the torso (m), within {{ball_distance_low}}-{{ball_distance_high}}. |
     | `ball_bearing_range` | (float, float) | `(-pi, pi)` | Start bearing of the ball (rad, positive left). |
-    | `num_obstacles` | int | `0` | Robot-sized cylinders that can hide the ball (0-3). |
-    | `head_updates_per_command` | int | `4` | Tracker updates per command (the last one at the command's end). |
+    | `num_obstacles` | int | `0` | Robot-sized cylinders that can hide the ball (0-{{max_obstacles}}). |
+    | `head_updates_per_command` | int | `{{head_updates}}` | Tracker updates per command (the last one at the command's end), 1-{{head_updates_high}}. |
     | `tracker_gain` | float | `1.0` | Fraction of the ball's angular offset the tracker corrects per update. |
     | `physics_timestep` | float | `0.005` | MuJoCo timestep (s), one of 0.0025, 0.005. |
     | `randomize_dynamics` | bool | `False` | Draw friction, torso mass and servo gains at each reset. |
@@ -242,7 +243,7 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
     ## Rendering
 
     `rgb_array` renders with MuJoCo's OpenGL renderer; the robot's own view is scaled by
-    nearest pixel to `height` rows (down, for heights below 60). On a Linux machine
+    nearest pixel to `height` rows (down, for heights below the camera's {{camera_height}}). On a Linux machine
     without a display, `import envs` sets `MUJOCO_GL` to `egl` (else `osmesa`) when it is
     unset, so this works headless; if no OpenGL context can be made, `render()` raises a
     `RuntimeError` naming `MUJOCO_GL=egl`. `human` opens MuJoCo's viewer and needs a
@@ -262,7 +263,7 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
         xml_file: str | PathLike[str] = SCENE_XML,
         episode_ending: EpisodeEnding = "absorbing",
         gamma: float = spec.DEFAULT_GAMMA,
-        goal_ball_pixels: int = DEFAULT_GOAL_BALL_PIXELS,
+        goal_ball_pixels: int | None = None,
         ball_distance_range: tuple[float, float] = (0.5, 3.0),
         ball_bearing_range: tuple[float, float] = (-math.pi, math.pi),
         num_obstacles: int = 0,
@@ -285,21 +286,19 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
             render_mode, render_camera, width, height, observation_mode,
         )  # fmt: skip
         # Every argument is checked (envs.validation) before the model is loaded, except
-        # those bounded by the model: the task checks goal_ball_pixels (at most the
-        # camera's pixels), gamma and episode_ending; num_obstacles is checked against the
-        # scene's obstacle bodies.
+        # goal_ball_pixels' upper bound, the camera's pixels (the task checks it).
         if not isinstance(xml_file, (str, PathLike)):
             raise TypeError(f"xml_file must be a model name or a path, got {xml_file!r}")
-        self._ball_distance_range = check_range(
-            "ball_distance_range", ball_distance_range, 0.2, 3.5
-        )
-        self._ball_bearing_range = check_range(
-            "ball_bearing_range", ball_bearing_range, -math.pi, math.pi
-        )
-        updates = check_int("head_updates_per_command", head_updates_per_command, 1, 25)
-        tracker_gain = check_float("tracker_gain", tracker_gain, 0.0, 1.0, low_open=True)
+        self.options = options = TaskOptions(
+            episode_ending, gamma, goal_ball_pixels, ball_distance_range, ball_bearing_range,
+            num_obstacles, head_updates_per_command, tracker_gain, randomize_dynamics,
+        )  # fmt: skip
+        """The task kwargs (shared with the twin, :class:`envs.options.TaskOptions`)."""
+        self._ball_distance_range = options.ball_distance_range
+        self._ball_bearing_range = options.ball_bearing_range
+        updates = options.head_updates_per_command
         timestep = check_choice("physics_timestep", physics_timestep, PHYSICS_TIMESTEPS)
-        self._randomize_dynamics = check_bool("randomize_dynamics", randomize_dynamics)
+        self._randomize_dynamics = options.randomize_dynamics
         self._fall_tilt = check_float(
             "fall_tilt", fall_tilt, 0.0, math.pi, low_open=True, high_open=True
         )
@@ -330,17 +329,15 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
         self.model.opt.timestep = timestep
         self.data = mujoco.MjData(self.model)
         self.field = Field(self.model)
-        self._num_obstacles = check_int("num_obstacles", num_obstacles, 0, self.field.max_obstacles)
-        self.head = Head(self.model, tracker_gain)
+        self._num_obstacles = options.num_obstacles
+        self.head = Head(self.model, options.tracker_gain)
         """Camera, tracker and head joints: the one owner of everything that looks."""
-        self.task = BallApproachTask(
-            goal_ball_pixels, episode_ending, gamma, camera_pixels=self.head.camera.pixels
-        )
+        self.task: BallApproachTask = options.task(camera_pixels=self.head.camera.pixels)
         """Reward, termination and absorbing value (pure Python, see :mod:`aibo_common.task`)."""
 
-        self._ticks_per_command = round(C.GAIT_PERIOD / C.CONTROL_PERIOD)
+        self._ticks_per_command = C.TICKS_PER_COMMAND
         self._substeps = round(C.CONTROL_PERIOD / timestep)
-        settle_ticks = round(C.SETTLE_TIME / C.CONTROL_PERIOD)
+        settle_ticks = C.SETTLE_TICKS
         self.walker = AiboWalker(self.model, self._ticks_per_command)
         stand = self.walker.step_targets[0, -1]
         self._settle_targets = np.broadcast_to(stand, (settle_ticks, stand.size))
@@ -466,10 +463,10 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
 
         reached = self.task.goal_reached(self._view.pixels)
         fell = self._fell = self._has_fallen()
-        # The fall wins: a step that falls is no success, as it pays no bonus (the task).
-        if reached and not fell and self._commands_to_success < 0:
-            self._commands_to_success = self._commands
+        # The fall wins: a step that falls is no success and pays no bonus (the task's rule).
         outcome = self.task.step_reward(self._view.pixels, reached, fell)
+        if outcome.success and self._commands_to_success < 0:
+            self._commands_to_success = self._commands
         if outcome.terminated:
             why = "the robot fell" if fell else "the ball was reached"
             self._reset_needed = f"step() was called after the episode terminated ({why})"
@@ -532,7 +529,12 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
         checked = check_reset_options(options, RESET_OPTIONS)
         if "ball_xy" not in checked:
             return None
-        return check_ball_xy(checked["ball_xy"], self.field.half_size - self.field.ball_radius)
+        field = self.field
+        return check_ball_xy(
+            checked["ball_xy"],
+            field.half_size - field.ball_radius,
+            footprint=self.walker.footprint,
+        )
 
     def _has_fallen(self) -> bool:
         low, high = self._healthy_height_range
@@ -667,3 +669,6 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
         top = (height - image.shape[0]) // 2
         padded[top : top + image.shape[0]] = image
         return padded
+
+
+AiboApproachBallEnv.__doc__ = fill(AiboApproachBallEnv.__doc__)

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from aibo_common.spec import COMMAND_NAMES, N_COMMANDS
+
 # --- Model element names (assets/aibo.xml, assets/scene.xml) --------------------------
 LEGS = ("FL", "FR", "RL", "RR")
 """Leg prefixes: front-left, front-right, rear-left, rear-right."""
@@ -20,6 +22,7 @@ ROOT_JOINT = "root"
 HEAD_PAN = "head_pan"
 HEAD_TILT = "head_tilt"
 TORSO_BODY = "torso"
+TORSO_COLLISION_GEOM = "torso_collision"
 HEAD_BODY = "head"
 HEAD_CAMERA = "head_camera"
 OVERVIEW_CAMERA = "overview"
@@ -67,6 +70,10 @@ SETTLE_TIME = 0.1
 """At reset the robot stands (and its head tracks) this long before the first command."""
 SETTLE_TRACK_EVERY = 2
 """While settling, the head re-aims every this many control ticks (from the 2nd tick)."""
+TICKS_PER_COMMAND = round(GAIT_PERIOD / CONTROL_PERIOD)
+"""Control ticks per command (50)."""
+SETTLE_TICKS = round(SETTLE_TIME / CONTROL_PERIOD)
+"""Control ticks of the settle at reset (10)."""
 
 # --- Gait -------------------------------------------------------------------------------
 SWING_FRACTION = 0.6
@@ -94,6 +101,16 @@ Calibrated so that the mean measured effect matches ``NOMINAL_DISPLACEMENT`` (fe
 and the trot's fixed swing order makes it slightly asymmetric); re-fit with
 ``python -m envs.gait_table --fit`` after changing the robot or the gait.
 """
+
+if NOMINAL_DISPLACEMENT.shape != (N_COMMANDS, 3) or COMMANDED_STEPS.shape != (N_COMMANDS, 2):
+    raise ImportError(  # a command without a gait row would only fail when stepped
+        f"envs/constants.py: NOMINAL_DISPLACEMENT has {len(NOMINAL_DISPLACEMENT)} rows and "
+        f"COMMANDED_STEPS {len(COMMANDED_STEPS)}, but aibo_common.spec.COMMAND_NAMES has "
+        f"{N_COMMANDS} commands {COMMAND_NAMES}: give every command a row in both, in that "
+        "order (its nominal effect, and a first guess of its commanded arc and yaw), re-fit "
+        "with python -m envs.gait_table --fit, then re-measure the twin with "
+        "python -m envs.kinematic.calibrate"
+    )
 
 # --- Domain randomisation (``randomize_dynamics=True``), drawn at each reset ----------
 FOOT_FRICTION_RANGE = (0.4, 1.2)

@@ -77,8 +77,25 @@ def check_reset_options(options: object, allowed: Sequence[str]) -> dict[str, ob
     return options
 
 
+def _has_bool(value: object) -> bool:
+    """Whether ``value`` is, or (nested in lists, tuples or arrays) holds, a bool."""
+    if is_bool(value):
+        return True
+    if isinstance(value, np.ndarray):
+        return value.dtype == np.bool_ or (
+            value.dtype == object and any(map(_has_bool, value.flat))
+        )
+    if isinstance(value, (list, tuple)):
+        return any(map(_has_bool, value))
+    return False
+
+
 def check_ball_xy(
-    value: object, limit: float, num_envs: int | None = None
+    value: object,
+    limit: float,
+    num_envs: int | None = None,
+    *,
+    footprint: tuple[float, float],
 ) -> np.ndarray[tuple[int, ...], np.dtype[np.float64]]:
     """The ``ball_xy`` reset option: a field position ``(x, y)`` in metres, inside the walls.
 
@@ -88,13 +105,16 @@ def check_ball_xy(
             less the ball's radius).
         num_envs: For a vector env: one position for all, or one row per env
             (``(num_envs, 2)``); None for a single env.
+        footprint: The robot's half-length and half-width (m) at reset (it stands at the
+            origin facing +x): the ball's centre may not lie under it.
 
     Returns:
         The position(s) as float64, shape ``(2,)`` or ``(num_envs, 2)``.
 
     Raises:
-        ValueError: For another shape, a value that is not numbers, or a position outside
-            ``[-limit, limit]`` (NaN included).
+        ValueError: For another shape, a value that is not numbers (bools included: no
+            silent coercion), a position outside ``[-limit, limit]`` (NaN included), or a
+            ball whose centre lies inside the robot's footprint.
     """
     shapes = "(x, y)" if num_envs is None else f"(x, y) or {num_envs} rows of (x, y)"
     try:
@@ -104,6 +124,20 @@ def check_ball_xy(
     allowed = {(2,)} if num_envs is None else {(2,), (num_envs, 2)}
     if isinstance(value, (str, bytes)) or ball_xy is None or ball_xy.shape not in allowed:
         raise ValueError(f"options['ball_xy'] must be {shapes} in metres, got {value!r}")
+    if _has_bool(value):
+        raise ValueError(
+            f"options['ball_xy'] must be {shapes} in metres (numbers, not bools), got {value!r}"
+        )
     if not np.all(np.abs(ball_xy) <= limit):
         raise ValueError(f"options['ball_xy'] must lie within +-{limit} m, got {ball_xy}")
+    half_length, half_width = footprint
+    rows = ball_xy.reshape(-1, 2)
+    under = (np.abs(rows[:, 0]) <= half_length) & (np.abs(rows[:, 1]) <= half_width)
+    if under.any():
+        raise ValueError(
+            f"options['ball_xy'] {rows[under][0].tolist()} is inside the robot: at reset it "
+            f"stands at the origin facing +x, its footprint |x| <= {half_length:g} m, "
+            f"|y| <= {half_width:g} m (torso half-length, half-width with the feet); place "
+            "the ball's centre outside it"
+        )
     return ball_xy

@@ -174,6 +174,12 @@ class AiboWalker:
         commands = calibrated_commands() if commands is None else commands
         self.step_targets = np.stack([plan_step(c, n_ticks) for c in commands])
         """``(N_COMMANDS, n_ticks, 12)`` joint targets of each command's gait cycle."""
+        torso = model.geom(C.TORSO_COLLISION_GEOM)
+        self.footprint = (
+            float(torso.size[0]),
+            float(np.abs(C.HIP_POSITIONS[:, 1]).max() + C.FOOT_RADIUS),
+        )
+        """Torso half-length and half-width (m), feet included, around the torso centre."""
 
     # -- state accessors ------------------------------------------------------------------
     def planar_pose(self, data: mujoco.MjData) -> FloatArray:

@@ -13,9 +13,13 @@ r"""The handcrafted approach-the-ball controller (the paper's starting point).
   0.15-0.3 m, ~400 at 0.3-0.5 m, ~110 at 0.5-1 m, ~19 at 1-2 m, ~7 at 2-3 m.
   Sets: ``Small`` (the ball is not visible: a triangle on ``[0, 3]`` px),
   ``Middle`` (visible, far to medium), ``Large`` (close; the env's goal is
-  1500 px). The axis is very skewed, so the breakpoints crowd near 0.
+  ``aibo_common.spec.GOAL_IMAGE_SHARE`` of the image, 1500 px). The axis is very
+  skewed, so the breakpoints crowd near 0.
 
-**Membership functions** (quadruples ``(a, b, c, d)``, a partition of unity):
+**Membership functions** (quadruples ``(a, b, c, d)``, a partition of unity), for the
+shipped 88 x 60 camera; the ball-size breakpoints are shares of the image
+(:data:`BALL_SIZE_SHARES`), so a camera of ``N`` pixels gets them times ``N``
+(``handcrafted_actor(camera_pixels=N)``: the same controller seeing the same ball):
 
 ========  ==============================  ===============================
 set       theta (rad)                     set     d (px)
@@ -56,36 +60,40 @@ Measured on ``AiboApproachBall-v0`` (defaults, seeds 0-99): see docs/fuzzy.md.
 
 from __future__ import annotations
 
-from enum import IntEnum
+from fractions import Fraction
 
 import numpy as np
 
 from aibo_common import spec
+from aibo_common.spec import Command as Command  # re-exported: the controller's commands
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
 from fuzzy_agent.outputs import SingletonOutput
 from fuzzy_agent.rules import RuleTable
 from fuzzy_agent.variables import InputVariable
 
-
-class Command(IntEnum):
-    """The env's discrete walking commands (action indices, from :mod:`aibo_common.spec`)."""
-
-    FORWARD = spec.FORWARD
-    LEFT_FORWARD = spec.LEFT_FORWARD
-    RIGHT_FORWARD = spec.RIGHT_FORWARD
-    LEFT_TURN = spec.LEFT_TURN
-    RIGHT_TURN = spec.RIGHT_TURN
-
-
 THETA_RANGE = (-spec.PAN_LIMIT, spec.PAN_LIMIT)
 """The pan angle's range (rad): the env's observation bounds."""
 THETA_SETS = ("Right", "Zero", "Left")
 THETA_BREAKPOINTS = (-0.465, -0.005, 0.005, 0.465)
-BALL_SIZE_RANGE = (0.0, float(spec.CAMERA_PIXELS))
-"""The ball size's range (px): 0 to every pixel of the head camera image."""
 BALL_SIZE_SETS = ("Small", "Middle", "Large")
-BALL_SIZE_BREAKPOINTS = (0.0, 3.0, 250.0, 1000.0)
+BALL_SIZE_SHARES = tuple(Fraction(px, 88 * 60) for px in (0, 3, 250, 1000))
+"""The ball-size breakpoints as shares of the image: 0, 3, 250 and 1000 of the 88 x 60
+image's 5280 pixels (a ball's pixel count grows with the image's)."""
+
+
+def ball_size_breakpoints(camera_pixels: int = spec.CAMERA_PIXELS) -> tuple[float, ...]:
+    """The ball-size breakpoints (px) for a camera of ``camera_pixels`` pixels.
+
+    Exactly ``(0, 3, 250, 1000)`` for the shipped 88 x 60 camera.
+    """
+    return tuple(float(share * camera_pixels) for share in BALL_SIZE_SHARES)
+
+
+BALL_SIZE_RANGE = (0.0, float(spec.CAMERA_PIXELS))
+"""The ball size's range (px) for the shipped camera: 0 to every pixel of its image."""
+BALL_SIZE_BREAKPOINTS = ball_size_breakpoints()
+"""The ball-size breakpoints (px) for the shipped camera."""
 COMMAND_POSITIONS = {
     "forward": 0.0,
     "left_forward": 1.0,
@@ -95,10 +103,12 @@ COMMAND_POSITIONS = {
 }
 """Where each command sits on the output axis (positive = turn left): a design choice."""
 _unplaced = [name for name in spec.COMMAND_NAMES if name not in COMMAND_POSITIONS]
-if _unplaced or [c.name.lower() for c in Command] != list(spec.COMMAND_NAMES):
+_unknown = [name for name in COMMAND_POSITIONS if name not in spec.COMMAND_NAMES]
+if _unplaced or _unknown:
     raise ImportError(  # a new env command needs a place on the axis and a rule decision
         f"fuzzy_agent.handcrafted does not cover the env's commands {spec.COMMAND_NAMES}: "
-        f"give {_unplaced or 'them'} a position in COMMAND_POSITIONS and a Command member"
+        f"give {_unplaced} a position in COMMAND_POSITIONS (and decide whether a rule uses "
+        f"it), and remove {_unknown}"
     )
 COMMAND_AXIS = tuple((name, COMMAND_POSITIONS[name]) for name in spec.COMMAND_NAMES)
 """The output singletons ``(name, position)`` in the env's command order."""
@@ -109,11 +119,13 @@ RULES = (
 )
 
 
-def handcrafted_inputs() -> tuple[InputVariable, InputVariable]:
-    """The handcrafted ``(theta, d)`` input partitions."""
+def handcrafted_inputs(
+    camera_pixels: int = spec.CAMERA_PIXELS,
+) -> tuple[InputVariable, InputVariable]:
+    """The handcrafted ``(theta, d)`` input partitions for a camera of ``camera_pixels``."""
     theta = InputVariable.from_breakpoints("theta", *THETA_RANGE, THETA_SETS, THETA_BREAKPOINTS)
     size = InputVariable.from_breakpoints(
-        "d", *BALL_SIZE_RANGE, BALL_SIZE_SETS, BALL_SIZE_BREAKPOINTS
+        "d", 0.0, float(camera_pixels), BALL_SIZE_SETS, ball_size_breakpoints(camera_pixels)
     )
     return theta, size
 
@@ -123,9 +135,14 @@ def command_output() -> SingletonOutput:
     return SingletonOutput.from_pairs("command", COMMAND_AXIS)
 
 
-def handcrafted_actor() -> FuzzyActor:
-    """The handcrafted approach-the-ball controller described in the module docstring."""
-    theta, size = handcrafted_inputs()
+def handcrafted_actor(camera_pixels: int = spec.CAMERA_PIXELS) -> FuzzyActor:
+    """The handcrafted approach-the-ball controller described in the module docstring.
+
+    Args:
+        camera_pixels: Pixels of the camera image the controller sees (the range of its
+            ball-size input; its breakpoints scale with it).
+    """
+    theta, size = handcrafted_inputs(camera_pixels)
     output = command_output()
     return FuzzyActor((theta, size), output, RuleTable.from_names(RULES, theta, size, output))
 

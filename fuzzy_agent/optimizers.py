@@ -48,7 +48,7 @@ from __future__ import annotations
 import abc
 import math
 from collections.abc import Sequence
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -57,6 +57,9 @@ from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.encodings import Encoding, PaperEncoding, encoding_from_settings
 from fuzzy_agent.genetic import SELECTION_KINDS, check_probability, next_generation
 from fuzzy_agent.terms import FloatArray
+
+if TYPE_CHECKING:  # the config imports this module (its choices are this table's names)
+    from fuzzy_agent.learner.config import LearnerConfig
 
 
 def _check_fitness(fitness: ArrayLike, size: int) -> FloatArray:
@@ -70,8 +73,9 @@ class Optimizer(abc.ABC):
     """Ask/tell search over gene vectors (see the module docstring).
 
     Subclasses implement :meth:`ask`, :meth:`tell`, :meth:`settings` (their keyword
-    arguments) and :meth:`progress` / :meth:`restore` (what changes as they run); the
-    state round trip is shared.
+    arguments), :meth:`progress` / :meth:`restore` (what changes as they run) and
+    :meth:`from_config` (how a learner run builds them), and are listed in
+    :data:`OPTIMIZERS`; the state round trip is shared.
 
     Args:
         template: The encoding actor (ranges, set counts); genes are its parameters.
@@ -91,6 +95,32 @@ class Optimizer(abc.ABC):
         """The random source of ``generation``: child ``generation`` of :attr:`seed`."""
         key = (*self.seed.spawn_key, generation)
         return np.random.default_rng(np.random.SeedSequence(self.seed.entropy, spawn_key=key))
+
+    @classmethod
+    @abc.abstractmethod
+    def from_config(
+        cls,
+        config: LearnerConfig,
+        template: FuzzyActor,
+        seed: np.random.SeedSequence,
+        initial: FloatArray,
+        encoding: Encoding,
+    ) -> Optimizer:
+        """The optimiser of a learner run at generation 0 (``LearnerConfig(optimizer=kind)``).
+
+        Args:
+            config: The run's settings (this optimiser reads its own fields of them).
+            template: The encoding actor.
+            seed: The run's optimiser seed sequence.
+            initial: The run's generation 0, ``(population, n_parameters)`` valid actor
+                parameters (``LearnerConfig.init``).
+            encoding: The run's gene encoding.
+        """
+
+    @classmethod
+    def check_config(cls, config: LearnerConfig) -> None:
+        """Raise ``ValueError`` if ``config`` cannot drive this optimiser (default: it can)."""
+        return None
 
     @abc.abstractmethod
     def ask(self) -> FloatArray:
@@ -210,6 +240,28 @@ class GeneticOptimizer(Optimizer):
         self.p_c, self.p_m, self.elite = p_c, p_m, elite
         self.sigma_fraction = sigma_fraction
         self._sigma = self.encoding.sigmas(sigma_fraction)
+
+    @classmethod
+    def from_config(  # noqa: D102
+        cls,
+        config: LearnerConfig,
+        template: FuzzyActor,
+        seed: np.random.SeedSequence,
+        initial: FloatArray,
+        encoding: Encoding,
+    ) -> GeneticOptimizer:
+        return cls(
+            template,
+            seed,
+            initial=initial,
+            p_c=config.p_c,
+            p_m=config.p_m,
+            sigma_fraction=config.sigma_fraction,
+            elite=config.elite,
+            selection=config.selection,
+            tournament_size=config.tournament_size,
+            encoding=encoding,
+        )
 
     def _valid_population(self, parameters: ArrayLike) -> FloatArray:
         population = np.array(parameters, dtype=np.float64)
@@ -337,6 +389,35 @@ class CMAESOptimizer(Optimizer):
         self.told: list[list[float]] = []
         """The fitness told for every generation so far (the state to replay)."""
 
+    @classmethod
+    def from_config(
+        cls,
+        config: LearnerConfig,
+        template: FuzzyActor,
+        seed: np.random.SeedSequence,
+        initial: FloatArray,
+        encoding: Encoding,
+    ) -> CMAESOptimizer:
+        """CMA-ES centred on the init actor, or on the random generation 0's centroid.
+
+        With ``init="random"`` the mean is the centroid of ``initial``'s rows (repaired),
+        else the init actor (its first row); the step size is ``config.cmaes_sigma0``.
+        """
+        mean = initial.mean(axis=0) if config.init == "random" else initial[0]
+        return cls(
+            template,
+            seed,
+            mean=mean,
+            population=config.population,
+            sigma0=config.cmaes_sigma0,
+            encoding=encoding,
+        )
+
+    @classmethod
+    def check_config(cls, config: LearnerConfig) -> None:  # noqa: D102
+        if config.population < 3:
+            raise ValueError(f"population must be >= 3 with CMA-ES, got {config.population}")
+
     def _scale(self, genes: FloatArray) -> FloatArray:
         return (genes - self._low) / (self._high - self._low)
 
@@ -397,10 +478,10 @@ class CMAESOptimizer(Optimizer):
 
 
 OPTIMIZERS: dict[str, type[Optimizer]] = {
-    GeneticOptimizer.kind: GeneticOptimizer,
-    CMAESOptimizer.kind: CMAESOptimizer,
+    cls.kind: cls for cls in (GeneticOptimizer, CMAESOptimizer)
 }
-"""Optimiser classes by :attr:`Optimizer.kind`."""
+"""Optimiser classes by :attr:`Optimizer.kind`: the one list of optimisers (the config's
+choices, ``--optimizer``, the checkpoint's kinds and the tests follow it)."""
 
 
 def optimizer_from_state_dict(state: dict[str, Any], template: FuzzyActor) -> Optimizer:

@@ -8,10 +8,14 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
+from gymnasium.wrappers import TimeLimit
 
 from aibo_common import spec
 from assets import ROBOT_XML, SCENE_XML, asset_path
 from envs import AiboApproachBallEnv
+from envs.evaluation import evaluation_seeds, run_episode
+from fuzzy_agent.handcrafted import handcrafted_actor
+from fuzzy_agent.policy import as_policy
 
 
 def varied_poses(env: AiboApproachBallEnv, count: int, seed: int):  # noqa: ANN201
@@ -108,13 +112,17 @@ def small_camera_scene(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_camera_resolution_comes_from_the_model(small_camera_scene: Path) -> None:
     pixels = 44 * 30
-    small = AiboApproachBallEnv(xml_file=small_camera_scene, goal_ball_pixels=pixels // 4)
+    small = AiboApproachBallEnv(xml_file=small_camera_scene)
     shipped = AiboApproachBallEnv()
     assert (small.head.camera.width, small.head.camera.height) == (44, 30)
     np.testing.assert_array_equal(small.observation_space.high, np.float32([1.6, pixels]))
     assert small.task.camera_pixels == pixels
+    # The same task: the default goal is the same share of the image, and so its value.
+    assert (shipped.goal_ball_pixels, small.goal_ball_pixels) == (1500, 375)
+    assert small.goal_ball_pixels / pixels == shipped.goal_ball_pixels / spec.CAMERA_PIXELS
+    assert small.task.goal_value == shipped.task.goal_value
     with pytest.raises(ValueError, match=f"goal_ball_pixels must be in 1..{pixels}, got 1500"):
-        AiboApproachBallEnv(xml_file=small_camera_scene)  # the default goal does not fit
+        AiboApproachBallEnv(xml_file=small_camera_scene, goal_ball_pixels=1500)
     ratios = []
     for seed, bearing in enumerate((-0.3, 0.0, 0.3)):
         options = {"ball_xy": (0.8 * np.cos(bearing), 0.8 * np.sin(bearing))}
@@ -126,6 +134,22 @@ def test_camera_resolution_comes_from_the_model(small_camera_scene: Path) -> Non
         assert reward == small_info["reward_ball_size"] == small_obs[1] / pixels
         ratios.append(shipped_obs[1] / small_obs[1])  # same scene, a quarter of the pixels
     np.testing.assert_allclose(ratios, 4.0, rtol=0.15)
+
+
+def test_another_resolution_gives_the_same_task_to_the_handcrafted_controller(
+    small_camera_scene: Path,
+) -> None:
+    """Its goal and its ball-size breakpoints are shares of the image: the same episodes."""
+    small = TimeLimit(AiboApproachBallEnv(xml_file=small_camera_scene), spec.MAX_EPISODE_STEPS)
+    shipped = TimeLimit(AiboApproachBallEnv(), spec.MAX_EPISODE_STEPS)
+    small_actor, shipped_actor = handcrafted_actor(44 * 30), handcrafted_actor()
+    assert shipped_actor == handcrafted_actor(spec.CAMERA_PIXELS)
+    assert small_actor.inputs[1].maximum == 44 * 30 and small_actor != shipped_actor
+    for seed in evaluation_seeds(4):
+        on_small = run_episode(small, as_policy(small_actor), seed)
+        on_shipped = run_episode(shipped, as_policy(shipped_actor), seed)
+        assert on_small.success and on_shipped.success
+        assert on_small.commands_to_ball == on_shipped.commands_to_ball
 
 
 def test_head_reaims_only_while_locked_on_the_ball() -> None:

@@ -13,7 +13,7 @@ Measures, in ``AiboApproachBall-v0`` itself (fixed seeds, about a minute on one 
 
 ::
 
-    python -m envs.kinematic.calibrate                      # writes envs/kinematic/calibration_v1.json
+    python -m envs.kinematic.calibrate                      # writes envs/kinematic/calibration_v2.json
     python -m envs.kinematic.calibrate --quick --output /tmp/cal.json
 """
 
@@ -34,13 +34,14 @@ from numpy.typing import NDArray
 
 from aibo_common import spec
 from aibo_common.files import write_text_atomic
-from aibo_common.spec import CAMERA_PIXELS, MAX_EPISODE_STEPS, N_COMMANDS
+from aibo_common.spec import MAX_EPISODE_STEPS, N_COMMANDS
+from assets import model_digest
 from envs import constants as C
 from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
 from envs.kinematic import model as M
 from envs.kinematic.model import FloatArray
-from envs.kinematic.options import TwinOptions
-from envs.kinematic.simulator import CONTACT_MARGIN, TaskSettings, TwinBatch
+from envs.kinematic.simulator import CONTACT_MARGIN, TwinBatch
+from envs.options import TaskOptions
 from envs.scripted import greedy_policy
 
 PARKED_BALL_XY = (3.7, 3.7)
@@ -72,9 +73,16 @@ QUICK = CalibrationConfig(
 """A small measurement (tests, ``--quick``)."""
 
 
-def default_settings(**overrides: Any) -> TaskSettings:
-    """The MuJoCo env's default task options as twin settings."""
-    return TwinOptions(**overrides).settings()
+def default_settings(**overrides: Any) -> TaskOptions:
+    """The MuJoCo env's default task options (with ``overrides``)."""
+    return TaskOptions(**overrides)
+
+
+# -- 0. what it is measured on --------------------------------------------------------------
+def measured_on(env: AiboApproachBallEnv) -> M.MeasuredOn:
+    """The commands, camera resolution and model of the env the calibration measures."""
+    camera = env.head.camera
+    return M.MeasuredOn(spec.COMMAND_NAMES, (camera.width, camera.height), model_digest())
 
 
 # -- 1. geometry -------------------------------------------------------------------------------
@@ -84,7 +92,6 @@ def measure_geometry(env: AiboApproachBallEnv) -> M.Geometry:
     env.reset(seed=0, options={"ball_xy": PARKED_BALL_XY})
     obstacle = model.geom(C.OBSTACLE_BODIES[0])
     camera = model.camera(C.HEAD_CAMERA)
-    torso = model.geom("torso_collision")
     tilt_joint = model.joint(C.HEAD_TILT)
     home = model.key(C.HOME_KEYFRAME)
     return M.Geometry(
@@ -99,10 +106,7 @@ def measure_geometry(env: AiboApproachBallEnv) -> M.Geometry:
         focal=float(env.head.camera.focal),
         tilt_range=(float(tilt_joint.range[0]), float(tilt_joint.range[1])),
         home_tilt=float(home.qpos[env.head.tilt_qpos_adr]),
-        footprint=(
-            float(torso.size[0]),
-            float(np.abs(C.HIP_POSITIONS[:, 1]).max() + C.FOOT_RADIUS),
-        ),
+        footprint=env.walker.footprint,
     )
 
 
@@ -522,7 +526,7 @@ def calibrate(config: CalibrationConfig = CalibrationConfig()) -> M.Calibration:
     """Measure everything and return the fitted calibration."""
     t0 = time.perf_counter()
     probe = AiboApproachBallEnv()
-    geometry = measure_geometry(probe)
+    geometry, measured = measure_geometry(probe), measured_on(probe)
     probe.close()
     nominal_moves = measure_displacements(config, randomize=False)
     random_moves = measure_displacements(config, randomize=True)
@@ -538,6 +542,7 @@ def calibrate(config: CalibrationConfig = CalibrationConfig()) -> M.Calibration:
     contacts = measure_contacts()
     obstacle_falls = measure_obstacle_falls(config, float(contacts["obstacle_contact"]))
     cal = M.Calibration(
+        measured_on=measured,
         geometry=geometry,
         gait_mean=nominal[0],
         gait_cov=nominal[1] + nominal[2],
@@ -571,7 +576,7 @@ def calibrate(config: CalibrationConfig = CalibrationConfig()) -> M.Calibration:
         "wall_fall_command_forward_from_centre": contacts["wall_fall_command"],
         "obstacle_falls": obstacle_falls,
         "seconds": round(time.perf_counter() - t0, 1),
-        "image_pixels": CAMERA_PIXELS,
+        "image_pixels": int(np.prod(measured.camera_resolution)),
     }
     return dataclasses.replace(cal, meta=meta)
 

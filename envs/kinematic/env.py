@@ -1,8 +1,8 @@
-"""``AiboApproachBallKinematic-v0``: the single env, the ``n = 1`` case of the twin's batch."""
+"""``AiboApproachBallKinematic-v0`` and ``-v1``: the single env, a batch of one twin."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -12,9 +12,11 @@ from numpy.typing import NDArray
 from aibo_common.spec import N_COMMANDS, OBSERVATION_NAMES, RESET_OPTIONS
 from aibo_common.task import BallApproachTask
 from aibo_common.validation import check_choice
+from envs.docfacts import fill
 from envs.kinematic import model as M
-from envs.kinematic.options import TwinOptions, observation_space
+from envs.kinematic.options import observation_space
 from envs.kinematic.simulator import TwinBatch
+from envs.options import TaskOptions
 from envs.validation import ResetNeededError, check_action, check_ball_xy, check_reset_options
 
 _ONE = np.zeros(1, dtype=np.int64)
@@ -36,16 +38,19 @@ class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
 
     ## Action and Observation Spaces
 
-    As ``AiboApproachBall-v0``: ``Discrete(5)`` commands, and ``Box([-1.6, 0], [1.6, 5280])``
-    observations ``[theta, d]``.
+    As ``AiboApproachBall-v0``: ``Discrete({{n_commands}})`` commands, and
+    ``Box([-{{pan_limit}}, 0], [{{pan_limit}}, {{camera_pixels}}])`` observations
+    ``[theta, d]`` (the camera of the calibration, which must be the code's:
+    {{camera_width}} x {{camera_height}}).
 
     ## Rewards, Episode End
 
     As ``AiboApproachBall-v0`` (the same :class:`aibo_common.task.BallApproachTask`): reward
-    ``d / 5280`` plus the terminal bonus under ``"absorbing"``; terminated by a fall (a
-    wall) or, unless ``"continue"``, by the ball filling ``goal_ball_pixels``;
-    ``info["is_success"]`` and ``info["commands_to_success"]`` as there. Truncated by the
-    ``TimeLimit`` of ``gym.make`` (200 commands).
+    ``d / {{camera_pixels}}`` plus the terminal bonus under ``"absorbing"``; terminated by a
+    fall (a wall, or an obstacle) or, unless ``"continue"``, by the ball filling
+    ``goal_ball_pixels`` ({{goal_ball_pixels}} px by default); ``info["is_success"]`` and
+    ``info["commands_to_success"]`` as there, except in v0 (see Version History).
+    Truncated by the ``TimeLimit`` of ``gym.make`` ({{max_episode_steps}} commands).
 
     ## Starting State
 
@@ -61,22 +66,34 @@ class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
     | Parameter | Type | Default | Description |
     |-----------|------|---------|-------------|
     | `episode_ending` | str | `"absorbing"` | `"absorbing"`, `"terminate"` or `"continue"`. |
-    | `gamma` | float | `0.99` | Discount of the absorbing value. |
-    | `goal_ball_pixels` | int | `1500` | Ball size (px) that counts as reaching the ball. |
-    | `ball_distance_range` | (float, float) | `(0.5, 3.0)` | Start distance of the ball (m), within 0.2-3.5. |
+    | `gamma` | float | `{{gamma}}` | Discount of the absorbing value. |
+    | `goal_ball_pixels` | int or None | `None` | Ball size (px) that counts as reaching the ball; None: {{goal_share}} of the image, {{goal_ball_pixels}} px. |
+    | `ball_distance_range` | (float, float) | `{{ball_distance_range}}` | Start distance of the ball (m), within {{ball_distance_low}}-{{ball_distance_high}}. |
     | `ball_bearing_range` | (float, float) | `(-pi, pi)` | Start bearing of the ball (rad). |
-    | `num_obstacles` | int | `0` | Cylinders that can hide the ball, stop the robot or topple it (0-3). |
-    | `head_updates_per_command` | int | `4` | Tracker updates per command. |
+    | `num_obstacles` | int | `0` | Cylinders that can hide the ball, stop the robot or topple it (0-{{max_obstacles}}). |
+    | `head_updates_per_command` | int | `{{head_updates}}` | Tracker updates per command, 1-{{head_updates_high}}. |
     | `tracker_gain` | float | `1.0` | Share of the angular error corrected per update. |
     | `randomize_dynamics` | bool | `False` | Per-episode gait bias measured under MuJoCo's domain randomisation. |
     | `render_mode` | str or None | `None` | `"rgb_array"`: a top-down frame. |
-    | `calibration` | Calibration or None | `None` | A fitted model (default: the shipped file). |
+    | `calibration` | Calibration or None | `None` | A fitted model (default: the shipped file); refused unless measured on the code's commands, camera and MuJoCo model (re-measure with `python -m envs.kinematic.calibrate`). |
+
+    The task kwargs are the MuJoCo env's, one dataclass for both
+    (:class:`envs.options.TaskOptions`): the same defaults, ranges and error messages.
 
     ## Version History
-    - v0: initial release (calibration file version 1).
+    - v1: the MuJoCo env's rule for a step that reaches the goal size and falls: it is a
+      fall, not a success (``info["is_success"]`` stays false, ``commands_to_success``
+      -1). Everything else as v0, step for step.
+    - v0: initial release. One deviation from ``AiboApproachBall-v0``, kept because v0 is
+      frozen: a step that reaches the goal size *and* falls counts as a success
+      (``info["is_success"]`` true, ``commands_to_success`` that step) although the
+      episode ends with a fall and pays no terminal bonus (measured on 10,000 episodes
+      each: see ``docs/twin.md``).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
+    goal_fall_succeeds: ClassVar[bool] = True
+    """Whether a goal step that falls is a success (v0: true; v1 and the MuJoCo env: false)."""
 
     def __init__(
         self,
@@ -84,14 +101,15 @@ class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
         calibration: M.Calibration | None = None,
         **kwargs: Any,
     ) -> None:
-        self.options = TwinOptions(**kwargs)
+        self.options = TaskOptions(**kwargs)
+        """The task kwargs (shared with the MuJoCo env, :class:`envs.options.TaskOptions`)."""
         if render_mode is not None:
             check_choice("render_mode", render_mode, tuple(self.metadata["render_modes"]))
         self.render_mode = render_mode
-        self.batch = TwinBatch(1, self.options.settings(), calibration)
+        self.batch = TwinBatch(1, self.options, calibration, self.goal_fall_succeeds)
         """The simulator (one env)."""
         self.action_space = spaces.Discrete(N_COMMANDS)
-        self.observation_space = observation_space()  # type: ignore[assignment]
+        self.observation_space = observation_space(self.batch.task.camera_pixels)  # type: ignore[assignment]
         self.observation_structure = {name: i for i, name in enumerate(OBSERVATION_NAMES)}
         """Index of each named element in the observation."""
         self._reset_needed = "step() was called before reset()"
@@ -100,7 +118,7 @@ class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
     @property
     def task(self) -> BallApproachTask:
         """Reward, termination and absorbing value (the MuJoCo env's ``task``)."""
-        return self.batch.settings.task
+        return self.batch.task
 
     @property
     def gamma(self) -> float:
@@ -110,7 +128,7 @@ class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
     @property
     def goal_ball_pixels(self) -> int:
         """Ball size that counts as having reached the ball."""
-        return self.options.goal_ball_pixels
+        return self.task.goal_ball_pixels
 
     @property
     def episode_ending(self) -> str:
@@ -129,7 +147,12 @@ class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
         checked = check_reset_options(options, RESET_OPTIONS)
         ball = None
         if "ball_xy" in checked:
-            ball = check_ball_xy(checked["ball_xy"], self.batch.geometry.ball_limit).reshape(1, 2)
+            geometry = self.batch.geometry
+            ball = check_ball_xy(
+                checked["ball_xy"],
+                geometry.ball_limit,
+                footprint=geometry.footprint,
+            ).reshape(1, 2)
         super().reset(seed=seed)
         self.batch.seed(0, self.np_random)
         self.batch.reset(_ONE, ball)
@@ -161,3 +184,17 @@ class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
         from envs.kinematic.render import top_down
 
         return top_down(self.batch, 0)
+
+
+class AiboApproachBallKinematicV1Env(AiboApproachBallKinematicEnv):
+    """``AiboApproachBallKinematic-v1``: v0 with the MuJoCo env's rule for a goal step that falls.
+
+    Such a step is a fall, not a success; everything else is v0's (the same kwargs, the
+    same episodes step for step). See :class:`AiboApproachBallKinematicEnv` (its Version
+    History).
+    """
+
+    goal_fall_succeeds = False
+
+
+AiboApproachBallKinematicEnv.__doc__ = fill(AiboApproachBallKinematicEnv.__doc__)

@@ -10,14 +10,18 @@ used by the calibration) are loops over the same scalar functions, so the camera
 is in this one place.
 
 All compiled code is in this one module on purpose: numba's on-disk cache
-(``cache=True``) is invalidated by the modification time of the file that defines a
-function, not by the files of the functions it calls.
+(``cache=True``) is keyed on the source of the file that defines a function, not on the
+files of the functions it calls or the modules it imports. For the same reason this
+module imports nothing of the project: every fact of the task (the command count, the
+image size, the pan limit, the goal, the ending's rule) reaches the compiled code at run
+time, in the parameter vector or as an array's shape, so a cached kernel can never hold
+a stale copy of :mod:`aibo_common.spec` (a test checks the imports).
 
 State layout: ``state[field, env]`` (float64, the rows of :data:`FLOAT_FIELDS`) and
 ``ints[field, env]`` (int64, :data:`INT_FIELDS`); each field's row is a contiguous
 ``(n,)`` array, which the simulator exposes by name. The model's constants travel in one
-float64 vector (:data:`PARAMETERS`), the gait in a ``(30, 12)`` table (mean and Cholesky
-factor per previous and current command), the head servos and the tracker's update
+float64 vector (:data:`PARAMETERS`), the gait in a ``(c (c + 1), 12)`` table for ``c``
+commands (mean and Cholesky factor per previous and current command), the head servos and the tracker's update
 times in a ``(updates, 18)`` schedule (:data:`SCHEDULE_COLUMNS`): a handful of arrays, so
 a call costs a few microseconds of dispatch.
 """
@@ -31,8 +35,6 @@ from typing import Any, TypeVar, cast
 import numba
 import numpy as np
 from numpy.typing import NDArray
-
-from aibo_common.spec import CAMERA_HEIGHT, CAMERA_WIDTH, MAX_EPISODE_STEPS, N_COMMANDS, PAN_LIMIT
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -65,7 +67,7 @@ and bearing from the torso (for ``info``)."""
  BALL_BEARING) = range(len(FLOAT_FIELDS))  # fmt: skip
 INT_FIELDS = ("pixels", "commands", "previous", "commands_to_success", "fell", "terminated")
 """Rows of the integer state: ball pixels, commands so far, the last command (the gait
-depends on it; ``N_COMMANDS`` before the first), commands to success (-1: not yet), and
+depends on it; the command count before the first), commands to success (-1: not yet), and
 whether the last step was a fall and ended the episode (0 or 1)."""
 PIXELS, COMMANDS, PREVIOUS, TO_SUCCESS, FELL, TERMINATED = range(len(INT_FIELDS))
 
@@ -76,16 +78,25 @@ PARAMETERS = (
     "obstacle_contact", "contact_margin", "contact_fall_quantile", "ball_contact_front",
     "ball_contact_half_width", "kick_distance", "kick_speed", "kick_decay", "tilt_sag",
     "tracker_gain", "randomize_dynamics", "goal_ball_pixels", "camera_pixels", "goal_value",
-    "pays_absorbing_value", "terminates_on_goal",
+    "pays_absorbing_value", "terminates_on_goal", "pan_limit", "half_width_px",
+    "half_height_px", "n_commands", "goal_fall_succeeds",
 )  # fmt: skip
-"""Entries of the parameter vector (lengths in m, angles in rad, flags 0 or 1)."""
+"""Entries of the parameter vector (lengths in m, angles in rad, pixels, flags 0 or 1).
+
+The task's facts among them: ``goal_ball_pixels``, ``camera_pixels`` and ``goal_value``
+(:class:`aibo_common.task.BallApproachTask`), one entry per field of the ending's rule
+(:class:`aibo_common.task.EndingRule`: ``pays_absorbing_value``, ``terminates_on_goal``),
+``pan_limit``, the image's half width and height in pixels, the command count, and
+``goal_fall_succeeds`` (1: a goal step that falls still counts as reaching the ball, the
+twin v0's rule; 0: it does not, the MuJoCo env's and the twin v1's)."""
 (P_FOCAL, P_BALL_RADIUS, P_OBSTACLE_RADIUS, P_OBSTACLE_HEIGHT, P_PAN_AXIS_HEIGHT,
  P_NECK_FORWARD, P_CAMERA_ALONG, P_CAMERA_ABOVE, P_TILT_LOW, P_TILT_HIGH, P_HOME_TILT,
  P_FIELD_HALF_SIZE, P_FOOTPRINT_LENGTH, P_FOOTPRINT_WIDTH, P_PIXEL_SCALE, P_PIXEL_OFFSET,
  P_OBSTACLE_CONTACT, P_CONTACT_MARGIN, P_CONTACT_FALL_QUANTILE, P_BALL_CONTACT_FRONT,
  P_BALL_CONTACT_HALF_WIDTH, P_KICK_DISTANCE, P_KICK_SPEED, P_KICK_DECAY, P_TILT_SAG,
  P_TRACKER_GAIN, P_RANDOMIZE_DYNAMICS, P_GOAL_BALL_PIXELS, P_CAMERA_PIXELS, P_GOAL_VALUE,
- P_PAYS_ABSORBING_VALUE, P_TERMINATES_ON_GOAL) = range(len(PARAMETERS))  # fmt: skip
+ P_PAYS_ABSORBING_VALUE, P_TERMINATES_ON_GOAL, P_PAN_LIMIT, P_HALF_WIDTH_PX, P_HALF_HEIGHT_PX,
+ P_N_COMMANDS, P_GOAL_FALL_SUCCEEDS) = range(len(PARAMETERS))  # fmt: skip
 
 SCHEDULE_COLUMNS = 18
 """Columns of a head schedule row ``k`` (the interval before the tracker's update ``k``):
@@ -94,9 +105,9 @@ progress and the command's elapsed fraction at the update."""
 SERVO_PAN, SERVO_TILT, S_PROGRESS, S_TIME = 0, 8, 16, 17
 GAIT_COLUMNS = 12
 """Columns of a gait table row: mean displacement (3), its covariance's Cholesky factor (9)."""
-
-HALF_WIDTH_PX = 0.5 * CAMERA_WIDTH
-HALF_HEIGHT_PX = 0.5 * CAMERA_HEIGHT
+BAD_ACTION, BAD_TABLES = -1, -2
+""":func:`step_rows`' refusals: an action that is not a command; a gait table or gait bias
+whose size is not the parameters' command count's."""
 
 
 def parameter_vector(values: Mapping[str, float]) -> NDArray[np.float64]:
@@ -217,14 +228,14 @@ def ball_disc(p: Any, right: float, up: float, depth: float) -> tuple[float, flo
 
 
 @_compiled
-def image_area(cx: float, cy: float, radius: float) -> float:
+def image_area(p: Any, cx: float, cy: float, radius: float) -> float:
     """Area of the disc inside the image (the exact clipping only for a disc on the border)."""
-    if abs(cx) + radius <= HALF_WIDTH_PX and abs(cy) + radius <= HALF_HEIGHT_PX:
+    half_w, half_h = p[P_HALF_WIDTH_PX], p[P_HALF_HEIGHT_PX]
+    if abs(cx) + radius <= half_w and abs(cy) + radius <= half_h:
         return math.pi * radius * radius
-    if abs(cx) - radius >= HALF_WIDTH_PX or abs(cy) - radius >= HALF_HEIGHT_PX:
+    if abs(cx) - radius >= half_w or abs(cy) - radius >= half_h:
         return 0.0
-    return disc_rectangle(cx, cy, radius, -HALF_WIDTH_PX, HALF_WIDTH_PX, -HALF_HEIGHT_PX,
-                          HALF_HEIGHT_PX)  # fmt: skip
+    return disc_rectangle(cx, cy, radius, -half_w, half_w, -half_h, half_h)
 
 
 @_compiled
@@ -251,10 +262,11 @@ def occluded_area(
     _, u1, e1 = to_camera(cam, ox + rad * ux, oy + rad * uy, top_z)
     top0 = f * u0 / max(e0, 1e-9) if e0 > 0.0 else -math.inf
     top1 = f * u1 / max(e1, 1e-9) if e1 > 0.0 else -math.inf
-    x0 = max(min(col0, col1), -HALF_WIDTH_PX)
-    x1 = min(max(col0, col1), HALF_WIDTH_PX)
-    y1 = min(max(top0, top1), HALF_HEIGHT_PX)
-    return disc_rectangle(cx, cy, radius, x0, x1, -HALF_HEIGHT_PX, y1)
+    half_w, half_h = p[P_HALF_WIDTH_PX], p[P_HALF_HEIGHT_PX]
+    x0 = max(min(col0, col1), -half_w)
+    x1 = min(max(col0, col1), half_w)
+    y1 = min(max(top0, top1), half_h)
+    return disc_rectangle(cx, cy, radius, x0, x1, -half_h, y1)
 
 
 @_compiled
@@ -269,7 +281,7 @@ def ball_pixels(
     cx, cy, radius = ball_disc(p, right, up, depth)
     if radius <= 0.0:
         return 0, 0.0, 0.0
-    area = image_area(cx, cy, radius)
+    area = image_area(p, cx, cy, radius)
     if obstacles.shape[0] and area > 0.0:
         ball_range = math.sqrt(right * right + up * up + depth * depth)
         for k in range(obstacles.shape[0]):
@@ -292,15 +304,15 @@ def locate(p: Any, cam: Any, ball_x: float, ball_y: float) -> tuple[float, float
         return right, up, False
     ox, oy = right / depth, up / depth
     f = p[P_FOCAL]
-    return ox, oy, abs(ox) <= HALF_WIDTH_PX / f and abs(oy) <= HALF_HEIGHT_PX / f
+    return ox, oy, abs(ox) <= p[P_HALF_WIDTH_PX] / f and abs(oy) <= p[P_HALF_HEIGHT_PX] / f
 
 
 # -- head -----------------------------------------------------------------------------------
 @_compiled
 def aim(p: Any, pan: float, tilt: float, ox: float, oy: float) -> tuple[float, float]:
     r"""The tracker's targets :math:`q - g\arctan(\text{offset})`, within the joint ranges."""
-    gain = p[P_TRACKER_GAIN]
-    pan_t = min(max(pan - gain * math.atan(ox), -PAN_LIMIT), PAN_LIMIT)
+    gain, limit = p[P_TRACKER_GAIN], p[P_PAN_LIMIT]
+    pan_t = min(max(pan - gain * math.atan(ox), -limit), limit)
     tilt_t = min(max(tilt - gain * math.atan(oy), p[P_TILT_LOW]), p[P_TILT_HIGH])
     return pan_t, tilt_t
 
@@ -332,7 +344,7 @@ def store_head(
     pan_t: float, tilt_t: float,
 ) -> None:  # fmt: skip
     """Write env ``i``'s head state, the angles within the joint ranges."""
-    state[PAN, i] = min(max(pan, -PAN_LIMIT), PAN_LIMIT)
+    state[PAN, i] = min(max(pan, -p[P_PAN_LIMIT]), p[P_PAN_LIMIT])
     state[TILT, i] = min(max(tilt, p[P_TILT_LOW]), p[P_TILT_HIGH])
     state[PAN_RATE, i], state[TILT_RATE, i] = pan_rate, tilt_rate
     state[PAN_TARGET, i], state[TILT_TARGET, i] = pan_t, tilt_t
@@ -343,11 +355,13 @@ def finish(p: Any, state: Any, ints: Any, i: int, fell: bool) -> None:
     """Env ``i``'s success count, episode end, reward terms and ball relations after a look.
 
     The task's rule (:meth:`aibo_common.task.BallApproachTask.step_reward`): ``d / N``, plus
-    ``V* - d / N`` at a goal that pays the absorbing value without a fall.
+    ``V* - d / N`` at a goal that pays the absorbing value without a fall; the first step
+    at the goal size is the success, unless it falls (with ``goal_fall_succeeds`` 0).
     """
     pixels = ints[PIXELS, i]
     reached = pixels >= p[P_GOAL_BALL_PIXELS]
-    if reached and ints[TO_SUCCESS, i] < 0:
+    success = reached and (not fell or p[P_GOAL_FALL_SUCCEEDS] != 0.0)
+    if success and ints[TO_SUCCESS, i] < 0:
         ints[TO_SUCCESS, i] = ints[COMMANDS, i]
     ints[FELL, i] = fell
     ints[TERMINATED, i] = fell or (reached and p[P_TERMINATES_ON_GOAL] != 0.0)
@@ -368,12 +382,12 @@ def reset_rows(state: Any, ints: Any, obstacles: Any, rows: Any, p: Any, schedul
     The ball and obstacles are already placed. The settle's schedule has no yaw drag and
     re-aims after every interval (the MuJoCo env's 0.1 s of standing).
     """
-    sag = p[P_TILT_SAG]
+    sag, first = p[P_TILT_SAG], int(p[P_N_COMMANDS])
     for i in rows:
         for field in (X, Y, YAW, PAN, PAN_RATE, TILT_RATE, PAN_TARGET, BALL_VX, BALL_VY):
             state[field, i] = 0.0
         state[TILT, i] = state[TILT_TARGET, i] = p[P_HOME_TILT]
-        ints[COMMANDS, i], ints[PREVIOUS, i], ints[TO_SUCCESS, i] = 0, N_COMMANDS, -1
+        ints[COMMANDS, i], ints[PREVIOUS, i], ints[TO_SUCCESS, i] = 0, first, -1
         locked = look(p, state, ints, obstacles, i) > 0
         x, y, yaw = state[X, i], state[Y, i], state[YAW, i]
         q, v, tq, tv = state[PAN, i], state[PAN_RATE, i], state[TILT, i], state[TILT_RATE, i]
@@ -404,34 +418,39 @@ def step_rows(
         state: ``(len(FLOAT_FIELDS), n)`` float state.
         ints: ``(len(INT_FIELDS), n)`` integer state.
         obstacles: ``(n, k, 2)`` obstacle centres.
-        noise: ``(n, MAX_EPISODE_STEPS, 4)`` standard normals per command: 3 for the
-            gait, 1 for an obstacle fall.
-        bias: ``(n, N_COMMANDS, 3)`` per-episode gait bias (randomised dynamics).
+        noise: ``(n, steps, 4)`` standard normals per command of an episode of ``steps``
+            commands: 3 for the gait, 1 for an obstacle fall.
+        bias: ``(n, c, 3)`` per-episode gait bias (randomised dynamics) for ``c``
+            commands (``p``'s ``n_commands``).
         rows: Envs to step.
         actions: ``(n,)`` commands.
         displacement: ``(n, 3)`` displacements to replay instead of drawing them, or
             ``(0, 3)``.
         p: Parameter vector (:data:`PARAMETERS`).
-        gait: ``(N_COMMANDS * (N_COMMANDS + 1), 12)`` gait table, row
-            ``previous * N_COMMANDS + command``.
+        gait: ``(c (c + 1), 12)`` gait table, row ``previous * c + command``.
         schedule: ``(updates, 18)`` head schedule of a command.
 
     Returns:
-        -1 (and nothing stepped) if an action is not a command; else 1 if an env of the
-        batch has used up its pre-drawn noise (its next step needs fresh draws), 0 if not.
+        :data:`BAD_TABLES` or :data:`BAD_ACTION` (and nothing stepped) if the gait arrays
+        do not fit the command count or an action is not a command; else 1 if an env of
+        the batch has used up its pre-drawn noise (its next step needs fresh draws), 0 if
+        not.
     """
+    n_commands, steps = int(p[P_N_COMMANDS]), noise.shape[1]
+    if gait.shape[0] != n_commands * (n_commands + 1) or bias.shape[1] != n_commands:
+        return BAD_TABLES
     for i in rows:
-        if actions[i] < 0 or actions[i] >= N_COMMANDS:
-            return -1
+        if actions[i] < 0 or actions[i] >= n_commands:
+            return BAD_ACTION
     replay = displacement.shape[0] > 0
     randomize = p[P_RANDOMIZE_DYNAMICS] != 0.0
     sag, last = p[P_TILT_SAG], schedule.shape[0] - 1
     reach, margin = p[P_OBSTACLE_CONTACT], p[P_CONTACT_MARGIN]
     for i in rows:
         command = actions[i]
-        slot = ints[COMMANDS, i] % MAX_EPISODE_STEPS
+        slot = ints[COMMANDS, i] % steps
         z0, z1, z2 = noise[i, slot, 0], noise[i, slot, 1], noise[i, slot, 2]
-        g = gait[ints[PREVIOUS, i] * N_COMMANDS + command]
+        g = gait[ints[PREVIOUS, i] * n_commands + command]
         ints[PREVIOUS, i] = command
         d0 = g[0] + g[3] * z0 + g[4] * z1 + g[5] * z2
         d1 = g[1] + g[6] * z0 + g[7] * z1 + g[8] * z2
@@ -504,7 +523,7 @@ def step_rows(
         ints[COMMANDS, i] += 1
         finish(p, state, ints, i, fell)
     for i in range(ints.shape[1]):
-        if ints[COMMANDS, i] >= MAX_EPISODE_STEPS:
+        if ints[COMMANDS, i] >= steps:
             return 1
     return 0
 

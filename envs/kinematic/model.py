@@ -46,7 +46,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -54,23 +54,72 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from aibo_common.spec import N_COMMANDS
+from aibo_common import spec
+from assets import model_digest
+from envs.constants import CONTROL_PERIOD, TICKS_PER_COMMAND
 from envs.kinematic import kernel as K
 
 FloatArray = NDArray[np.floating[Any]]
 """A float array (float32 in the batch, float64 in the fits)."""
 BoolArray = NDArray[np.bool_]
 
-CALIBRATION_FILE = "calibration_v1.json"
+CALIBRATION_FILE = "calibration_v2.json"
 """The calibration data shipped in this package (written by ``envs.kinematic.calibrate``)."""
-CALIBRATION_VERSION = 1
-"""Format version of the calibration file this code reads."""
-TICKS_PER_COMMAND = 50
-"""Control ticks (10 ms) per command: one 0.5 s gait cycle, as in the MuJoCo env."""
-SETTLE_TICKS = 10
-"""Ticks the robot stands (head tracking every second tick) at reset."""
-CONTROL_PERIOD = 0.01
-"""Seconds per control tick."""
+CALIBRATION_VERSION = 2
+"""Format version of the calibration file this code reads (2: with ``measured_on``)."""
+RECALIBRATE = "python -m envs.kinematic.calibrate"
+"""The command that re-measures the twin (and writes the shipped calibration file)."""
+
+
+class CalibrationError(ValueError):
+    """A calibration that cannot be used: malformed, or measured on another env."""
+
+
+@dataclass(frozen=True)
+class MeasuredOn:
+    """What a calibration was measured on; the twin refuses it when the code differs.
+
+    Attributes:
+        command_names: The commands, in action order (``aibo_common.spec.COMMAND_NAMES``).
+        camera_resolution: The head camera's ``(width, height)`` in pixels.
+        model_digest: :func:`assets.model_digest` of the MuJoCo scene it was fitted to.
+    """
+
+    command_names: tuple[str, ...]
+    camera_resolution: tuple[int, int]
+    model_digest: str
+
+    @classmethod
+    def current(cls) -> MeasuredOn:
+        """What the code describes now: the spec's commands and camera, the shipped model."""
+        return cls(spec.COMMAND_NAMES, (spec.CAMERA_WIDTH, spec.CAMERA_HEIGHT), model_digest())
+
+    def check_current(self) -> None:
+        """Raise :class:`CalibrationError`, naming the difference and the fix, unless current.
+
+        Raises:
+            CalibrationError: If the commands, the camera resolution or the model differ
+                from :meth:`current`'s.
+        """
+        now = self.current()
+        fix = f"re-measure the twin with {RECALIBRATE}"
+        if self.command_names != now.command_names:
+            raise CalibrationError(
+                f"the twin's calibration was measured with the commands {self.command_names}, "
+                f"but aibo_common.spec.COMMAND_NAMES is {now.command_names}: {fix}"
+            )
+        if self.camera_resolution != now.camera_resolution:
+            raise CalibrationError(
+                f"the twin's calibration was measured with a {self.camera_resolution[0]} x "
+                f"{self.camera_resolution[1]} camera, but aibo_common.spec's camera is "
+                f"{now.camera_resolution[0]} x {now.camera_resolution[1]}: {fix}"
+            )
+        if self.model_digest != now.model_digest:
+            raise CalibrationError(
+                f"the twin's calibration was measured on another MuJoCo model (digest "
+                f"{self.model_digest[:12]}..., the shipped assets/ are {now.model_digest[:12]}"
+                f"...): {fix}"
+            )
 
 
 @dataclass(frozen=True)
@@ -126,20 +175,24 @@ class Servo:
 class Calibration:
     """Everything the twin is fitted to, as loaded from a calibration file.
 
+    The arrays are per command, for the ``c`` commands of ``measured_on`` (checked on
+    construction).
+
     Attributes:
+        measured_on: The commands, camera and model it was measured on.
         geometry: Lengths from the MuJoCo model.
-        gait_mean: ``(5, 3)`` mean displacement per command (forward m, lateral m, yaw rad).
-        gait_cov: ``(5, 3, 3)`` its covariance (nominal dynamics).
-        random_gait_mean: ``(5, 3)`` the same with randomised dynamics.
-        random_within_cov: ``(5, 3, 3)`` covariance within an episode (randomised).
-        random_between_cov: ``(5, 3, 3)`` covariance of the per-episode mean (randomised).
-        pair_mean: ``(5, 5, 3)`` mean displacement of command ``c`` after command ``p``,
-            ``[p, c]`` (nominal dynamics): most of a command's spread is how it follows
+        gait_mean: ``(c, 3)`` mean displacement per command (forward m, lateral m, yaw rad).
+        gait_cov: ``(c, 3, 3)`` its covariance (nominal dynamics).
+        random_gait_mean: ``(c, 3)`` the same with randomised dynamics.
+        random_within_cov: ``(c, 3, 3)`` covariance within an episode (randomised).
+        random_between_cov: ``(c, 3, 3)`` covariance of the per-episode mean (randomised).
+        pair_mean: ``(c, c, 3)`` mean displacement of command ``k`` after command ``j``,
+            ``[j, k]`` (nominal dynamics): most of a command's spread is how it follows
             the previous one (ten left turns in a row vary by under 1 mm).
-        pair_cov: ``(5, 5, 3, 3)`` its covariance.
-        random_pair_mean: ``(5, 5, 3)`` the same with randomised dynamics (episode bias
+        pair_cov: ``(c, c, 3, 3)`` its covariance.
+        random_pair_mean: ``(c, c, 3)`` the same with randomised dynamics (episode bias
             removed).
-        random_pair_cov: ``(5, 5, 3, 3)`` its covariance.
+        random_pair_cov: ``(c, c, 3, 3)`` its covariance.
         pan: Pan servo.
         tilt: Tilt servo.
         pixel_scale: :math:`k_1` of the pixel count.
@@ -153,8 +206,12 @@ class Calibration:
         kick_speed: Ball speed after a kick (m per command).
         kick_decay: Factor of the ball's speed per command.
         meta: Provenance and fit quality (free-form).
+
+    Raises:
+        CalibrationError: If an array's shape does not fit the command count.
     """
 
+    measured_on: MeasuredOn
     geometry: Geometry
     gait_mean: FloatArray
     gait_cov: FloatArray
@@ -177,6 +234,16 @@ class Calibration:
     kick_decay: float
     meta: dict[str, Any]
 
+    def __post_init__(self) -> None:
+        commands = len(self.measured_on.command_names)
+        for name, shape in array_shapes(commands).items():
+            actual = np.shape(getattr(self, name))
+            if actual != shape:
+                raise CalibrationError(
+                    f"calibration array {name!r} must have the shape {shape} of its "
+                    f"{commands} commands, got {actual}"
+                )
+
     def to_json(self) -> dict[str, Any]:
         """The calibration as a JSON-ready dict (inverse of :func:`calibration_from_json`)."""
         out: dict[str, Any] = {"version": CALIBRATION_VERSION}
@@ -184,54 +251,159 @@ class Calibration:
             value = getattr(self, name)
             if isinstance(value, np.ndarray):
                 value = value.tolist()
-            elif isinstance(value, (Geometry, Servo)):
-                value = {k: getattr(value, k) for k in value.__dataclass_fields__}
+            elif isinstance(value, (Geometry, Servo, MeasuredOn)):
+                value = {
+                    k: list(v) if isinstance(v := getattr(value, k), tuple) else v
+                    for k in value.__dataclass_fields__
+                }
             out[name] = value
         return out
+
+
+def array_shapes(commands: int) -> dict[str, tuple[int, ...]]:
+    """The shape of each of a calibration's arrays for ``commands`` commands."""
+    c = commands
+    return {
+        "gait_mean": (c, 3), "gait_cov": (c, 3, 3), "random_gait_mean": (c, 3),
+        "random_within_cov": (c, 3, 3), "random_between_cov": (c, 3, 3),
+        "pair_mean": (c, c, 3), "pair_cov": (c, c, 3, 3), "random_pair_mean": (c, c, 3),
+        "random_pair_cov": (c, c, 3, 3),
+    }  # fmt: skip
+
+
+def _section(data: dict[str, Any], key: str, cls: type[Any], numbers: bool) -> dict[str, Any]:
+    """``data[key]``: a dict with exactly the fields of dataclass ``cls``.
+
+    With ``numbers`` every entry must be a finite number, or a pair or triple of them.
+    """
+    value = data.get(key)
+    expected = {f.name for f in fields(cls)}
+    if not isinstance(value, dict) or set(value) != expected:
+        shown = sorted(value) if isinstance(value, dict) else value
+        raise CalibrationError(
+            f"calibration field {key!r} must be a dict with the keys {sorted(expected)}, "
+            f"got {shown!r}"
+        )
+    section = dict(value)
+    if numbers:
+        for name, entry in section.items():
+            if isinstance(entry, list) and len(entry) in (2, 3):
+                section[name] = tuple(_finite(f"{key}.{name}", v) for v in entry)
+            else:
+                section[name] = _finite(f"{key}.{name}", entry)
+    return section
+
+
+def _finite(name: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise CalibrationError(f"calibration field {name!r} must be a finite number, got {value!r}")
+    return float(value)
+
+
+def _number(data: dict[str, Any], key: str) -> float:
+    return _finite(key, data.get(key))
 
 
 def calibration_from_json(data: dict[str, Any]) -> Calibration:
     """Build a :class:`Calibration` from the dict a calibration file holds.
 
+    Every field is checked: its presence, its type, and each array's shape against the
+    file's own command count (:meth:`MeasuredOn.check_current` then compares what it was
+    measured on with the code, when a twin is made with it).
+
     Raises:
-        ValueError: If the file's format version is not :data:`CALIBRATION_VERSION`.
+        CalibrationError: If the format version is not :data:`CALIBRATION_VERSION`, or a
+            field is missing, malformed, not finite or of the wrong shape.
     """
-    if data.get("version") != CALIBRATION_VERSION:
-        raise ValueError(
-            f"calibration format version must be {CALIBRATION_VERSION}, got {data.get('version')!r}"
+    if not isinstance(data, dict):
+        raise CalibrationError(f"a calibration must be a JSON object, got {type(data).__name__}")
+    version = data.get("version")
+    if version != CALIBRATION_VERSION:
+        older = (
+            " (format 1 does not record the commands, camera and model it was measured on)"
+            if version == 1
+            else ""
         )
-    geometry = dict(data["geometry"])
-    for key in ("neck_offset", "camera_offset", "tilt_range", "footprint"):
-        geometry[key] = tuple(geometry[key])
-    arrays = {
-        k: np.array(data[k], dtype=float)
-        for k in ("gait_mean", "gait_cov", "random_gait_mean", "random_within_cov")
-        + ("random_between_cov", "pair_mean", "pair_cov", "random_pair_mean", "random_pair_cov")
-    }
+        raise CalibrationError(
+            f"calibration format version must be {CALIBRATION_VERSION}, got {version!r}{older}; "
+            f"re-measure the twin with {RECALIBRATE}"
+        )
+    measured = _section(data, "measured_on", MeasuredOn, numbers=False)
+    names, resolution = measured["command_names"], measured["camera_resolution"]
+    if not (
+        isinstance(names, list)
+        and names
+        and all(isinstance(n, str) for n in names)
+        and isinstance(resolution, list)
+        and len(resolution) == 2
+        and all(isinstance(r, int) and not isinstance(r, bool) and r > 0 for r in resolution)
+        and isinstance(measured["model_digest"], str)
+    ):
+        raise CalibrationError(
+            "calibration field 'measured_on' must hold command_names (a list of names), "
+            f"camera_resolution ([width, height]) and model_digest (a string), got {measured!r}"
+        )
+    geometry = _section(data, "geometry", Geometry, numbers=True)
+    for key, size in (
+        ("neck_offset", 3),
+        ("camera_offset", 2),
+        ("tilt_range", 2),
+        ("footprint", 2),
+    ):
+        if not isinstance(geometry[key], tuple) or len(geometry[key]) != size:
+            raise CalibrationError(
+                f"calibration field 'geometry.{key}' must be {size} numbers, got {geometry[key]!r}"
+            )
+    arrays = {}
+    for key in array_shapes(len(names)):
+        try:
+            arrays[key] = np.array(data[key], dtype=float)
+        except (KeyError, TypeError, ValueError) as error:
+            raise CalibrationError(
+                f"calibration field {key!r} is not an array ({error})"
+            ) from error
+        if not np.all(np.isfinite(arrays[key])):
+            raise CalibrationError(f"calibration field {key!r} has values that are not finite")
+    contact = data.get("ball_contact")
+    if not isinstance(contact, list) or len(contact) != 2:
+        raise CalibrationError(f"calibration field 'ball_contact' must be a pair, got {contact!r}")
     return Calibration(
+        measured_on=MeasuredOn(
+            tuple(names), (resolution[0], resolution[1]), measured["model_digest"]
+        ),
         geometry=Geometry(**geometry),
-        pan=Servo(**data["pan"]),
-        tilt=Servo(**data["tilt"]),
-        pixel_scale=float(data["pixel_scale"]),
-        pixel_offset=float(data["pixel_offset"]),
-        obstacle_contact=float(data["obstacle_contact"]),
-        obstacle_fall_probability=float(data["obstacle_fall_probability"]),
-        ball_contact=(float(data["ball_contact"][0]), float(data["ball_contact"][1])),
-        kick_distance=float(data["kick_distance"]),
-        kick_speed=float(data["kick_speed"]),
-        kick_decay=float(data["kick_decay"]),
+        pan=Servo(**_section(data, "pan", Servo, numbers=True)),
+        tilt=Servo(**_section(data, "tilt", Servo, numbers=True)),
+        pixel_scale=_number(data, "pixel_scale"),
+        pixel_offset=_number(data, "pixel_offset"),
+        obstacle_contact=_number(data, "obstacle_contact"),
+        obstacle_fall_probability=_number(data, "obstacle_fall_probability"),
+        ball_contact=(_finite("ball_contact", contact[0]), _finite("ball_contact", contact[1])),
+        kick_distance=_number(data, "kick_distance"),
+        kick_speed=_number(data, "kick_speed"),
+        kick_decay=_number(data, "kick_decay"),
         meta=dict(data.get("meta", {})),
         **arrays,
     )
 
 
 def load_calibration(path: str | Path | None = None) -> Calibration:
-    """Load a calibration file (default: the one shipped in this package)."""
+    """Load a calibration file (default: the one shipped in this package).
+
+    Raises:
+        CalibrationError: If the file is not a valid calibration (naming the file).
+    """
     if path is None:
+        where = f"envs/kinematic/{CALIBRATION_FILE}"
         text = resources.files("envs.kinematic").joinpath(CALIBRATION_FILE).read_text()
     else:
-        text = Path(path).read_text()
-    return calibration_from_json(json.loads(text))
+        where, text = str(path), Path(path).read_text()
+    try:
+        return calibration_from_json(json.loads(text))
+    except json.JSONDecodeError as error:
+        raise CalibrationError(f"{where}: not JSON ({error})") from error
+    except CalibrationError as error:
+        raise CalibrationError(f"{where}: {error}") from error
 
 
 # -- camera -------------------------------------------------------------------------------
@@ -261,10 +433,14 @@ def geometry_parameters(geometry: Geometry) -> dict[str, float]:
 
 
 def calibration_parameters(calibration: Calibration) -> dict[str, float]:
-    """The kernel parameters that the calibration (geometry included) sets."""
+    """The kernel parameters that the calibration (geometry and camera included) sets."""
     front, half_width = calibration.ball_contact
+    width, height = calibration.measured_on.camera_resolution
     return {
         **geometry_parameters(calibration.geometry),
+        "half_width_px": 0.5 * width,
+        "half_height_px": 0.5 * height,
+        "pan_limit": spec.PAN_LIMIT,
         "pixel_scale": calibration.pixel_scale,
         "pixel_offset": calibration.pixel_offset,
         "obstacle_contact": calibration.obstacle_contact,
@@ -444,11 +620,14 @@ def update_ticks(head_updates: int, ticks: int = TICKS_PER_COMMAND) -> list[int]
 __all__ = [
     "CALIBRATION_FILE",
     "CALIBRATION_VERSION",
-    "N_COMMANDS",
+    "RECALIBRATE",
     "Calibration",
+    "CalibrationError",
     "CameraPose",
     "Geometry",
+    "MeasuredOn",
     "Servo",
+    "array_shapes",
     "ball_pixels",
     "calibration_from_json",
     "camera_pose",

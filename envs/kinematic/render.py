@@ -12,7 +12,6 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from aibo_common.spec import CAMERA_WIDTH
 from envs.kinematic.simulator import TwinBatch
 
 FRAME_SIZE = 400
@@ -40,7 +39,7 @@ def top_down(batch: TwinBatch, index: int, size: int = FRAME_SIZE) -> NDArray[np
     heading = yaw + batch.pan[index]
     dx, dy = wx - x, wy - y
     reach = np.hypot(dx, dy)
-    half_fov = math.atan(0.5 * CAMERA_WIDTH / g.focal)
+    half_fov = math.atan(0.5 * batch.cal.measured_on.camera_resolution[0] / g.focal)
     off = np.abs(np.remainder(np.arctan2(dy, dx) - heading + math.pi, 2.0 * math.pi) - math.pi)
     frame[(off <= half_fov) & (reach < 1.0) & inside] = VIEW
     for ox, oy in batch.obstacles[index]:

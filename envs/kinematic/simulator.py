@@ -17,19 +17,21 @@ of a batch reset with seed ``s`` plays exactly the episode the single env plays 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import fields
 from statistics import NormalDist
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from aibo_common.spec import MAX_EPISODE_STEPS, N_COMMANDS, command_range_text
-from aibo_common.task import BallApproachTask
+from aibo_common.spec import MAX_EPISODE_STEPS, N_COMMANDS, PAN_LIMIT, command_range_text
+from aibo_common.task import BallApproachTask, EndingRule
+from envs import constants as C
 from envs.arena import draw_obstacle_positions
 from envs.kinematic import kernel as K
 from envs.kinematic import model as M
 from envs.kinematic.model import FloatArray
+from envs.options import TaskOptions
 
 IntArray = NDArray[np.int64]
 NOISE = 4
@@ -40,30 +42,16 @@ drawn, so the same seed still gives the same noise), widened to float64 in the k
 CONTACT_MARGIN = 0.025
 """A command ends in contact with an obstacle within this of the contact distance (m),
 as the calibration counts contacts."""
-
-
-@dataclass(frozen=True)
-class TaskSettings:
-    """The task options of a twin batch (same meaning as the MuJoCo env's kwargs)."""
-
-    task: BallApproachTask
-    """Reward, termination and absorbing value (shared with the MuJoCo env)."""
-    ball_distance_range: tuple[float, float]
-    """Start distance of the ball (m)."""
-    ball_bearing_range: tuple[float, float]
-    """Start bearing of the ball (rad)."""
-    num_obstacles: int
-    """Obstacles on the field."""
-    randomize_dynamics: bool
-    """Per-episode gait bias as measured under MuJoCo's domain randomisation."""
-    head_updates_per_command: int
-    """Tracker updates per command."""
-    tracker_gain: float
-    """Share of the angular error the tracker corrects per update."""
-
-
-MAX_OBSTACLES = 3
-"""Obstacle bodies in the MuJoCo scene (``constants.OBSTACLE_BODIES``)."""
+RULE_FIELDS = tuple(f.name for f in fields(EndingRule) if f.name != "description")
+"""The fields of an ending's rule (:class:`aibo_common.task.EndingRule`) that decide an
+episode: each is a kernel parameter of the same name, set from the task's rule."""
+_unread = [name for name in RULE_FIELDS if name not in K.PARAMETERS]
+if _unread:  # pragma: no cover - a contract check
+    raise ImportError(  # the compiled kernel restates the task's rule; a new field needs it
+        f"aibo_common.task.EndingRule has the fields {_unread} that the twin's kernel does "
+        "not read: add each to envs/kinematic/kernel.py PARAMETERS and use it in "
+        "kernel.finish() as BallApproachTask.step_reward does"
+    )
 INFO_KEYS: tuple[tuple[str, str, int, int | None], ...] = (
     ("reward_ball_size", "state", K.REWARD_BALL_SIZE, None),
     ("reward_terminal_bonus", "state", K.REWARD_TERMINAL_BONUS, None),
@@ -95,20 +83,36 @@ class TwinBatch:
 
     Args:
         n: Number of envs.
-        settings: Task options.
-        calibration: The fitted model (default: the shipped calibration file).
+        options: The task options (the MuJoCo env's kwargs of the same names).
+        calibration: The fitted model (default: the shipped calibration file); refused
+            unless it was measured on the code's commands, camera and model.
+        goal_fall_succeeds: Whether a step that reaches the goal size and falls counts as
+            reaching the ball (the twin v0's rule; the MuJoCo env's and v1's: it does not).
+
+    Raises:
+        envs.kinematic.model.CalibrationError: If the calibration was measured on other
+            commands, another camera or another model (naming the fix).
     """
 
     def __init__(
-        self, n: int, settings: TaskSettings, calibration: M.Calibration | None = None
+        self,
+        n: int,
+        options: TaskOptions,
+        calibration: M.Calibration | None = None,
+        goal_fall_succeeds: bool = True,
     ) -> None:
         self.n = int(n)
-        self.settings = settings
+        self.options = options
         self.cal = cal = calibration if calibration is not None else M.load_calibration()
+        cal.measured_on.check_current()
+        width, height = cal.measured_on.camera_resolution
+        self.task: BallApproachTask = options.task(camera_pixels=width * height)
+        """Reward, termination and absorbing value (the MuJoCo env's ``task``)."""
+        self.goal_fall_succeeds = bool(goal_fall_succeeds)
         self.geometry = cal.geometry
         self.rngs: list[np.random.Generator] = [np.random.default_rng() for _ in range(n)]
         # Gait: mean and Cholesky factor per command (nominal or randomised dynamics).
-        if settings.randomize_dynamics:
+        if options.randomize_dynamics:
             first = (cal.random_gait_mean, cal.random_within_cov)
             pair = (cal.random_pair_mean, cal.random_pair_cov)
             between = cal.random_between_cov
@@ -116,26 +120,29 @@ class TwinBatch:
             first, pair = (cal.gait_mean, cal.gait_cov), (cal.pair_mean, cal.pair_cov)
             between = np.zeros_like(cal.gait_cov)
         jitter = 1e-12 * np.eye(3)
-        # Rows [previous * 5 + command], then 5 rows for an episode's first command.
+        # Rows [previous * c + command], then c rows for an episode's first command.
         mean = np.concatenate([pair[0].reshape(-1, 3), first[0]])
         cov = np.concatenate([pair[1].reshape(-1, 3, 3), first[1]])
         chol = np.linalg.cholesky(cov + jitter)
         self._gait = np.ascontiguousarray(np.concatenate([mean, chol.reshape(-1, 9)], axis=1))
         self._bias_chol = np.linalg.cholesky(between + jitter)
         p_fall = min(max(cal.obstacle_fall_probability, 1e-9), 1.0 - 1e-9)
-        task = settings.task
+        task = self.task
+        # Every fact of the task goes in at run time: the compiled kernel holds none.
         self._params = K.parameter_vector(
             {
                 **M.calibration_parameters(cal),
                 "contact_margin": CONTACT_MARGIN,
                 "contact_fall_quantile": NormalDist().inv_cdf(p_fall),
-                "tracker_gain": settings.tracker_gain,
-                "randomize_dynamics": float(settings.randomize_dynamics),
+                "tracker_gain": options.tracker_gain,
+                "randomize_dynamics": float(options.randomize_dynamics),
                 "goal_ball_pixels": task.goal_ball_pixels,
                 "camera_pixels": task.camera_pixels,
                 "goal_value": task.goal_value,
-                "pays_absorbing_value": float(task.rule.pays_absorbing_value),
-                "terminates_on_goal": float(task.rule.terminates_on_goal),
+                **{name: float(getattr(task.rule, name)) for name in RULE_FIELDS},
+                "pan_limit": PAN_LIMIT,
+                "n_commands": N_COMMANDS,
+                "goal_fall_succeeds": float(self.goal_fall_succeeds),
             }
         )
         unset = [
@@ -143,12 +150,15 @@ class TwinBatch:
         ]
         if unset:
             raise ValueError(f"kernel parameters {unset} are not finite numbers (calibration?)")
+        if self._gait.shape[0] != N_COMMANDS * (N_COMMANDS + 1):  # pragma: no cover
+            raise M.CalibrationError(
+                f"gait table of shape {self._gait.shape} for {N_COMMANDS} commands"
+            )
         # Head servo responses over the command's and the settle's update intervals.
-        bounds = M.update_ticks(settings.head_updates_per_command)
-        self._command_schedule = M.head_schedule(cal, bounds, M.TICKS_PER_COMMAND)
-        self._settle_schedule = M.head_schedule(
-            cal, list(range(0, M.SETTLE_TICKS + 1, 2)), M.SETTLE_TICKS
-        )
+        bounds = M.update_ticks(options.head_updates_per_command)
+        self._command_schedule = M.head_schedule(cal, bounds, C.TICKS_PER_COMMAND)
+        settle = list(range(0, C.SETTLE_TICKS + 1, C.SETTLE_TRACK_EVERY))
+        self._settle_schedule = M.head_schedule(cal, settle, C.SETTLE_TICKS)
         self.state = np.zeros((len(K.FLOAT_FIELDS), n))
         """Float state, ``[field, env]``."""
         self.ints = np.zeros((len(K.INT_FIELDS), n), dtype=np.int64)
@@ -158,7 +168,7 @@ class TwinBatch:
          self.ball_vy, self.offset_x, self.offset_y, self.reward_ball_size,
          self.reward_terminal_bonus, self.ball_distance, self.ball_bearing) = self.state  # fmt: skip
         self.pixels, self.commands, self.previous, self.commands_to_success = self.ints[:4]
-        self.obstacles = np.zeros((n, settings.num_obstacles, 2))
+        self.obstacles = np.zeros((n, options.num_obstacles, 2))
         self._bias = np.zeros((n, N_COMMANDS, 3))
         self._noise = np.zeros((n, MAX_EPISODE_STEPS, NOISE), dtype=NOISE_DTYPE)
         self._index = np.arange(n, dtype=np.int64)
@@ -191,16 +201,16 @@ class TwinBatch:
             indices: Which envs to reset.
             ball_xy: Optional ``(len(indices), 2)`` ball positions instead of random ones.
         """
-        s, g = self.settings, self.geometry
+        s, g = self.options, self.geometry
         rows = np.asarray(indices, dtype=np.int64)
         if rows.size and (rows.min() < 0 or rows.max() >= self.n):
             raise IndexError(f"env indices must be in 0..{self.n - 1}, got {rows}")
         for row, i in enumerate(rows.tolist()):
             rng = self.rngs[i]
             if s.randomize_dynamics:  # the MuJoCo env's draws, in its order
-                rng.uniform(0.4, 1.2)
-                rng.uniform(0.8, 1.2)
-                rng.uniform(0.7, 1.3, size=12)
+                rng.uniform(*C.FOOT_FRICTION_RANGE)
+                rng.uniform(*C.TORSO_MASS_SCALE_RANGE)
+                rng.uniform(*C.SERVO_GAIN_SCALE_RANGE, size=len(C.LEG_JOINT_NAMES))
             if ball_xy is None:
                 distance = rng.uniform(*s.ball_distance_range)
                 bearing = rng.uniform(*s.ball_bearing_range)
@@ -261,7 +271,9 @@ class TwinBatch:
                 )
         done = K.step_rows(self.state, self.ints, self.obstacles, self._noise, self._bias, rows,
                            acts, replay, self._params, self._gait, self._command_schedule)  # fmt: skip
-        if done < 0:
+        if done == K.BAD_TABLES:  # pragma: no cover - the constructor builds them to fit
+            raise RuntimeError(f"the gait tables do not fit {N_COMMANDS} commands")
+        if done == K.BAD_ACTION:
             raise ValueError(
                 f"actions {acts[rows][(acts[rows] < 0) | (acts[rows] >= N_COMMANDS)][:5].tolist()} "
                 f"are out of range; allowed: {command_range_text()}"

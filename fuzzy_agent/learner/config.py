@@ -12,7 +12,7 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 import numpy as np
 
@@ -20,20 +20,38 @@ from aibo_common import spec
 from envs import KINEMATIC_ENV_ID
 from fuzzy_agent.encodings import ENCODING_KINDS
 from fuzzy_agent.genetic import SELECTION_KINDS, check_probability
+from fuzzy_agent.learner.fitness import FITNESSES
+from fuzzy_agent.learner.fitness import TD_FITNESS_EPSILON as TD_FITNESS_EPSILON
+from fuzzy_agent.optimizers import OPTIMIZERS
 from fuzzy_agent.td import TD_FORMS, TDForm, check_td_parameters
 
 FitnessKind = Literal["td", "return", "commands"]
-FITNESS_KINDS: tuple[str, ...] = ("td", "return", "commands")
-"""The selectable fitness functions (see :mod:`fuzzy_agent.learner`)."""
+"""The ``fitness`` choices: the names of :data:`fuzzy_agent.learner.fitness.FITNESSES`."""
+FITNESS_KINDS: tuple[str, ...] = tuple(FITNESSES)
+"""The selectable fitness functions (see :mod:`fuzzy_agent.learner.fitness`)."""
 SelectionKind = Literal["roulette", "rank", "tournament"]
 EncodingKind = Literal["paper", "free"]
 OptimizerKind = Literal["ga", "cmaes"]
-OPTIMIZER_KINDS: tuple[str, ...] = ("ga", "cmaes")
-"""The selectable optimisers (:mod:`fuzzy_agent.optimizers`)."""
+"""The ``optimizer`` choices: the names of :data:`fuzzy_agent.optimizers.OPTIMIZERS`."""
+OPTIMIZER_KINDS: tuple[str, ...] = tuple(OPTIMIZERS)
+"""The selectable optimisers (:data:`fuzzy_agent.optimizers.OPTIMIZERS`)."""
+
+
+def _check_choices(kind: Any, table: Mapping[str, object], where: str) -> None:
+    """Raise ImportError, naming the fix, unless the Literal ``kind`` lists ``table``'s names."""
+    listed = get_args(kind)
+    if listed != tuple(table):
+        raise ImportError(
+            f"fuzzy_agent.learner.config: the choices {listed} are not the names of {where} "
+            f"{tuple(table)}: list each in both, in the same order (the Literal is the "
+            "CLI's choices, the table what runs)"
+        )
+
+
+_check_choices(FitnessKind, FITNESSES, "fuzzy_agent.learner.fitness.FITNESSES")
+_check_choices(OptimizerKind, OPTIMIZERS, "fuzzy_agent.optimizers.OPTIMIZERS")
 INIT_KINDS: tuple[str, ...] = ("random", "handcrafted")
 """Named initial populations; any other ``init`` value is a path to an actor JSON file."""
-TD_FITNESS_EPSILON = 1e-3
-r"""The small constant in the ``"td"`` fitness :math:`1 / (\overline{|\varepsilon|} + 10^{-3})`."""
 RETURN_FITNESS_GAMMA = spec.DEFAULT_GAMMA
 """Discount of the ``"return"`` fitness: the trial env's absorbing discount."""
 MAX_TRIAL_COMMANDS = spec.MAX_EPISODE_STEPS
@@ -148,8 +166,7 @@ class LearnerConfig:
         _check_choice("fitness", self.fitness, FITNESS_KINDS)
         _check_choice("td_form", self.td_form, TD_FORMS)
         _check_choice("optimizer", self.optimizer, OPTIMIZER_KINDS)
-        if self.optimizer == "cmaes" and self.population < 3:
-            raise ValueError(f"population must be >= 3 with CMA-ES, got {self.population}")
+        OPTIMIZERS[self.optimizer].check_config(self)
         if not isinstance(self.init, str) or not self.init:
             raise ValueError(
                 f"init must be one of {INIT_KINDS} or an actor JSON path, got {self.init!r}"
@@ -184,10 +201,15 @@ class LearnerConfig:
                 f"log_ball_size needs encoding 'free', got encoding {self.encoding!r}: "
                 "set log_ball_size=False (--no-log-ball-size) with encoding 'paper'"
             )
-        if self.optimizer == "ga" and self.selection == "roulette" and self.fitness == "commands":
+        if (
+            self.optimizer == "ga"
+            and self.selection == "roulette"
+            and not FITNESSES[self.fitness].non_negative
+        ):
+            non_negative = " or ".join(repr(k) for k, f in FITNESSES.items() if f.non_negative)
             raise ValueError(
-                "selection 'roulette' needs a positive fitness; fitness 'commands' is "
-                "negative: use selection 'rank' or 'tournament', or fitness 'td' or 'return'"
+                f"selection 'roulette' needs a positive fitness; fitness {self.fitness!r} is "
+                f"negative: use selection 'rank' or 'tournament', or fitness {non_negative}"
             )
         _check_int("final_candidates", self.final_candidates, 0)
         _check_int("validation_episodes", self.validation_episodes, 1)

@@ -46,7 +46,7 @@ from fuzzy_agent.learner.trials import (
     trial_seeds,
     validation_seeds,
 )
-from fuzzy_agent.optimizers import CMAESOptimizer, GeneticOptimizer, Optimizer
+from fuzzy_agent.optimizers import OPTIMIZERS, Optimizer
 from fuzzy_agent.policy import as_policy, check_observation_inputs
 from fuzzy_agent.terms import FloatArray
 
@@ -127,36 +127,15 @@ def initial_population(config: LearnerConfig, template: FuzzyActor | None = None
 
 
 def make_optimizer(config: LearnerConfig, template: FuzzyActor) -> Optimizer:
-    """The optimiser ``config.optimizer`` at generation 0.
+    """The optimiser ``config.optimizer`` at generation 0 (its ``from_config``).
 
-    The GA starts from :func:`initial_population`. CMA-ES starts its distribution at the
-    init actor (``init`` "handcrafted" or a file), or at the centroid of the random
-    generation 0 (``init="random"``), repaired, with step size ``cmaes_sigma0``.
+    Each starts from :func:`initial_population`: the GA breeds it, CMA-ES centres its
+    distribution on it (:data:`fuzzy_agent.optimizers.OPTIMIZERS`).
     """
     initial = initial_population(config, template)
-    seed = optimizer_seed(config)
     encoding = make_encoding(config, template)
-    if config.optimizer == "cmaes":
-        mean = initial.mean(axis=0) if config.init == "random" else initial[0]
-        return CMAESOptimizer(
-            template,
-            seed,
-            mean=mean,
-            population=config.population,
-            sigma0=config.cmaes_sigma0,
-            encoding=encoding,
-        )
-    return GeneticOptimizer(
-        template,
-        seed,
-        initial=initial,
-        p_c=config.p_c,
-        p_m=config.p_m,
-        sigma_fraction=config.sigma_fraction,
-        elite=config.elite,
-        selection=config.selection,
-        tournament_size=config.tournament_size,
-        encoding=encoding,
+    return OPTIMIZERS[config.optimizer].from_config(
+        config, template, optimizer_seed(config), initial, encoding
     )
 
 

@@ -34,12 +34,8 @@ from aibo_common.processes import become_worker
 from envs.evaluation import mean_commands_with_failures, training_seed
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
-from fuzzy_agent.learner.config import (
-    FITNESS_KINDS,
-    RETURN_FITNESS_GAMMA,
-    TD_FITNESS_EPSILON,
-    LearnerConfig,
-)
+from fuzzy_agent.learner.config import FITNESS_KINDS, RETURN_FITNESS_GAMMA, LearnerConfig
+from fuzzy_agent.learner.fitness import FITNESSES
 from fuzzy_agent.td import TDLearner
 from fuzzy_agent.variables import InputVariable
 
@@ -153,16 +149,14 @@ class IndividualResult:
         - ``"return"``: the mean of :attr:`fitness_returns`;
         - ``"commands"``: :math:`f = -\bar C` (:attr:`mean_commands`).
 
+        The function is :data:`fuzzy_agent.learner.fitness.FITNESSES`' entry ``kind``.
+
         Raises:
             ValueError: On an unknown kind.
         """
-        if kind == "td":
-            return 1.0 / (self.abs_td_sum / max(self.steps, 1) + TD_FITNESS_EPSILON)
-        if kind == "return":
-            return float(np.mean(self.fitness_returns))
-        if kind == "commands":
-            return -self.mean_commands
-        raise ValueError(f"fitness kind must be one of {FITNESS_KINDS}, got {kind!r}")
+        if kind not in FITNESSES:
+            raise ValueError(f"fitness kind must be one of {FITNESS_KINDS}, got {kind!r}")
+        return FITNESSES[kind].of(self)
 
 
 @dataclass(frozen=True)
