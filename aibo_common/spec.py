@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from enum import IntEnum
 from fractions import Fraction
-from typing import Final, Literal
+from typing import Final, Literal, get_args
 
 ENV_ID: Final = "AiboApproachBall-v0"
 """The registered Gymnasium id of the MuJoCo env."""
@@ -78,6 +78,12 @@ EPISODE_ENDINGS: Final = ("absorbing", "terminate", "continue")
 """What happens when the ball fills ``goal_ball_pixels`` (see the env's Rewards section)."""
 EpisodeEnding = Literal["absorbing", "terminate", "continue"]
 """The type of an episode ending (one of :data:`EPISODE_ENDINGS`)."""
+if get_args(EpisodeEnding) != EPISODE_ENDINGS:  # pragma: no cover - a contract check
+    raise ImportError(
+        f"aibo_common.spec: EpisodeEnding {get_args(EpisodeEnding)} != EPISODE_ENDINGS "
+        f"{EPISODE_ENDINGS}: list every ending in both (and give it a rule in "
+        "aibo_common.task.ENDING_RULES)"
+    )
 
 EVAL_SEED_BASE: Final = 1_000_000
 """Held-out evaluation episode ``i`` is reset with seed ``EVAL_SEED_BASE + i``.

@@ -94,17 +94,17 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
 
     The task of Gu & Hu, "Reinforcement learning of fuzzy logic controllers for quadruped
     walking robots" (IFAC 2002): a Sony AIBO (ERS-210 scale, 1.5 kg, simulated in MuJoCo)
-    walks up to a ball guided only by its own {{camera_width}} x {{camera_height}} pixel
-    camera. The head pans and tilts to keep the ball centred, like the AIBO's colour
-    tracker; the agent sees only the pan angle and how many pixels the ball fills, and
-    picks one of {{n_commands}} one-step walking commands, each executed by a real gait
-    controller (a start-stop trot: leg trajectories and inverse kinematics to the 12
-    position-servoed leg joints, {{gait_period}} s a command).
+    walks up to a ball guided only by its own {{camera_width}} x {{camera_height}} pixel camera. The
+    head pans and tilts to keep the ball centred, like the AIBO's colour tracker; the agent
+    sees only the pan angle and how many pixels the ball fills, and picks one of
+    {{n_commands}} one-step walking commands, each executed by a real gait controller (a
+    start-stop trot: leg trajectories and inverse kinematics to the 12 position-servoed leg
+    joints, {{gait_period}} s a command).
 
     ## Action Space
 
-    `Discrete({{n_commands}})`, the paper's commands, each one gait cycle (calibrated mean
-    effect over random command sequences; see the gait table in the README):
+    `Discrete({{n_commands}})`, the paper's commands, each one gait cycle (calibrated mean effect
+    over random command sequences; see the gait table in the README):
 
     {{command_table}}
 
@@ -112,8 +112,7 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
 
     ## Observation Space
 
-    `Box(low=[-{{pan_limit}}, 0], high=[{{pan_limit}}, {{camera_pixels}}], dtype=float32)`,
-    `observation_structure`:
+    `Box(low=[-{{pan_limit}}, 0], high=[{{pan_limit}}, {{camera_pixels}}], dtype=float32)`, `observation_structure`:
 
     | Num | Observation | Min | Max | Unit |
     |-----|-------------|-----|-----|------|
@@ -135,8 +134,8 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
     the image), so it poses the same task.
 
     That is `observation_mode="state"` (the default). The other modes show the robot's
-    view instead, as images of the camera's size (H = {{camera_height}} rows, W =
-    {{camera_width}} columns for the shipped model), channel-last as Stable-Baselines3's `CnnPolicy` expects:
+    view instead, as images of the camera's size (H = {{camera_height}} rows, W = {{camera_width}}
+    columns for the shipped model), channel-last as Stable-Baselines3's `CnnPolicy` expects:
 
     | `observation_mode` | Observation | Needs OpenGL |
     |--------------------|-------------|--------------|
@@ -154,8 +153,8 @@ class AiboApproachBallEnv(gym.Env[Observation, np.int64], EzPickle):
 
     ## Rewards
 
-    $r = d / N$ after each command, with $N = {{camera_width}} \cdot {{camera_height}} =
-    {{camera_pixels}}$ the image's pixels; 0 when the ball is not visible: the paper's reward. `info["reward_ball_size"]` holds it. With
+    $r = d / N$ after each command, with $N = {{camera_width}} \cdot {{camera_height}} = {{camera_pixels}}$
+    the image's pixels; 0 when the ball is not visible: the paper's reward. `info["reward_ball_size"]` holds it. With
     `episode_ending="absorbing"` the step that reaches the ball also earns
     `info["reward_terminal_bonus"]` $= V^\ast - d/N$, so that the whole reward of that
     step is $V^\ast = \frac{d^\ast/N}{1-\gamma}$ with $d^\ast$ = `goal_ball_pixels`: what

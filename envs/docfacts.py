@@ -67,7 +67,7 @@ def env_facts() -> dict[str, str]:
         "goal_value": f"{task.goal_value:.1f}",
         "max_episode_steps": str(spec.MAX_EPISODE_STEPS),
         "gamma": _number(spec.DEFAULT_GAMMA),
-        "ball_distance_range": "({:g}, {:g})".format(*defaults.ball_distance_range),
+        "ball_distance_range": str(defaults.ball_distance_range),
         "ball_distance_low": _number(BALL_DISTANCE_LIMITS[0]),
         "ball_distance_high": _number(BALL_DISTANCE_LIMITS[1]),
         "max_obstacles": str(MAX_OBSTACLES),

@@ -106,9 +106,12 @@ _unplaced = [name for name in spec.COMMAND_NAMES if name not in COMMAND_POSITION
 _unknown = [name for name in COMMAND_POSITIONS if name not in spec.COMMAND_NAMES]
 if _unplaced or _unknown:
     raise ImportError(  # a new env command needs a place on the axis and a rule decision
-        f"fuzzy_agent.handcrafted does not cover the env's commands {spec.COMMAND_NAMES}: "
-        f"give {_unplaced} a position in COMMAND_POSITIONS (and decide whether a rule uses "
-        f"it), and remove {_unknown}"
+        f"fuzzy_agent.handcrafted does not match the env's commands {spec.COMMAND_NAMES}: "
+        + "; ".join(
+            [f"give {name!r} a position in COMMAND_POSITIONS" for name in _unplaced]
+            + [f"remove {name!r} from COMMAND_POSITIONS" for name in _unknown]
+        )
+        + " (and decide whether a rule of RULES uses it)"
     )
 COMMAND_AXIS = tuple((name, COMMAND_POSITIONS[name]) for name in spec.COMMAND_NAMES)
 """The output singletons ``(name, position)`` in the env's command order."""

@@ -16,9 +16,13 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import envs
 from aibo_common import spec
+from aibo_common.task import ENDING_RULES
 from envs import AiboApproachBallEnv
 from envs import constants as C
 from envs.scripted import greedy_policy
+
+TERMINATING_ENDINGS = [e for e in spec.EPISODE_ENDINGS if ENDING_RULES[e].terminates_on_goal]
+"""The episode endings that end at the ball (their rule says whether the step pays V*)."""
 
 INFO_KEYS = {
     "reward_ball_size", "reward_terminal_bonus", "ball_visible", "ball_pixels", "head_pan",
@@ -61,9 +65,10 @@ def test_sb3_check_env() -> None:
 
 def test_spaces_and_observation_structure() -> None:
     env = AiboApproachBallEnv()
-    assert env.action_space == gym.spaces.Discrete(5)
-    np.testing.assert_array_equal(env.observation_space.low, np.float32([-1.6, 0.0]))
-    np.testing.assert_array_equal(env.observation_space.high, np.float32([1.6, 5280.0]))
+    assert env.action_space == gym.spaces.Discrete(spec.N_COMMANDS)
+    np.testing.assert_array_equal(env.observation_space.low, np.float32([-spec.PAN_LIMIT, 0.0]))
+    high = np.float32([spec.PAN_LIMIT, spec.CAMERA_PIXELS])
+    np.testing.assert_array_equal(env.observation_space.high, high)
     assert env.observation_space.dtype == np.float32
     assert env.observation_structure == {"theta": 0, "d": 1}
     assert env.dt == pytest.approx(0.5)
@@ -108,7 +113,7 @@ def test_different_seeds_different_starts() -> None:
     assert len(starts) == 8
 
 
-@pytest.mark.parametrize("ending", ["absorbing", "terminate"])
+@pytest.mark.parametrize("ending", TERMINATING_ENDINGS)
 def test_reward_is_ball_share_and_sum_of_terms(ending: str) -> None:
     # The greedy policy reaches the ball from these seeds, so each episode ends with a goal
     # step (the one with a terminal bonus), after steps with the ball seen and hidden.
@@ -119,7 +124,7 @@ def test_reward_is_ball_share_and_sum_of_terms(ending: str) -> None:
         for _ in range(60):
             obs, reward, term, trunc, info = env.step(greedy_policy(obs))
             assert reward == info["reward_ball_size"] + info["reward_terminal_bonus"]
-            assert info["reward_ball_size"] == obs[1] / 5280
+            assert info["reward_ball_size"] == obs[1] / spec.CAMERA_PIXELS
             assert (reward == 0.0) == (not info["ball_visible"])
             seen_visible += info["ball_visible"]
             seen_hidden += not info["ball_visible"]
@@ -128,7 +133,7 @@ def test_reward_is_ball_share_and_sum_of_terms(ending: str) -> None:
         assert term and info["is_success"]  # ended at the ball
         goal_steps += 1
         bonus = info["reward_terminal_bonus"]
-        assert (bonus > 1.0) if ending == "absorbing" else (bonus == 0.0)
+        assert (bonus > 1.0) if ENDING_RULES[ending].pays_absorbing_value else (bonus == 0.0)
     assert seen_visible > 20 and seen_hidden > 5 and goal_steps == 3
 
 
@@ -153,7 +158,7 @@ def test_long_random_run_under_randomisation_stays_physical() -> None:
     assert visible > 50
 
 
-@pytest.mark.parametrize("ending", ["absorbing", "terminate"])
+@pytest.mark.parametrize("ending", TERMINATING_ENDINGS)
 def test_episode_ends_at_the_ball(ending: str) -> None:
     env = AiboApproachBallEnv(episode_ending=ending, gamma=0.9)
     env.reset(seed=0, options=NEAR_BALL)
@@ -162,11 +167,12 @@ def test_episode_ends_at_the_ball(ending: str) -> None:
     assert terminated and not truncated and info["is_success"] and not info["fell"]
     assert info["ball_pixels"] >= env.goal_ball_pixels
     assert info["commands_to_success"] == len(steps)
-    share = info["ball_pixels"] / 5280
-    if ending == "absorbing":
+    share = info["ball_pixels"] / spec.CAMERA_PIXELS
+    if ENDING_RULES[ending].pays_absorbing_value:
         # The goal size's absorbing value, whatever the last frame: (1500 / 5280) / (1 - 0.9).
-        assert reward == pytest.approx(15000 / 5280, rel=1e-12)
-        assert info["reward_terminal_bonus"] == pytest.approx(15000 / 5280 - share, rel=1e-12)
+        goal_value = spec.DEFAULT_GOAL_BALL_PIXELS / spec.CAMERA_PIXELS / (1 - 0.9)
+        assert reward == pytest.approx(goal_value, rel=1e-12)
+        assert info["reward_terminal_bonus"] == pytest.approx(goal_value - share, rel=1e-12)
     else:
         assert reward == share and info["reward_terminal_bonus"] == 0.0
     for *_, earlier_info in steps[:-1]:
@@ -180,7 +186,7 @@ def test_continue_ending_keeps_going_and_success_sticks() -> None:
     for index in range(30):
         _, reward, terminated, truncated, info = env.step(3 if index > 10 else 0)  # walk, turn away
         assert not terminated
-        assert reward == info["ball_pixels"] / 5280
+        assert reward == info["ball_pixels"] / spec.CAMERA_PIXELS
         if info["is_success"] and first is None:
             first = info["commands_to_success"]
         if first is not None:
@@ -355,8 +361,11 @@ def test_sb3_subproc_vec_env() -> None:
         ({"ball_distance_range": (2.0, 1.0)}, r"ball_distance_range must satisfy low <= high"),
         ({"ball_distance_range": (0.5, math.nan)}, r"ball_distance_range\[1\] must be a finite"),
         ({"gamma": 1.0}, r"gamma must be in \[0, 1\), got 1.0"),
-        ({"goal_ball_pixels": 0}, r"goal_ball_pixels must be in 1..5280, got 0"),
-        ({"goal_ball_pixels": 6000}, r"goal_ball_pixels must be in 1..5280, got 6000"),
+        ({"goal_ball_pixels": 0}, rf"goal_ball_pixels must be in 1..{spec.CAMERA_PIXELS}, got 0"),
+        (
+            {"goal_ball_pixels": spec.CAMERA_PIXELS + 1},
+            rf"goal_ball_pixels must be in 1..{spec.CAMERA_PIXELS}, got {spec.CAMERA_PIXELS + 1}",
+        ),
         ({"num_obstacles": 4}, r"num_obstacles must be in 0..3, got 4"),
         ({"head_updates_per_command": 0}, r"head_updates_per_command must be in 1..25, got 0"),
         (
@@ -426,13 +435,16 @@ def test_numpy_scalars_are_accepted() -> None:
     assert env.gamma == 0.5 and type(env.gamma) is float
 
 
-@pytest.mark.parametrize("action", [5, -1, np.int64(7)])
+ALLOWED = re.escape(spec.command_range_text())  # "0\.\.4"
+
+
+@pytest.mark.parametrize("action", [spec.N_COMMANDS, -1, np.int64(spec.N_COMMANDS + 2)])
 def test_out_of_range_action(action: object) -> None:
     env = AiboApproachBallEnv()
     env.reset(seed=0)
-    names = "forward, left_forward, right_forward, left_turn, right_turn"
+    names = ", ".join(spec.COMMAND_NAMES)
     with pytest.raises(
-        ValueError, match=rf"^action {int(action)} is out of range; allowed: 0\.\.4 \({names}\)$"
+        ValueError, match=rf"^action {int(action)} is out of range; allowed: {ALLOWED} \({names}\)$"
     ):
         env.step(action)
 
@@ -443,11 +455,11 @@ def test_wrong_action_type(action: object) -> None:
     env.reset(seed=0)
     if isinstance(action, np.ndarray):  # arrays are described by shape and dtype
         message = (
-            r"^action must be an integer scalar in 0\.\.4, got an array of shape "
+            rf"^action must be an integer scalar in {ALLOWED}, got an array of shape "
             + re.escape(str(action.shape))
         )
     else:  # the type named is the action's own
-        message = rf"^action must be an integer in 0\.\.4, got .* \({type(action).__name__}\)$"
+        message = rf"^action must be an integer in {ALLOWED}, got .* \({type(action).__name__}\)$"
     with pytest.raises(TypeError, match=message):
         env.step(action)
 

@@ -13,6 +13,8 @@ import numpy as np
 import pytest
 
 import envs
+from aibo_common import spec
+from aibo_common.task import ENDING_RULES
 from envs import AiboApproachBallEnv
 from envs.aibo_approach_ball_v0 import ResetNeededError
 from envs.rendering import choose_headless_gl, display_unavailable_reason
@@ -48,7 +50,9 @@ def test_step_before_the_first_reset_is_refused() -> None:
         env.step(0)
 
 
-@pytest.mark.parametrize("ending", ["absorbing", "terminate"])
+@pytest.mark.parametrize(
+    "ending", [e for e in spec.EPISODE_ENDINGS if ENDING_RULES[e].terminates_on_goal]
+)
 def test_step_after_reaching_the_ball_is_refused_until_reset(ending: str) -> None:
     env = AiboApproachBallEnv(episode_ending=ending)
     env.reset(seed=0, options=NEAR_BALL)

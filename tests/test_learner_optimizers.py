@@ -4,7 +4,11 @@ from __future__ import annotations
 
 import json
 import re
-from typing import Any
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any, Literal, get_args
 
 import numpy as np
 import pytest
@@ -12,7 +16,10 @@ import pytest
 from fuzzy_agent import handcrafted_actor
 from fuzzy_agent.encodings import Encoding, FreeEncoding, PaperEncoding
 from fuzzy_agent.genetic import next_generation, random_individual
+from fuzzy_agent.learner import LearnerConfig
+from fuzzy_agent.learner import config as config_module
 from fuzzy_agent.optimizers import (
+    OPTIMIZERS,
     CMAESOptimizer,
     GeneticOptimizer,
     Optimizer,
@@ -33,8 +40,9 @@ def random_population(size: int, n: int = 0) -> np.ndarray:
     return np.stack([random_individual(TEMPLATE, rng) for _ in range(size)])
 
 
-KINDS = ["ga", "cmaes", "ga-rank-free", "ga-tournament-freelog", "cmaes-freelog"]
-"""Optimiser, then optionally a GA selection rule and a free encoding (log: ball size on log1p)."""
+KINDS = [*OPTIMIZERS, "ga-rank-free", "ga-tournament-freelog", "cmaes-freelog"]
+"""Every optimiser of the table, then variants: an optimiser, a GA selection rule and a free
+encoding (log: ball size on log1p)."""
 
 
 def encoding_of(kind: str) -> Encoding:
@@ -44,6 +52,15 @@ def encoding_of(kind: str) -> Encoding:
 
 
 def make(kind: str, n: int = 0, size: int = 6) -> Optimizer:
+    if kind in OPTIMIZERS:  # built as a learner run builds it: from its config
+        config = LearnerConfig(population=size, p_m=0.3, sigma_fraction=0.1, elite=1,
+                               selection="roulette", fitness="td", encoding="paper",
+                               log_ball_size=False, budget_steps=None)  # fmt: skip
+        optimizer = OPTIMIZERS[kind].from_config(
+            config, TEMPLATE, seed(n), random_population(size), PaperEncoding(TEMPLATE)
+        )
+        assert optimizer.kind == kind
+        return optimizer
     encoding = encoding_of(kind)
     if kind.startswith("ga"):
         selection = kind.split("-")[1] if "-" in kind else "roulette"
@@ -284,3 +301,35 @@ def test_restore_refuses_a_state_that_does_not_fit() -> None:
         ValueError, match=r"^optimizer state kind must be one of \['cmaes', 'ga'\], got None$"
     ):
         optimizer_from_state_dict([1, 2], TEMPLATE)  # type: ignore[arg-type]
+
+
+def test_the_configs_optimiser_choices_are_the_tables_names() -> None:
+    assert get_args(config_module.OptimizerKind) == tuple(OPTIMIZERS)
+    assert tuple(OPTIMIZERS) == config_module.OPTIMIZER_KINDS
+    with pytest.raises(ImportError, match=r"the choices \('ga', 'cmaes', 'random'\) are not the "
+                       r"names of fuzzy_agent.optimizers.OPTIMIZERS \('ga', 'cmaes'\): list each"):  # fmt: skip
+        config_module._check_choices(
+            Literal["ga", "cmaes", "random"], OPTIMIZERS, "fuzzy_agent.optimizers.OPTIMIZERS"
+        )
+
+
+def test_an_optimiser_in_the_config_but_not_the_table_fails_at_import(tmp_path: Path) -> None:
+    """The tie that broke silently: --optimizer random ran the GA."""
+    root = Path(__file__).resolve().parents[1]
+    for package in ("aibo_common", "envs", "assets", "fuzzy_agent"):
+        shutil.copytree(root / package, tmp_path / package,
+                        ignore=shutil.ignore_patterns("__pycache__"))  # fmt: skip
+    config = tmp_path / "fuzzy_agent" / "learner" / "config.py"
+    text = config.read_text()
+    assert text.count('OptimizerKind = Literal["ga", "cmaes"]') == 1
+    config.write_text(text.replace('Literal["ga", "cmaes"]', 'Literal["ga", "cmaes", "random"]'))
+    done = subprocess.run(
+        [sys.executable, "-c", "import fuzzy_agent.learner"], cwd=tmp_path, capture_output=True,
+        text=True, env={"PYTHONPATH": str(tmp_path), "PATH": ""}, timeout=300,
+    )  # fmt: skip
+    assert done.returncode == 1
+    assert done.stderr.strip().splitlines()[-1] == (
+        "ImportError: fuzzy_agent.learner.config: the choices ('ga', 'cmaes', 'random') are "
+        "not the names of fuzzy_agent.optimizers.OPTIMIZERS ('ga', 'cmaes'): list each in "
+        "both, in the same order (the Literal is the CLI's choices, the table what runs)"
+    )

@@ -81,6 +81,9 @@ def test_same_seed_same_run_and_workers_do_not_matter(tmp_path: Path, optimizer:
     two = train(LearnerConfig(generations=2, seed=5, workers=2, **tiny), tmp_path / "w2")
     assert without_wall_time(one.rows) == without_wall_time(two.rows)
     assert checkpoint_core(tmp_path / "w1") == checkpoint_core(tmp_path / "w2")
+    # The run is the optimiser it was configured with (the table's, not a default).
+    core = checkpoint_core(tmp_path / "w1")
+    assert core["optimizer"]["kind"] == core["config"]["optimizer"] == optimizer
     assert one.best_actor == two.best_actor and one.critic == two.critic
     other = train(LearnerConfig(generations=2, seed=6, workers=1, **tiny), tmp_path / "s6")
     evaluated = [

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import math
+import re
 
 import gymnasium as gym
 import numpy as np
 import pytest
 
 import envs
+from aibo_common import spec
 from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
 from envs.evaluation import evaluate_policy, evaluation_seeds, run_episode
 from envs.kinematic import calibrate as K
@@ -19,6 +21,7 @@ from envs.kinematic.vector_env import AiboApproachBallKinematicVectorEnv
 from envs.scripted import greedy_policy
 
 VEC = {"vectorization_mode": "vector_entry_point"}
+ALLOWED = re.escape(spec.command_range_text())  # "0\.\.4"
 
 
 def test_gymnasium_and_sb3_checkers_pass():
@@ -60,7 +63,7 @@ def _trajectory(num_envs: int, seed: int | list[int]) -> np.ndarray:
     rng = np.random.default_rng(0)
     rows = [obs]
     for _ in range(40):
-        obs, *_ = vec.step(rng.integers(0, 5, size=num_envs))
+        obs, *_ = vec.step(rng.integers(0, spec.N_COMMANDS, size=num_envs))
         rows.append(obs)
     return np.stack(rows)
 
@@ -72,7 +75,7 @@ def test_same_seed_same_batch_trajectory_and_env_i_is_the_single_env():
     single = gym.make(envs.KINEMATIC_ENV_ID, randomize_dynamics=True)
     obs, _ = single.reset(seed=13)  # env 2 of the batch seeded 11 has seed 13
     rng = np.random.default_rng(0)
-    actions = [rng.integers(0, 5, size=4) for _ in range(40)]
+    actions = [rng.integers(0, spec.N_COMMANDS, size=4) for _ in range(40)]
     rows = [obs]
     for a in actions:
         obs, *_ = single.step(int(a[2]))
@@ -111,7 +114,7 @@ def test_single_env_equals_its_batch_row_at_every_step(kwargs):
         # Greedy with random detours, so the robots also walk into obstacles and walls.
         actions = np.array([greedy_policy(o) for o in obs])
         detour = rng.random(len(seeds)) < 0.3
-        actions[detour] = rng.integers(0, 5, size=int(detour.sum()))
+        actions[detour] = rng.integers(0, spec.N_COMMANDS, size=int(detour.sum()))
         obs, reward, terminated, truncated, info = vec.step(actions)
         for i in np.flatnonzero(live):
             o, r, term, trunc, single_info = singles[i].step(int(actions[i]))
@@ -164,7 +167,9 @@ def test_bad_kwargs_get_the_mujoco_envs_error(kwargs):
     assert str(got.value) == str(expected.value)
 
 
-@pytest.mark.parametrize("action", [5, -1, 1.0, True, "0", np.array([1, 2]), np.array([0.5])])
+@pytest.mark.parametrize(
+    "action", [spec.N_COMMANDS, -1, 1.0, True, "0", np.array([1, 2]), np.array([0.5])]
+)
 def test_bad_actions_get_the_mujoco_envs_error(action):
     mujoco_env, twin = AiboApproachBallEnv(), AiboApproachBallKinematicEnv()
     mujoco_env.reset(seed=0)
@@ -181,8 +186,8 @@ def test_vector_env_refuses_bad_action_batches():
     vec.reset(seed=0)
     with pytest.raises(TypeError, match=r"shape \(2,\)"):
         vec.step(np.array([0, 1, 2]))
-    with pytest.raises(ValueError, match=r"\[7\] are out of range"):
-        vec.step(np.array([0, 7]))
+    with pytest.raises(ValueError, match=rf"\[{spec.N_COMMANDS + 2}\] are out of range"):
+        vec.step(np.array([0, spec.N_COMMANDS + 2]))
 
 
 def test_the_batch_refuses_a_bad_command_and_steps_nothing():
@@ -190,8 +195,11 @@ def test_the_batch_refuses_a_bad_command_and_steps_nothing():
     vec.reset(seed=0)
     batch = vec.unwrapped.batch
     before = batch.state.copy(), batch.ints.copy()
-    with pytest.raises(ValueError, match=r"actions \[5\] are out of range; allowed: 0..4"):
-        batch.step(np.array([0, 5, 1]))  # the kernel checks every row before stepping any
+    bad = spec.N_COMMANDS
+    with pytest.raises(
+        ValueError, match=rf"actions \[{bad}\] are out of range; allowed: {ALLOWED}"
+    ):
+        batch.step(np.array([0, bad, 1]))  # the kernel checks every row before stepping any
     np.testing.assert_array_equal(batch.state, before[0])
     np.testing.assert_array_equal(batch.ints, before[1])
     with pytest.raises(ValueError, match=r"actions must have shape \(3,\)"):
@@ -268,7 +276,7 @@ def test_calibration_matches_a_fresh_mujoco_measurement():
     config = K.CalibrationConfig(gait_commands=250, camera_samples=200, head_episodes=4, seed=5)
     moves, commands = K.measure_displacements(config, randomize=False)
     mean, within, between = K.gait_statistics(moves, commands)
-    counts = np.array([sum((c == k).sum() for c in commands) for k in range(5)])
+    counts = np.array([sum((c == k).sum() for c in commands) for k in range(spec.N_COMMANDS)])
     stderr = np.sqrt(np.diagonal(cal.gait_cov, axis1=1, axis2=2) / counts[:, None])
     tolerance = 4.0 * stderr + np.array([0.001, 0.001, math.radians(0.5)])
     assert np.all(np.abs(mean - cal.gait_mean) <= tolerance)
@@ -437,7 +445,8 @@ def test_sb3_vec_env_adapter_methods():
 
     vec = TwinVecEnv(3)
     assert vec.observation_space == vec.vector_env.single_observation_space
-    assert vec.action_space == vec.vector_env.single_action_space == gym.spaces.Discrete(5)
+    discrete = gym.spaces.Discrete(spec.N_COMMANDS)
+    assert vec.action_space == vec.vector_env.single_action_space == discrete
     assert vec.seed(7) == [7, 8, 9] and vec.seed() == [None, None, None]
     vec.seed(7)
     first = vec.reset()
@@ -468,8 +477,8 @@ def test_sb3_vec_env_adapter_methods():
     np.testing.assert_array_equal(vec.vector_env.batch.state, reseeded.vector_env.batch.state)
     assert vec.env_is_wrapped(gym.Wrapper) == [False, False, False]
     assert vec.env_is_wrapped(gym.Wrapper, indices=[1]) == [False]
-    with pytest.raises(ValueError, match=r"actions \[9\] are out of range"):
-        vec.step_async(np.array([0, 9, 0]))
+    with pytest.raises(ValueError, match=rf"actions \[{spec.N_COMMANDS}\] are out of range"):
+        vec.step_async(np.array([0, spec.N_COMMANDS, 0]))
     vec.step_async(np.array([[0], [1], [2]]))  # SB3's (n, 1) discrete actions
     assert vec.step_wait()[0].shape == (3, 2)
     vec.close()
@@ -481,15 +490,23 @@ def test_reset_options_are_checked_alike_by_every_env() -> None:
     vec = gym.make_vec(envs.KINEMATIC_ENV_ID, num_envs=2, **VEC).unwrapped
     limit = mujoco_env.field.half_size - mujoco_env.field.ball_radius
     assert twin.batch.geometry.ball_limit == pytest.approx(limit)  # the twin's walls are MuJoCo's
+    length, width = mujoco_env.walker.footprint
+    assert twin.batch.geometry.footprint == pytest.approx((length, width))  # and its robot
+    robot = rf"is inside the robot: .* footprint \|x\| <= {length:g} m, \|y\| <= {width:g} m"
     try:
         for env in (mujoco_env, twin, vec):
             env.reset(seed=0, options={"ball_xy": (limit, -limit)})  # on the limit: allowed
+            env.reset(seed=0, options={"ball_xy": (length + 1e-6, 0.0)})  # just ahead of it
             bad = [
                 ({"ball_xy": (limit + 1e-6, 0.0)}, f"must lie within \\+-{limit} m"),
                 ({"ball_xy": (float("nan"), 0.0)}, f"must lie within \\+-{limit} m"),
                 ({"ball_xy": (1.0, 0.0, 0.0)}, r"must be \(x, y\)"),
                 ({"ball_xy": "12"}, r"must be \(x, y\)"),
                 ({"ball_xy": ("a", "b")}, r"must be \(x, y\).* in metres, got \('a', 'b'\)"),
+                ({"ball_xy": (True, False)}, r"\(numbers, not bools\), got \(True, False\)"),
+                ({"ball_xy": np.array([1.0, True], dtype=object)}, r"numbers, not bools"),
+                ({"ball_xy": (0.0, 0.0)}, rf"\[0.0, 0.0\] {robot}"),
+                ({"ball_xy": (-length, width)}, robot),
                 ({"ball_xy": (1.0, 0.0), "ball_pos": 1}, r"unknown reset options \['ball_pos'\]"),
             ]
             for options, message in bad:
@@ -556,6 +573,19 @@ def test_the_vector_env_resets_the_masked_envs_and_checks_the_mask_and_seeds() -
         vec.reset(options={"reset_mask": np.array([1, 0, 1])})
     with pytest.raises(ValueError, match="seed must be an int, None or 3 seeds, got 2"):
         vec.reset(seed=[1, 2])
+    allowed = r"seed must be an int, None or a sequence of 3 ints or Nones, got "
+    for seed, shown in [
+        (1.5, r"1.5 \(float\)$"),
+        (True, r"True \(bool\)$"),
+        ("7", r"'7' \(str\)"),
+        ([1, 2.5, 3], r"2.5 \(float\) in it$"),
+        ([1, False, 3], r"False \(bool\)"),
+    ]:
+        with pytest.raises(TypeError, match=allowed + shown):
+            vec.reset(seed=seed)  # type: ignore[arg-type]
+    _, some = vec.reset(seed=[5, None, np.int64(7)])  # ints, NumPy ints and None are seeds
+    assert some["ball_distance"][0] == first["ball_distance"][0]
+    assert some["ball_distance"][2] == first["ball_distance"][2]
 
 
 def test_an_unseeded_reset_goes_on_with_the_generators_of_the_last_seed() -> None:
@@ -571,15 +601,17 @@ def test_an_unseeded_reset_goes_on_with_the_generators_of_the_last_seed() -> Non
 def test_the_vector_env_refuses_a_bool_or_out_of_range_action_batch() -> None:
     vec = AiboApproachBallKinematicVectorEnv(num_envs=2)
     vec.reset(seed=0)
-    with pytest.raises(TypeError, match=r"integer array of shape \(2,\) in 0\.\.4, got shape "
+    with pytest.raises(TypeError, match=rf"integer array of shape \(2,\) in {ALLOWED}, got shape "
                                         r"\(2,\) and dtype bool"):  # fmt: skip
         vec.step(np.array([True, False]))
     with pytest.raises(TypeError, match="dtype float64"):
         vec.step(np.array([0.0, 1.0]))
+    last = spec.N_COMMANDS - 1
     with pytest.raises(
-        ValueError, match=r"actions \[5\] are out of range; allowed: 0\.\.4 \(forward"
+        ValueError,
+        match=rf"actions \[{last + 1}\] are out of range; allowed: {ALLOWED} \(forward",
     ):
-        vec.step(np.array([4, 5]))
+        vec.step(np.array([last, last + 1]))
     with pytest.raises(ValueError, match=r"actions \[-1\] are out of range"):
         vec.step(np.array([-1, 0]))
-    vec.step(np.array([4, 0]))  # the range's ends are commands
+    vec.step(np.array([last, 0]))  # the range's ends are commands

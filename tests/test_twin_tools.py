@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from aibo_common import spec
 from envs.kinematic import model as M
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -30,13 +31,16 @@ def test_calibrate_quick_writes_a_loadable_file(tmp_path):
     assert "wrote" in stdout
     cal = M.calibration_from_json(json.loads(out.read_text()))
     assert cal.meta["camera_fit"]["visibility_agreement"] > 0.9
-    assert cal.gait_mean.shape == (5, 3) and cal.gait_mean[0, 0] == pytest.approx(0.08, abs=0.01)
+    assert cal.gait_mean.shape == (spec.N_COMMANDS, 3)
+    assert cal.gait_mean[spec.FORWARD, 0] == pytest.approx(0.08, abs=0.01)
+    assert cal.measured_on == M.MeasuredOn.current()  # what it was measured on, recorded
 
 
 def test_calibration_file_has_the_right_version():
     data = json.loads((ROOT / "envs" / "kinematic" / M.CALIBRATION_FILE).read_text())
-    with pytest.raises(ValueError, match="version must be 1"):
-        M.calibration_from_json({**data, "version": 2})
+    assert data["version"] == M.CALIBRATION_VERSION
+    with pytest.raises(ValueError, match=f"version must be {M.CALIBRATION_VERSION}, got 3"):
+        M.calibration_from_json({**data, "version": 3})
 
 
 def test_throughput_benchmark_runs():
@@ -67,7 +71,7 @@ def test_wheel_ships_the_twin_and_its_calibration(tmp_path):
     subprocess.run(command, check=True, capture_output=True, timeout=600)
     (wheel,) = tmp_path.glob("aibo_approach_ball-*.whl")
     names = set(zipfile.ZipFile(wheel).namelist())
-    assert {"envs/kinematic/calibration_v1.json", "envs/kinematic/vector_env.py"} <= names
+    assert {f"envs/kinematic/{M.CALIBRATION_FILE}", "envs/kinematic/vector_env.py"} <= names
 
 
 def test_finetune_table_by_hand() -> None:

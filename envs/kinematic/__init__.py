@@ -4,6 +4,6 @@
 ``gym.make_vec("AiboApproachBallKinematic-v0", num_envs=n,
 vectorization_mode="vector_entry_point")`` the native batch; both step the same
 :class:`envs.kinematic.simulator.TwinBatch`. The model is in :mod:`envs.kinematic.model`,
-its fit in :mod:`envs.kinematic.calibrate` (which writes ``calibration_v1.json``,
+its fit in :mod:`envs.kinematic.calibrate` (which writes ``calibration_v2.json``,
 shipped here). See ``docs/twin.md``.
 """

@@ -87,8 +87,9 @@ class AiboApproachBallKinematicEnv(gym.Env[NDArray[np.float32], np.int64]):
     - v0: initial release. One deviation from ``AiboApproachBall-v0``, kept because v0 is
       frozen: a step that reaches the goal size *and* falls counts as a success
       (``info["is_success"]`` true, ``commands_to_success`` that step) although the
-      episode ends with a fall and pays no terminal bonus (measured on 10,000 episodes
-      each: see ``docs/twin.md``).
+      episode ends with a fall and pays no terminal bonus. It is rare: none in 10,000
+      episodes each of the handcrafted, greedy and random policies, with no or three
+      obstacles (``benchmarks/twin_goal_fall.py``, docs/twin.md).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
