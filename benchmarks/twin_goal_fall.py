@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import platform
 import time
-import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -46,11 +45,7 @@ class Outcome:
 
 def play(env_id: str, policy: BatchPolicy, episodes: int, **kwargs: object) -> Outcome:
     """One episode per seed ``0 .. episodes - 1``, all stepped together."""
-    with warnings.catch_warnings():  # v0 on purpose: Gymnasium's "out of date" hint
-        warnings.simplefilter("ignore", DeprecationWarning)
-        vec = gym.make_vec(
-            env_id, num_envs=episodes, vectorization_mode="vector_entry_point", **kwargs
-        )
+    vec = gym.make_vec(env_id, num_envs=episodes, vectorization_mode="vector_entry_point", **kwargs)
     obs, _ = vec.reset(seed=list(range(episodes)))
     running = np.ones(episodes, dtype=bool)
     success = np.zeros(episodes, dtype=bool)

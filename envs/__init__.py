@@ -20,6 +20,7 @@ imported, which is why it happens here.
 
 from __future__ import annotations
 
+import warnings
 from typing import TYPE_CHECKING, Any
 
 from gymnasium.envs.registration import register, registry
@@ -62,6 +63,11 @@ KINEMATIC_ENV_ID = "AiboApproachBallKinematic-v0"
 KINEMATIC_V1_ENV_ID = "AiboApproachBallKinematic-v1"
 """The twin with the MuJoCo env's rule for a goal step that falls (no success); else v0."""
 
+# v0 stays supported (frozen; the twin-pretrained agents use it): no "out of date" warning
+# from Gymnasium each time it is made (the versions' difference: the twin's docstring).
+warnings.filterwarnings(
+    "ignore", message=f".*{KINEMATIC_ENV_ID} is out of date", category=DeprecationWarning
+)
 for _id, _suffix in ((KINEMATIC_ENV_ID, ""), (KINEMATIC_V1_ENV_ID, "V1")):
     if _id not in registry:
         register(

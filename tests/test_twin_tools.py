@@ -58,6 +58,13 @@ def test_transfer_benchmark_runs(tmp_path):
     ).exists()
 
 
+def test_goal_fall_benchmark_runs_and_v0_v1_agree() -> None:
+    stdout = _run("benchmarks/twin_goal_fall.py", "--episodes", "30", "--num-obstacles", "1")
+    assert "30 episodes per policy" in stdout and "DISAGREE" not in stdout
+    rows = [line for line in stdout.splitlines() if line.startswith(("| handcrafted", "| random"))]
+    assert len(rows) == 2
+
+
 def test_population_example_runs():
     stdout = _run("examples/twin_population.py", "--population", "3", "--episodes", "4")
     assert "3 controllers x 4 episodes" in stdout and "handcrafted" in stdout
