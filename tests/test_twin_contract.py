@@ -63,7 +63,8 @@ def _kernel_batch(n_commands: int) -> dict[str, np.ndarray]:
 
 def test_the_kernel_takes_the_command_count_image_and_pan_limit_at_run_time() -> None:
     cal = M.load_calibration()
-    base = {**M.calibration_parameters(cal), "n_commands": 4.0, "tracker_gain": 1.0}
+    base = {**M.calibration_parameters(cal), "n_commands": 4.0, "tracker_gain": 1.0,
+            "pan_limit": spec.PAN_LIMIT}  # fmt: skip
     p = K.parameter_vector(base)
     a = _kernel_batch(4)
     schedule = M.head_schedule(cal, M.update_ticks(4), 50)
@@ -111,7 +112,8 @@ def test_a_stale_kernel_cache_cannot_disagree_with_the_spec(tmp_path: Path) -> N
         cal = M.load_calibration()
         p = K.parameter_vector({**M.calibration_parameters(cal), "n_commands": spec.N_COMMANDS,
                                 "half_width_px": spec.CAMERA_WIDTH / 2,
-                                "half_height_px": spec.CAMERA_HEIGHT / 2, "tracker_gain": 1.0})
+                                "half_height_px": spec.CAMERA_HEIGHT / 2, "tracker_gain": 1.0,
+                                "pan_limit": spec.PAN_LIMIT})
         n = spec.N_COMMANDS
         state, ints = np.zeros((len(K.FLOAT_FIELDS), 1)), np.zeros((len(K.INT_FIELDS), 1), dtype=np.int64)
         done = K.step_rows(state, ints, np.zeros((1, 0, 2)), np.zeros((1, 200, 4), dtype=np.float32),
@@ -229,9 +231,12 @@ def _shipped_json() -> dict:
         (lambda d: d["pan"].pop("sag"), r"'pan' must be a dict with the keys"),
         (lambda d: d.update(gait_mean="many"), r"'gait_mean' is not an array"),
         (lambda d: d["measured_on"].update(camera_resolution=[88]), r"'measured_on' must hold"),
+        (lambda d: d.update(kick_decay=10**400), r"'kick_decay' must be a finite number, got "
+         r"an integer beyond 1e308"),
+        (lambda d: d.update(meta=[1]), r"'meta' must be a dict, got \[1\]"),
     ],
     ids=["version-1", "no-measured_on", "pair-rows", "cov-dims", "commands", "nan", "bool",
-         "string", "servo-key", "not-array", "resolution"],
+         "string", "servo-key", "not-array", "resolution", "huge", "meta"],
 )  # fmt: skip
 def test_a_malformed_calibration_file_is_refused_at_load(
     tmp_path: Path, edit: object, message: str

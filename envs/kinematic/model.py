@@ -295,9 +295,21 @@ def _section(data: dict[str, Any], key: str, cls: type[Any], numbers: bool) -> d
 
 
 def _finite(name: str, value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise CalibrationError(f"calibration field {name!r} must be a finite number, got {value!r}")
-    return float(value)
+    number, shown = None, repr(value)
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        try:
+            number = float(value)
+        except OverflowError:  # an integer beyond float's range
+            shown = "an integer beyond 1e308"
+    if number is None or not math.isfinite(number):
+        raise CalibrationError(f"calibration field {name!r} must be a finite number, got {shown}")
+    return number
+
+
+def _meta(value: object) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise CalibrationError(f"calibration field 'meta' must be a dict, got {value!r}")
+    return dict(value)
 
 
 def _number(data: dict[str, Any], key: str) -> float:
@@ -382,7 +394,7 @@ def calibration_from_json(data: dict[str, Any]) -> Calibration:
         kick_distance=_number(data, "kick_distance"),
         kick_speed=_number(data, "kick_speed"),
         kick_decay=_number(data, "kick_decay"),
-        meta=dict(data.get("meta", {})),
+        meta=_meta(data.get("meta", {})),
         **arrays,
     )
 
@@ -440,7 +452,6 @@ def calibration_parameters(calibration: Calibration) -> dict[str, float]:
         **geometry_parameters(calibration.geometry),
         "half_width_px": 0.5 * width,
         "half_height_px": 0.5 * height,
-        "pan_limit": spec.PAN_LIMIT,
         "pixel_scale": calibration.pixel_scale,
         "pixel_offset": calibration.pixel_offset,
         "obstacle_contact": calibration.obstacle_contact,
