@@ -20,6 +20,7 @@ imported, which is why it happens here.
 
 from __future__ import annotations
 
+import warnings
 from typing import TYPE_CHECKING, Any
 
 from gymnasium.envs.registration import register, registry
@@ -32,7 +33,13 @@ choose_headless_gl()
 if TYPE_CHECKING:
     from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
 
-__all__ = ["AiboApproachBallEnv", "ENV_ID", "MAX_EPISODE_STEPS"]
+__all__ = [
+    "AiboApproachBallEnv",
+    "ENV_ID",
+    "KINEMATIC_ENV_ID",
+    "KINEMATIC_V1_ENV_ID",
+    "MAX_EPISODE_STEPS",
+]
 
 if ENV_ID not in registry:
     register(
@@ -53,11 +60,21 @@ def __getattr__(name: str) -> Any:
 
 KINEMATIC_ENV_ID = "AiboApproachBallKinematic-v0"
 """The kinematic twin of ``AiboApproachBall-v0`` (``envs.kinematic``; MuJoCo is not stepped)."""
+KINEMATIC_V1_ENV_ID = "AiboApproachBallKinematic-v1"
+"""The twin with the MuJoCo env's rule for a goal step that falls (no success); else v0."""
 
-if KINEMATIC_ENV_ID not in registry:
-    register(
-        id=KINEMATIC_ENV_ID,
-        entry_point="envs.kinematic.env:AiboApproachBallKinematicEnv",
-        vector_entry_point="envs.kinematic.vector_env:AiboApproachBallKinematicVectorEnv",
-        max_episode_steps=MAX_EPISODE_STEPS,
-    )
+# v0 stays supported (frozen; the twin-pretrained agents use it): no "out of date" warning
+# from Gymnasium each time it is made (the versions' difference: the twin's docstring).
+warnings.filterwarnings(
+    "ignore", message=f".*{KINEMATIC_ENV_ID} is out of date", category=DeprecationWarning
+)
+for _id, _suffix in ((KINEMATIC_ENV_ID, ""), (KINEMATIC_V1_ENV_ID, "V1")):
+    if _id not in registry:
+        register(
+            id=_id,
+            entry_point=f"envs.kinematic.env:AiboApproachBallKinematic{_suffix}Env",
+            vector_entry_point=(
+                f"envs.kinematic.vector_env:AiboApproachBallKinematic{_suffix}VectorEnv"
+            ),
+            max_episode_steps=MAX_EPISODE_STEPS,
+        )
