@@ -245,7 +245,8 @@ def test_the_learning_curve_figure_plots_each_run_and_the_mean(tmp_path: Path) -
     figure = learning_curves_figure(summaries, info)
     success, returns = figure.axes[:2]
     assert figure.get_suptitle() == (
-        "Tiny: thin lines = runs, bold = mean over runs; 4 held-out episodes per point"
+        "Tiny: thin lines = runs, bold = mean over runs, 4 held-out episodes per point; fixed "
+        "controllers' lines at one value 0.8 points apart"
     )
     assert success.get_ylabel() == "held-out success rate (%)"
     assert returns.get_ylabel() == "held-out mean return"
@@ -259,16 +260,22 @@ def test_the_learning_curve_figure_plots_each_run_and_the_mean(tmp_path: Path) -
     assert mean.get_linewidth() == 2 and mean.get_color() == "C1"
     thin = [line for line in success.lines if line.get_alpha() == 0.25 and line.get_color() == "C1"]
     assert [list(line.get_ydata()) for line in thin] == [[20.0, 95.0, 50.0], [40.0, 100.0]]
-    fixed = lines["FIXED (fixed)"]
+    fixed = lines["FIXED (fixed: 100.0 %)"]
     assert fixed.get_linestyle() == "--" and list(fixed.get_ydata()) == [100.0, 100.0]
+    # The final evaluations (the table's figures) as stars at the snapshot each scored:
+    # without a selection, the curve's last point (seed 0: 5k steps, 2 of 4 episodes).
+    stars = [c for c in success.collections if c.get_facecolor()[0][:3].tolist() != [0, 0, 0]]
+    learner_stars = sorted(map(tuple, stars[0].get_offsets().tolist()))
+    assert learner_stars == [(4000.0, 100.0), (5000.0, 50.0)]
     threshold = [line for line in success.lines if line.get_linestyle() == ":"]
     assert len(threshold) == 1 and list(threshold[0].get_ydata()) == [90.0, 90.0]
     return_mean = {line.get_label(): line for line in returns.lines}["LEARNER (mean of 2)"]
     np.testing.assert_allclose(return_mean.get_ydata(), [3, 4.875, 8.25, 8.625, 7.5], atol=1e-9)
-    assert {line.get_label() for line in returns.lines} >= {"FIXED (fixed)", "POOR (mean of 2)"}
+    assert {line.get_label() for line in returns.lines} >= {"POOR (mean of 2)"}
     legend = figure.legends[0]
     assert [text.get_text() for text in legend.get_texts()] == [
-        "FIXED (fixed)", "LEARNER (mean of 2)", "POOR (mean of 2)"]  # fmt: skip
+        "FIXED (fixed: 100.0 %)", "LEARNER (mean of 2)", "POOR (mean of 2)",
+        "final evaluation (the table), at the snapshot it scored"]  # fmt: skip
 
 
 def test_the_commands_figure_has_one_box_per_row_first_on_top(tmp_path: Path) -> None:
@@ -282,13 +289,16 @@ def test_the_commands_figure_has_one_box_per_row_first_on_top(tmp_path: Path) ->
     rows = dict(zip(labels, positions, strict=True))
     assert rows == {"FIXED (n=4)": 4, "LEARNER (n=6)": 3, "POOR (n=1)": 2, "BROKEN (n=0)": 1}
     means = [line for line in axis.lines if line.get_marker() == "^"]
-    # Each box's mean at its row: fixed 25 (20, 30, 25, 25), learner 31.7 (30, 40, 4 x 30), poor 26
+    # Each row's marker is the table's figure, the mean of its runs' means: fixed 25
+    # (20, 30, 25, 25); learner (35 + 30) / 2 = 32.5, not the pooled 190 / 6; poor 26.
     by_row = {float(line.get_ydata()[0]): float(line.get_xdata()[0]) for line in means}
-    assert by_row[4.0] == 25.0 and by_row[3.0] == pytest.approx(190 / 6) and by_row[2.0] == 26.0
-    assert 1.0 not in by_row or math.isnan(by_row[1.0])  # no successful episode: no mean
+    assert by_row == {4.0: 25.0, 3.0: 32.5, 2.0: 26.0}  # broken: no successful episode
+    assert summaries[1].commands.value == 32.5
+    assert [t.get_text() for t in axis.texts] == ["no successful episode"]
     assert axis.get_xlabel() == "commands to the ball (successful episodes of all runs)"
     assert axis.get_title() == "Commands to the ball, final evaluations"
-    assert [t.get_text() for t in axis.get_legend().get_texts()] == ["median", "mean"]
+    assert [t.get_text() for t in axis.get_legend().get_texts()] == [
+        "median (box: quartiles)", "mean of run means, 95 % t interval (the table)"]
 
 
 def test_summary_text_and_notes_of_pretrained_failed_and_resumed_runs(tmp_path: Path) -> None:
@@ -315,3 +325,18 @@ def test_summary_text_and_notes_of_pretrained_failed_and_resumed_runs(tmp_path: 
     markdown = (tmp_path / "summary.md").read_text()
     assert "reused; 1 job(s) resumed an interrupted run and count only their last session)" in (
         markdown)  # fmt: skip
+
+
+def test_a_report_where_no_row_has_a_success_is_written_without_nan(tmp_path: Path) -> None:
+    # Ctrl-C can leave only agents without a successful episode (issue 29): the commands
+    # figure must still be drawn, and no file may say "nan" (issue 30).
+    runs = [add_run(tmp_path, "poor", 0, [None, None], [(0, 0.0), (1000, 0.0)]),
+            add_run(tmp_path, "worse", 0, [None, None], [])]  # fmt: skip
+    info = ReportInfo(title="None", description="Nothing reached the ball.", settings="-")
+    write_report(tmp_path, [j for j, _ in runs], [r for _, r in runs], info)
+    assert (tmp_path / "commands_to_ball.png").read_bytes().startswith(PNG_MAGIC)
+    for name in ("summary.md", "summary.txt", "summary.csv", "runs.csv", "learning_curves.csv",
+                 "episodes.csv"):  # fmt: skip
+        text = (tmp_path / name).read_text()
+        assert "nan" not in text.lower().replace("n/a", ""), name
+    assert "n/a (no successful episode)" in (tmp_path / "summary.md").read_text()

@@ -28,11 +28,12 @@ This module imports neither torch nor SB3 (matplotlib through its object API onl
 from __future__ import annotations
 
 import io
+import json
 import math
 import os
 import platform
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -58,6 +59,8 @@ SUCCESS_THRESHOLD = 0.9
 _AT = f"≥ {100 * SUCCESS_THRESHOLD:.0f} %"  # how tables write "at least the threshold"
 LOW_SUCCESS = 0.5
 """Below this success rate a commands figure says how few episodes it rests on."""
+SB3_RUN_FILE = "run.json"
+"""An SB3 run folder's record (``baselines.sb3.training``), read for its ``selection``."""
 COMMANDS_BOUNDS = (1.0, float(MAX_EPISODE_STEPS))
 """The possible range of commands to the ball."""
 RETURN_BOUNDS = (0.0, math.inf)
@@ -130,6 +133,18 @@ class Run:
         return dict(self.record["evaluation"])
 
     @property
+    def selected_step(self) -> float | None:
+        """Env steps of the snapshot its final evaluation scored (None: not trained).
+
+        A best-snapshot selection (``run.json``'s ``selection``) names the step it chose;
+        otherwise the final evaluation scores the policy at the curve's last point.
+        """
+        if not self.curve:
+            return None
+        chosen = self.record.get("selected_env_steps")
+        return float(chosen) if chosen is not None else float(self.curve[-1]["env_steps"])
+
+    @property
     def steps_to_90(self) -> int | None:
         """Env steps of its first learning-curve point at >= 90 % (None if none)."""
         steps = [row["env_steps"] for row in self.curve]
@@ -192,7 +207,21 @@ def _load_run(output_dir: Path, job: Job, record: dict[str, Any]) -> Run:
     if record.get("learning_curve"):
         run.curve = [{k: float(v) if v != "" else math.nan for k, v in row.items()}
                      for row in read_csv_rows(folder / record["learning_curve"])]  # fmt: skip
+        chosen = _selected_env_steps(folder)
+        if chosen is not None:
+            run.record = {**record, "selected_env_steps": chosen}
     return run
+
+
+def _selected_env_steps(folder: Path) -> int | None:
+    """The step a best-snapshot selection chose, from an SB3 run's ``run.json`` (or None)."""
+    try:
+        info = json.loads((folder / SB3_RUN_FILE).read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):
+        return None
+    selection = info.get("selection") if isinstance(info, dict) else None
+    chosen = selection.get("chosen_env_steps") if isinstance(selection, dict) else None
+    return int(chosen) if isinstance(chosen, int) and not isinstance(chosen, bool) else None
 
 
 def aggregate(
@@ -275,7 +304,7 @@ def _env_steps_cell(summary: GroupSummary) -> str:
 
 
 def _minutes(seconds: float) -> str:
-    return f"{seconds / 60.0:.1f} min"
+    return "n/a" if math.isnan(seconds) else f"{seconds / 60.0:.1f} min"
 
 
 def _summary_row(s: GroupSummary) -> dict[str, Any]:
@@ -327,6 +356,8 @@ def write_report(
     jobs: Sequence[Job],
     records: Sequence[dict[str, Any]],
     info: ReportInfo,
+    report_dir: str | Path | None = None,
+    sections: Callable[[list[GroupSummary]], str] | None = None,
 ) -> list[GroupSummary]:
     """Write the experiment's tables, plots and summary into ``output_dir``.
 
@@ -335,29 +366,41 @@ def write_report(
         jobs: The jobs to report, in table order.
         records: Their result records (:func:`baselines.harness.jobs.execute`).
         info: Title, settings and times.
+        report_dir: Where the report's files go (default: ``output_dir``), e.g. one
+            folder per task of a suite whose jobs share ``output_dir``.
+        sections: Called with the summaries; the Markdown it returns goes into
+            ``summary.md`` before the per-run table (e.g. the paired comparisons).
 
     Returns:
         The per-row summaries.
     """
     output = Path(output_dir)
+    target = Path(report_dir) if report_dir is not None else output
     summaries = aggregate(output, jobs, records)
     runs = [run for s in summaries for run in s.runs]
-    write_csv_atomic(output / "runs.csv", [_run_row(r) for r in runs], RUN_FIELDS)
-    write_csv_atomic(output / "summary.csv", [_summary_row(s) for s in summaries], SUMMARY_FIELDS)
+    write_csv_atomic(target / "runs.csv", [_blank_nan(_run_row(r)) for r in runs], RUN_FIELDS)
+    write_csv_atomic(target / "summary.csv", [_blank_nan(_summary_row(s)) for s in summaries],
+                     SUMMARY_FIELDS)  # fmt: skip
     curve_rows = [
-        {"agent": run.job.group, "seed": run.job.seed,
-         **{k: row[k] for k in CURVE_COLUMNS[3:]}, "env_steps": int(row["env_steps"])}
+        _blank_nan({"agent": run.job.group, "seed": run.job.seed,
+                    **{k: row[k] for k in CURVE_COLUMNS[3:]}, "env_steps": int(row["env_steps"])})
         for run in runs for row in run.curve
     ]  # fmt: skip
-    write_csv_atomic(output / "learning_curves.csv", curve_rows, CURVE_COLUMNS)
+    write_csv_atomic(target / "learning_curves.csv", curve_rows, CURVE_COLUMNS)
     episodes = [e for run in runs for e in run.episodes]
-    write_csv_atomic(output / "episodes.csv", episodes, EPISODE_COLUMNS)
-    plot_learning_curves(output / "learning_curves.png", summaries, info)
-    plot_commands(output / "commands_to_ball.png", summaries)
+    write_csv_atomic(target / "episodes.csv", episodes, EPISODE_COLUMNS)
+    plot_learning_curves(target / "learning_curves.png", summaries, info)
+    plot_commands(target / "commands_to_ball.png", summaries)
     text = summary_text(summaries, info)
-    write_text_atomic(output / "summary.txt", text)
-    write_text_atomic(output / "summary.md", summary_markdown(summaries, info, text))
+    extra = sections(summaries) if sections is not None else ""
+    write_text_atomic(target / "summary.txt", text)
+    write_text_atomic(target / "summary.md", summary_markdown(summaries, info, text, extra))
     return summaries
+
+
+def _blank_nan(row: dict[str, Any]) -> dict[str, Any]:
+    """The row with every NaN as an empty cell (no "nan" in a report's files)."""
+    return {k: "" if isinstance(v, float) and math.isnan(v) else v for k, v in row.items()}
 
 
 def plot_learning_curves(path: Path, summaries: Sequence[GroupSummary], info: ReportInfo) -> None:
@@ -365,20 +408,49 @@ def plot_learning_curves(path: Path, summaries: Sequence[GroupSummary], info: Re
     save_figure_atomic(learning_curves_figure(summaries, info), path, dpi=110)
 
 
+MARKERS = ("o", "s", "^", "D", "v", "P", "X", "<", ">", "h")
+"""One marker per row of a figure (with the colour), so rows on top of each other differ."""
+OVERLAP_OFFSET = 0.8
+"""Percentage points between lines of fixed controllers at the same success rate."""
+
+
+def _fixed_offsets(summaries: Sequence[GroupSummary], key: str, scale: float) -> dict[str, float]:
+    """Vertical offsets that keep fixed controllers' lines at one value apart."""
+    values: dict[float, list[str]] = {}
+    for s in summaries:
+        if s.ok_runs and not any(run.curve for run in s.ok_runs):
+            value = s.success.value if key == "success_rate" else s.returns.value
+            values.setdefault(round(scale * value, 6), []).append(s.group)
+    step = OVERLAP_OFFSET if key == "success_rate" else 0.01 * max(
+        [abs(v) for v in values] or [1.0]
+    )
+    offsets = {}
+    for groups in values.values():
+        for k, group in enumerate(groups):
+            offsets[group] = step * (k - (len(groups) - 1) / 2)
+    return offsets
+
+
 def learning_curves_figure(summaries: Sequence[GroupSummary], info: ReportInfo) -> Figure:
     """Success rate and return against env steps: each run thin, the mean bold.
 
-    Runs are put on a common grid by :func:`baselines.harness.stats.curves_on_grid` (a run keeps
-    its last value beyond its last point), so every learner has a mean line over its
-    whole range; fixed controllers are dashed lines at their final figures.
+    Runs are put on a common grid by :func:`baselines.harness.stats.curves_on_grid` (a run
+    keeps its last value beyond its last point), so every learner has a mean line over its
+    whole range; a star marks each learner's final evaluation (the table's figure) at the
+    step of the snapshot it scored (a best-snapshot selection's choice, else the last
+    point), so a curve that drops at the end is not mistaken for the reported policy.
+    Fixed controllers are dashed lines at their final figures; lines at the same value are
+    offset a little and every row has its own marker, so none hides another.
     """
     from matplotlib.figure import Figure
 
-    figure = Figure(figsize=(12, 4.6), layout="constrained")
+    figure = Figure(figsize=(12, 4.8), layout="constrained")
     axes = figure.subplots(1, 2)
+    panels = ((axes[0], "success_rate", 100.0), (axes[1], "mean_return", 1.0))
+    offsets = {key: _fixed_offsets(summaries, key, scale) for _, key, scale in panels}
     for index, s in enumerate(summaries):
-        colour = f"C{index % 10}"
-        for axis, key, scale in ((axes[0], "success_rate", 100.0), (axes[1], "mean_return", 1.0)):
+        colour, marker = f"C{index % 10}", MARKERS[index % len(MARKERS)]
+        for axis, key, scale in panels:
             runs = [run for run in s.ok_runs if run.curve]
             if runs:
                 pairs = [([r["env_steps"] for r in run.curve], [r[key] for r in run.curve])
@@ -386,22 +458,37 @@ def learning_curves_figure(summaries: Sequence[GroupSummary], info: ReportInfo) 
                 for steps, values in pairs:
                     axis.plot(steps, scale * np.asarray(values), color=colour, alpha=0.25, lw=0.8)
                 grid, table = curves_on_grid(pairs)
-                axis.plot(grid, scale * table.mean(axis=0), color=colour, lw=2,
+                axis.plot(grid, scale * table.mean(axis=0), color=colour, lw=2, marker=marker,
+                          markevery=max(1, len(grid) // 8), ms=5,
                           label=f"{s.label} (mean of {len(runs)})")  # fmt: skip
+                final_key = "success_rate" if key == "success_rate" else "mean_return"
+                chosen = [(run.selected_step, run.evaluation[final_key]) for run in runs]
+                axis.scatter([c[0] for c in chosen], [scale * c[1] for c in chosen],
+                             marker="*", s=90, color=colour, edgecolors="black",
+                             linewidths=0.5, zorder=5)  # fmt: skip
             elif s.ok_runs:
                 value = s.success.value if key == "success_rate" else s.returns.value
-                axis.axhline(scale * value, color=colour, ls="--", label=f"{s.label} (fixed)")
+                axis.axhline(scale * value + offsets[key].get(s.group, 0.0), color=colour,
+                             ls=(0, (4, 1 + index % 4)), lw=1.6,
+                             label=f"{s.label} (fixed: {_fmt(value, 1, True)})")  # fmt: skip
     axes[0].axhline(100 * SUCCESS_THRESHOLD, color="grey", lw=0.5, ls=":")
     axes[0].set_ylabel("held-out success rate (%)")
     axes[1].set_ylabel("held-out mean return")
     for axis in axes:
         axis.set_xlabel("env steps (commands)")
         axis.grid(alpha=0.3)
-    figure.legend(*axes[0].get_legend_handles_labels(), loc="outside right center", fontsize=8)
+    handles, labels = axes[0].get_legend_handles_labels()
+    from matplotlib.lines import Line2D
+
+    handles.append(Line2D([], [], marker="*", ls="none", color="grey", markeredgecolor="black",
+                          ms=10))  # fmt: skip
+    labels.append("final evaluation (the table), at the snapshot it scored")
+    figure.legend(handles, labels, loc="outside right center", fontsize=8)
     figure.suptitle(
-        f"{info.title.replace('`', '')}: thin lines = runs, bold = mean over runs; "
-        f"{info.curve_episodes} held-out episodes per point",
-        fontsize=10,
+        f"{info.title.replace('`', '')}: thin lines = runs, bold = mean over runs, "
+        f"{info.curve_episodes} held-out episodes per point; fixed controllers' lines at "
+        f"one value {OVERLAP_OFFSET} points apart",
+        fontsize=9,
     )
     return figure
 
@@ -412,30 +499,47 @@ def plot_commands(path: Path, summaries: Sequence[GroupSummary]) -> None:
 
 
 def commands_figure(summaries: Sequence[GroupSummary]) -> Figure:
-    """Box plots of commands to the ball over all successful final-evaluation episodes."""
+    """Commands to the ball over all successful final-evaluation episodes, one row each.
+
+    A box plot of the successful episodes of all runs (median line, quartile box), and
+    the table's figure as the marker: the mean over runs of each run's mean, with its
+    t interval as a bar. A row without a successful episode gets no box and says so.
+    """
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
 
     figure = Figure(figsize=(8, 0.55 * len(summaries) + 1.8), layout="constrained")
     axis = figure.subplots()
+    positions = np.arange(len(summaries), 0, -1)  # first row on top
     data = [
         [float(e["commands_to_ball"]) for run in s.ok_runs for e in run.episodes
-         if e["success"] == "True"] or [math.nan]
+         if e["success"] == "True"]
         for s in summaries
     ]  # fmt: skip
-    positions = np.arange(len(summaries), 0, -1)  # first row on top
-    axis.boxplot(data, positions=positions, orientation="horizontal", showmeans=True,
-                 meanprops={"marker": "^", "markerfacecolor": "C2", "markeredgecolor": "C2"},
-                 medianprops={"color": "C1"})  # fmt: skip
+    filled = [k for k, values in enumerate(data) if values]
+    if filled:
+        axis.boxplot([data[k] for k in filled], positions=positions[filled],
+                     orientation="horizontal", medianprops={"color": "C1"})  # fmt: skip
+    for k, s in enumerate(summaries):
+        if not data[k]:
+            axis.text(1.0, positions[k], "no successful episode", va="center", fontsize=8,
+                      color="grey")  # fmt: skip
+            continue
+        mean = s.commands
+        if mean.has_interval:
+            axis.plot([mean.low, mean.high], [positions[k]] * 2, color="C2", lw=2.5, alpha=0.7)
+        axis.plot([mean.value], [positions[k]], marker="^", color="C2", ls="none")
     axis.set_yticks(positions, [f"{s.label} (n={s.successful_episodes})" for s in summaries])
+    axis.set_ylim(0.3, len(summaries) + 0.7)
     axis.set_xlabel("commands to the ball (successful episodes of all runs)")
     axis.set_title("Commands to the ball, final evaluations", fontsize=10)
     axis.grid(alpha=0.3, axis="x")
     axis.legend(
         handles=[
-            Line2D([], [], color="C1", label="median"),
-            Line2D([], [], color="C2", marker="^", ls="none", label="mean"),
-        ],
+            Line2D([], [], color="C1", label="median (box: quartiles)"),
+            Line2D([], [], color="C2", marker="^", lw=2.5, alpha=0.8,
+                   label="mean of run means, 95 % t interval (the table)"),
+        ],  # fmt: skip
         loc="lower right",
         fontsize=8,
     )
@@ -476,8 +580,10 @@ def _resumed_note(runs: Sequence[Run]) -> str:
     return f"; {resumed} job(s) resumed an interrupted run and count only their last session"
 
 
-def summary_markdown(summaries: Sequence[GroupSummary], info: ReportInfo, text: str) -> str:
-    """The whole ``summary.md``."""
+def summary_markdown(
+    summaries: Sequence[GroupSummary], info: ReportInfo, text: str, extra: str = ""
+) -> str:
+    """The whole ``summary.md`` (``extra``: Markdown put before the per-run table)."""
     runs = [run for s in summaries for run in s.runs]
     compute = sum(float(r.record.get("wall_time_s") or 0.0) for r in runs)
     out = io.StringIO()
@@ -542,6 +648,8 @@ def summary_markdown(summaries: Sequence[GroupSummary], info: ReportInfo, text: 
         + "\n\n"
     )
     out.write("![learning curves](learning_curves.png)\n\n![commands](commands_to_ball.png)\n\n")
+    if extra:
+        out.write(extra.rstrip() + "\n\n")
     out.write(
         f"## Per run\n\n| {info.row_title} | Seed | Status | Success | Commands | Return | Env steps"
         f"{twin_head} | First {_AT} at | Compute |\n|---|---|---|---|---|---|---|{twin_rule}---|---|\n"

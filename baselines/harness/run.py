@@ -67,9 +67,12 @@ def _outcome_text(record: dict[str, Any], folder: Path) -> str:
     if record["status"] != "ok":
         return f"FAILED ({record['error']}); see {folder / ERROR_FILE}"
     summary = record["evaluation"]
+    commands = summary["mean_commands_to_ball"]
+    # No successful episode: no mean (NaN), printed as the report prints it.
+    commands_text = "n/a" if commands != commands else f"{commands:.1f}"
     return (
         f"success {summary['success_rate']:.1%}, commands "
-        f"{summary['mean_commands_to_ball']:.1f}, return {summary['mean_return']:.2f}, "
+        f"{commands_text}, return {summary['mean_return']:.2f}, "
         f"{record['env_steps']} env steps, {record['wall_time_s']:.0f} s"
     )
 
