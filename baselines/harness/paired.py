@@ -326,3 +326,36 @@ def compare_all(
     names = [a for a in (agents if agents is not None else matrices) if a != reference]
     return [compare_paired(matrices[a], matrices[reference], n_resamples, seed)
             for a in names if a in matrices]  # fmt: skip
+
+
+def mean_interval(
+    matrix: EpisodeMatrix, n_resamples: int = BOOTSTRAP_RESAMPLES, seed: int = BOOTSTRAP_SEED
+) -> Interval:
+    """Mean commands (failures at the limit) over runs and episodes, with the same bootstrap.
+
+    The 95 % percentile interval resamples the runs and the episodes independently
+    (:func:`scipy.stats.bootstrap`, as :func:`compare_paired` does for one agent); NaN
+    bounds with fewer than two episodes.
+    """
+    from scipy.stats import bootstrap
+
+    commands = matrix.commands
+    runs, episodes = commands.shape
+    samples = ([np.arange(runs)] if runs > 1 else []) + [np.arange(episodes)]
+
+    def statistic(*indices: NDArray[np.int64], axis: int = -1) -> NDArray[np.float64]:
+        del axis
+        picked = indices[-1]
+        if runs > 1:
+            per_episode = commands[indices[0]].mean(axis=-2)  # (..., episodes)
+        else:
+            per_episode = np.broadcast_to(commands[0], (*picked.shape[:-1], episodes))
+        return np.take_along_axis(per_episode, picked, axis=-1).mean(axis=-1)
+
+    value = float(commands.mean())
+    if episodes < 2:
+        return Interval(value, math.nan, math.nan, episodes)
+    ci = bootstrap(tuple(samples), statistic, n_resamples=n_resamples, vectorized=True,
+                   paired=False, method="percentile",
+                   rng=np.random.default_rng(seed)).confidence_interval  # fmt: skip
+    return Interval(value, float(ci.low), float(ci.high), episodes)
