@@ -41,6 +41,7 @@ from baselines.harness.contract import (
 from baselines.harness.jobs import read_csv_rows
 from baselines.sb3.algos import ALGOS, default_conf_file
 from envs.evaluation import Policy, evaluate_policy
+from envs.tasks import task_variant
 from fuzzy_agent.learner.config import PAPER_SETTINGS
 
 SWEPT_HYPERPARAMS_FILE = "hyperparams.yml"
@@ -165,7 +166,14 @@ def train_sb3(algo: str, request: TrainRequest) -> TrainOutcome:
             final_eval_episodes=0,
             verbose=request.verbose,
             pretrain_steps=request.pretrain_budget,  # its env: the YAML's pretrain_env
-        )
+            # A suite's task trains there and pre-trains on that task's twin.
+            env_id=request.env_id,
+            pretrain_env=(
+                task_variant(request.env_id).twin_id
+                if request.pretrain_budget and request.env_id != ENV_ID
+                else None
+            ),
+        )  # fmt: skip
     )
     # Validation episodes are env steps too (the fuzzy learner counts its own the same way).
     return TrainOutcome(env_steps=result.env_steps + result.validation_env_steps,
@@ -294,7 +302,8 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
         train_with_pretraining,
     )
 
-    config = fuzzy_config({**settings, **request.hyperparams}, request.seed, request.budget)
+    config = fuzzy_config({**settings, **request.hyperparams, "env_id": request.env_id},
+                          request.seed, request.budget)  # fmt: skip
     curve = request.run_dir / CURVE_FILE
     learner_dir = request.run_dir / _LEARNER_DIR
     resume = request.resume and (learner_dir / _CHECKPOINT).is_file() and curve.is_file()
@@ -303,7 +312,7 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
     next_point = [int(rows[-1]["env_steps"]) + request.eval_freq if rows else request.eval_freq]
 
     def add_point(point: int, policy: Policy) -> None:
-        result = evaluate_policy(policy, n_episodes=request.eval_episodes)
+        result = evaluate_policy(policy, n_episodes=request.eval_episodes, env_id=request.env_id)
         rows.append({"env_steps": point, "wall_time_s": round(time.perf_counter() - started, 3),
                      **result.summary(), "episodes": len(result.episodes)})  # fmt: skip
         write_csv_atomic(curve, rows, CURVE_FIELDS)
@@ -327,7 +336,10 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
         shutil.rmtree(learner_dir)
     pretrain_env_steps = 0
     if request.pretrain_budget:
-        both = train_with_pretraining(config, learner_dir, pretrain_env=KINEMATIC_ENV_ID,
+        twin = (
+            task_variant(request.env_id).twin_id if request.env_id != ENV_ID else KINEMATIC_ENV_ID
+        )
+        both = train_with_pretraining(config, learner_dir, pretrain_env=twin,
                                       pretrain_steps=request.pretrain_budget, resume=resume,
                                       callback=on_generation)  # fmt: skip
         outcome, pretrain_env_steps = both.outcome, both.pretrain_env_steps

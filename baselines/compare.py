@@ -40,6 +40,7 @@ from aibo_common.processes import INTERRUPTED_EXIT_STATUS
 from aibo_common.spec import ENV_ID, MAX_EPISODE_STEPS
 from baselines.agents import AGENTS, AgentSpec, get_agent
 from baselines.harness.cli import fail, parse
+from baselines.harness.comparison import DEFAULT_REFERENCE
 from baselines.harness.contract import TrainRequest, check_training_seed
 from baselines.harness.jobs import (
     INTERRUPTED,
@@ -53,6 +54,7 @@ from baselines.harness.jobs import (
 from baselines.harness.local import Backend, LocalBackend
 from baselines.harness.ray_backend import BackendKind, RayOptions, make_backend
 from baselines.harness.run import RunSummary, run_jobs
+from envs.tasks import TASKS
 
 PRESETS_FILE = "presets.yml"
 """The presets' file in the ``baselines`` package."""
@@ -74,6 +76,8 @@ class Preset:
         final_eval_episodes: Held-out episodes of each job's final evaluation.
         pretrain_budget: Env steps on the pre-training env (the kinematic twin) of the
             agents that pre-train (None: each one's ``default_pretrain_budget``).
+        tasks: The tasks (env ids of :mod:`envs.tasks`) every agent runs on; more than
+            one makes the preset a suite (``--suite NAME``).
     """
 
     name: str
@@ -85,6 +89,12 @@ class Preset:
     eval_episodes: int = 20
     final_eval_episodes: int = 100
     pretrain_budget: int | None = None
+    tasks: tuple[str, ...] = (ENV_ID,)
+
+    @property
+    def is_suite(self) -> bool:
+        """Whether it runs agents over several tasks (``--suite``)."""
+        return len(self.tasks) > 1
 
     def pretraining(self, agent: AgentSpec) -> int:
         """Pre-training env steps of ``agent`` in this preset (0 if it does not pre-train)."""
@@ -125,9 +135,15 @@ def load_presets(path: str | Path | None = None) -> dict[str, Preset]:
                 f"{source}: preset {name!r} has budgets {bad}; a budget is a whole number of "
                 "env steps >= 1 (fixed controllers need none)"
             )
+        tasks = tuple(entry.pop("tasks", (ENV_ID,)))
+        unknown_tasks = [t for t in tasks if t not in TASKS]
+        if unknown_tasks:
+            raise ValueError(f"{source}: preset {name!r} names unknown tasks {unknown_tasks}; "
+                             f"tasks: {', '.join(TASKS)}")  # fmt: skip
         try:
             presets[name] = Preset(name=name, agents=names, seeds=tuple(entry.pop("seeds")),
-                                   budgets=dict(entry.pop("budgets", {})), **entry)  # fmt: skip
+                                   budgets=dict(entry.pop("budgets", {})), tasks=tasks,
+                                   **entry)  # fmt: skip
         except TypeError as error:
             raise ValueError(f"{source}: preset {name!r}: {error}") from error
     return presets
@@ -161,14 +177,16 @@ def run_agent_job(config: Mapping[str, Any], context: JobContext) -> JobOutput:
                 resume=context.resume,
                 hyperparams=config.get("hyperparams") or {},
                 pretrain_budget=config.get("pretrain_budget", 0),
+                env_id=config.get("env_id") or ENV_ID,
             )
         )
         env_steps, curve = outcome.env_steps, outcome.learning_curve
         pretrain_env_steps = outcome.pretrain_env_steps
     policy = agent.load_policy(context.job_dir, config["seed"])
     evaluation = evaluate_into(
-        policy, context.job_dir, config["final_eval_episodes"], agent.eval_env_kwargs
-    )
+        policy, context.job_dir, config["final_eval_episodes"], agent.eval_env_kwargs,
+        env_id=config.get("env_id") or ENV_ID,
+    )  # fmt: skip
     return JobOutput(
         evaluation=evaluation,
         env_steps=env_steps,
@@ -199,6 +217,14 @@ def make_jobs(preset: Preset) -> list[Job]:
     for seed in preset.seeds:
         check_training_seed(seed)
     jobs: list[Job] = []
+    for task in preset.tasks:
+        jobs += _task_jobs(preset, task)
+    return jobs
+
+
+def _task_jobs(preset: Preset, task: str) -> list[Job]:
+    """The jobs of one task of a preset (the default task's configs name no env id, as before)."""
+    jobs: list[Job] = []
     for name in preset.agents:
         agent = get_agent(name)
         budget, learner = preset.budget(agent), agent.is_learner
@@ -212,6 +238,9 @@ def make_jobs(preset: Preset) -> list[Job]:
             "final_eval_episodes": preset.final_eval_episodes,
         }
         title = f"{_steps_text(budget)} steps" if learner else "fixed"
+        if task != ENV_ID:
+            config["env_id"] = task
+            title += f" on {task}"
         if pretrain:
             config["pretrain_budget"] = pretrain
             title += f" after {_steps_text(pretrain)} on the twin"
@@ -222,7 +251,7 @@ def make_jobs(preset: Preset) -> list[Job]:
             # twin step at a quarter of a MuJoCo step).
             cost=budget + pretrain / 4 + MAX_EPISODE_STEPS / 2 * (
                 preset.final_eval_episodes + points * preset.eval_episodes),
-            resumable=agent.resumable, prefix=f"{ENV_ID}__",
+            resumable=agent.resumable, prefix=f"{task}__",
         )  # fmt: skip
     return jobs
 
@@ -255,6 +284,8 @@ def run_comparison(
     command: str | None = None,
     agents: Sequence[str] | None = None,
     backend: Backend | None = None,
+    reference: str = DEFAULT_REFERENCE,
+    replays: bool = True,
 ) -> Comparison:
     """Run (or reuse) the jobs of ``preset`` and write the report.
 
@@ -268,6 +299,8 @@ def run_comparison(
         agents: Run only these agents of the preset (default: all); the report adds the
             other agents' jobs that are finished in ``output_dir``.
         backend: Where jobs run (default: ``LocalBackend(workers)``).
+        reference: The agent the paired tables compare every other with.
+        replays: Render the HTML page's replays (skipped after Ctrl-C).
 
     Returns:
         The run, and what the report holds and leaves out.
@@ -278,7 +311,8 @@ def run_comparison(
     output = Path(output_dir)
     # Held over the jobs and the report (the harness takes the same lock, re-entrant).
     with DirectoryLock(output, "results folder"):
-        return _run_comparison(preset, output, workers, force, verbose, command, agents, backend)
+        return _run_comparison(preset, output, workers, force, verbose, command, agents, backend,
+                               reference, replays)  # fmt: skip
 
 
 def _run_comparison(
@@ -290,8 +324,11 @@ def _run_comparison(
     command: str | None,
     agents: Sequence[str] | None,
     backend: Backend | None,
+    reference: str,
+    replays: bool,
 ) -> Comparison:
-    from baselines.harness.report import ReportInfo, write_report
+    from baselines.comparison_report import write_reports
+    from baselines.harness.report import ReportInfo
 
     every = make_jobs(preset)
     wanted = set(agents) if agents is not None else set(preset.agents)
@@ -316,8 +353,9 @@ def _run_comparison(
         f"{preset.eval_episodes} held-out episodes; final evaluation on "
         f"{preset.final_eval_episodes} held-out episodes (seeds from EVAL_SEED_BASE)."
     )
+    where = ENV_ID if not preset.is_suite else f"{len(preset.tasks)} tasks"
     info = ReportInfo(
-        title=f"Agent comparison on {ENV_ID} (preset `{preset.name}`)",
+        title=f"Agent comparison on {where} (preset `{preset.name}`)",
         description=f"Preset {preset.name}: {preset.description}.",
         settings=settings,
         command=command,
@@ -326,7 +364,8 @@ def _run_comparison(
         curve_episodes=preset.eval_episodes,
         left_out=tuple(left_out),
     )
-    write_report(output, jobs, records, info)
+    write_reports(output, jobs, records, info, preset.tasks, reference=reference,
+                  replays=replays and not run.interrupted)  # fmt: skip
     return Comparison(run=run, jobs=jobs, records=records, left_out=left_out)
 
 
@@ -336,6 +375,12 @@ class CompareArgs:
 
     preset: str = "quick"
     """What to run: a preset of baselines/presets.yml (micro, quick or full)."""
+    suite: str | None = None
+    """Run a suite instead: a preset of baselines/presets.yml with several tasks (e.g. suite)."""
+    reference: str = DEFAULT_REFERENCE
+    """The agent every other is paired against in the paired tables."""
+    replays: bool = True
+    """Render replays of a typical episode and each kind of failure into report.html (slow)."""
     output_dir: str | None = None
     """Results folder (default: results/PRESET)."""
     workers: int = os.cpu_count() or 1
@@ -368,11 +413,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         + f". Agents: {', '.join(AGENTS)}."
     )
     args = parse(CompareArgs, argv, prog, description)
-    if args.preset not in PRESETS:
+    suites = [p.name for p in PRESETS.values() if p.is_suite]
+    if args.suite is not None and args.suite not in suites:
+        fail(prog, f"unknown suite {args.suite!r}; suites: {', '.join(suites) or 'none'}")
+    if args.suite is None and args.preset not in PRESETS:
         fail(prog, f"unknown preset {args.preset!r}; choose from {', '.join(PRESETS)}")
     if args.workers < 1:
         fail(prog, f"--workers must be >= 1, got {args.workers}")
-    preset = PRESETS[args.preset]
+    preset = PRESETS[args.suite or args.preset]
+    if args.reference not in preset.agents:
+        fail(prog, f"--reference {args.reference!r} is not an agent of preset {preset.name}; "
+                   f"agents: {', '.join(preset.agents)}")  # fmt: skip
     try:
         check_preset_agents(preset, args.agents or ())
     except ValueError as error:
@@ -395,7 +446,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         comparison = run_comparison(
             preset, output_dir, workers=args.workers, force=args.force, verbose=args.verbose,
-            command=command, agents=args.agents, backend=backend,
+            command=command, agents=args.agents, backend=backend, reference=args.reference,
+            replays=args.replays,
         )  # fmt: skip
     except (DirectoryLockedError, OSError, ValueError) as error:
         fail(prog, str(error))

@@ -251,7 +251,8 @@ def run_failures(run_dir: str | os.PathLike[str], limit: int | None = None) -> l
     if not failed:
         return []
     policy = agent.load_policy(folder, int(config["seed"]))
-    env = gym.make(envs.ENV_ID, **dict(agent.eval_env_kwargs))
+    # A suite's job names its task (a registered variant); the default task otherwise.
+    env = gym.make(str(config.get("env_id") or envs.ENV_ID), **dict(agent.eval_env_kwargs))
     try:
         failures = []
         for row in failed:

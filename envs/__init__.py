@@ -26,13 +26,14 @@ from gymnasium.envs.registration import register, registry
 
 from aibo_common.spec import ENV_ID, MAX_EPISODE_STEPS
 from envs.rendering import choose_headless_gl
+from envs.tasks import KINEMATIC_ENV_ID, TASKS
 
 choose_headless_gl()
 
 if TYPE_CHECKING:
     from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
 
-__all__ = ["AiboApproachBallEnv", "ENV_ID", "MAX_EPISODE_STEPS"]
+__all__ = ["KINEMATIC_ENV_ID", "TASKS", "AiboApproachBallEnv", "ENV_ID", "MAX_EPISODE_STEPS"]
 
 if ENV_ID not in registry:
     register(
@@ -51,9 +52,6 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module 'envs' has no attribute {name!r}")
 
 
-KINEMATIC_ENV_ID = "AiboApproachBallKinematic-v0"
-"""The kinematic twin of ``AiboApproachBall-v0`` (``envs.kinematic``; MuJoCo is not stepped)."""
-
 if KINEMATIC_ENV_ID not in registry:
     register(
         id=KINEMATIC_ENV_ID,
@@ -61,3 +59,23 @@ if KINEMATIC_ENV_ID not in registry:
         vector_entry_point="envs.kinematic.vector_env:AiboApproachBallKinematicVectorEnv",
         max_episode_steps=MAX_EPISODE_STEPS,
     )
+
+# The task suite's variants (envs.tasks): new ids with their kwargs, the v0 ids untouched.
+for _task in TASKS.values():
+    if _task.env_id == ENV_ID:
+        continue
+    if _task.env_id not in registry:
+        register(
+            id=_task.env_id,
+            entry_point="envs.aibo_approach_ball_v0:AiboApproachBallEnv",
+            max_episode_steps=MAX_EPISODE_STEPS,
+            kwargs=dict(_task.kwargs),
+        )
+    if _task.twin_id not in registry:
+        register(
+            id=_task.twin_id,
+            entry_point="envs.kinematic.env:AiboApproachBallKinematicEnv",
+            vector_entry_point="envs.kinematic.vector_env:AiboApproachBallKinematicVectorEnv",
+            max_episode_steps=MAX_EPISODE_STEPS,
+            kwargs=dict(_task.kwargs),
+        )

@@ -182,6 +182,7 @@ def evaluate_policy(
     n_episodes: int = EVAL_EPISODES,
     seeds: Sequence[int] | None = None,
     env_kwargs: Mapping[str, Any] | None = None,
+    env_id: str = envs.ENV_ID,
 ) -> EvaluationResult:
     """Evaluate a deterministic policy on the held-out seeds.
 
@@ -190,9 +191,10 @@ def evaluate_policy(
         n_episodes: Number of evaluation episodes (ignored if ``seeds`` is given).
         seeds: Explicit reset seeds (default: ``evaluation_seeds(n_episodes)``).
         env_kwargs: Extra ``gym.make`` keyword arguments; the standard protocol uses none.
+        env_id: The task (default ``AiboApproachBall-v0``; a suite's variant, ``envs.tasks``).
     """
     seed_list = list(seeds) if seeds is not None else evaluation_seeds(n_episodes)
-    env = gym.make(envs.ENV_ID, **(env_kwargs or {}))
+    env = gym.make(env_id, **(env_kwargs or {}))
     try:
         return run_episodes(env, policy, seed_list)
     finally:

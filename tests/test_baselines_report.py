@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import math
 import stat
 from collections.abc import Mapping
 from pathlib import Path
@@ -298,7 +297,9 @@ def test_the_commands_figure_has_one_box_per_row_first_on_top(tmp_path: Path) ->
     assert axis.get_xlabel() == "commands to the ball (successful episodes of all runs)"
     assert axis.get_title() == "Commands to the ball, final evaluations"
     assert [t.get_text() for t in axis.get_legend().get_texts()] == [
-        "median (box: quartiles)", "mean of run means, 95 % t interval (the table)"]
+        "median (box: quartiles)",
+        "mean of run means, 95 % t interval (the table)",
+    ]
 
 
 def test_summary_text_and_notes_of_pretrained_failed_and_resumed_runs(tmp_path: Path) -> None:

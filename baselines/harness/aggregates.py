@@ -76,12 +76,12 @@ PROFILE_TAUS: NDArray[np.float64] = np.linspace(-0.1, 1.2, 27)
 @contextmanager
 def seeded_global_numpy(seed: int = RLIABLE_SEED) -> Iterator[None]:
     """Seed NumPy's global generator (which rliable draws from), then restore its state."""
-    state = np.random.get_state()
-    np.random.seed(seed)  # noqa: NPY002  (rliable uses np.random.choice)
+    state = np.random.get_state()  # noqa: NPY002  (rliable uses np.random.choice)
+    np.random.seed(seed)  # noqa: NPY002
     try:
         yield
     finally:
-        np.random.set_state(state)
+        np.random.set_state(state)  # noqa: NPY002
 
 
 @dataclass(frozen=True)
@@ -203,9 +203,7 @@ def aggregate_metrics(
         return np.array([functions[name](scores) for name in METRICS])
 
     with seeded_global_numpy():
-        points, intervals = library.get_interval_estimates(
-            dict(run_scores), aggregate, reps=reps
-        )
+        points, intervals = library.get_interval_estimates(dict(run_scores), aggregate, reps=reps)
     return {
         agent: {
             name: Interval(float(points[agent][i]), float(intervals[agent][0, i]),
@@ -301,15 +299,13 @@ def performance_profiles(
     taus: NDArray[np.float64] = PROFILE_TAUS,
     reps: int = RLIABLE_REPS,
 ) -> dict[str, Profile]:
-    """rliable's score-distribution profiles of each agent's episode scores."""
+    """Rliable's score-distribution profiles of each agent's episode scores."""
     from rliable import library
 
     if not episode_scores:
         return {}
     with seeded_global_numpy():
-        profiles, bands = library.create_performance_profile(
-            dict(episode_scores), taus, reps=reps
-        )
+        profiles, bands = library.create_performance_profile(dict(episode_scores), taus, reps=reps)
     return {agent: Profile(taus, np.asarray(profiles[agent], dtype=float),
                            np.asarray(bands[agent][0], dtype=float),
                            np.asarray(bands[agent][1], dtype=float))
@@ -379,7 +375,9 @@ def sample_efficiency(
                 commands = [curve_commands(row["success_rate"], row["mean_commands_to_ball"])
                             for row in run]  # fmt: skip
                 # A run keeps its last value beyond its end (as curves_on_grid does).
-                table[row_index, column] = np.interp(grid, steps, scales[task].score(commands))
+                table[row_index, column] = np.interp(
+                    grid, steps, scales[task].score(np.asarray(commands))
+                )
         matrices[agent], grids[agent] = table, grid
     if not matrices:
         return {}

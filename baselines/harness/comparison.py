@@ -295,7 +295,7 @@ def matrix_table(result: ComparisonResult) -> tuple[list[str], list[list[str]]]:
 
 
 def metrics_table(result: ComparisonResult) -> tuple[list[str], list[list[str]]]:
-    """rliable's aggregate metrics, one row per agent."""
+    """Rliable's aggregate metrics, one row per agent."""
     source = result.source
     header = ["Agent", "Runs x tasks", *(f"{ag.METRIC_LABELS[m]} (95 % CI)" for m in ag.METRICS)]
     rows = []
@@ -459,7 +459,9 @@ def write_comparison(folder: str | Path, result: ComparisonResult) -> list[Path]
               "mean_commands_ci95_high": _num(c.commands.high), "score": _num(c.score.value),
               "score_ci95_low": _num(c.score.low), "score_ci95_high": _num(c.score.high)}
              for task, by_agent in result.cells.items() for agent, c in by_agent.items()]  # fmt: skip
-    written.append(write_csv_atomic(out / "matrix.csv", cells, list(cells[0]) if cells else ["task"]))
+    written.append(
+        write_csv_atomic(out / "matrix.csv", cells, list(cells[0]) if cells else ["task"])
+    )
     metric_rows = [{"agent": agent, "metric": m, "value": _num(v.value), "ci95_low": _num(v.low),
                     "ci95_high": _num(v.high)}
                    for agent, by_metric in result.metrics.items() for m, v in by_metric.items()]  # fmt: skip
@@ -485,8 +487,12 @@ def paired_figure(result: ComparisonResult) -> Figure:
 
     source = result.source
     tasks = [t for t in result.tasks if result.paired.get(t)]
-    agents = [a for a in source.agents if any(c.agent == a for t in tasks for c in result.paired[t])]
-    figure = Figure(figsize=(4.2 * len(tasks) + 2.5, 0.42 * len(agents) + 1.6), layout="constrained")
+    agents = [
+        a for a in source.agents if any(c.agent == a for t in tasks for c in result.paired[t])
+    ]
+    figure = Figure(
+        figsize=(4.2 * len(tasks) + 2.5, 0.42 * len(agents) + 1.6), layout="constrained"
+    )
     axes = np.atleast_1d(figure.subplots(1, len(tasks), sharey=True))
     positions = {a: len(agents) - i for i, a in enumerate(agents)}
     for axis, task in zip(axes, tasks, strict=True):
@@ -517,7 +523,9 @@ def matrix_figure(result: ComparisonResult) -> Figure:
     agents = [a for a in source.agents if any(a in result.cells.get(t, {}) for t in result.tasks)]
     values = np.array([[result.cells[t][a].score.value if a in result.cells.get(t, {}) else np.nan
                         for t in result.tasks] for a in agents])  # fmt: skip
-    figure = Figure(figsize=(1.8 * len(result.tasks) + 3, 0.45 * len(agents) + 1.8), layout="constrained")
+    figure = Figure(
+        figsize=(1.8 * len(result.tasks) + 3, 0.45 * len(agents) + 1.8), layout="constrained"
+    )
     axis = figure.subplots()
     image = axis.imshow(values, cmap="viridis", vmin=-0.1, vmax=1.1, aspect="auto")
     for i in range(len(agents)):
@@ -534,7 +542,7 @@ def matrix_figure(result: ComparisonResult) -> Figure:
 
 
 def aggregates_figure(result: ComparisonResult) -> Figure:
-    """rliable's four metrics with their intervals, one panel each."""
+    """Rliable's four metrics with their intervals, one panel each."""
     from matplotlib.figure import Figure
 
     source = result.source
@@ -558,7 +566,7 @@ def aggregates_figure(result: ComparisonResult) -> Figure:
 
 
 def profiles_figure(result: ComparisonResult) -> Figure:
-    """rliable's performance profiles with their 95 % bands."""
+    """Rliable's performance profiles with their 95 % bands."""
     from matplotlib.figure import Figure
 
     source = result.source

@@ -8,7 +8,7 @@ A trainer receives a :class:`TrainRequest` and returns a :class:`TrainOutcome`. 
   rounding up only to whole batches/rollouts, and report the number used (steps on a
   pre-training env, the kinematic twin, are reported apart: ``pretrain_env_steps``);
 - every ``request.eval_freq`` env steps, evaluate with
-  ``evaluate_policy(policy, n_episodes=request.eval_episodes)`` and write a learning-curve
+  ``evaluate_policy(policy, n_episodes=request.eval_episodes, env_id=request.env_id)`` and write a learning-curve
   CSV (:data:`CURVE_FILE`) with at least the columns ``env_steps``, ``success_rate``,
   ``mean_return`` (see :data:`CURVE_FIELDS`), with a row at step 0 and one at the end;
 - be deterministic for a given seed, single-threaded (``torch.set_num_threads(1)``);
@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from aibo_common.spec import EVAL_SEED_BASE
+from aibo_common.spec import ENV_ID, EVAL_SEED_BASE
 from baselines.harness.jobs import read_csv_rows
 from envs.evaluation import Policy
 
@@ -67,6 +67,8 @@ class TrainRequest:
             :class:`~fuzzy_agent.learner.LearnerConfig` fields of the fuzzy learner.
         pretrain_budget: Env steps on the agent's pre-training env (the kinematic twin)
             before ``budget`` (0: no pre-training).
+        env_id: The task to train and evaluate on: ``AiboApproachBall-v0`` or a variant of
+            the suite (:mod:`envs.tasks`); pre-training then uses that task's twin.
     """
 
     seed: int
@@ -78,6 +80,7 @@ class TrainRequest:
     resume: bool = False
     hyperparams: Mapping[str, Any] = field(default_factory=dict)
     pretrain_budget: int = 0
+    env_id: str = ENV_ID
 
 
 @dataclass(frozen=True)

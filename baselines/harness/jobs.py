@@ -45,6 +45,7 @@ from pathlib import Path
 from typing import Any
 
 from aibo_common.files import write_csv_atomic, write_text_atomic
+from aibo_common.spec import ENV_ID
 from envs.evaluation import EpisodeResult, Policy, evaluate_policy
 
 RUNS_DIR = "runs"
@@ -77,7 +78,9 @@ CODE_SOURCES: tuple[tuple[str, str], ...] = (
 REPORT_ONLY: tuple[str, ...] = (
     "baselines/harness/cli.py", "baselines/presets.yml", "baselines/harness/report.py",
     "baselines/harness/stats.py", "baselines/harness/ray_backend.py", "baselines/harness/tune.py",
-    "baselines/sweep.py", "aibo_common/ray_cluster.py",
+    "baselines/sweep.py", "aibo_common/ray_cluster.py", "baselines/harness/paired.py",
+    "baselines/harness/aggregates.py", "baselines/harness/comparison.py",
+    "baselines/harness/html_page.py", "baselines/comparison_report.py", "baselines/replays.py",
 )  # fmt: skip
 """Files of :data:`CODE_SOURCES` that no job runs (command lines, presets whose values are
 in each job's config, the report, where jobs run): changing them reruns nothing."""
@@ -334,6 +337,7 @@ def evaluate_into(
     job_dir: Path,
     n_episodes: int,
     env_kwargs: Mapping[str, Any] | None = None,
+    env_id: str = ENV_ID,
 ) -> dict[str, float]:
     """Evaluate ``policy`` on the held-out protocol; write ``episodes.csv``; the summary.
 
@@ -343,8 +347,11 @@ def evaluate_into(
         n_episodes: Held-out episodes.
         env_kwargs: ``gym.make`` keyword arguments of the evaluation env (e.g. an
             ``observation_mode``; the episodes are the same).
+        env_id: The task's env id (default: ``AiboApproachBall-v0``).
     """
-    evaluation = evaluate_policy(policy, n_episodes=n_episodes, env_kwargs=env_kwargs)
+    evaluation = evaluate_policy(
+        policy, n_episodes=n_episodes, env_kwargs=env_kwargs, env_id=env_id
+    )
     write_csv_atomic(job_dir / EPISODES_FILE, evaluation.to_records(), EPISODE_FIELDS)
     return evaluation.summary()
 

@@ -109,8 +109,8 @@ def episode_matrices(rows: Iterable[Mapping[str, Any]]) -> dict[str, EpisodeMatr
         episodes = runs[agent].setdefault(run_seed, {})
         if seed in episodes:
             raise ValueError(f"agent {agent!r} run {run_seed} has episode seed {seed} twice")
-        success = str(row["success"]) == "True"
-        episodes[seed] = (commands_with_failures(row), float(success))
+        reached = str(row["success"]) == "True"
+        episodes[seed] = (commands_with_failures(row), float(reached))
     matrices = {}
     for agent, by_run in runs.items():
         run_seeds = tuple(sorted(by_run))
@@ -173,8 +173,11 @@ class PairedComparison:
         return "not resolved"
 
     def sentence(self, label: str, reference_label: str) -> str:
-        """The table's reading, e.g. "PPO: 0.29 commands slower than Handcrafted FLC (95 % CI
-        0.49 faster to 0.88 slower): not resolved"."""
+        """The table's reading of the commands difference, with its interval and verdict.
+
+        E.g. "PPO: 0.29 commands slower than Handcrafted FLC (95 % CI -0.48 to +0.92): not
+        resolved (the interval includes 0)".
+        """
         value = self.commands.value
         side = "slower" if value > 0 else "faster"
         text = f"{label}: {abs(value):.2f} commands {side} than {reference_label}"

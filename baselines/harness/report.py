@@ -421,8 +421,8 @@ def _fixed_offsets(summaries: Sequence[GroupSummary], key: str, scale: float) ->
         if s.ok_runs and not any(run.curve for run in s.ok_runs):
             value = s.success.value if key == "success_rate" else s.returns.value
             values.setdefault(round(scale * value, 6), []).append(s.group)
-    step = OVERLAP_OFFSET if key == "success_rate" else 0.01 * max(
-        [abs(v) for v in values] or [1.0]
+    step = (
+        OVERLAP_OFFSET if key == "success_rate" else 0.01 * max([abs(v) for v in values] or [1.0])
     )
     offsets = {}
     for groups in values.values():
@@ -537,8 +537,15 @@ def commands_figure(summaries: Sequence[GroupSummary]) -> Figure:
     axis.legend(
         handles=[
             Line2D([], [], color="C1", label="median (box: quartiles)"),
-            Line2D([], [], color="C2", marker="^", lw=2.5, alpha=0.8,
-                   label="mean of run means, 95 % t interval (the table)"),
+            Line2D(
+                [],
+                [],
+                color="C2",
+                marker="^",
+                lw=2.5,
+                alpha=0.8,
+                label="mean of run means, 95 % t interval (the table)",
+            ),
         ],  # fmt: skip
         loc="lower right",
         fontsize=8,

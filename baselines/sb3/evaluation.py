@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from aibo_common.files import write_csv_atomic
+from aibo_common.spec import ENV_ID
 from baselines.harness.contract import CURVE_FIELDS
 from baselines.sb3.periodic import RolloutBoundaryCallback
 from baselines.sb3.policy import make_policy
@@ -39,6 +40,7 @@ class HeldOutEvalCallback(RolloutBoundaryCallback):
         print_progress: bool = True,
         env_kwargs: Mapping[str, Any] | None = None,
         step_offset: int = 0,
+        env_id: str = ENV_ID,
     ) -> None:
         """Set up the callback.
 
@@ -53,6 +55,7 @@ class HeldOutEvalCallback(RolloutBoundaryCallback):
                 same observation; the episodes are the held-out ones in every mode).
             step_offset: The model's env steps before this phase (pre-training): the
                 curve counts only this phase's steps.
+            env_id: The task evaluated on (default: ``AiboApproachBall-v0``).
         """
         super().__init__(period=eval_freq)
         self.curve_path = curve_path
@@ -62,6 +65,7 @@ class HeldOutEvalCallback(RolloutBoundaryCallback):
         self.print_progress = print_progress
         self.env_kwargs = dict(env_kwargs or {})
         self.step_offset = step_offset
+        self.env_id = env_id
         self.rows: list[dict[str, Any]] = []
         self._start = time.perf_counter()
 
@@ -75,6 +79,7 @@ class HeldOutEvalCallback(RolloutBoundaryCallback):
             make_policy(self.model, self.env_kwargs),
             n_episodes=self.n_episodes,
             env_kwargs=self.env_kwargs,
+            env_id=self.env_id,
         )
         summary = result.summary()
         row: dict[str, Any] = {

@@ -176,6 +176,17 @@ def resolve_pretraining(args: Args, hyperparams: Mapping[str, Any]) -> Pretraini
     return Pretraining(env_id if steps > 0 else None, steps)
 
 
+def hyperparams_env_id(env_id: str) -> str:
+    """The hyperparameter files' key of ``env_id``.
+
+    A suite's variant (:mod:`envs.tasks`) trains with the settings of
+    ``AiboApproachBall-v0``; any other id is its own key.
+    """
+    from envs.tasks import TASKS
+
+    return ENV_ID if env_id in TASKS else env_id
+
+
 def run_name(env_id: str, algo: str, seed: int) -> str:
     """The run folder name ``{env_id}__{algo}__{seed}``."""
     return f"{env_id}__{algo}__{seed}"
@@ -314,7 +325,7 @@ def train(args: Args) -> TrainResult:
         KeyError: If it has no entry for ``args.env_id``.
     """
     validate_args(args)
-    hyperparams = load_hyperparams(args.algo, args.env_id, args.conf_file)
+    hyperparams = load_hyperparams(args.algo, hyperparams_env_id(args.env_id), args.conf_file)
     pretraining = resolve_pretraining(args, hyperparams)
     total_timesteps = training_steps(args, hyperparams, pretraining)
     algo_kwargs = constructor_kwargs(hyperparams)
@@ -382,6 +393,7 @@ def train(args: Args) -> TrainResult:
         print_progress=args.verbose >= 1,
         env_kwargs=env_kwargs,
         step_offset=pretrain_env_steps,
+        env_id=args.env_id,
     )
     # The held-out curve first: it evaluates the trained policy at the end, before a
     # selection callback loads its best snapshot back (the policy saved and scored).
@@ -402,6 +414,7 @@ def train(args: Args) -> TrainResult:
             make_policy(model, env_kwargs),
             n_episodes=args.final_eval_episodes,
             env_kwargs=env_kwargs,
+            env_id=args.env_id,
         ).summary()
     wall_time = time.perf_counter() - start
     info = {

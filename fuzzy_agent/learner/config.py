@@ -18,6 +18,7 @@ import numpy as np
 
 from aibo_common import spec
 from envs import KINEMATIC_ENV_ID
+from envs.tasks import TASKS
 from fuzzy_agent.encodings import ENCODING_KINDS
 from fuzzy_agent.genetic import SELECTION_KINDS, check_probability
 from fuzzy_agent.td import TD_FORMS, TDForm, check_td_parameters
@@ -43,10 +44,14 @@ BALL_SIZE_INPUT = spec.OBSERVATION_NAMES.index("d")
 """Index of the ball-size input (the one ``log_ball_size`` puts on a log axis)."""
 TRAINING_SEED_LIMIT = spec.EVAL_SEED_BASE
 """Training env seeds are below this (the held-out evaluation uses the seeds from it on)."""
-TRAINING_ENV_IDS: tuple[str, ...] = (spec.ENV_ID, KINEMATIC_ENV_ID)
+TRAINING_ENV_IDS: tuple[str, ...] = (
+    spec.ENV_ID, KINEMATIC_ENV_ID,
+    *(i for t in TASKS.values() for i in (t.env_id, t.twin_id) if t.env_id != spec.ENV_ID),
+)  # fmt: skip
 """The envs a run can train on (``env_id``): the MuJoCo env and its kinematic twin
-(docs/twin.md). Both give the trials the same spaces, reward terms, endings and ``info``
-keys; the held-out evaluation is always on the MuJoCo env."""
+(docs/twin.md), then the task suite's variants and their twins (:mod:`envs.tasks`). All
+give the trials the same spaces, reward terms, endings and ``info`` keys; the learner's
+own held-out evaluation (``eval_every``) is on the MuJoCo env."""
 
 
 PAPER_SETTINGS: Mapping[str, Any] = MappingProxyType(
