@@ -81,3 +81,31 @@ twin_fuzzy:
   eval_freq: 1000
   eval_episodes: 20
   final_eval_episodes: 100
+# Suites (python -m baselines.compare --suite NAME): presets with several tasks
+# (envs.tasks); every agent runs on every task, the report adds the agents x tasks matrix
+# and rliable's aggregates over tasks.
+suite:
+  description: >-
+    the task suite (4 tasks of rising difficulty: AiboApproachBall-v0, randomised
+    dynamics, the ball 2.5-3.5 m away, two obstacles): the references, the fuzzy GA, DQN
+    and PPO, 3 seeds, 10k env steps per learner, 10-episode learning-curve evaluations
+    every 1k steps, 60-episode final evaluation
+  tasks: [AiboApproachBall-v0, AiboApproachBallRandomDynamics-v0, AiboApproachBallFar-v0,
+          AiboApproachBallObstacles-v0]
+  agents: [random, handcrafted, privileged_bearing, fuzzy_ga_speed, dqn, ppo]
+  seeds: [0, 1, 2]
+  budgets: {sb3: 10000, fuzzy: 10000}
+  eval_freq: 1000
+  eval_episodes: 10
+  final_eval_episodes: 60
+suite_micro:
+  description: >-
+    a smoke test of the suite (two tasks, tiny budgets, a few episodes); its numbers mean
+    nothing
+  tasks: [AiboApproachBall-v0, AiboApproachBallObstacles-v0]
+  agents: [random, handcrafted, privileged_bearing, ppo]
+  seeds: [0]
+  budgets: {sb3: 256}
+  eval_freq: 128
+  eval_episodes: 2
+  final_eval_episodes: 4
