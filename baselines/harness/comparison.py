@@ -491,7 +491,7 @@ def paired_figure(result: ComparisonResult) -> Figure:
         a for a in source.agents if any(c.agent == a for t in tasks for c in result.paired[t])
     ]
     figure = Figure(
-        figsize=(4.2 * len(tasks) + 2.5, 0.42 * len(agents) + 1.6), layout="constrained"
+        figsize=(4.2 * len(tasks) + 2.5, max(3.0, 0.42 * len(agents) + 1.6)), layout="constrained"
     )
     axes = np.atleast_1d(figure.subplots(1, len(tasks), sharey=True))
     positions = {a: len(agents) - i for i, a in enumerate(agents)}
@@ -524,7 +524,7 @@ def matrix_figure(result: ComparisonResult) -> Figure:
     values = np.array([[result.cells[t][a].score.value if a in result.cells.get(t, {}) else np.nan
                         for t in result.tasks] for a in agents])  # fmt: skip
     figure = Figure(
-        figsize=(1.8 * len(result.tasks) + 3, 0.45 * len(agents) + 1.8), layout="constrained"
+        figsize=(1.8 * len(result.tasks) + 3, max(3.0, 0.45 * len(agents) + 1.8)), layout="constrained"
     )
     axis = figure.subplots()
     image = axis.imshow(values, cmap="viridis", vmin=-0.1, vmax=1.1, aspect="auto")
@@ -547,7 +547,7 @@ def aggregates_figure(result: ComparisonResult) -> Figure:
 
     source = result.source
     agents = [a for a in source.agents if a in result.metrics]
-    figure = Figure(figsize=(13, 0.4 * len(agents) + 1.6), layout="constrained")
+    figure = Figure(figsize=(13, max(3.0, 0.4 * len(agents) + 1.6)), layout="constrained")
     axes = figure.subplots(1, len(ag.METRICS), sharey=True)
     for axis, metric in zip(axes, ag.METRICS, strict=True):
         for i, agent in enumerate(agents):
@@ -595,7 +595,7 @@ def improvement_figure(result: ComparisonResult) -> Figure:
     names = [a for a in source.agents if a in result.metrics]
     values = np.array([[result.improvement[(x, y)].value if x != y else np.nan for y in names]
                        for x in names])  # fmt: skip
-    figure = Figure(figsize=(0.6 * len(names) + 4, 0.5 * len(names) + 2), layout="constrained")
+    figure = Figure(figsize=(0.6 * len(names) + 5, 0.5 * len(names) + 3), layout="constrained")
     axis = figure.subplots()
     image = axis.imshow(values, cmap="RdBu", vmin=0, vmax=1)
     for i in range(len(names)):
