@@ -20,6 +20,16 @@ then written: ``summary.md``, ``summary.csv``, ``runs.csv``, ``learning_curves.c
 ``--agents`` runs only some agents of a preset; the report still lists the preset's other
 agents whose finished jobs are in the folder, and names those it leaves out.
 Presets are data: ``baselines/presets.yml``.
+
+The report also pairs every agent with a reference on the same held-out episodes
+(``--reference``, default the handcrafted controller), computes rliable's aggregate
+metrics on a normalised score, and writes ``comparison.md`` and one self-contained page,
+``report.html``, with replays of a typical episode and each kind of failure
+(:mod:`baselines.comparison_report`; ``--no-replays`` skips the slow rendering).
+``--suite NAME`` runs a preset with several tasks (:mod:`envs.tasks`): every agent on
+every task, one job folder per agent, seed and task under ``runs/``, each task's report
+in ``{output_dir}/{task}/`` and the agents x tasks matrix and the aggregates over tasks
+in ``{output_dir}``.
 """
 
 from __future__ import annotations
@@ -409,7 +419,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     prog = "python -m baselines.compare"
     description = (
         f"Compare agents x seeds on the held-out protocol of {ENV_ID}. Presets: "
-        + "; ".join(f"{p.name}: {p.description}" for p in PRESETS.values())
+        + "; ".join(f"{p.name}: {p.description}" for p in PRESETS.values() if not p.is_suite)
+        + ". Suites (--suite): "
+        + "; ".join(f"{p.name}: {p.description}" for p in PRESETS.values() if p.is_suite)
         + f". Agents: {', '.join(AGENTS)}."
     )
     args = parse(CompareArgs, argv, prog, description)

@@ -87,12 +87,12 @@ twin_fuzzy:
 suite:
   description: >-
     the task suite (4 tasks of rising difficulty: AiboApproachBall-v0, randomised
-    dynamics, the ball 2.5-3.5 m away, two obstacles): the references, the fuzzy GA, DQN
-    and PPO, 3 seeds, 10k env steps per learner, 10-episode learning-curve evaluations
+    dynamics, the ball 2.5-3.5 m away, two obstacles): random, handcrafted, both privileged
+    references, the fuzzy GA, DQN and PPO, 3 seeds, 10k env steps per learner, 10-episode learning-curve evaluations
     every 1k steps, 60-episode final evaluation
   tasks: [AiboApproachBall-v0, AiboApproachBallRandomDynamics-v0, AiboApproachBallFar-v0,
           AiboApproachBallObstacles-v0]
-  agents: [random, handcrafted, privileged_bearing, fuzzy_ga_speed, dqn, ppo]
+  agents: [random, handcrafted, oracle_search, privileged_bearing, fuzzy_ga_speed, dqn, ppo]
   seeds: [0, 1, 2]
   budgets: {sb3: 10000, fuzzy: 10000}
   eval_freq: 1000

@@ -32,8 +32,13 @@ class StopAfter:
     order: Sequence[str] = ()
 
     def map_unordered(self, tasks: Sequence[Task]) -> Iterator[tuple[int, dict[str, Any]]]:
-        ranked = sorted(range(len(tasks)), key=lambda k: (
-            self.order.index(tasks[k][0].group) if tasks[k][0].group in self.order else 99, k))
+        ranked = sorted(
+            range(len(tasks)),
+            key=lambda k: (
+                self.order.index(tasks[k][0].group) if tasks[k][0].group in self.order else 99,
+                k,
+            ),
+        )
         for count, k in enumerate(ranked):
             if count == self.finished:
                 raise KeyboardInterrupt
@@ -92,7 +97,9 @@ def test_cli_ctrl_c_exits_130_with_the_report(tmp_path: Path, monkeypatch: pytes
                                               capsys: pytest.CaptureFixture[str]) -> None:  # fmt: skip
     import baselines.compare as compare
 
-    monkeypatch.setattr(compare, "make_backend", lambda *a, **k: StopAfter(1, order=("handcrafted",)))
+    monkeypatch.setattr(
+        compare, "make_backend", lambda *a, **k: StopAfter(1, order=("handcrafted",))
+    )
     status = main(["--preset", "micro", "--agents", "handcrafted", "ppo", "--output-dir",
                    str(tmp_path), "--verbose", "0"])  # fmt: skip
     assert status == 130
@@ -120,10 +127,16 @@ def _gif() -> bytes:
 def images_loaded(page: Path, tmp_path: Path) -> tuple[str, list[str]]:
     """Chromium's DOM of ``page`` with a probe appended that counts the decoded images."""
     probe = tmp_path / "probe.html"
-    probe.write_text(page.read_text().replace("</body>", (
-        "<script>window.addEventListener('load', () => { const imgs = [...document.images];"
-        "document.body.setAttribute('data-images', imgs.length + '/' + imgs.filter("
-        "i => i.complete && i.naturalWidth > 0).length); });</script></body>")))
+    probe.write_text(
+        page.read_text().replace(
+            "</body>",
+            (
+                "<script>window.addEventListener('load', () => { const imgs = [...document.images];"
+                "document.body.setAttribute('data-images', imgs.length + '/' + imgs.filter("
+                "i => i.complete && i.naturalWidth > 0).length); });</script></body>"
+            ),
+        )
+    )
     return dump_dom(probe, "--virtual-time-budget=5000")
 
 
@@ -136,7 +149,7 @@ def test_the_page_renders_every_image_without_console_errors(tmp_path: Path) -> 
                           {"Random": "no replay"})  # fmt: skip
     page = write_page(tmp_path / "report.html", "Comparison & co", [section])
     text = page.read_text()
-    assert "src=\"http" not in text and "<script" not in text  # self-contained, no script
+    assert 'src="http' not in text and "<script" not in text  # self-contained, no script
     assert "PPO &lt;b&gt;" in text and "<strong>bold</strong>" in text
     dom, console = images_loaded(page, tmp_path)
     assert console == [], console

@@ -159,9 +159,9 @@ def test_aggregate_metrics_are_rliables_and_deterministic() -> None:
 
     rng = np.random.default_rng(1)
     runs = {"a": rng.uniform(0.5, 1.0, (5, 3)), "b": rng.uniform(0.0, 0.6, (4, 3))}
-    state = np.random.get_state()
+    state = np.random.get_state()  # noqa: NPY002  (rliable draws from it)
     first = ag.aggregate_metrics(runs, reps=300)
-    assert np.array_equal(np.random.get_state()[1], state[1])  # the global generator restored
+    assert np.array_equal(np.random.get_state()[1], state[1])  # noqa: NPY002  (restored)
     again = ag.aggregate_metrics(runs, reps=300)
     assert first == again
     iqm = first["a"]["iqm"]

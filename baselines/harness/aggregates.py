@@ -10,9 +10,11 @@ is mapped to
 
 where :math:`\bar C_{\text{random}}` is the uniformly random agent's mean over its
 final-evaluation episodes on that task (all runs) and :math:`\bar C_{\text{privileged}}`
-the privileged true-bearing reference's (``privileged_bearing``, which sees the ball's
-true bearing: what full state allows). So 0 is the random agent, 1 the privileged
-reference; a failure scores :math:`(\bar C_{\text{random}} - 200) / (\ldots)`, a little
+the better (fewer mean commands) of the two privileged references on that task, which see
+the ball's true bearing: ``privileged_bearing`` (steers by it all the way: on the default
+task the fastest) and ``oracle_search`` (the handcrafted controller told which way to
+search: with obstacles, where steering straight at the ball runs into them, the better).
+So 0 is the random agent, 1 the best privileged reference; a failure scores :math:`(\bar C_{\text{random}} - 200) / (\ldots)`, a little
 below 0; an episode faster than the reference's mean scores above 1. The map is linear,
 so a run's mean score is the score of its mean commands. A run's score on a task is the
 mean over its final-evaluation episodes.
@@ -59,8 +61,8 @@ from baselines.harness.stats import Interval
 
 RANDOM_AGENT = "random"
 """The agent whose mean commands score 0."""
-TOP_REFERENCE = "privileged_bearing"
-"""The agent whose mean commands score 1 (the privileged true-bearing reference)."""
+TOP_REFERENCES: tuple[str, ...] = ("privileged_bearing", "oracle_search")
+"""The privileged references; the one with fewer mean commands on a task scores 1 there."""
 METRICS: tuple[str, ...] = ("median", "iqm", "mean", "optimality_gap")
 """The aggregate metrics, in rliable's usual order."""
 METRIC_LABELS: Mapping[str, str] = {"median": "Median", "iqm": "IQM", "mean": "Mean",
@@ -91,12 +93,14 @@ class ScoreScale:
     Attributes:
         task: The task (env id).
         random_commands: The random agent's mean commands (failures at the limit): score 0.
-        top_commands: The privileged reference's: score 1.
+        top_commands: The best privileged reference's: score 1.
+        top_agent: Which reference that is.
     """
 
     task: str
     random_commands: float
     top_commands: float
+    top_agent: str = TOP_REFERENCES[0]
 
     def __post_init__(self) -> None:
         if not self.random_commands > self.top_commands:
@@ -114,12 +118,15 @@ class ScoreScale:
 
 def score_scale(task: str, matrices: Mapping[str, EpisodeMatrix]) -> ScoreScale | None:
     """The task's :class:`ScoreScale` from its random and privileged agents (None if absent)."""
-    if RANDOM_AGENT not in matrices or TOP_REFERENCE not in matrices:
+    tops = [a for a in TOP_REFERENCES if a in matrices]
+    if RANDOM_AGENT not in matrices or not tops:
         return None
+    top = min(tops, key=lambda a: (float(matrices[a].commands.mean()), TOP_REFERENCES.index(a)))
     return ScoreScale(
         task,
         float(matrices[RANDOM_AGENT].commands.mean()),
-        float(matrices[TOP_REFERENCE].commands.mean()),
+        float(matrices[top].commands.mean()),
+        top,
     )
 
 

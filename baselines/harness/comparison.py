@@ -188,8 +188,8 @@ def analyse(source: ComparisonInput) -> ComparisonResult:
         scale = ag.score_scale(data.task, ordered)
         if scale is None:
             result.notes.append(
-                f"{data.task}: no normalised score: it needs the agents {ag.RANDOM_AGENT!r} "
-                f"(score 0) and {ag.TOP_REFERENCE!r} (score 1)"
+                f"{data.task}: no normalised score: it needs the agent {ag.RANDOM_AGENT!r} "
+                f"(score 0) and one of {', '.join(ag.TOP_REFERENCES)} (score 1)"
             )
         else:
             result.scales[data.task] = scale
@@ -335,8 +335,9 @@ def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
 SCORE_TEXT = (
     "Normalised score per episode: (C_random - C) / (C_random - C_privileged), C an "
     "episode's commands to the ball (a failure counted as the 200-command limit), C_random "
-    "and C_privileged the task's mean for the random agent (score 0) and the privileged "
-    "true-bearing reference (score 1)."
+    "the task's mean for the random agent (score 0) and C_privileged the better of the two "
+    "privileged references there (true bearing, or the handcrafted controller with the "
+    "search oracle; score 1)."
 )
 PAIRED_TEXT = (
     "Paired on the same held-out episodes: per episode, the agent's commands minus the "
@@ -383,6 +384,16 @@ def comparison_markdown(result: ComparisonResult) -> str:
             )
         if not separated and result.source.learners:
             out.append("- On no task do the best and worst learners' intervals separate.\n")
+    if result.scales:
+        out.append(
+            "Score scales: "
+            + "; ".join(
+                f"{t}: 0 = {s.random_commands:.2f} commands (random), 1 = {s.top_commands:.2f} "
+                f"({result.source.label(s.top_agent)})"
+                for t, s in result.scales.items()
+            )
+            + ".\n"
+        )
     if result.metrics:
         header, rows = metrics_table(result)
         out += ["## Aggregate metrics (rliable)\n",
@@ -524,7 +535,8 @@ def matrix_figure(result: ComparisonResult) -> Figure:
     values = np.array([[result.cells[t][a].score.value if a in result.cells.get(t, {}) else np.nan
                         for t in result.tasks] for a in agents])  # fmt: skip
     figure = Figure(
-        figsize=(1.8 * len(result.tasks) + 3, max(3.0, 0.45 * len(agents) + 1.8)), layout="constrained"
+        figsize=(1.8 * len(result.tasks) + 3, max(3.0, 0.45 * len(agents) + 1.8)),
+        layout="constrained",
     )
     axis = figure.subplots()
     image = axis.imshow(values, cmap="viridis", vmin=-0.1, vmax=1.1, aspect="auto")
