@@ -128,7 +128,8 @@ def test_deterministic_agent_runs_once_seeded_agents_per_seed() -> None:
 
 def test_micro_preset_end_to_end_rerun_skips_and_agents_merge(tmp_path: Path) -> None:
     out = tmp_path / "micro"
-    completed = compare_cli("--preset", "micro", "--output-dir", str(out), "--workers", "2")
+    completed = compare_cli("--preset", "micro", "--output-dir", str(out), "--workers", "2",
+                            "--no-replays")  # fmt: skip
     assert completed.returncode == 0, completed.stderr[-3000:]
     assert f"[{len(LINEUP)}/{len(LINEUP)}]" in completed.stdout
     assert "qrdqn seed 0, 256 steps" in completed.stdout  # job names say agent and budget
@@ -176,17 +177,26 @@ def test_micro_preset_end_to_end_rerun_skips_and_agents_merge(tmp_path: Path) ->
     assert "| Handcrafted FLC | 1 |" in markdown and "| QR-DQN | 1 |" in markdown
     assert "python -m baselines.compare --preset micro" in markdown
     assert "Handcrafted FLC: success" in (out / "summary.txt").read_text()
+    # The paired table against the handcrafted controller and rliable's aggregates.
+    assert "## Paired against Handcrafted FLC" in markdown
+    paired = {r["agent"]: r for r in read_rows(out / "paired.csv")}
+    assert set(paired) == set(LINEUP) - {"handcrafted"}
+    assert paired["privileged_bearing"]["verdict"] in ("faster", "not resolved")
+    assert {r["metric"] for r in read_rows(out / "aggregates.csv")} == {
+        "median", "iqm", "mean", "optimality_gap"}  # fmt: skip
+    assert (out / "report.html").read_text().count('data-name="') >= 6
 
     result_file = out / "runs" / "AiboApproachBall-v0__ppo__0" / "result.json"
     stamp = result_file.stat().st_mtime_ns
-    rerun = compare_cli("--preset", "micro", "--output-dir", str(out), "--workers", "2")
+    rerun = compare_cli("--preset", "micro", "--output-dir", str(out), "--workers", "2",
+                        "--no-replays")  # fmt: skip
     assert rerun.returncode == 0, rerun.stderr[-3000:]
     assert rerun.stdout.count("(finished before)") == len(LINEUP)
     assert result_file.stat().st_mtime_ns == stamp
 
     # --agents into the same folder: the report keeps the other agents' finished jobs.
     merged = compare_cli("--preset", "micro", "--output-dir", str(out), "--agents", "random",
-                         "--force", "--verbose", "0")  # fmt: skip
+                         "--force", "--verbose", "0", "--no-replays")  # fmt: skip
     assert merged.returncode == 0, merged.stderr[-3000:]
     assert [r["agent"] for r in read_rows(out / "summary.csv")] == LINEUP
     assert "Not in this report" not in (out / "summary.md").read_text()
@@ -196,7 +206,7 @@ def test_micro_preset_end_to_end_rerun_skips_and_agents_merge(tmp_path: Path) ->
     single = tmp_path / "single"
     completed = compare_cli(
         "--preset", "micro", "--output-dir", str(single), "--workers", "1",
-        "--agents", "random", "dqn", "--verbose", "0",
+        "--agents", "random", "dqn", "--verbose", "0", "--no-replays",
     )  # fmt: skip
     assert completed.returncode == 0, completed.stderr[-3000:]
     columns = ("success_rate", "mean_commands_to_ball", "mean_return", "env_steps")
