@@ -176,7 +176,10 @@ def write_outputs(
                 "every command."])  # fmt: skip
             for s in report.summaries:
                 folders = [job_dir(results_dir, run.job) for run in s.ok_runs]
-                shown, note = agent_replays(s.group, folders)
+                try:
+                    shown, note = agent_replays(s.group, folders)
+                except Exception as error:  # noqa: BLE001  (a replay must not cost the report)
+                    shown, note = [], f"no replay: {type(error).__name__}: {error}"
                 if shown:
                     section.replays[s.label] = shown
                 if note:
