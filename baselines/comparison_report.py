@@ -28,6 +28,7 @@ import tyro
 
 from aibo_common.files import write_text_atomic
 from aibo_common.spec import ENV_ID
+from baselines.harness.aggregates import RLIABLE_REPS
 from baselines.harness.cli import fail, parse
 from baselines.harness.comparison import (
     DEFAULT_REFERENCE,
@@ -268,6 +269,8 @@ class ReanalyseArgs:
     """The agent every other is paired against."""
     task: str = ENV_ID
     """The task the folder's episodes ran on (its env id)."""
+    bootstrap_reps: int = RLIABLE_REPS
+    """Bootstrap replications of rliable's intervals (fewer: faster, rougher ends)."""
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -283,9 +286,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.reference not in agents:
         fail(prog, f"--reference {args.reference!r} has no episodes in {folder}; "
                    f"agents: {', '.join(agents)}")  # fmt: skip
+    if args.bootstrap_reps < 100:
+        fail(prog, f"--bootstrap-reps must be >= 100, got {args.bootstrap_reps}")
     title = f"Agent comparison on {args.task} ({folder.name})"
     result = analyse(ComparisonInput(title, agents, labels, (data,), args.reference,
-                                     frozenset(learners)))  # fmt: skip
+                                     frozenset(learners)), args.bootstrap_reps)  # fmt: skip
     page = write_outputs(folder, result, [TaskReport(args.task, folder, [])], None,
                          command=f"{prog} {' '.join(argv if argv is not None else sys.argv[1:])}",
                          replays=False)  # fmt: skip

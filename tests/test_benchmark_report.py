@@ -174,3 +174,67 @@ def test_micro_comparison_writes_a_page_with_replays_chromium_opens(tmp_path: Pa
     total, loaded = map(int, re.search(r'data-images="(\d+)/(\d+)"', dom).groups())  # type: ignore[union-attr]
     assert total == loaded and total >= gifs + 4
     assert np.isfinite(total)
+
+
+def _write_folder(folder: Path) -> None:
+    """A tiny report folder: random, handcrafted, the true-bearing reference and a learner."""
+    from aibo_common.files import write_csv_atomic
+
+    episodes, curves = [], []
+    commands = {"random": [None, None, 150, None], "handcrafted": [20, 30, 25, 25],
+                "privileged_bearing": [18, 26, 22, 24], "ppo": [21, 30, 24, 27]}  # fmt: skip
+    for agent, values in commands.items():
+        for run_seed in (0, 1) if agent in ("random", "ppo") else (0,):
+            for i, c in enumerate(values):
+                c = c if c is None else c + run_seed
+                episodes.append({"agent": agent, "run_seed": run_seed, "seed": 1_000_000 + i,
+                                 "success": c is not None, "commands_to_ball": c,
+                                 "length": c or 200, "episode_return": 1.0, "fell": False})  # fmt: skip
+        if agent == "ppo":
+            curves += [{"agent": agent, "seed": s, "env_steps": step, "success_rate": rate,
+                        "mean_return": 1.0, "mean_commands_to_ball": 30.0 if rate else ""}
+                       for s in (0, 1) for step, rate in ((0, 0.0), (500, 0.5), (1000, 1.0))]  # fmt: skip
+    write_csv_atomic(folder / "episodes.csv", episodes, list(episodes[0]))
+    write_csv_atomic(folder / "learning_curves.csv", curves, list(curves[0]))
+    write_csv_atomic(folder / "summary.csv", [{"agent": "ppo", "label": "PPO"}], ["agent", "label"])
+
+
+def test_a_published_folder_is_reanalysed_from_its_csv_files(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from baselines.comparison_report import main as reanalyse
+
+    _write_folder(tmp_path)
+    assert reanalyse([str(tmp_path), "--bootstrap-reps", "100"]) == 0
+    comparison = (tmp_path / "comparison.md").read_text()
+    # PPO's runs: +1 and +2 on average over the handcrafted controller's (0.5 + 1.5) / 2.
+    assert "| PPO | 2 | 4 | +1.00 (" in comparison
+    assert "| Privileged: true bearing |" not in comparison or "privileged_bearing" in comparison
+    for name in ("paired.png", "aggregates.png", "profiles.png", "sample_efficiency.png"):
+        assert (tmp_path / name).read_bytes().startswith(b"\x89PNG"), name
+    assert "Not rendered for this report" in (tmp_path / "report.html").read_text()
+    for argv, message in (([str(tmp_path / "none")], "episodes.csv not found"),
+                          ([str(tmp_path), "--reference", "dqn"], "--reference 'dqn' has no episodes")):  # fmt: skip
+        with pytest.raises(SystemExit) as exit_info:
+            reanalyse(argv)
+        assert exit_info.value.code == 2
+        assert message in capsys.readouterr().err
+
+
+def test_the_published_paired_table_is_what_the_code_computes() -> None:
+    import csv
+
+    from baselines.harness.paired import compare_all, episode_matrices
+
+    full = Path(__file__).resolve().parents[1] / "docs" / "results" / "full"
+    with (full / "episodes.csv").open(newline="") as stream:
+        computed = {c.agent: c for c in compare_all(episode_matrices(list(csv.DictReader(stream))),
+                                                    "handcrafted")}  # fmt: skip
+    with (full / "paired.csv").open(newline="") as stream:
+        published = list(csv.DictReader(stream))
+    assert {row["agent"] for row in published} == set(computed)
+    for row in published:
+        c = computed[row["agent"]]
+        assert float(row["commands_difference"]) == pytest.approx(c.commands.value, abs=1e-6)
+        assert float(row["commands_difference_ci95_low"]) == pytest.approx(c.commands.low, abs=1e-6)
+        assert row["verdict"] == c.verdict

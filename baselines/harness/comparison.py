@@ -170,8 +170,14 @@ class ComparisonResult:
         return found
 
 
-def analyse(source: ComparisonInput) -> ComparisonResult:
-    """Every statistic of the comparison (module docstring)."""
+def analyse(source: ComparisonInput, reps: int = ag.RLIABLE_REPS) -> ComparisonResult:
+    """Every statistic of the comparison (module docstring).
+
+    Args:
+        source: What to compare.
+        reps: Bootstrap replications of rliable's intervals (the paired tables always use
+            :data:`~baselines.harness.paired.BOOTSTRAP_RESAMPLES`).
+    """
     result = ComparisonResult(source)
     by_task: dict[str, dict[str, EpisodeMatrix]] = {}
     for data in source.tasks:
@@ -207,12 +213,12 @@ def analyse(source: ComparisonInput) -> ComparisonResult:
     if len(result.scales) == len(source.tasks) and result.scales:
         result.scores = ag.normalised_scores(by_task, result.scales, source.agents)
         runs = result.scores.run_scores
-        result.metrics = ag.aggregate_metrics(runs)
-        result.improvement = ag.probabilities_of_improvement(runs)
-        result.profiles = ag.performance_profiles(result.scores.episode_scores)
+        result.metrics = ag.aggregate_metrics(runs, reps)
+        result.improvement = ag.probabilities_of_improvement(runs, reps)
+        result.profiles = ag.performance_profiles(result.scores.episode_scores, reps=reps)
         curves = {a: {t.task: list(t.curves.get(a, ())) for t in source.tasks}
                   for a in source.agents if a in source.learners}  # fmt: skip
-        result.efficiency = ag.sample_efficiency(curves, result.scales)
+        result.efficiency = ag.sample_efficiency(curves, result.scales, reps=reps)
         left = [a for a in source.agents if a not in runs and any(a in m for m in by_task.values())]
         if left:
             result.notes.append(
@@ -507,13 +513,12 @@ def paired_figure(result: ComparisonResult) -> Figure:
     axes = np.atleast_1d(figure.subplots(1, len(tasks), sharey=True))
     positions = {a: len(agents) - i for i, a in enumerate(agents)}
     for axis, task in zip(axes, tasks, strict=True):
-        for index, c in enumerate(result.paired[task]):
+        for c in result.paired[task]:
             colour = {"faster": "C2", "slower": "C3"}.get(c.verdict, "C7")
             y = positions[c.agent]
             if c.commands.has_interval:
                 axis.plot([c.commands.low, c.commands.high], [y, y], color=colour, lw=3, alpha=0.7)
             axis.plot([c.commands.value], [y], marker="o", color=colour, ms=5)
-            del index
         axis.axvline(0.0, color="black", lw=0.8)
         axis.set_xscale("symlog", linthresh=2.0)
         axis.margins(x=0.08)
@@ -524,6 +529,12 @@ def paired_figure(result: ComparisonResult) -> Figure:
     figure.suptitle("Paired differences, 95 % CI (green: faster, red: slower, grey: not "
                     "resolved)", fontsize=9)  # fmt: skip
     return figure
+
+
+def task_short_name(task: str) -> str:
+    """``"Obstacles"`` for ``AiboApproachBallObstacles-v0``; ``"default"`` for the v0 task."""
+    short = task.replace("AiboApproachBall", "").removesuffix("-v0")
+    return short or "default"
 
 
 def matrix_figure(result: ComparisonResult) -> Figure:
@@ -545,8 +556,8 @@ def matrix_figure(result: ComparisonResult) -> Figure:
             if not math.isnan(values[i, j]):
                 axis.text(j, i, f"{values[i, j]:.2f}", ha="center", va="center", fontsize=8,
                           color="white" if values[i, j] < 0.6 else "black")  # fmt: skip
-    axis.set_xticks(range(len(result.tasks)), [t.replace("AiboApproachBall", "") or t
-                                               for t in result.tasks], rotation=20, fontsize=8)  # fmt: skip
+    axis.set_xticks(range(len(result.tasks)), [task_short_name(t) for t in result.tasks],
+                    rotation=20, fontsize=8)  # fmt: skip
     axis.set_yticks(range(len(agents)), [source.label(a) for a in agents], fontsize=8)
     figure.colorbar(image, ax=axis, label="mean normalised score")
     axis.set_title("Agents x tasks: mean normalised score (0 random, 1 privileged)", fontsize=9)
@@ -613,7 +624,8 @@ def improvement_figure(result: ComparisonResult) -> Figure:
     for i in range(len(names)):
         for j in range(len(names)):
             if i != j:
-                axis.text(j, i, f"{values[i, j]:.2f}", ha="center", va="center", fontsize=7)
+                axis.text(j, i, f"{values[i, j]:.2f}", ha="center", va="center", fontsize=7,
+                          color="white" if abs(values[i, j] - 0.5) > 0.3 else "black")  # fmt: skip
     labels = [source.label(a) for a in names]
     axis.set_xticks(range(len(names)), labels, rotation=60, ha="right", fontsize=7)
     axis.set_yticks(range(len(names)), labels, fontsize=7)
