@@ -27,6 +27,7 @@ from gymnasium.envs.registration import register, registry
 
 from aibo_common.spec import ENV_ID, MAX_EPISODE_STEPS
 from envs.rendering import choose_headless_gl
+from envs.tasks import KINEMATIC_ENV_ID, TASKS
 
 choose_headless_gl()
 
@@ -34,6 +35,7 @@ if TYPE_CHECKING:
     from envs.aibo_approach_ball_v0 import AiboApproachBallEnv
 
 __all__ = [
+    "TASKS",
     "AiboApproachBallEnv",
     "ENV_ID",
     "KINEMATIC_ENV_ID",
@@ -58,8 +60,6 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module 'envs' has no attribute {name!r}")
 
 
-KINEMATIC_ENV_ID = "AiboApproachBallKinematic-v0"
-"""The kinematic twin of ``AiboApproachBall-v0`` (``envs.kinematic``; MuJoCo is not stepped)."""
 KINEMATIC_V1_ENV_ID = "AiboApproachBallKinematic-v1"
 """The twin with the MuJoCo env's rule for a goal step that falls (no success); else v0."""
 
@@ -77,4 +77,25 @@ for _id, _suffix in ((KINEMATIC_ENV_ID, ""), (KINEMATIC_V1_ENV_ID, "V1")):
                 f"envs.kinematic.vector_env:AiboApproachBallKinematic{_suffix}VectorEnv"
             ),
             max_episode_steps=MAX_EPISODE_STEPS,
+        )
+
+# The task suite's variants (envs.tasks): new ids with their kwargs, the v0 ids untouched.
+# Their twins are new ids too, so they get the twin's current rule (v1's).
+for _task in TASKS.values():
+    if _task.env_id == ENV_ID:
+        continue
+    if _task.env_id not in registry:
+        register(
+            id=_task.env_id,
+            entry_point="envs.aibo_approach_ball_v0:AiboApproachBallEnv",
+            max_episode_steps=MAX_EPISODE_STEPS,
+            kwargs=dict(_task.kwargs),
+        )
+    if _task.twin_id not in registry:
+        register(
+            id=_task.twin_id,
+            entry_point="envs.kinematic.env:AiboApproachBallKinematicV1Env",
+            vector_entry_point="envs.kinematic.vector_env:AiboApproachBallKinematicV1VectorEnv",
+            max_episode_steps=MAX_EPISODE_STEPS,
+            kwargs=dict(_task.kwargs),
         )
