@@ -37,6 +37,7 @@ from baselines.harness.contract import (
     Trainer,
     TrainOutcome,
     TrainRequest,
+    next_eval_point,
 )
 from baselines.harness.jobs import read_csv_rows
 from baselines.sb3.algos import ALGOS, default_conf_file
@@ -141,7 +142,10 @@ def train_sb3(algo: str, request: TrainRequest) -> TrainOutcome:
 
     SB3 runs cannot resume; an interrupted one starts over. ``request.hyperparams``
     override the YAML's entries; the merged file is written to the run folder
-    (``hyperparams.yml``) and trained from, so the run records what it used.
+    (``hyperparams.yml``) and trained from, so the run records what it used. The model
+    trains on ``request.train_env`` (MuJoCo or the kinematic twin) with the YAML's
+    settings; every held-out evaluation is on MuJoCo. No TensorBoard logs (the job's
+    learning curve is the record; ``python -m baselines.train`` writes them).
     """
     from baselines.sb3.training import Args, train
 
@@ -161,9 +165,12 @@ def train_sb3(algo: str, request: TrainRequest) -> TrainOutcome:
             seed=request.seed,
             run_dir=str(request.run_dir),
             eval_freq=request.eval_freq,
+            eval_schedule=request.eval_schedule,
             eval_episodes=request.eval_episodes,
             final_eval_episodes=0,
+            tensorboard=False,
             verbose=request.verbose,
+            train_env=None if request.train_env == ENV_ID else request.train_env,
             pretrain_steps=request.pretrain_budget,  # its env: the YAML's pretrain_env
         )
     )
@@ -279,11 +286,15 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
     the curve starts with that actor at MuJoCo step 0.
 
     The learner evaluates nothing itself here; after every generation whose cumulative
-    env steps pass the next multiple of ``request.eval_freq``, the best controller so far
-    is evaluated on the held-out protocol and the point is labelled with that multiple
-    (generations end at varying step counts, so the grid makes seeds comparable; a point
-    can be up to one generation late). The curve is written after every point, so a
-    resumed run (the learner's checkpoint) keeps the points it had.
+    env steps pass the next scheduled point (:func:`baselines.harness.contract.eval_points`:
+    every ``request.eval_freq`` steps, or doubling), the best controller so far is
+    evaluated on the held-out protocol and the point is labelled with the last scheduled
+    step it passed (generations end at varying step counts, so the grid makes seeds
+    comparable; a point can be up to one generation late). The curve is written after
+    every point, so a resumed run (the learner's checkpoint) keeps the points it had.
+
+    The trials and the final validation run on ``request.train_env`` (MuJoCo or the
+    kinematic twin, ``LearnerConfig.env_id``); the held-out points are on MuJoCo.
     """
     from envs import KINEMATIC_ENV_ID
     from fuzzy_agent.learner import (
@@ -294,13 +305,27 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
         train_with_pretraining,
     )
 
-    config = fuzzy_config({**settings, **request.hyperparams}, request.seed, request.budget)
+    if request.pretrain_budget and request.train_env == KINEMATIC_ENV_ID:
+        raise ValueError(
+            f"this agent pre-trains on {KINEMATIC_ENV_ID} and then trains on {ENV_ID}; "
+            f"train_env={request.train_env!r} would train on the twin twice (use "
+            "train_env AiboApproachBall-v0, or an agent without pre-training)"
+        )
+    config = replace(
+        fuzzy_config({**settings, **request.hyperparams}, request.seed, request.budget),
+        env_id=request.train_env,
+    )
     curve = request.run_dir / CURVE_FILE
     learner_dir = request.run_dir / _LEARNER_DIR
     resume = request.resume and (learner_dir / _CHECKPOINT).is_file() and curve.is_file()
     rows: list[dict[str, Any]] = read_csv_rows(curve) if resume else []
     started = time.perf_counter() - (float(rows[-1]["wall_time_s"]) if rows else 0.0)
-    next_point = [int(rows[-1]["env_steps"]) + request.eval_freq if rows else request.eval_freq]
+    schedule = request.eval_schedule
+
+    def next_after(steps: int) -> int:
+        return next_eval_point(steps, request.eval_freq, schedule)
+
+    next_point = [next_after(int(rows[-1]["env_steps"])) if rows else next_after(0)]
 
     def add_point(point: int, policy: Policy) -> None:
         result = evaluate_policy(policy, n_episodes=request.eval_episodes)
@@ -317,8 +342,10 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
         steps = int(row["env_steps"])  # type: ignore[call-overload]
         if steps < next_point[0]:
             return
-        point = request.eval_freq * (steps // request.eval_freq)
-        next_point[0] = point + request.eval_freq
+        point = next_point[0]  # the last scheduled point the generation passed
+        while next_after(point) <= steps:
+            point = next_after(point)
+        next_point[0] = next_after(point)
         add_point(point, as_policy(best))  # type: ignore[arg-type]
 
     if not resume and learner_dir.exists():

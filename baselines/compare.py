@@ -5,9 +5,10 @@ Usage::
     python -m baselines.compare --preset quick --output-dir results/quick --workers 2
 
 Each (agent, seed) is one job of the harness (:mod:`baselines.harness.jobs`): train the
-agent (learners only) for its env-step budget, with periodic held-out evaluations (the
-learning curve), then evaluate the final policy with
-:func:`envs.evaluation.evaluate_policy`. Jobs run in ``--workers`` processes, each single
+agent (learners only) for its env-step budget on the preset's training env (MuJoCo, or
+the kinematic twin: ``train_env``), with periodic held-out evaluations (the learning
+curve), then evaluate the final policy with :func:`envs.evaluation.evaluate_policy`;
+every evaluation is on MuJoCo. Jobs run in ``--workers`` processes, each single
 threaded and seeded by its own seed only, so the results do not depend on the number of
 workers or on the order jobs finish in. A job's folder is
 ``{output_dir}/runs/{env}__{agent}__{seed}/``; the harness's cache rule skips finished jobs
@@ -37,10 +38,17 @@ import yaml
 
 from aibo_common.locks import DirectoryLock, DirectoryLockedError
 from aibo_common.processes import INTERRUPTED_EXIT_STATUS
-from aibo_common.spec import ENV_ID, MAX_EPISODE_STEPS
+from aibo_common.spec import ENV_ID
 from baselines.agents import AGENTS, AgentSpec, get_agent
+from baselines.cost_model import job_estimate
 from baselines.harness.cli import fail, parse
-from baselines.harness.contract import TrainRequest, check_training_seed
+from baselines.harness.contract import (
+    EVAL_SCHEDULES,
+    EvalSchedule,
+    TrainRequest,
+    check_training_seed,
+    eval_points,
+)
 from baselines.harness.jobs import (
     INTERRUPTED,
     Job,
@@ -69,11 +77,20 @@ class Preset:
         seeds: Seeds of every seeded agent.
         budgets: Env-step budget per agent name or kind (a name wins); otherwise the
             agent's ``default_budget``.
-        eval_freq: Env steps between periodic held-out evaluations of learners.
+        eval_freq: Env steps between periodic held-out evaluations of learners (with
+            ``eval_schedule="doubling"``: the first one; then twice as many steps each).
         eval_episodes: Held-out episodes per periodic evaluation (the learning curve).
-        final_eval_episodes: Held-out episodes of each job's final evaluation.
+        final_eval_episodes: Held-out episodes of each job's final evaluation: a number,
+            or one per agent name or kind with a ``default`` (:meth:`final_episodes`).
         pretrain_budget: Env steps on the pre-training env (the kinematic twin) of the
             agents that pre-train (None: each one's ``default_pretrain_budget``).
+        train_env: The env the learners train on: ``AiboApproachBall-v0`` or its
+            kinematic twin ``AiboApproachBallKinematic-v0``; every evaluation is on
+            ``AiboApproachBall-v0``. Agents that pre-train on the twin (``ppo_twin``,
+            ``fuzzy_ga_twin``) do that and then train on ``AiboApproachBall-v0`` whatever
+            it says: that is what they are (:meth:`training_env`).
+        eval_schedule: ``"linear"`` or ``"doubling"`` learning-curve points
+            (:data:`baselines.harness.contract.EvalSchedule`).
     """
 
     name: str
@@ -83,8 +100,51 @@ class Preset:
     budgets: Mapping[str, int] = field(default_factory=dict)
     eval_freq: int = 2000
     eval_episodes: int = 20
-    final_eval_episodes: int = 100
+    final_eval_episodes: int | Mapping[str, int] = 100
     pretrain_budget: int | None = None
+    train_env: str = ENV_ID
+    eval_schedule: EvalSchedule = "linear"
+
+    def __post_init__(self) -> None:
+        from fuzzy_agent.learner.config import TRAINING_ENV_IDS
+
+        if self.train_env not in TRAINING_ENV_IDS:
+            raise ValueError(
+                f"preset {self.name!r}: train_env must be one of {TRAINING_ENV_IDS}, "
+                f"got {self.train_env!r}"
+            )
+        if self.eval_schedule not in EVAL_SCHEDULES:
+            raise ValueError(
+                f"preset {self.name!r}: eval_schedule must be one of {EVAL_SCHEDULES}, "
+                f"got {self.eval_schedule!r}"
+            )
+        episodes = self.final_eval_episodes
+        counts = dict(episodes) if isinstance(episodes, Mapping) else {"default": episodes}
+        keys = {"default", "fixed", "fuzzy", "sb3", *AGENTS}
+        bad = {k: v for k, v in counts.items() if k not in keys or isinstance(v, bool)
+               or not isinstance(v, int) or v < 1}  # fmt: skip
+        if bad or "default" not in counts:
+            raise ValueError(
+                f"preset {self.name!r}: final_eval_episodes must be a whole number >= 1, or "
+                f"a mapping of agent names or kinds to one with a 'default'; got {episodes!r}"
+            )
+
+    def final_episodes(self, agent: AgentSpec) -> int:
+        """Held-out episodes of ``agent``'s final evaluation: its name's, its kind's, or the default."""
+        episodes = self.final_eval_episodes
+        if not isinstance(episodes, Mapping):
+            return int(episodes)
+        return int(episodes.get(agent.name, episodes.get(agent.kind, episodes["default"])))
+
+    def training_env(self, agent: AgentSpec) -> str:
+        """The env ``agent`` spends its budget on (MuJoCo for agents that pre-train)."""
+        return ENV_ID if self.pretraining(agent) else self.train_env
+
+    def curve_points(self, agent: AgentSpec) -> list[int]:
+        """The learning curve's scheduled points of ``agent`` (none for fixed controllers)."""
+        if not agent.is_learner:
+            return []
+        return eval_points(self.budget(agent), self.eval_freq, self.eval_schedule)
 
     def pretraining(self, agent: AgentSpec) -> int:
         """Pre-training env steps of ``agent`` in this preset (0 if it does not pre-train)."""
@@ -130,11 +190,20 @@ def load_presets(path: str | Path | None = None) -> dict[str, Preset]:
                                    budgets=dict(entry.pop("budgets", {})), **entry)  # fmt: skip
         except TypeError as error:
             raise ValueError(f"{source}: preset {name!r}: {error}") from error
+        except ValueError as error:  # a bad value (the message names the preset)
+            raise ValueError(f"{source}: {error}") from error
     return presets
 
 
 PRESETS: dict[str, Preset] = load_presets()
 """The presets of ``--preset``."""
+
+JOB_PRELOAD: tuple[str, ...] = (
+    "envs.aibo_approach_ball_v0", "envs.kinematic.env", "fuzzy_agent.learner",
+    "baselines.sb3.training", "baselines.sb3.policy", "sb3_contrib",
+)  # fmt: skip
+"""What the local backend's fork server imports once for every job (torch and SB3 among
+them, about 4 CPU seconds a job otherwise; :class:`baselines.harness.local.LocalBackend`)."""
 
 
 def _steps_text(steps: int) -> str:
@@ -161,6 +230,8 @@ def run_agent_job(config: Mapping[str, Any], context: JobContext) -> JobOutput:
                 resume=context.resume,
                 hyperparams=config.get("hyperparams") or {},
                 pretrain_budget=config.get("pretrain_budget", 0),
+                train_env=config.get("train_env", ENV_ID),
+                eval_schedule=config.get("eval_schedule", "linear"),
             )
         )
         env_steps, curve = outcome.env_steps, outcome.learning_curve
@@ -190,7 +261,8 @@ def make_jobs(preset: Preset) -> list[Job]:
     """The jobs of a preset, in table order (agents as listed, then seeds).
 
     A job is named ``{env}__{agent}__{seed}`` and titled with its budget, e.g.
-    ``"ppo seed 0, 10k steps"``.
+    ``"ppo seed 0, 10k steps"`` (``"10k twin steps"`` when it trains on the twin). Its
+    cost is :func:`baselines.cost_model.job_estimate`.
 
     Raises:
         KeyError: For an agent name that is not registered.
@@ -203,25 +275,31 @@ def make_jobs(preset: Preset) -> list[Job]:
         agent = get_agent(name)
         budget, learner = preset.budget(agent), agent.is_learner
         pretrain = preset.pretraining(agent)
-        points = budget // preset.eval_freq + 1 if learner else 0
-        config = {
+        config: dict[str, Any] = {
             "agent": agent.name,
             "budget": budget,
             "eval_freq": preset.eval_freq if learner else None,
             "eval_episodes": preset.eval_episodes if learner else None,
-            "final_eval_episodes": preset.final_eval_episodes,
+            "final_eval_episodes": preset.final_episodes(agent),
         }
-        title = f"{_steps_text(budget)} steps" if learner else "fixed"
+        train_env = preset.training_env(agent)
+        twin = learner and train_env != ENV_ID
+        title = f"{_steps_text(budget)}{' twin' if twin else ''} steps" if learner else "fixed"
+        if learner:
+            config["train_env"] = train_env
+            config["eval_schedule"] = preset.eval_schedule
         if pretrain:
             config["pretrain_budget"] = pretrain
             title += f" after {_steps_text(pretrain)} on the twin"
+        estimate = job_estimate(
+            agent.name, agent.kind, budget=budget, train_env=train_env,
+            pretrain_budget=pretrain, curve_points=len(preset.curve_points(agent)),
+            curve_episodes=preset.eval_episodes if learner else 0,
+            final_episodes=preset.final_episodes(agent),
+        )  # fmt: skip
         jobs += seeded_jobs(
             agent.name, agent.label, preset.seeds if agent.seeded else (0,), run_agent_job,
-            config, title=title,
-            # Env steps, counting evaluation episodes at half an episode each (and a
-            # twin step at a quarter of a MuJoCo step).
-            cost=budget + pretrain / 4 + MAX_EPISODE_STEPS / 2 * (
-                preset.final_eval_episodes + points * preset.eval_episodes),
+            config, title=title, cost=estimate.seconds, step_costs=estimate.step_costs,
             resumable=agent.resumable, prefix=f"{ENV_ID}__",
         )  # fmt: skip
     return jobs
@@ -267,7 +345,7 @@ def run_comparison(
         command: The command line to record in the report.
         agents: Run only these agents of the preset (default: all); the report adds the
             other agents' jobs that are finished in ``output_dir``.
-        backend: Where jobs run (default: ``LocalBackend(workers)``).
+        backend: Where jobs run (default: ``LocalBackend(workers, preload=JOB_PRELOAD)``).
 
     Returns:
         The run, and what the report holds and leaves out.
@@ -297,7 +375,8 @@ def _run_comparison(
     wanted = set(agents) if agents is not None else set(preset.agents)
     check_preset_agents(preset, agents or ())
     selected = [job for job in every if job.group in wanted]
-    run = run_jobs(selected, output, backend or LocalBackend(workers), force=force, verbose=verbose,
+    backend = backend or LocalBackend(workers, preload=JOB_PRELOAD)
+    run = run_jobs(selected, output, backend, force=force, verbose=verbose,
                    description=f"preset {preset.name}")  # fmt: skip
     by_name = {job.name: record for job, record in zip(selected, run.records, strict=True)
                if record["status"] != INTERRUPTED}  # fmt: skip
@@ -309,12 +388,26 @@ def _run_comparison(
     jobs = [job for job in every if job.name in by_name]
     records = [by_name[job.name] for job in jobs]
     budgets = {a: preset.budget(get_agent(a)) for a in preset.agents if get_agent(a).is_learner}
+    where = (
+        f" on the kinematic twin {preset.train_env} (every evaluation on {ENV_ID})"
+        if preset.train_env != ENV_ID
+        else ""
+    )
+    spacing = (
+        f"at {preset.eval_freq} x 1, 2, 4, ... env steps and at the end"
+        if preset.eval_schedule == "doubling"
+        else f"every {preset.eval_freq} env steps"
+    )
+    finals = {a: preset.final_episodes(get_agent(a)) for a in preset.agents}
+    usual = max(set(finals.values()), key=list(finals.values()).count)
+    exceptions = ", ".join(f"{a} {n}" for a, n in finals.items() if n != usual)
     settings = (
-        f"Seeds {list(preset.seeds)}; budgets (env steps): "
+        f"Seeds {list(preset.seeds)}; budgets (training env steps{where}): "
         + ", ".join(f"{name} {budget}" for name, budget in budgets.items())
-        + f"; learning-curve evaluation every {preset.eval_freq} env steps on "
+        + f"; learning-curve evaluation {spacing} on "
         f"{preset.eval_episodes} held-out episodes; final evaluation on "
-        f"{preset.final_eval_episodes} held-out episodes (seeds from EVAL_SEED_BASE)."
+        f"{usual} held-out episodes{f' ({exceptions})' if exceptions else ''} "
+        "(seeds from EVAL_SEED_BASE)."
     )
     info = ReportInfo(
         title=f"Agent comparison on {ENV_ID} (preset `{preset.name}`)",
@@ -389,7 +482,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "python -m baselines.compare " + " ".join(argv if argv is not None else sys.argv[1:])
     ).strip()
     try:
-        backend = make_backend(args.backend, args.workers, args.ray)
+        backend = make_backend(args.backend, args.workers, args.ray, preload=JOB_PRELOAD)
     except (ImportError, OSError, ValueError) as error:
         fail(prog, f"--backend {args.backend}: {error}")
     try:

@@ -3,39 +3,67 @@
 # agents: "all" (every registered agent, in registry order) or a list of names.
 # budgets: env-step budget per agent kind (sb3, fuzzy) or per agent name (a name wins);
 #   an agent named in neither gets its default (for SB3: n_timesteps of its YAML).
+# train_env: the env the learners train on: AiboApproachBall-v0 (MuJoCo, the default) or
+#   AiboApproachBallKinematic-v0 (the kinematic twin, docs/twin.md); the budgets are env
+#   steps of it. Every evaluation (learning curve, final) is on MuJoCo either way.
 # pretrain_budget: env steps on the kinematic twin of the agents that pre-train there
 #   (e.g. ppo_twin) before their budget on MuJoCo; default: the agent's (its YAML's
 #   pretrain_steps).
-# eval_freq / eval_episodes: the learning curve (held-out evaluation every eval_freq env
-#   steps on eval_episodes episodes); final_eval_episodes: each job's final evaluation.
+# eval_freq / eval_episodes / eval_schedule: the learning curve (held-out evaluation every
+#   eval_freq env steps, or with eval_schedule "doubling" at eval_freq x 1, 2, 4, ... and
+#   at the end, on eval_episodes episodes); final_eval_episodes: each job's final
+#   evaluation, one number or one per agent name or kind with a default.
+# The times in the descriptions are measured by the command that runs the preset, on the
+# project's 2-core VM (docs/benchmarks.md, "The comparison's turnaround").
 micro:
   description: >-
-    a smoke test of the whole pipeline (about 2 minutes): tiny budgets, a few evaluation
+    a smoke test of the whole pipeline: tiny budgets on the twin, a few evaluation
     episodes; its numbers mean nothing
   agents: all
   seeds: [0]
   budgets: {sb3: 512, dqn: 256, qrdqn: 256, fuzzy: 4000}
   pretrain_budget: 4000
+  train_env: AiboApproachBallKinematic-v0
   eval_freq: 256
+  eval_schedule: doubling
   eval_episodes: 2
   final_eval_episodes: 3
 quick:
   description: >-
-    the README's comparison, every agent of the full preset (about 9 minutes with 2
-    workers on an idle 2-core machine, 17 with 1): 3 seeds, 10k env steps per learner,
-    10-episode learning-curve evaluations every 1k steps, 50-episode final evaluation
+    the README's comparison, every agent of the full preset (QUICK_TIME): 3 seeds, 10k
+    env steps per learner on the kinematic twin, 5-episode MuJoCo learning-curve
+    evaluations at 0, 1k, 2k, 4k, 8k and 10k steps, 30-episode MuJoCo final evaluation
   agents: [random, handcrafted, oracle_search, privileged_bearing, fuzzy_ahc_paper,
            fuzzy_ga_speed, dqn, ppo, a2c, qrdqn]
   seeds: [0, 1, 2]
   budgets: {sb3: 10000, fuzzy: 10000}
+  train_env: AiboApproachBallKinematic-v0
   eval_freq: 1000
-  eval_episodes: 10
-  final_eval_episodes: 50
+  eval_schedule: doubling
+  eval_episodes: 5
+  final_eval_episodes: 30
 full:
   description: >-
-    the documented comparison (about 2.5 hours of compute, 80 minutes with 2 workers on
-    a 2-core machine): 5 seeds, 30k env steps per SB3 learner and 50k per fuzzy learner,
-    20-episode learning-curve evaluations every 2k steps, 100-episode final evaluation
+    the documented comparison (FULL_TIME): 5 seeds, 30k env steps per SB3 learner and
+    50k per fuzzy learner on the kinematic twin, 10-episode MuJoCo learning-curve
+    evaluations at 0, 1k, 2k, 4k, ..., 16k steps and at the end, 200-episode MuJoCo final
+    evaluation (100 for the random policy and the paper's learner, which rarely reach
+    the ball and so play 140-180 commands an episode)
+  agents: [random, handcrafted, oracle_search, privileged_bearing, fuzzy_ahc_paper,
+           fuzzy_ga_speed, dqn, ppo, a2c, qrdqn]
+  seeds: [0, 1, 2, 3, 4]
+  budgets: {sb3: 30000, fuzzy: 50000}
+  train_env: AiboApproachBallKinematic-v0
+  eval_freq: 1000
+  eval_schedule: doubling
+  eval_episodes: 10
+  final_eval_episodes: {default: 200, random: 100, fuzzy_ahc_paper: 100}
+full_mujoco:
+  description: >-
+    the full preset's agents trained on MuJoCo itself instead of the twin (about 95
+    minutes of compute, 50 with 2 workers on a 2-core machine): 5 seeds, 30k MuJoCo env
+    steps per SB3 learner and 50k per fuzzy learner, 20-episode learning-curve
+    evaluations every 2k steps, 100-episode final evaluation
   agents: [random, handcrafted, oracle_search, privileged_bearing, fuzzy_ahc_paper,
            fuzzy_ga_speed, dqn, ppo, a2c, qrdqn]
   seeds: [0, 1, 2, 3, 4]

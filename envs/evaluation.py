@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 import envs
+from aibo_common.progress import report_steps
 from aibo_common.spec import EVAL_EPISODES, EVAL_SEED_BASE, MAX_EPISODE_STEPS
 
 __all__ = [
@@ -152,7 +153,10 @@ class EvaluationResult:
 
 
 def run_episode(env: gym.Env[Any, Any], policy: Policy, seed: int) -> EpisodeResult:
-    """Run one episode of ``policy`` from ``env.reset(seed=seed)``."""
+    """Run one episode of ``policy`` from ``env.reset(seed=seed)``.
+
+    Its env steps are reported as ``"eval"`` steps (:func:`aibo_common.progress.report_steps`).
+    """
     observation, info = env.reset(seed=seed)
     total, length = 0.0, 0
     while True:
@@ -161,6 +165,7 @@ def run_episode(env: gym.Env[Any, Any], policy: Policy, seed: int) -> EpisodeRes
         length += 1
         if terminated or truncated:
             break
+    report_steps("eval", env.spec.id if env.spec is not None else type(env).__name__, length)
     steps = int(info["commands_to_success"])
     return EpisodeResult(
         seed=seed,

@@ -3,7 +3,9 @@
 Frames are taken every few 10 ms control ticks (``env.tick_callback``), so the trot,
 the turns and the head tracking the ball are visible. Needs an OpenGL context (on a
 machine without a display the env picks ``MUJOCO_GL=egl`` itself) and imageio
-(``pip install .[video]``).
+(``pip install .[video]``). Software rendering takes about a second a command; a
+progress bar counts the commands and frames (in a log: a line every 30 s), then a line
+says when the video is being encoded.
 
     python examples/record_video.py --output runs/episode.mp4 --seed 3
 """
@@ -19,6 +21,7 @@ import numpy as np
 
 from aibo_common import spec
 from aibo_common.files import atomic_path
+from aibo_common.progress import ProgressBar
 from envs import AiboApproachBallEnv
 from envs.constants import CONTROL_PERIOD
 from envs.scripted import greedy_policy
@@ -48,14 +51,19 @@ def main() -> None:
     base.tick_callback = lambda e, tick: frames.append(e.render()) if tick % every == 0 else None
     observation, info = env.reset(seed=args.seed)
     frames.append(base.render())
-    for _ in range(args.max_commands):
-        observation, _, terminated, truncated, info = env.step(greedy_policy(observation))
-        if terminated or truncated:
-            break
+    with ProgressBar(args.max_commands, "recording", note="0 commands") as bar:
+        for command in range(1, args.max_commands + 1):
+            observation, _, terminated, truncated, info = env.step(greedy_policy(observation))
+            bar.set(command)
+            bar.set_note(f"{command} commands, {len(frames)} frames")
+            if terminated or truncated:
+                bar.set_total(command)  # the episode ended: that was all of it
+                break
     for _ in range(args.fps):  # hold the last frame for a second
         frames.append(frames[-1])
     env.close()
 
+    print(f"encoding {len(frames)} frames into {args.output}", flush=True)
     with atomic_path(args.output) as partial:  # a killed run leaves no half-written video
         if args.output.suffix == ".gif":
             imageio.mimsave(partial, frames, duration=1000 / args.fps, loop=0)

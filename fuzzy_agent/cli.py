@@ -53,7 +53,7 @@ class Train:
     resume: bool = False
     """Continue the run in --run-dir from its checkpoint."""
     progress: bool = True
-    """Show a tqdm progress bar over generations."""
+    """Show the progress in env steps of the budget and the final validation (a terminal bar, or a line every 30 s in a log)."""
     template: Path | None = None
     """Actor JSON whose rules, output and set counts define the encoding (default: handcrafted)."""
     critic: Path | None = None

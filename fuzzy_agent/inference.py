@@ -120,6 +120,32 @@ def weighted_average_scalar(
     return numerator / (a00 + a01 + a10 + a11)
 
 
+def normalised_strengths_scalar(
+    first: InputVariable, second: InputVariable, s1: float, s2: float
+) -> FloatArray:
+    """Scalar twin of :func:`normalised_strengths` for one state (identical bits).
+
+    Returns:
+        ``(l1 * l2,)``: the row :func:`normalised_strengths` gives for ``(s1, s2)``.
+    """
+    j, mu1_low, mu1_high = first.firing_pair_scalar(s1)
+    k, mu2_low, mu2_high = second.firing_pair_scalar(s2)
+    width = second.n_sets
+    rule = j * width + k
+    # ``a if a < b else b`` is np.minimum's choice for numbers, signed zeros included.
+    a00 = mu1_low if mu1_low < mu2_low else mu2_low
+    a01 = mu1_low if mu1_low < mu2_high else mu2_high
+    a10 = mu1_high if mu1_high < mu2_low else mu2_low
+    a11 = mu1_high if mu1_high < mu2_high else mu2_high
+    total = a00 + a01 + a10 + a11
+    strengths = np.zeros(first.n_sets * width)
+    strengths[rule] = a00 / total
+    strengths[rule + 1] = a01 / total
+    strengths[rule + width] = a10 / total
+    strengths[rule + width + 1] = a11 / total
+    return strengths
+
+
 def normalised_strengths(
     first: InputVariable, second: InputVariable, states: FloatArray
 ) -> FloatArray:

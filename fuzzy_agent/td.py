@@ -48,6 +48,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from fuzzy_agent.critic import FuzzyCritic
+from fuzzy_agent.inference import normalised_strengths_scalar, weighted_average_scalar
 from fuzzy_agent.terms import FloatArray
 
 TDForm = Literal["paper", "textbook"]
@@ -144,9 +145,24 @@ class TDLearner:
             The TD error :math:`\varepsilon_t` (equation 5).
         """
         critic = self.critic
-        q = critic.strengths(np.asarray(state, dtype=np.float64))
-        value = float(q @ critic.consequents)
-        next_value = 0.0 if terminal else float(critic.value(np.asarray(next_state, np.float64)))
+        here = np.asarray(state, dtype=np.float64)
+        there = None if terminal else np.asarray(next_state, dtype=np.float64)
+        if _one_finite_state(here) and (there is None or _one_finite_state(there)):
+            # The learner's hot path (one call per env step): the scalar twins of the
+            # critic's batch functions, the same operations and bits, 20x faster.
+            first, second = critic.inputs
+            q = normalised_strengths_scalar(first, second, float(here[0]), float(here[1]))
+            value = float(q @ critic.consequents)
+            next_value = 0.0
+            if there is not None:
+                rule_values = critic.consequents.tolist()
+                next_value = weighted_average_scalar(
+                    first, second, rule_values, float(there[0]), float(there[1])
+                )
+        else:  # a batch, a wrong shape or a non-finite entry: the checked path raises
+            q = critic.strengths(here)
+            value = float(q @ critic.consequents)
+            next_value = 0.0 if there is None else float(critic.value(there))
         eps = td_error(reward, value, next_value, self.gamma, terminal)
         traces = self.traces
         traces *= self.gamma * self.lam
@@ -159,3 +175,8 @@ class TDLearner:
             step = self.beta * eps * traces
         critic.consequents += step
         return eps
+
+
+def _one_finite_state(state: FloatArray) -> bool:
+    """Whether ``state`` is one state ``(s1, s2)`` of finite numbers."""
+    return state.shape == (2,) and math.isfinite(state[0]) and math.isfinite(state[1])

@@ -131,7 +131,7 @@ def test_micro_preset_end_to_end_rerun_skips_and_agents_merge(tmp_path: Path) ->
     completed = compare_cli("--preset", "micro", "--output-dir", str(out), "--workers", "2")
     assert completed.returncode == 0, completed.stderr[-3000:]
     assert f"[{len(LINEUP)}/{len(LINEUP)}]" in completed.stdout
-    assert "qrdqn seed 0, 256 steps" in completed.stdout  # job names say agent and budget
+    assert "qrdqn seed 0, 256 twin steps" in completed.stdout  # agent, budget, training env
     assert "remaining" in completed.stderr  # the progress bar
 
     summary = {row["agent"]: row for row in read_rows(out / "summary.csv")}
@@ -206,7 +206,7 @@ def test_micro_preset_end_to_end_rerun_skips_and_agents_merge(tmp_path: Path) ->
     dqn_curve = [r for r in curves if r["agent"] == "dqn"]
     assert read_rows(single / "learning_curves.csv") == dqn_curve
     left_out = (single / "summary.md").read_text()
-    assert "**Not in this report**" in left_out and "ppo seed 0, 512 steps" in left_out
+    assert "**Not in this report**" in left_out and "ppo seed 0, 512 twin steps" in left_out
     assert "not in the report" in completed.stdout
 
 

@@ -12,14 +12,17 @@ import pytest
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
-def run_example(name: str, *args: str, cwd: Path, unset: tuple[str, ...] = ()) -> str:
+def run_example(
+    name: str, *args: str, cwd: Path, unset: tuple[str, ...] = (), stderr: bool = False
+) -> str:
+    """The example's standard output (and its standard error after it, with ``stderr``)."""
     environ = {k: v for k, v in os.environ.items() if k not in unset}
     result = subprocess.run(
         [sys.executable, str(EXAMPLES / name), *args],
         capture_output=True, text=True, cwd=cwd, timeout=300, env=environ,
     )  # fmt: skip
     assert result.returncode == 0, result.stderr
-    return result.stdout
+    return result.stdout + (result.stderr if stderr else "")
 
 
 def test_minimal_loop(tmp_path: Path) -> None:
@@ -40,9 +43,13 @@ def test_record_video_writes_a_gif(tmp_path: Path) -> None:
     out = run_example(
         "record_video.py", "--output", str(target), "--max-commands", "2", "--fps", "4",
         "--width", "160", "--height", "120", cwd=tmp_path,
-        unset=("MUJOCO_GL", "DISPLAY", "WAYLAND_DISPLAY"),
+        unset=("MUJOCO_GL", "DISPLAY", "WAYLAND_DISPLAY"), stderr=True,
     )  # fmt: skip
     assert "wrote" in out and target.stat().st_size > 1000
+    # Progress in a log: plain lines (no carriage returns), the commands and frames
+    # counted, then a line before the encoding.
+    assert "\r" not in out and "encoding " in out
+    assert "recording: 100% | " in out and "2 commands, " in out
     import imageio.v2 as imageio
 
     frames = imageio.mimread(target)

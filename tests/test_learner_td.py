@@ -31,6 +31,7 @@ By hand, both forms:
 from __future__ import annotations
 
 import re
+from typing import Any
 
 import numpy as np
 import pytest
@@ -161,3 +162,66 @@ def test_a_trace_equal_to_the_threshold_is_kept() -> None:
     assert learner.traces[4] == 0.25
     learner.step(np.array(C), 0.0, np.array(C), False)  # 0.125 < 0.25
     assert learner.traces[4] == 0.0
+
+
+def checked_step(
+    learner: TDLearner, state: Any, reward: float, next_state: Any, terminal: bool
+) -> float:
+    """The step through the critic's checked batch functions (the fast path's reference)."""
+    critic = learner.critic
+    q = critic.strengths(np.asarray(state, dtype=np.float64))
+    value = float(q @ critic.consequents)
+    next_value = 0.0 if terminal else float(critic.value(np.asarray(next_state, np.float64)))
+    eps = td_error(reward, value, next_value, learner.gamma, terminal)
+    traces = learner.traces
+    traces *= learner.gamma * learner.lam
+    traces[traces < learner.trace_threshold] = 0.0
+    if learner.form == "paper":
+        traces += q > 0.0
+        step = learner.beta * eps * q * traces
+    else:
+        traces += q
+        step = learner.beta * eps * traces
+    critic.consequents += step
+    return eps
+
+
+@pytest.mark.parametrize("form", ["paper", "textbook"])
+def test_the_scalar_step_gives_the_checked_steps_bits(form: str) -> None:
+    """The learner's hot path (one state, finite) equals the batch functions bit for bit."""
+    from fuzzy_agent.encodings import PaperEncoding
+    from fuzzy_agent.handcrafted import handcrafted_actor
+
+    rng = np.random.default_rng(5)
+    encoding = PaperEncoding(handcrafted_actor())
+    for trial in range(12):
+        inputs = handcrafted_inputs() if trial == 0 else handcrafted_actor().with_parameters(
+            encoding.decode(encoding.random(rng))).inputs  # fmt: skip
+        critic = FuzzyCritic(inputs, rng.normal(0.0, 2.0, 9))
+        fast = TDLearner(critic.copy(), beta=0.3, gamma=0.9, lam=0.7, form=form)  # type: ignore[arg-type]
+        slow = TDLearner(critic.copy(), beta=0.3, gamma=0.9, lam=0.7, form=form)  # type: ignore[arg-type]
+        # Observations as the env gives them (float32), edges included: the pan limits and
+        # beyond, 0 pixels, breakpoints' neighbourhoods, the image size and beyond.
+        states = np.stack([rng.choice([-1.7, -1.6, 0.0, 1.6, 1.7, *rng.uniform(-1.7, 1.7, 5)], 400),
+                           rng.choice([0.0, 1.0, 5280.0, 6000.0, *rng.uniform(0, 5300, 5)], 400)],
+                          axis=1).astype(np.float32)  # fmt: skip
+        for i in range(len(states) - 1):
+            terminal = i % 40 == 39
+            reward = float(rng.uniform(0.0, 0.3))
+            expected = checked_step(slow, states[i], reward, states[i + 1], terminal)
+            assert fast.step(states[i], reward, states[i + 1], terminal) == expected
+            assert fast.critic.consequents.tobytes() == slow.critic.consequents.tobytes()
+            assert fast.traces.tobytes() == slow.traces.tobytes()
+            if terminal:
+                fast.reset()
+                slow.reset()
+
+
+def test_a_bad_state_still_gets_the_checked_paths_error() -> None:
+    learner = TDLearner(make_critic(), beta=0.5, gamma=0.9, lam=0.5)
+    with pytest.raises(ValueError, match="finite"):
+        learner.step((0.0, float("nan")), 0.1, A, False)
+    with pytest.raises(ValueError, match="finite"):
+        learner.step(A, 0.1, (float("inf"), 0.0), False)
+    with pytest.raises(ValueError, match="shape"):
+        learner.step((0.0, 1.0, 2.0), 0.1, A, False)

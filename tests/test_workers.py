@@ -70,6 +70,26 @@ def children(pid: int) -> list[int]:
     return found
 
 
+def helper(pid: int) -> bool:
+    """multiprocessing's resource tracker or fork server (not a worker)."""
+    try:
+        cmdline = Path(f"/proc/{pid}/cmdline").read_text()
+    except OSError:
+        return True
+    return "resource_tracker" in cmdline or "forkserver" in cmdline
+
+
+def workers_of(pid: int) -> list[int]:
+    """The worker processes of ``pid``: its children and the fork server's, but the helpers."""
+    found = []
+    for child in children(pid):
+        if helper(child):
+            found += [p for p in children(child) if not helper(p)]
+        else:
+            found.append(child)
+    return found
+
+
 def alive(pid: int) -> bool:
     stat = _stat(pid)
     return stat is not None and stat[1] != "Z"
@@ -87,10 +107,9 @@ def kill_parent_and_check_workers_exit(command: list[str], n_workers: int) -> No
     parent = subprocess.Popen(command, cwd=REPO, stdout=subprocess.DEVNULL,
                               stderr=subprocess.DEVNULL)  # fmt: skip
     try:
-        # Workers: the spawned processes but multiprocessing's resource tracker.
+        # Workers: the spawned or forked processes but multiprocessing's helpers.
         def workers() -> list[int]:
-            return [p for p in children(parent.pid)
-                    if "resource_tracker" not in Path(f"/proc/{p}/cmdline").read_text()]  # fmt: skip
+            return workers_of(parent.pid)
 
         wait_for(lambda: len(workers()) >= n_workers, 120, f"{n_workers} workers")
         time.sleep(1.0)  # let them get into their work
@@ -134,7 +153,7 @@ def interrupt(process: subprocess.Popen[str], ready: Any) -> tuple[list[int], st
     """After ``ready()``, Ctrl-C ``process``; its workers then and its stderr."""
     try:
         ready()
-        workers = children(process.pid)
+        workers = children(process.pid) + workers_of(process.pid)
         assert workers
         process.send_signal(signal.SIGINT)
         _, err = process.communicate(timeout=30)

@@ -4,13 +4,16 @@ A trainer receives a :class:`TrainRequest` and returns a :class:`TrainOutcome`. 
 
 - write everything under ``request.run_dir`` (it may be deleted and rerun);
 - train only on reset seeds below :data:`aibo_common.spec.EVAL_SEED_BASE`;
-- use at most ``request.budget`` env steps (commands) of ``AiboApproachBall-v0``,
-  rounding up only to whole batches/rollouts, and report the number used (steps on a
-  pre-training env, the kinematic twin, are reported apart: ``pretrain_env_steps``);
-- every ``request.eval_freq`` env steps, evaluate with
-  ``evaluate_policy(policy, n_episodes=request.eval_episodes)`` and write a learning-curve
-  CSV (:data:`CURVE_FILE`) with at least the columns ``env_steps``, ``success_rate``,
-  ``mean_return`` (see :data:`CURVE_FIELDS`), with a row at step 0 and one at the end;
+- train on ``request.train_env`` (``AiboApproachBall-v0``, or its kinematic twin) and
+  use at most ``request.budget`` env steps (commands) of it, rounding up only to whole
+  batches/rollouts, and report the number used (steps on a pre-training env are
+  reported apart: ``pretrain_env_steps``);
+- at the steps of :func:`eval_points` (every ``request.eval_freq`` env steps, or
+  doubling), evaluate with ``evaluate_policy(policy, n_episodes=request.eval_episodes)``
+  (always on ``AiboApproachBall-v0``, whatever the training env) and write a
+  learning-curve CSV (:data:`CURVE_FILE`) with at least the columns ``env_steps``,
+  ``success_rate``, ``mean_return`` (see :data:`CURVE_FIELDS`), with a row at step 0 and
+  one at the end;
 - be deterministic for a given seed, single-threaded (``torch.set_num_threads(1)``);
 - if ``request.resume`` and it can, continue the interrupted run in ``run_dir``.
 """
@@ -20,9 +23,9 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
-from aibo_common.spec import EVAL_SEED_BASE
+from aibo_common.spec import ENV_ID, EVAL_SEED_BASE
 from baselines.harness.jobs import read_csv_rows
 from envs.evaluation import Policy
 
@@ -38,6 +41,47 @@ CURVE_FILE = "learning_curve.csv"
 TRAINING_SEED_LIMIT = EVAL_SEED_BASE - 1000
 """Run seeds are below this, so seeds ``seed + i`` of its training envs stay below
 :data:`aibo_common.spec.EVAL_SEED_BASE` (up to 1000 envs per run)."""
+
+
+EvalSchedule = Literal["linear", "doubling"]
+"""Where the learning curve's points fall: every ``eval_freq`` env steps (``"linear"``),
+or at ``eval_freq`` times 1, 2, 4, 8, ... (``"doubling"``: dense where learners learn,
+sparse later, about ``log2(budget / eval_freq)`` points instead of ``budget / eval_freq``)."""
+
+EVAL_SCHEDULES: tuple[str, ...] = ("linear", "doubling")
+"""The values of :data:`EvalSchedule`."""
+
+
+def next_eval_point(steps: int, eval_freq: int, schedule: EvalSchedule = "linear") -> int:
+    """The first scheduled evaluation point after ``steps`` env steps (``eval_freq >= 1``).
+
+    ``"linear"``: the next multiple of ``eval_freq``; ``"doubling"``: the next of
+    ``eval_freq x 2^k``, ``k >= 0``.
+
+    Raises:
+        ValueError: For an unknown schedule.
+    """
+    if schedule == "linear":
+        return (steps // eval_freq + 1) * eval_freq
+    if schedule != "doubling":
+        raise ValueError(f"eval schedule must be one of {EVAL_SCHEDULES}, got {schedule!r}")
+    point = eval_freq
+    while point <= steps:
+        point *= 2
+    return point
+
+
+def eval_points(budget: int, eval_freq: int, schedule: EvalSchedule = "linear") -> list[int]:
+    """The learning curve's scheduled points of a run of ``budget`` env steps: 0, ..., budget.
+
+    ``eval_freq <= 0``: only 0 and the end. A trainer evaluates at the first chance at or
+    after each point (PPO: a rollout boundary; the fuzzy learner: a generation's end).
+    """
+    points = [0]
+    if eval_freq > 0:
+        while (point := next_eval_point(points[-1], eval_freq, schedule)) < budget:
+            points.append(point)
+    return [*points, budget] if budget > 0 else points
 
 
 def check_training_seed(seed: int) -> None:
@@ -67,6 +111,10 @@ class TrainRequest:
             :class:`~fuzzy_agent.learner.LearnerConfig` fields of the fuzzy learner.
         pretrain_budget: Env steps on the agent's pre-training env (the kinematic twin)
             before ``budget`` (0: no pre-training).
+        train_env: The env the learner trains on (and spends ``budget`` on):
+            ``AiboApproachBall-v0`` or its kinematic twin ``AiboApproachBallKinematic-v0``;
+            held-out evaluations are on ``AiboApproachBall-v0`` either way.
+        eval_schedule: Where the learning curve's points fall (:data:`EvalSchedule`).
     """
 
     seed: int
@@ -78,6 +126,8 @@ class TrainRequest:
     resume: bool = False
     hyperparams: Mapping[str, Any] = field(default_factory=dict)
     pretrain_budget: int = 0
+    train_env: str = ENV_ID
+    eval_schedule: EvalSchedule = "linear"
 
 
 @dataclass(frozen=True)
@@ -85,7 +135,7 @@ class TrainOutcome:
     """What a trainer produced.
 
     Attributes:
-        env_steps: Env steps actually used for training on ``AiboApproachBall-v0``,
+        env_steps: Env steps actually used for training on the request's ``train_env``,
             validation episodes included (a best-snapshot selection's, the fuzzy GA's
             final validation).
         learning_curve: The learning-curve CSV (None if the trainer writes none).

@@ -14,9 +14,11 @@ written by :func:`evaluate_into`, the env steps used and the learning-curve file
 
 **Run-folder layout.** ``{output_dir}/runs/{job.name}/`` holds ``job.json`` (written
 first: the config and fingerprint), the runner's files, ``episodes.csv`` (every
-final-evaluation episode) and ``result.json`` (written last, atomically: its presence with
-the job's fingerprint means the job finished). A failed job writes ``error.txt`` (its
-traceback) instead of ``result.json``. The report files go into ``output_dir``.
+final-evaluation episode), ``progress.json`` (the env steps done, by what they were for
+and by env, while it runs: :data:`PROGRESS_FILE`) and ``result.json`` (written last,
+atomically: its presence with the job's fingerprint means the job finished). A failed job
+writes ``error.txt`` (its traceback) instead of ``result.json``. The report files go into
+``output_dir``.
 
 **Cache rule.** A job's fingerprint (:func:`job_fingerprint`) digests its runner, its
 config and the source of all the code it can run (:func:`code_digest`). Then:
@@ -45,6 +47,7 @@ from pathlib import Path
 from typing import Any
 
 from aibo_common.files import write_csv_atomic, write_text_atomic
+from aibo_common.progress import progress_file
 from envs.evaluation import EpisodeResult, Policy, evaluate_policy
 
 RUNS_DIR = "runs"
@@ -57,6 +60,10 @@ RESULT_FILE = "result.json"
 ERROR_FILE = "error.txt"
 
 EPISODES_FILE = "episodes.csv"
+
+PROGRESS_FILE = "progress.json"
+"""The env steps a running job has done so far (:class:`aibo_common.progress.ProgressFile`,
+written by :func:`execute` at most once a second; the parent's progress bar reads it)."""
 
 INTERRUPTED = "interrupted"
 """``status`` of a job that Ctrl-C stopped (besides ``"ok"`` and ``"failed"``)."""
@@ -135,6 +142,10 @@ class Job:
         config: Everything the result depends on besides code (JSON-ready).
         cost: Expected relative cost; longer jobs start first.
         resumable: The runner can continue an interrupted run (``JobContext.resume``).
+        step_costs: The share of ``cost`` one reported env step of each kind stands for
+            (keys :func:`aibo_common.progress.step_key`, e.g.
+            ``"eval/AiboApproachBall-v0"``), so that a progress bar can count a running
+            job's steps as work done; none: the job counts when it ends.
     """
 
     name: str
@@ -146,6 +157,7 @@ class Job:
     config: Mapping[str, Any] = field(default_factory=dict)
     cost: float = 1.0
     resumable: bool = False
+    step_costs: Mapping[str, float] = field(default_factory=dict)
 
 
 def read_csv_rows(path: Path) -> list[dict[str, str]]:
@@ -165,6 +177,7 @@ def seeded_jobs(
     cost: float = 1.0,
     resumable: bool = False,
     prefix: str = "",
+    step_costs: Mapping[str, float] | None = None,
 ) -> list[Job]:
     """The jobs of one row, one per seed.
 
@@ -182,6 +195,7 @@ def seeded_jobs(
             config={**config, "seed": seed},
             cost=cost,
             resumable=resumable,
+            step_costs=dict(step_costs or {}),
         )  # fmt: skip
         for seed in seeds
     ]
@@ -371,7 +385,8 @@ def execute(job: Job, folder: Path, fingerprint: str, resume: bool, verbose: int
         started = {**base, "title": job.title, "runner": _runner_name(job.runner),
                    "config": job.config, "code": code_digest()}  # fmt: skip
         write_text_atomic(folder / JOB_FILE, json.dumps(started, indent=2, default=str) + "\n")
-        output = job.runner(job.config, JobContext(folder, resume=resume, verbose=verbose))
+        with progress_file(folder / PROGRESS_FILE):  # the env steps, for the parent's bar
+            output = job.runner(job.config, JobContext(folder, resume=resume, verbose=verbose))
         result = {
             **base,
             "status": "ok",

@@ -151,7 +151,12 @@ def working_dir_env(folder: Path) -> dict[str, Any]:
     return {"working_dir": str(Path(folder).resolve()), "excludes": list(WORKING_DIR_EXCLUDES)}
 
 
-def make_backend(kind: BackendKind, workers: int, options: RayOptions | None = None) -> Backend:
+def make_backend(
+    kind: BackendKind,
+    workers: int,
+    options: RayOptions | None = None,
+    preload: tuple[str, ...] = (),
+) -> Backend:
     """The backend a CLI asked for, started (so a wrong Ray address fails here, at once).
 
     Args:
@@ -159,6 +164,8 @@ def make_backend(kind: BackendKind, workers: int, options: RayOptions | None = N
         workers: Local worker processes; for Ray without an address, the CPUs of the
             local instance.
         options: The Ray options (default: :class:`RayOptions`).
+        preload: Modules the local backend's fork server imports once
+            (:attr:`~baselines.harness.local.LocalBackend.preload`).
 
     Raises:
         ValueError: For an unknown kind or bad options.
@@ -167,7 +174,7 @@ def make_backend(kind: BackendKind, workers: int, options: RayOptions | None = N
         FileNotFoundError: If ``options.ray_working_dir`` is not a folder.
     """
     if kind == "local":
-        return LocalBackend(workers)
+        return LocalBackend(workers, preload=preload)
     if kind != "ray":
         raise ValueError(f"backend must be 'local' or 'ray', got {kind!r}")
     options = options or RayOptions()

@@ -7,6 +7,8 @@ jobs, resumes interrupted ones, runs the rest on a backend (longest first) and r
 
 from __future__ import annotations
 
+import math
+import threading
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -14,9 +16,11 @@ from pathlib import Path
 from typing import Any
 
 from aibo_common.locks import DirectoryLock
+from aibo_common.progress import ProgressBar, read_progress
 from baselines.harness.jobs import (
     ERROR_FILE,
     INTERRUPTED,
+    PROGRESS_FILE,
     Job,
     Task,
     _base_record,
@@ -67,9 +71,11 @@ def _outcome_text(record: dict[str, Any], folder: Path) -> str:
     if record["status"] != "ok":
         return f"FAILED ({record['error']}); see {folder / ERROR_FILE}"
     summary = record["evaluation"]
+    commands = summary["mean_commands_to_ball"]
     return (
         f"success {summary['success_rate']:.1%}, commands "
-        f"{summary['mean_commands_to_ball']:.1f}, return {summary['mean_return']:.2f}, "
+        f"{'n/a (no successful episode)' if math.isnan(commands) else f'{commands:.1f}'}, "
+        f"return {summary['mean_return']:.2f}, "
         f"{record['env_steps']} env steps, {record['wall_time_s']:.0f} s"
     )
 
@@ -89,8 +95,9 @@ def run_jobs(
         output_dir: The experiment folder.
         backend: Where to run them (default: one local process).
         force: Rerun finished jobs too.
-        verbose: 0 quiet; 1 a progress bar (elapsed and remaining time) and one line per
-            job; 2 also the runners' own progress lines.
+        verbose: 0 quiet; 1 a progress bar (elapsed and remaining time, the env steps
+            done, moving within jobs: :class:`_Progress`) and one line per job; 2 also the
+            runners' own progress lines.
         description: The progress bar's name.
 
     Returns:
@@ -121,6 +128,7 @@ def _run_jobs(
     description: str,
 ) -> RunSummary:
     start = time.perf_counter()
+    started = time.time()  # progress files older than this are an earlier run's
     records: dict[int, dict[str, Any]] = {}
     tasks: list[Task] = []
     indices: list[int] = []
@@ -140,7 +148,7 @@ def _run_jobs(
     # Longest jobs first: better packing on few workers.
     order = sorted(range(len(tasks)), key=lambda k: (-jobs[indices[k]].cost, indices[k]))
     tasks, indices = [tasks[k] for k in order], [indices[k] for k in order]
-    progress = _Progress(jobs, records, total=len(jobs), description=description, verbose=verbose)
+    progress = _Progress(jobs, records, output, description, verbose, since=started)
     for index in sorted(records):
         progress.done(index, records[index], output, note=" (finished before)")
     results = (backend or LocalBackend()).map_unordered(tasks)
@@ -169,45 +177,94 @@ def _run_jobs(
     )
 
 
+POLL_S = 0.5
+"""Seconds between two reads of the running jobs' progress files."""
+
+
 class _Progress:
-    """One overall progress bar, weighted by job cost, plus one line per finished job."""
+    """One progress bar over the jobs to run, moving within jobs; one line per finished job.
+
+    The bar's work is the jobs' estimated costs (``Job.cost``). A finished job counts
+    its whole cost; a running one, the env steps its progress file reports
+    (:data:`baselines.harness.jobs.PROGRESS_FILE`, read every :data:`POLL_S` seconds),
+    each worth its ``Job.step_costs`` share, at most 95 % of its cost until it ends. So
+    the remaining time comes from the jobs' own budgets, and the bar moves while long
+    jobs run. Its note counts the env steps of this run's jobs and the finished jobs.
+    """
 
     def __init__(
         self,
         jobs: Sequence[Job],
         records: Mapping[int, Any],
-        total: int,
+        output: Path,
         description: str,
         verbose: int,
+        since: float,
     ) -> None:
-        self.jobs, self.total, self.count, self.verbose = jobs, total, 0, verbose
-        self.bar: Any = None
+        self.jobs, self.output, self.since = jobs, output, since
+        self.total, self.count = len(jobs), 0
+        self._unfinished = {i for i in range(len(jobs)) if i not in records}
+        self._finished_cost = 0.0
+        self._steps: dict[int, int] = {}
+        self._work: dict[int, float] = {}
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self.bar: ProgressBar | None = None
+        self._thread: threading.Thread | None = None
         if verbose:
-            from tqdm.auto import tqdm
+            self.bar = ProgressBar(sum(jobs[i].cost for i in self._unfinished), description)
+            self._thread = threading.Thread(target=self._poll, name="job-progress", daemon=True)
+            self._thread.start()
 
-            # Weighted by cost so the remaining-time estimate is not fooled by cheap jobs.
-            pending = sum(j.cost for i, j in enumerate(jobs) if i not in records)
-            self.bar = tqdm(
-                total=round(pending, 3),
-                desc=description,
-                bar_format="{desc} {percentage:3.0f}%|{bar}| {elapsed} elapsed, "
-                "{remaining} remaining{postfix}",
-                dynamic_ncols=True,
-            )
+    def _poll(self) -> None:
+        while not self._stop.wait(POLL_S):
+            self.refresh()
 
-    def done(self, index: int, record: dict[str, Any], output: Path, note: str = "") -> None:
-        self.count += 1
+    def _read(self, index: int) -> None:
+        job = self.jobs[index]
+        counts = read_progress(job_dir(self.output, job) / PROGRESS_FILE, since=self.since)
+        steps = sum(counts.values())
+        work = sum(n * job.step_costs.get(key, 0.0) for key, n in counts.items())
+        # Monotone: a resumed job's file starts again from its own first report.
+        self._steps[index] = max(self._steps.get(index, 0), steps)
+        self._work[index] = max(self._work.get(index, 0.0), min(work, 0.95 * job.cost))
+
+    def refresh(self) -> None:
+        """Read the unfinished jobs' progress files and update the bar."""
+        with self._lock:
+            for index in list(self._unfinished):
+                self._read(index)
+            self._show()
+
+    def _show(self) -> None:
         if self.bar is None:
             return
-        job = self.jobs[index]
-        line = f"[{self.count}/{self.total}] {job.title}{note}: "
-        self.bar.write(line + _outcome_text(record, job_dir(output, job)))
-        self.bar.set_postfix_str(
-            f"{self.count}/{self.total} jobs, last: {job.title}", refresh=False
-        )
-        if not note:
-            self.bar.update(job.cost)
+        running = sum(self._work[i] for i in self._unfinished if i in self._work)
+        self.bar.set(self._finished_cost + running)
+        steps = sum(self._steps.values())
+        self.bar.set_note(f"{steps:,} env steps, {self.count}/{self.total} jobs done")
+
+    def done(self, index: int, record: dict[str, Any], output: Path, note: str = "") -> None:
+        with self._lock:
+            self.count += 1
+            job = self.jobs[index]
+            if index in self._unfinished:
+                self._read(index)  # its last counts
+                self._unfinished.discard(index)
+                self._finished_cost += job.cost
+            if self.bar is None:
+                return
+            line = f"[{self.count}/{self.total}] {job.title}{note}: "
+            self.bar.write(line + _outcome_text(record, job_dir(output, job)))
+            self._show()
 
     def close(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=5.0)
         if self.bar is not None:
+            with self._lock:
+                self._show()
+                if not self._unfinished:  # all done (or nothing to do): a full bar
+                    self.bar.set(self.bar.total)
             self.bar.close()

@@ -1,8 +1,9 @@
 """The held-out learning curve of an SB3 run: evaluations during training.
 
 :class:`HeldOutEvalCallback` evaluates the model on the project's held-out protocol
-(:mod:`envs.evaluation`) every ``eval_freq`` env steps, on rollout boundaries, and writes
-the learning-curve CSV of the trainer contract (:mod:`baselines.harness.contract`).
+(:mod:`envs.evaluation`) every ``eval_freq`` env steps (or doubling), on rollout
+boundaries, and writes the learning-curve CSV of the trainer contract
+(:mod:`baselines.harness.contract`).
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from aibo_common.files import write_csv_atomic
-from baselines.harness.contract import CURVE_FIELDS
+from baselines.harness.contract import CURVE_FIELDS, EvalSchedule
 from baselines.sb3.periodic import RolloutBoundaryCallback
 from baselines.sb3.policy import make_policy
 from envs.evaluation import EvaluationResult, evaluate_policy
@@ -39,6 +40,7 @@ class HeldOutEvalCallback(RolloutBoundaryCallback):
         print_progress: bool = True,
         env_kwargs: Mapping[str, Any] | None = None,
         step_offset: int = 0,
+        schedule: EvalSchedule = "linear",
     ) -> None:
         """Set up the callback.
 
@@ -53,8 +55,10 @@ class HeldOutEvalCallback(RolloutBoundaryCallback):
                 same observation; the episodes are the held-out ones in every mode).
             step_offset: The model's env steps before this phase (pre-training): the
                 curve counts only this phase's steps.
+            schedule: Every ``eval_freq`` steps (``"linear"``) or at ``eval_freq`` times
+                1, 2, 4, ... (``"doubling"``).
         """
-        super().__init__(period=eval_freq)
+        super().__init__(period=eval_freq, spacing=schedule)
         self.curve_path = curve_path
         self.n_episodes = n_episodes
         self.total_timesteps = total_timesteps

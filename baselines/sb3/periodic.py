@@ -10,6 +10,8 @@ import sys
 
 from stable_baselines3.common.callbacks import BaseCallback
 
+from baselines.harness.contract import EvalSchedule, next_eval_point
+
 
 class RolloutBoundaryCallback(BaseCallback):
     """Call :meth:`act` at the first rollout boundary at or after each scheduled step, and at the end.
@@ -19,19 +21,22 @@ class RolloutBoundaryCallback(BaseCallback):
     every step so far, and PPO's points fall on whole rollouts. Steps are this phase's env
     steps over all training envs (:attr:`steps`: the model's minus :attr:`step_offset`).
     The first scheduled step is set with :meth:`schedule`, then one every ``period`` env
-    steps; when training ends, :meth:`act` runs once more unless it just ran at the last
-    step.
+    steps (or, with ``spacing="doubling"``, at ``period`` times 1, 2, 4, ...:
+    :func:`baselines.harness.contract.next_eval_point`); when training ends, :meth:`act`
+    runs once more unless it just ran at the last step.
     """
 
-    def __init__(self, period: int, verbose: int = 0) -> None:
+    def __init__(self, period: int, verbose: int = 0, spacing: EvalSchedule = "linear") -> None:
         """Set up the schedule.
 
         Args:
             period: Env steps between acts (<= 0: only the first scheduled step and the end).
             verbose: SB3's verbosity of the callback.
+            spacing: ``"linear"`` (every ``period``) or ``"doubling"``.
         """
         super().__init__(verbose=verbose)
         self.period = period
+        self.spacing = spacing
         self.step_offset = 0
         self._next = 0
         self._last_acted: int | None = None
@@ -67,7 +72,10 @@ class RolloutBoundaryCallback(BaseCallback):
             if self.period <= 0:
                 self._next = sys.maxsize
             while self._next <= self.steps:
-                self._next += self.period
+                if self.spacing == "doubling":
+                    self._next = next_eval_point(self._next, self.period, "doubling")
+                else:
+                    self._next += self.period
 
     def _on_training_end(self) -> None:
         if self._last_acted != self.steps:

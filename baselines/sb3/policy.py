@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import torch
 from stable_baselines3.common.base_class import BaseAlgorithm
 
 from baselines.sb3.algos import algo_class
@@ -37,11 +38,32 @@ def make_policy(model: BaseAlgorithm, env_kwargs: Mapping[str, Any] | None = Non
             scales uint8 images itself).
     """
     scale = (env_kwargs or {}).get("observation_mode", "state") == "state"
+    if scale:
+        return _state_policy(model)
 
     def policy(observation: np.ndarray) -> int:
-        model_input = scale_observation(observation) if scale else observation
-        action, _state = model.predict(model_input, deterministic=True)
+        action, _state = model.predict(observation, deterministic=True)
         return int(np.asarray(action).item())
+
+    return policy
+
+
+def _state_policy(model: BaseAlgorithm) -> Policy:
+    """``model.predict(scaled observation, deterministic=True)`` for ``[theta, d]``, quicker.
+
+    The same tensor (float32, shape ``(1, 2)``) through the same ``policy._predict`` in
+    evaluation mode without gradients, so the same action: ``predict``'s checks and
+    conversions for any observation space cost as much again as the network (half of
+    an SB3 policy's choice), on every command of every evaluation.
+    """
+    network = model.policy
+    network.set_training_mode(False)  # as predict() does
+
+    def policy(observation: np.ndarray) -> int:
+        model_input = torch.as_tensor(scale_observation(observation)).reshape(1, -1)
+        with torch.no_grad():
+            action = network._predict(model_input, deterministic=True)
+        return int(action.item())
 
     return policy
 

@@ -25,6 +25,12 @@ is the best snapshot on validation episodes (training seeds), not the last one; 
 curve's last point is the last one. ``run.json`` then has ``selection`` (every validation,
 the chosen step) and ``validation_env_steps``, apart from ``env_steps``.
 
+**Training on another env** (``--train-env AiboApproachBallKinematic-v0``, the kinematic
+twin): the model trains on that env, with ``--env-id``'s hyperparameters, and every
+held-out evaluation (the learning curve, the final one) is still on ``--env-id``'s
+MuJoCo env; a best-snapshot selection validates on the training env. ``env_steps``
+counts the training env's steps (``run.json`` names it, ``train_env``).
+
 **Pre-training** (``--pretrain-env AiboApproachBallKinematic-v0 --pretrain-steps N``, or
 the keys ``pretrain_env`` and ``pretrain_steps`` of the hyperparameter file, e.g.
 ``baselines/sb3/ppo_twin.yml``): the model first trains ``N`` env steps on the kinematic twin
@@ -44,7 +50,7 @@ import json
 import random
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from importlib import import_module
 from importlib.util import find_spec
 from pathlib import Path
@@ -55,11 +61,18 @@ import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.vec_env import VecEnv
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
 
 from aibo_common.files import write_text_atomic
+from aibo_common.progress import report_steps
 from aibo_common.spec import ENV_ID
-from baselines.harness.contract import CURVE_FILE, check_training_seed
+from baselines.harness.contract import (
+    CURVE_FILE,
+    EVAL_SCHEDULES,
+    EvalSchedule,
+    check_training_seed,
+)
 from baselines.sb3.algos import ALGOS, algo_class
 from baselines.sb3.evaluation import HeldOutEvalCallback
 from baselines.sb3.extractors import resolve_policy_kwargs
@@ -72,6 +85,11 @@ from envs.evaluation import evaluate_policy
 
 MONITOR_INFO_KEYWORDS: tuple[str, ...] = ("is_success", "commands_to_success")
 """``info`` entries the Monitor logs at the end of every training episode."""
+
+
+def has_tensorboard() -> bool:
+    """Whether TensorBoard is installed (the default of ``Args.tensorboard``)."""
+    return find_spec("tensorboard") is not None
 
 
 @dataclass(frozen=True)
@@ -92,16 +110,20 @@ class Args:
     """RL Zoo style YAML keyed by env id; default: ``baselines/sb3/{algo}.yml``."""
     eval_freq: int = 2000
     """Env steps between held-out evaluations during training (<= 0: only at start/end)."""
+    eval_schedule: EvalSchedule = "linear"
+    """Held-out evaluations every ``eval_freq`` env steps ("linear") or at ``eval_freq`` x 1, 2, 4, ... ("doubling")."""
     eval_episodes: int = 20
     """Held-out episodes per periodic evaluation (seeds ``EVAL_SEED_BASE + i``)."""
     final_eval_episodes: int = 100
     """Held-out episodes of the final evaluation stored in ``run.json`` (0: skip it)."""
-    tensorboard: bool = True
-    """Write TensorBoard logs to ``{run}/tb``."""
+    tensorboard: bool = field(default_factory=has_tensorboard)
+    """Write TensorBoard logs to ``{run}/tb`` (default: if tensorboard is installed)."""
     verbose: int = 1
     """0: silent; 1: one progress line per evaluation; 2: also SB3's own logs."""
     run_dir: str | None = None
     """Exact run folder, instead of ``{output_dir}/{env}__{algo}__{seed}``."""
+    train_env: str | None = None
+    """Train on this env (e.g. ``AiboApproachBallKinematic-v0``, the twin) with ``env_id``'s hyperparameters; held-out evaluations stay on ``env_id``; default: ``env_id``."""
     pretrain_env: str | None = None
     """Train on this env first (e.g. ``AiboApproachBallKinematic-v0``, the twin); default: the config's ``pretrain_env``."""
     pretrain_steps: int | None = None
@@ -167,13 +189,73 @@ def resolve_pretraining(args: Args, hyperparams: Mapping[str, Any]) -> Pretraini
             f"pretrain_env={args.pretrain_env!r} needs pretrain_steps > 0 (env steps on it)"
         )
     if steps > 0:
-        if env_id == args.env_id:
-            raise ValueError(f"pretrain_env must differ from env_id, both are {env_id!r}")
+        trained_on = args.train_env or args.env_id
+        if env_id == trained_on:
+            raise ValueError(
+                f"pretrain_env must differ from the env trained on next, both are {env_id!r}"
+            )
         if env_id not in gym.registry:
             raise ValueError(
                 f"pretrain_env {env_id!r} is not a registered env (e.g. {KINEMATIC_ENV_ID})"
             )
     return Pretraining(env_id if steps > 0 else None, steps)
+
+
+class ReportSteps(BaseCallback):
+    """Report the training env steps to :func:`aibo_common.progress.report_steps` (a progress bar).
+
+    Reports at the end of every rollout (PPO and A2C: ``n_steps x n_envs`` steps; DQN:
+    every ``train_freq`` steps) and of training; it changes nothing in training.
+
+    Args:
+        env_id: The id of the env trained on.
+    """
+
+    def __init__(self, env_id: str) -> None:
+        super().__init__()
+        self.env_id = env_id
+        self._reported = 0
+
+    def _report(self) -> None:
+        report_steps("train", self.env_id, self.num_timesteps - self._reported)
+        self._reported = self.num_timesteps
+
+    def _on_training_start(self) -> None:
+        self._reported = self.num_timesteps
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        self._report()
+
+    def _on_training_end(self) -> None:
+        self._report()
+
+
+class InfoListVecEnv(DummyVecEnv):
+    """SB3's ``DummyVecEnv`` returning the step's info dicts as a new list, not a deep copy.
+
+    ``DummyVecEnv`` deep-copies every step's infos (8 % of a PPO step on the twin); each
+    env returns a new info dict every step, so a new list of them is as independent of
+    the next step. Everything else, and every result, is ``DummyVecEnv``'s.
+    """
+
+    def step_wait(self) -> VecEnvStepReturn:
+        """Step every env (``DummyVecEnv.step_wait`` without its deep copy of the infos)."""
+        for env_idx in range(self.num_envs):
+            obs, self.buf_rews[env_idx], terminated, truncated, info = self.envs[env_idx].step(
+                self.actions[env_idx]
+            )
+            self.buf_infos[env_idx] = info
+            self.buf_dones[env_idx] = terminated or truncated
+            info["TimeLimit.truncated"] = truncated and not terminated
+            if self.buf_dones[env_idx]:
+                info["terminal_observation"] = obs
+                obs, self.reset_infos[env_idx] = self.envs[env_idx].reset()
+            self._save_obs(env_idx, obs)
+        return (self._obs_from_buf(), np.copy(self.buf_rews), np.copy(self.buf_dones),
+                list(self.buf_infos))  # fmt: skip
 
 
 def run_name(env_id: str, algo: str, seed: int) -> str:
@@ -277,6 +359,10 @@ def validate_args(args: Args) -> None:
     if args.timesteps is not None and args.timesteps < 0:
         raise ValueError(f"timesteps must be >= 0 env steps, got {args.timesteps}")
     check_training_seed(args.seed)
+    if args.eval_schedule not in EVAL_SCHEDULES:
+        raise ValueError(
+            f"eval_schedule must be one of {EVAL_SCHEDULES}, got {args.eval_schedule!r}"
+        )
     if args.eval_episodes < 1:
         raise ValueError(f"eval_episodes must be >= 1, got {args.eval_episodes}")
     if args.final_eval_episodes < 0:
@@ -284,6 +370,10 @@ def validate_args(args: Args) -> None:
     if args.tensorboard and find_spec("tensorboard") is None:
         raise ValueError(
             "TensorBoard logging needs `pip install tensorboard` (or --no-tensorboard)"
+        )
+    if args.train_env is not None and args.train_env not in gym.registry:
+        raise ValueError(
+            f"train_env {args.train_env!r} is not a registered env (e.g. {KINEMATIC_ENV_ID})"
         )
 
 
@@ -330,6 +420,8 @@ def train(args: Args) -> TrainResult:
     np.random.seed(args.seed)  # noqa: NPY002  (SB3 draws from NumPy's global RNG)
     torch.manual_seed(args.seed)
     torch.use_deterministic_algorithms(True)
+    # The action distributions' argument checks change no number; they cost 5 % of a step.
+    torch.distributions.Distribution.set_default_validate_args(False)
     # make_vec_env resets training env i with seed ``args.seed + i`` (< EVAL_SEED_BASE);
     # SB3 seeds the policy and action spaces from ``seed=args.seed`` below.
 
@@ -349,9 +441,11 @@ def train(args: Args) -> TrainResult:
             wrapper_class=wrap,
             monitor_dir=str(run_dir / monitor),
             monitor_kwargs=monitor_kwargs,
+            vec_env_cls=InfoListVecEnv,
         )
 
-    first_env = pretraining.env_id or args.env_id
+    train_env = args.train_env or args.env_id
+    first_env = pretraining.env_id or train_env
     vec_env = training_envs(first_env, "monitor_pretrain" if pretraining.steps else "monitor")
     model = algo_class(args.algo)(
         hyperparams.get("policy", "MlpPolicy"),
@@ -364,14 +458,15 @@ def train(args: Args) -> TrainResult:
     )
     pretrain_env_steps = 0
     if pretraining.steps:
-        model.learn(total_timesteps=pretraining.steps, tb_log_name=name)
+        model.learn(total_timesteps=pretraining.steps, tb_log_name=name,
+                    callback=ReportSteps(first_env))  # fmt: skip
         pretrain_env_steps = int(model.num_timesteps)
         if args.verbose >= 1:
             print(f"[{name}] pre-trained {pretrain_env_steps} env steps on {first_env}", flush=True)
         vec_env.close()
         # Same model, optimiser state, schedules and replay buffer: SB3's schedules run
         # over both phases (reset_num_timesteps=False below), as one longer run would.
-        vec_env = training_envs(args.env_id, "monitor")
+        vec_env = training_envs(train_env, "monitor")
         model.set_env(vec_env)
     held_out = HeldOutEvalCallback(
         run_dir / CURVE_FILE,
@@ -382,12 +477,13 @@ def train(args: Args) -> TrainResult:
         print_progress=args.verbose >= 1,
         env_kwargs=env_kwargs,
         step_offset=pretrain_env_steps,
+        schedule=args.eval_schedule,
     )
     # The held-out curve first: it evaluates the trained policy at the end, before a
     # selection callback loads its best snapshot back (the policy saved and scored).
     hyperparam_callbacks = make_callbacks(hyperparams.get("callback"))
     model.learn(total_timesteps=total_timesteps, tb_log_name=name,
-                callback=CallbackList([held_out, *hyperparam_callbacks]),
+                callback=CallbackList([held_out, *hyperparam_callbacks, ReportSteps(train_env)]),
                 reset_num_timesteps=not pretraining.steps)  # fmt: skip
     vec_env.close()
     env_steps = int(model.num_timesteps) - pretrain_env_steps
@@ -410,6 +506,7 @@ def train(args: Args) -> TrainResult:
         "hyperparams": hyperparams,
         "total_timesteps": total_timesteps,
         "env_steps": env_steps,
+        "train_env": train_env,
         "pretrain_env": pretraining.env_id,
         "pretrain_env_steps": pretrain_env_steps,
         "validation_env_steps": validation_env_steps,

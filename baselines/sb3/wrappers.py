@@ -24,6 +24,7 @@ value-based agents (see its docstring); evaluations always score the env's own r
 
 from __future__ import annotations
 
+from functools import cache
 from typing import Any
 
 import gymnasium as gym
@@ -55,12 +56,24 @@ def scale_observation(observation: ArrayLike, high: ArrayLike | None = None) -> 
     raw = np.asarray(observation, dtype=np.float64)
     if raw.shape[-1:] != (_N_INPUTS,):
         raise ValueError(f"expected observations [theta, d] of shape (..., 2), got {raw.shape}")
-    pan_limit, pixels = np.asarray(observation_high() if high is None else high, dtype=np.float64)
-    if not (pan_limit > 0 and pixels > 0):
-        raise ValueError(f"observation bounds must be positive, got {[pan_limit, pixels]}")
+    bounds = observation_high() if high is None else tuple(np.asarray(high, dtype=np.float64))
+    pan_limit, log_pixels = _scales(float(bounds[0]), float(bounds[1]))
+    if raw.shape == (_N_INPUTS,):  # one observation (every env step): the same operations
+        theta = min(max(raw[0] / pan_limit, -1.0), 1.0)
+        size = min(max(np.log1p(np.maximum(raw[1:], 0.0))[0] / log_pixels, 0.0), 1.0)
+        return np.array([theta, size], dtype=np.float32)
     theta = np.clip(raw[..., 0] / pan_limit, -1.0, 1.0)
-    size = np.clip(np.log1p(np.maximum(raw[..., 1], 0.0)) / np.log1p(pixels), 0.0, 1.0)
+    size = np.clip(np.log1p(np.maximum(raw[..., 1], 0.0)) / log_pixels, 0.0, 1.0)
     return np.stack([theta, size], axis=-1).astype(np.float32)
+
+
+@cache
+def _scales(pan_limit: float, pixels: float) -> tuple[np.float64, np.float64]:
+    """``theta_max`` and ``log1p(P)`` of the bounds ``[theta_max, P]``, checked."""
+    theta_max, size = np.asarray([pan_limit, pixels], dtype=np.float64)
+    if not (theta_max > 0 and size > 0):
+        raise ValueError(f"observation bounds must be positive, got {[pan_limit, pixels]}")
+    return theta_max, np.log1p(size)
 
 
 class ScaleObservation(gym.ObservationWrapper[NDArray[np.float32], Any, NDArray[np.float32]]):
@@ -94,6 +107,7 @@ class ScaleObservation(gym.ObservationWrapper[NDArray[np.float32], Any, NDArray[
             pan_limit = PAN_LIMIT
         self.high = np.array([pan_limit, pixels])
         """The raw observation space's upper bounds ``[theta_max, P]`` used for scaling."""
+        self._bounds = (pan_limit, pixels)
         self.observation_space = spaces.Box(
             low=np.array([-1.0, 0.0], dtype=np.float32),
             high=np.array([1.0, 1.0], dtype=np.float32),
@@ -102,7 +116,7 @@ class ScaleObservation(gym.ObservationWrapper[NDArray[np.float32], Any, NDArray[
 
     def observation(self, observation: NDArray[np.float32]) -> NDArray[np.float32]:
         """Scale one observation."""
-        return scale_observation(observation, self.high)
+        return scale_observation(observation, self._bounds)
 
 
 class ScaleReward(gym.RewardWrapper[Any, Any]):

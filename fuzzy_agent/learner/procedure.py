@@ -12,6 +12,7 @@ import math
 import os
 import time
 from collections.abc import Callable, Sequence
+from contextlib import nullcontext
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -21,6 +22,7 @@ import numpy as np
 from aibo_common import spec
 from aibo_common.files import write_csv_atomic, write_text_atomic
 from aibo_common.locks import DirectoryLock
+from aibo_common.progress import ProgressBar, StepKind, report_steps, reporting_to
 from fuzzy_agent import io as fio
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
@@ -34,7 +36,7 @@ from fuzzy_agent.learner.checkpoint import (
     load_checkpoint,
     save_checkpoint,
 )
-from fuzzy_agent.learner.config import BALL_SIZE_INPUT, LearnerConfig
+from fuzzy_agent.learner.config import BALL_SIZE_INPUT, MAX_TRIAL_COMMANDS, LearnerConfig
 from fuzzy_agent.learner.trials import (
     SPAWN_INIT,
     IndividualResult,
@@ -258,7 +260,9 @@ def train(
         resume: Continue from ``run_dir/checkpoint.json``; the result equals that of an
             uninterrupted run with the same config. ``generations``, ``budget_steps``,
             ``patience`` and ``workers`` may differ from the checkpoint's.
-        progress: Show a tqdm progress bar over generations.
+        progress: Show a progress bar of the env steps of the budget, the final
+            validation included (:class:`aibo_common.progress.ProgressBar`: a terminal
+            bar, or a line every 30 s in a log).
         callback: Called after each generation with its log row and the best controller
             so far (e.g. to evaluate it for a learning curve against env steps).
         template: The encoding actor: its rule table, output singletons and set counts
@@ -322,11 +326,11 @@ def _train(
         config.td_form,
         config.env_id,
     )
-    bar = _progress_bar(config, state) if progress else None
+    bar = _LearnerBar(config, state) if progress else None
     validation: Validation | None = None
     try:
         pool = pool_factory(setup) if pool_factory else TrialPool(setup, config.workers)
-        with pool:
+        with pool, reporting_to(bar) if bar is not None else nullcontext():
             while (reason := stop_reason(config, state)) is None:
                 row = run_generation(state, config, pool, template)
                 save_checkpoint(checkpoint_path, state, config, template, critic)
@@ -334,11 +338,12 @@ def _train(
                 if callback:
                     callback(row, _best_actor(state, template))
                 if bar is not None:
-                    bar.update(1)
-                    bar.set_postfix(best=f"{state.best_fitness:.4g}", steps=state.env_steps)
+                    bar.generation_done(state)
             state.stop_reason = reason
             save_checkpoint(checkpoint_path, state, config, template, critic)
             if config.final_candidates:
+                if bar is not None:
+                    bar.validating(state)
                 validation = validate(state, config, pool)
     finally:
         if bar is not None:
@@ -362,8 +367,8 @@ def validate(state: TrainingState, config: LearnerConfig, pool: TrialPool) -> Va
     seeds = validation_seeds(config, state.generation)
     candidates = final_candidates(state.archive, state.best_genes, config.final_candidates)
     snapshot = tuple(state.consequents.tolist())
-    results: list[IndividualResult] = pool.map(
-        [TrialTask(tuple(genes.tolist()), snapshot, seeds) for genes in candidates]
+    results = run_tasks(
+        pool, [TrialTask(tuple(genes.tolist()), snapshot, seeds) for genes in candidates], config
     )
     fitness = tuple(r.fitness(config.fitness) for r in results)
     return Validation(
@@ -397,7 +402,7 @@ def run_generation(
         TrialTask(tuple(genes.tolist()), snapshot, trial_seeds(config, generation, index))
         for index, genes in enumerate(population)
     ]
-    results = pool.map(tasks)
+    results = run_tasks(pool, tasks, config)
     fitness = np.array([r.fitness(config.fitness) for r in results])
     deltas = np.array([r.critic_delta for r in results])
     state.consequents = state.consequents + deltas.mean(axis=0)
@@ -438,6 +443,21 @@ def run_generation(
     row["wall_time"] = state.wall_time
     state.rows.append(row)
     return row
+
+
+def run_tasks(
+    pool: TrialPool, tasks: Sequence[TrialTask], config: LearnerConfig
+) -> list[IndividualResult]:
+    """The pool's results of ``tasks``, in order; each one's env steps reported as it arrives.
+
+    The steps go to :func:`aibo_common.progress.report_steps` (``"train"`` steps of
+    ``config.env_id``), so a progress bar moves within a generation.
+    """
+    results: list[IndividualResult] = []
+    for result in pool.imap(tasks):
+        report_steps("train", config.env_id, result.steps)
+        results.append(result)
+    return results
 
 
 def stop_reason(config: LearnerConfig, state: TrainingState) -> str | None:
@@ -637,9 +657,64 @@ def _write_log(path: Path, rows: Sequence[dict[str, Any]]) -> None:
     write_csv_atomic(path, formatted, LOG_FIELDS)
 
 
-def _progress_bar(config: LearnerConfig, state: TrainingState) -> Any:
-    from tqdm import tqdm
+class _LearnerBar:
+    """The run's progress in env steps: the budget, then the final validation.
 
-    return tqdm(
-        total=config.generations, initial=min(state.generation, config.generations), unit="gen"
-    )
+    A sink of :func:`aibo_common.progress.report_steps`: counts the ``"train"`` steps of
+    ``config.env_id`` (the trials and the validation, :func:`run_tasks`), on top of those
+    of a resumed run. The
+    total is the budget plus the validation's worst case (``final_candidates x
+    validation_episodes x`` :data:`MAX_TRIAL_COMMANDS`); when training stops the
+    validation's share becomes its estimate at the run's mean trial length, and at the
+    end the steps done. Without a budget the total is the generations' worst case.
+    """
+
+    def __init__(self, config: LearnerConfig, state: TrainingState) -> None:
+        self.config = config
+        episodes = config.final_candidates * config.validation_episodes
+        plan = (
+            config.budget_steps
+            if config.budget_steps is not None
+            else config.generations * config.generation_worst_case
+        )
+        self.steps = state.env_steps
+        """Env steps of the run so far (trials and validation)."""
+        self.bar = ProgressBar(plan + episodes * MAX_TRIAL_COMMANDS, "fuzzy learner")
+        self.bar.set(self.steps)
+        self._note(state)
+
+    def add(self, kind: StepKind, env_id: str, steps: int) -> None:
+        """Count the run's own steps (held-out evaluations are not part of the budget)."""
+        if kind == "train" and env_id == self.config.env_id:
+            self.steps += steps
+            self.bar.set(self.steps)
+
+    def _note(self, state: TrainingState, doing: str = "") -> None:
+        budget = self.config.budget_steps
+        best = "" if state.best_genes is None else f", best fitness {state.best_fitness:.4g}"
+        self.bar.set_note(
+            f"{self.bar.done:,.0f} env steps"
+            + (f" (budget {budget:,} + validation)" if budget is not None else "")
+            + f", generation {state.generation}{best}{doing}"
+        )
+
+    def generation_done(self, state: TrainingState) -> None:
+        """After a generation: show its number and the best fitness."""
+        self.bar.set(self.steps)
+        self._note(state)
+
+    def validating(self, state: TrainingState) -> None:
+        """Training stopped: the validation's share at the run's mean trial length."""
+        config = self.config
+        trials = max(1, state.generation * config.population * config.trials)
+        episodes = config.final_candidates * config.validation_episodes
+        self.bar.set_total(self.steps + episodes * state.env_steps / trials)
+        self.bar.set(self.steps)
+        self._note(state, f"; validating {config.final_candidates} candidates")
+
+    def close(self) -> None:
+        """The bar ends at the steps done."""
+        self.bar.set_total(self.steps)
+        self.bar.set(self.steps)
+        self.bar.set_note(f"{self.steps:,} env steps")
+        self.bar.close()

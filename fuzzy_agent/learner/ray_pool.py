@@ -13,7 +13,7 @@ restarted and its task rerun, up to ``max_retries`` times. Pass it to
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 from aibo_common.ray_cluster import connect
@@ -57,9 +57,9 @@ class RayTrialPool(TrialPool):
         self._actors = [actor.remote(setup) for _ in range(workers)]
         self._pool = ActorPool(self._actors)
 
-    def map(self, tasks: Sequence[TrialTask]) -> list[IndividualResult]:
-        """Run every task on the actors; results in task order."""
-        return list(self._pool.map(lambda runner, task: runner.run.remote(task), list(tasks)))
+    def imap(self, tasks: Sequence[TrialTask]) -> Iterator[IndividualResult]:
+        """Run every task on the actors; yield the results in task order as they come."""
+        yield from self._pool.map(lambda runner, task: runner.run.remote(task), list(tasks))
 
     def close(self) -> None:
         """Close the actors' envs and stop the actors."""

@@ -21,7 +21,7 @@ from __future__ import annotations
 import atexit
 import os
 import threading
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from multiprocessing import get_context
@@ -317,12 +317,18 @@ class TrialPool:
         else:
             self._runner = TrialRunner(setup)
 
+    def imap(self, tasks: Sequence[TrialTask]) -> Iterator[IndividualResult]:
+        """Run every task; yield the results in task order, each as soon as it is there."""
+        if self._executor is not None:
+            yield from self._executor.map(_run_in_worker, tasks)
+            return
+        assert self._runner is not None
+        for task in tasks:
+            yield self._runner.run(task)
+
     def map(self, tasks: Sequence[TrialTask]) -> list[IndividualResult]:
         """Run every task; results in task order."""
-        if self._executor is not None:
-            return list(self._executor.map(_run_in_worker, tasks))
-        assert self._runner is not None
-        return [self._runner.run(task) for task in tasks]
+        return list(self.imap(tasks))
 
     def close(self) -> None:
         """Stop the workers (cancelling queued tasks) or close this process's env."""
