@@ -10,5 +10,7 @@ nothing, and ``envs``, ``fuzzy_agent``, ``baselines`` and ``course`` all build o
 - :mod:`aibo_common.validation`: the strict argument checks;
 - :mod:`aibo_common.files`: atomic file writers; :mod:`aibo_common.locks`: one owner per
   run or results folder; :mod:`aibo_common.processes`: worker processes that end with
-  their parent; :mod:`aibo_common.ray_cluster`: starting or joining Ray (optional extra).
+  their parent; :mod:`aibo_common.progress`: env steps reported where they happen and a
+  progress bar a log can hold; :mod:`aibo_common.ray_cluster`: starting or joining Ray
+  (optional extra).
 """
