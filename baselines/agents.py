@@ -37,6 +37,7 @@ from baselines.harness.contract import (
     Trainer,
     TrainOutcome,
     TrainRequest,
+    next_eval_point,
 )
 from baselines.harness.jobs import read_csv_rows
 from baselines.sb3.algos import ALGOS, default_conf_file
@@ -142,7 +143,10 @@ def train_sb3(algo: str, request: TrainRequest) -> TrainOutcome:
 
     SB3 runs cannot resume; an interrupted one starts over. ``request.hyperparams``
     override the YAML's entries; the merged file is written to the run folder
-    (``hyperparams.yml``) and trained from, so the run records what it used.
+    (``hyperparams.yml``) and trained from, so the run records what it used. The model
+    trains on ``request.training_env`` (the task's MuJoCo env or its kinematic twin) with the YAML's
+    settings; every held-out evaluation is on MuJoCo. No TensorBoard logs (the job's
+    learning curve is the record; ``python -m baselines.train`` writes them).
     """
     from baselines.sb3.training import Args, train
 
@@ -162,9 +166,12 @@ def train_sb3(algo: str, request: TrainRequest) -> TrainOutcome:
             seed=request.seed,
             run_dir=str(request.run_dir),
             eval_freq=request.eval_freq,
+            eval_schedule=request.eval_schedule,
             eval_episodes=request.eval_episodes,
             final_eval_episodes=0,
+            tensorboard=False,
             verbose=request.verbose,
+            train_env=request.train_env,
             pretrain_steps=request.pretrain_budget,  # its env: the YAML's pretrain_env
             # A suite's task trains there and pre-trains on that task's twin.
             env_id=request.env_id,
@@ -287,11 +294,16 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
     the curve starts with that actor at MuJoCo step 0.
 
     The learner evaluates nothing itself here; after every generation whose cumulative
-    env steps pass the next multiple of ``request.eval_freq``, the best controller so far
-    is evaluated on the held-out protocol and the point is labelled with that multiple
-    (generations end at varying step counts, so the grid makes seeds comparable; a point
-    can be up to one generation late). The curve is written after every point, so a
-    resumed run (the learner's checkpoint) keeps the points it had.
+    env steps pass the next scheduled point (:func:`baselines.harness.contract.eval_points`:
+    every ``request.eval_freq`` steps, or doubling), the best controller so far is
+    evaluated on the held-out protocol and the point is labelled with the last scheduled
+    step it passed (generations end at varying step counts, so the grid makes seeds
+    comparable; a point can be up to one generation late). The curve is written after
+    every point, so a resumed run (the learner's checkpoint) keeps the points it had.
+
+    The trials and the final validation run on ``request.training_env`` (the task's MuJoCo
+    env or its kinematic twin, ``LearnerConfig.env_id``); the held-out points are on the
+    task's MuJoCo env.
     """
     from envs import KINEMATIC_ENV_ID
     from fuzzy_agent.learner import (
@@ -302,14 +314,28 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
         train_with_pretraining,
     )
 
-    config = fuzzy_config({**settings, **request.hyperparams, "env_id": request.env_id},
-                          request.seed, request.budget)  # fmt: skip
+    if request.pretrain_budget and request.train_env is not None:
+        raise ValueError(
+            f"this agent pre-trains on {request.env_id}'s twin and then trains on "
+            f"{request.env_id}; train_env={request.train_env!r} would train on the twin "
+            "twice (leave train_env unset, or use an agent without pre-training)"
+        )
+    config = replace(
+        fuzzy_config({**settings, **request.hyperparams, "env_id": request.env_id},
+                     request.seed, request.budget),
+        env_id=request.training_env,
+    )  # fmt: skip
     curve = request.run_dir / CURVE_FILE
     learner_dir = request.run_dir / _LEARNER_DIR
     resume = request.resume and (learner_dir / _CHECKPOINT).is_file() and curve.is_file()
     rows: list[dict[str, Any]] = read_csv_rows(curve) if resume else []
     started = time.perf_counter() - (float(rows[-1]["wall_time_s"]) if rows else 0.0)
-    next_point = [int(rows[-1]["env_steps"]) + request.eval_freq if rows else request.eval_freq]
+    schedule = request.eval_schedule
+
+    def next_after(steps: int) -> int:
+        return next_eval_point(steps, request.eval_freq, schedule)
+
+    next_point = [next_after(int(rows[-1]["env_steps"])) if rows else next_after(0)]
 
     def add_point(point: int, policy: Policy) -> None:
         result = evaluate_policy(policy, n_episodes=request.eval_episodes, env_id=request.env_id)
@@ -326,8 +352,10 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
         steps = int(row["env_steps"])  # type: ignore[call-overload]
         if steps < next_point[0]:
             return
-        point = request.eval_freq * (steps // request.eval_freq)
-        next_point[0] = point + request.eval_freq
+        point = next_point[0]  # the last scheduled point the generation passed
+        while next_after(point) <= steps:
+            point = next_after(point)
+        next_point[0] = next_after(point)
         add_point(point, as_policy(best))  # type: ignore[arg-type]
 
     if not resume and learner_dir.exists():
