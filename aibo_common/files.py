@@ -33,12 +33,22 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     For writers that want a file name (``Figure.savefig``, ``model.save``). The
     temporary name keeps ``path``'s suffix, so writers that pick a format from it work.
     On an exception the temporary file is removed and ``path`` is untouched.
+
+    Raises:
+        OSError: If the folder cannot be created or written in; the message names
+            ``path``, its folder and the system's reason (e.g. ``Permission denied``).
     """
     destination = Path(path)
-    destination.parent.mkdir(parents=True, exist_ok=True)
-    handle, name = tempfile.mkstemp(
-        dir=destination.parent, prefix=f".{destination.name}.", suffix=destination.suffix
-    )
+    try:
+        destination.parent.mkdir(parents=True, exist_ok=True)
+        handle, name = tempfile.mkstemp(
+            dir=destination.parent, prefix=f".{destination.name}.", suffix=destination.suffix
+        )
+    except OSError as error:  # name the file wanted and the folder, not a temporary name
+        raise type(error)(
+            error.errno,
+            f"cannot write {destination} in the folder {destination.parent} ({error.strerror})",
+        ) from None
     os.close(handle)
     temporary = Path(name)
     try:

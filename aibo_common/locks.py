@@ -30,11 +30,15 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
+from aibo_common.reading import InvalidFileError, decode_text, parse_json, read_bytes
+
 LOCK_FILE = ".lock"
 """Name of the lock file inside the locked directory."""
 
 _HELD: dict[Path, tuple[str, int]] = {}
 """Locks this process holds: resolved lock path -> (token, depth)."""
+MAX_PID = 2**31 - 1
+"""Largest pid a lock file may name (pids are positive C ints)."""
 
 
 class DirectoryLockedError(RuntimeError):
@@ -103,24 +107,49 @@ def is_stale(holder: LockHolder) -> bool:
     )
 
 
+def _holder_problem(data: Any) -> str | None:
+    """Why ``data`` is not a :class:`LockHolder` record (None if it is one)."""
+    if not isinstance(data, dict):
+        return f"its content is a JSON {type(data).__name__}, not an object"
+    wanted = {"pid", "host", "started", "command", "token", "process_start"}
+    if set(data) - wanted or not {"pid", "host", "started", "command", "token"} <= set(data):
+        return f"its keys are {sorted(data)[:8]}, not {sorted(wanted)}"
+    pid = data["pid"]
+    if isinstance(pid, bool) or not isinstance(pid, int) or not 1 <= pid <= MAX_PID:
+        return f"'pid' must be an integer in [1, {MAX_PID}], got {repr(pid)[:40]}"
+    for key in ("host", "started", "command", "token"):
+        if not isinstance(data[key], str):
+            return f"{key!r} must be a string, got {repr(data[key])[:40]}"
+    start = data.get("process_start")
+    if start is not None and (isinstance(start, bool) or not isinstance(start, int) or start < 0):
+        return f"'process_start' must be an integer >= 0 or null, got {repr(start)[:40]}"
+    return None
+
+
 def read_holder(path: Path) -> LockHolder | None:
     """The holder recorded in the lock file ``path``; None if there is none.
+
+    The file is read as :mod:`aibo_common.reading` reads every file (a regular file,
+    strict JSON) and every field's type and range is checked, so a foreign or damaged
+    lock is a :class:`DirectoryLockedError`, never a traceback or a hang.
 
     Raises:
         DirectoryLockedError: If the file is not a lock file of this module.
     """
     try:
-        text = path.read_text(encoding="utf-8")
+        data: Any = parse_json(decode_text(read_bytes(path), path), path)
     except FileNotFoundError:
         return None
-    try:
-        data: Any = json.loads(text)
-        return LockHolder(**data)
-    except (ValueError, TypeError) as error:
+    except InvalidFileError as error:
+        problem: str | None = f"the file {error.problem}"
+    else:
+        problem = _holder_problem(data)
+    if problem is not None:
         raise DirectoryLockedError(
-            f"{path} is not a lock file this code wrote ({error}); if no process uses "
+            f"{path} is not a lock file this code wrote ({problem}); if no process uses "
             f"{path.parent}, remove {path}"
-        ) from None
+        )
+    return LockHolder(**data)
 
 
 def _create(path: Path, text: str) -> bool:
@@ -163,6 +192,13 @@ def _recover(path: Path, stale: LockHolder) -> None:
     claimed.unlink(missing_ok=True)
 
 
+def _unwritable(what: str, directory: Path, error: OSError) -> OSError:
+    """The error of a folder this process cannot write in, naming it and the system's reason."""
+    return type(error)(
+        error.errno, f"cannot write in {what} {directory} ({error.strerror}); it must be writable"
+    )
+
+
 class DirectoryLock:
     """Exclusive ownership of ``directory`` by this process (a context manager).
 
@@ -202,9 +238,16 @@ class DirectoryLock:
         )
         text = json.dumps(asdict(holder)) + "\n"
         self._created = not self.directory.exists()
-        self.directory.mkdir(parents=True, exist_ok=True)
+        try:
+            self.directory.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise _unwritable(self.what, self.directory, error) from None
         for _ in range(10):  # a few rounds: recoveries by other processes may interleave
-            if _create(self.path, text):
+            try:
+                created = _create(self.path, text)
+            except OSError as error:
+                raise _unwritable(self.what, self.directory, error) from None
+            if created:
                 _HELD[key] = (holder.token, 1)
                 return
             current = read_holder(self.path)
@@ -233,9 +276,19 @@ class DirectoryLock:
         except DirectoryLockedError:
             return
         if current is not None and current.token == token:  # never remove another's lock
-            self.path.unlink(missing_ok=True)
-            if self._created and not any(self.directory.iterdir()):
-                self.directory.rmdir()  # a run that wrote nothing leaves no folder behind
+            try:
+                self.path.unlink(missing_ok=True)
+                if self._created and not any(self.directory.iterdir()):
+                    self.directory.rmdir()  # a run that wrote nothing leaves no folder behind
+            except OSError as error:
+                # Releasing must not hide what ended the run (often the same cause, e.g.
+                # a folder made read-only); the lock left behind is stale once this process
+                # ends, and the next run takes it over.
+                print(
+                    f"warning: could not remove the lock {self.path} ({error.strerror}); "
+                    "the next run takes it over",
+                    file=sys.stderr,
+                )
 
     def __enter__(self) -> DirectoryLock:
         self.acquire()

@@ -29,6 +29,7 @@ import yaml
 
 from aibo_common.deprecation import warn_moved_name
 from aibo_common.files import write_bytes_atomic, write_csv_atomic, write_text_atomic
+from aibo_common.reading import InvalidFileError, read_csv
 from aibo_common.spec import ENV_ID, N_COMMANDS
 from baselines.harness.contract import (
     CURVE_FIELDS,
@@ -38,7 +39,6 @@ from baselines.harness.contract import (
     TrainOutcome,
     TrainRequest,
 )
-from baselines.harness.jobs import read_csv_rows
 from baselines.sb3.algos import ALGOS, default_conf_file
 from envs.evaluation import Policy, evaluate_policy
 from fuzzy_agent.learner.config import PAPER_SETTINGS
@@ -62,7 +62,10 @@ class AgentSpec:
         label: Name in tables and plots.
         description: One line for the results' summary.
         load_policy: Returns the agent's policy for a run folder and seed. Functions must
-            be module-level (specs are pickled into worker processes).
+            be module-level (specs are pickled into worker processes). A loader of a
+            pickled model (SB3) also takes ``trust_model=True``, the user's explicit
+            opt-in for a model without a matching recorded SHA-256
+            (``python -m baselines.failures --trust-model``); it is passed only then.
         train: Trains one run; None for fixed controllers (nothing to train).
         kind: What it is; presets give budgets per kind (or per name).
         default_budget: Env-step budget when a preset names none (learners only).
@@ -173,12 +176,19 @@ def train_sb3(algo: str, request: TrainRequest) -> TrainOutcome:
                         pretrain_env_steps=result.pretrain_env_steps)  # fmt: skip
 
 
-def load_sb3_policy(run_dir: Path, seed: int) -> Policy:
-    """The deterministic policy of a finished :mod:`baselines.train` run folder."""
+def load_sb3_policy(run_dir: Path, seed: int, *, trust_model: bool = False) -> Policy:
+    """The deterministic policy of a finished :mod:`baselines.train` run folder.
+
+    Args:
+        run_dir: The run folder.
+        seed: Unused (the model is what the run saved).
+        trust_model: Load a model without a matching recorded SHA-256
+            (:mod:`baselines.sb3.model_files`; only a file from a source you trust).
+    """
     del seed
     from baselines.sb3.policy import load_policy
 
-    return load_policy(run_dir)
+    return load_policy(run_dir, trust_model=trust_model)
 
 
 def sb3_agent(algo: str) -> AgentSpec:
@@ -283,11 +293,14 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
     is evaluated on the held-out protocol and the point is labelled with that multiple
     (generations end at varying step counts, so the grid makes seeds comparable; a point
     can be up to one generation late). The curve is written after every point, so a
-    resumed run (the learner's checkpoint) keeps the points it had.
+    resumed run (the learner's checkpoint) keeps the points it had. An interrupted job
+    whose curve or checkpoint cannot be continued (damaged, edited, of another run) starts
+    over instead of failing.
     """
     from envs import KINEMATIC_ENV_ID
     from fuzzy_agent.learner import (
         PRETRAIN_DIR,
+        CheckpointError,
         as_policy,
         load_policy,
         train,
@@ -297,8 +310,12 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
     config = fuzzy_config({**settings, **request.hyperparams}, request.seed, request.budget)
     curve = request.run_dir / CURVE_FILE
     learner_dir = request.run_dir / _LEARNER_DIR
-    resume = request.resume and (learner_dir / _CHECKPOINT).is_file() and curve.is_file()
-    rows: list[dict[str, Any]] = read_csv_rows(curve) if resume else []
+    rows: list[dict[str, Any]] = []
+    resume = request.resume and (learner_dir / _CHECKPOINT).is_file()
+    if resume:
+        saved = _saved_curve(curve)
+        resume = saved is not None
+        rows = saved or []
     started = time.perf_counter() - (float(rows[-1]["wall_time_s"]) if rows else 0.0)
     next_point = [int(rows[-1]["env_steps"]) + request.eval_freq if rows else request.eval_freq]
 
@@ -321,22 +338,54 @@ def train_fuzzy_ahc(settings: Mapping[str, Any], request: TrainRequest) -> Train
         next_point[0] = point + request.eval_freq
         add_point(point, as_policy(best))  # type: ignore[arg-type]
 
-    if not resume and learner_dir.exists():
-        import shutil
+    def run(resume: bool) -> tuple[Any, int]:
+        if not resume and learner_dir.exists():
+            import shutil
 
-        shutil.rmtree(learner_dir)
-    pretrain_env_steps = 0
-    if request.pretrain_budget:
-        both = train_with_pretraining(config, learner_dir, pretrain_env=KINEMATIC_ENV_ID,
-                                      pretrain_steps=request.pretrain_budget, resume=resume,
-                                      callback=on_generation)  # fmt: skip
-        outcome, pretrain_env_steps = both.outcome, both.pretrain_env_steps
-    else:
-        outcome = train(config, learner_dir, resume=resume, callback=on_generation)
+            shutil.rmtree(learner_dir)
+        if request.pretrain_budget:
+            both = train_with_pretraining(config, learner_dir, pretrain_env=KINEMATIC_ENV_ID,
+                                          pretrain_steps=request.pretrain_budget, resume=resume,
+                                          callback=on_generation)  # fmt: skip
+            return both.outcome, both.pretrain_env_steps
+        return train(config, learner_dir, resume=resume, callback=on_generation), 0
+
+    try:
+        outcome, pretrain_env_steps = run(resume)
+    except CheckpointError:
+        if not resume:
+            raise
+        # The interrupted run's checkpoint is not one this job can continue (refused
+        # before anything was written): its files disagree, so the job starts over.
+        rows.clear()
+        started = time.perf_counter()
+        next_point[0] = request.eval_freq
+        outcome, pretrain_env_steps = run(False)
     write_bytes_atomic(request.run_dir / FUZZY_ACTOR_FILE, outcome.best_actor_path.read_bytes())
     write_csv_atomic(curve, rows, CURVE_FIELDS)
     return TrainOutcome(env_steps=outcome.env_steps_with_validation, learning_curve=curve,
                         pretrain_env_steps=pretrain_env_steps)  # fmt: skip
+
+
+def _saved_curve(curve: Path) -> list[dict[str, Any]] | None:
+    """The rows of an interrupted fuzzy job's learning curve as written, or None if unusable.
+
+    The file must be the curve this trainer writes (:data:`CURVE_FIELDS`, every value a
+    number, whole env steps); the rows are kept as text, so the file is rewritten byte
+    for byte. Anything else is a folder whose files disagree: the job starts over.
+    """
+    try:
+        rows = read_csv(curve, CURVE_FIELDS)
+        for row in rows:
+            if set(row) != set(CURVE_FIELDS):
+                return None
+            int(row["env_steps"])
+            for value in row.values():
+                if value != "":
+                    float(value)
+    except (OSError, InvalidFileError, ValueError):
+        return None
+    return rows
 
 
 def load_fuzzy_ahc_policy(run_dir: Path, seed: int) -> Policy:

@@ -27,11 +27,14 @@ does not reproduce the stored episode (another length, outcome, fall or return) 
 reported, not hidden. Nothing is written unless ``--csv`` is given. The ball's position
 comes from the env's ``info`` (the robot's pose plus the ball's true bearing and
 distance): no simulator internals.
+
+An SB3 run's ``model.zip`` is loaded only if it matches its recorded SHA-256
+(:mod:`baselines.sb3.model_files`); ``--trust-model`` loads one without (a zip runs its
+pickled code when loaded: only one from a source you trust).
 """
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import sys
@@ -46,9 +49,10 @@ import tyro
 
 import envs
 from aibo_common.files import write_csv_atomic
+from aibo_common.reading import read_csv, read_json_object
 from baselines.agents import get_agent
 from baselines.harness.cli import fail, parse
-from baselines.harness.jobs import EPISODES_FILE, JOB_FILE, read_csv_rows
+from baselines.harness.jobs import EPISODE_FIELDS, EPISODES_FILE, JOB_FILE, read_episodes
 from envs.evaluation import Policy
 
 CLOSE_M: Final = 0.3
@@ -225,12 +229,13 @@ def same_episode(row: dict[str, str], views: Sequence[StepView], success: bool,
     )
 
 
-def run_failures(run_dir: str | os.PathLike[str], limit: int | None = None) -> list[Failure]:
-    """Replay the failed final-evaluation episodes of one job folder (the first ``limit``).
+def read_job(run_dir: str | os.PathLike[str]) -> tuple[str, int]:
+    """The agent and seed of a job folder (its ``job.json``).
 
     Raises:
         FileNotFoundError: If the folder has no ``job.json`` or ``episodes.csv``.
-        ValueError: If ``job.json`` names no agent and seed, or the agent is unknown.
+        ValueError: If ``job.json`` is not strict JSON (an
+            :class:`~aibo_common.reading.InvalidFileError`) or names no agent and seed.
     """
     folder = Path(run_dir)
     for name in (JOB_FILE, EPISODES_FILE):
@@ -238,19 +243,64 @@ def run_failures(run_dir: str | os.PathLike[str], limit: int | None = None) -> l
             raise FileNotFoundError(
                 f"{folder} is not a finished job folder of baselines.compare: no {name}"
             )
-    config = json.loads((folder / JOB_FILE).read_text(encoding="utf-8")).get("config", {})
-    if not isinstance(config, dict) or "agent" not in config or "seed" not in config:
+    config = read_json_object(folder / JOB_FILE).get("config")
+    seed = config.get("seed") if isinstance(config, dict) else None
+    if (
+        not isinstance(config, dict)
+        or not isinstance(config.get("agent"), str)
+        or isinstance(seed, bool)
+        or not isinstance(seed, int)
+        or seed < 0
+    ):
         raise ValueError(f"{folder / JOB_FILE} names no agent and seed in its 'config'")
+    return config["agent"], seed
+
+
+def read_failed_episodes(run_dir: str | os.PathLike[str]) -> tuple[int, list[dict[str, str]]]:
+    """The number of episodes of a job folder's ``episodes.csv`` and its failed ones.
+
+    Every row is checked (:func:`baselines.harness.jobs.read_episodes`) first.
+
+    Raises:
+        FileNotFoundError: If there is no ``episodes.csv``.
+        aibo_common.reading.InvalidFileError: Naming the file, the row and the column.
+    """
+    path = Path(run_dir) / EPISODES_FILE
+    read_episodes(path)
+    rows = read_csv(path, EPISODE_FIELDS)
+    return len(rows), [row for row in rows if row["success"] != "True"]
+
+
+def run_failures(
+    run_dir: str | os.PathLike[str], limit: int | None = None, *, trust_model: bool = False
+) -> list[Failure]:
+    """Replay the failed final-evaluation episodes of one job folder (the first ``limit``).
+
+    Args:
+        run_dir: The job folder.
+        limit: Replay only this many failures.
+        trust_model: Load an SB3 model without a matching recorded SHA-256.
+
+    Raises:
+        FileNotFoundError: If the folder has no ``job.json`` or ``episodes.csv``.
+        ValueError: If those are malformed (:func:`read_job`,
+            :func:`read_failed_episodes`), the agent is unknown, or its run folder cannot
+            be loaded (e.g. an SB3 ``run.json`` without ``args``,
+            or a ``model.zip`` that does not match its recorded SHA-256).
+    """
+    folder = Path(run_dir)
+    name, seed = read_job(folder)
     try:
-        agent = get_agent(str(config["agent"]))
+        agent = get_agent(name)
     except KeyError as error:
         raise ValueError(str(error.args[0] if error.args else error)) from None
-    failed = [row for row in read_csv_rows(folder / EPISODES_FILE) if row["success"] != "True"]
+    _, failed = read_failed_episodes(folder)
     if limit is not None:
         failed = failed[:limit]
     if not failed:
         return []
-    policy = agent.load_policy(folder, int(config["seed"]))
+    trust = {"trust_model": True} if trust_model else {}
+    policy = agent.load_policy(folder, seed, **trust)
     env = gym.make(envs.ENV_ID, **dict(agent.eval_env_kwargs))
     try:
         failures = []
@@ -300,6 +350,8 @@ class FailuresArgs:
     """Also write the failures to this CSV file (one row each)."""
     limit: int | None = None
     """Replay only the first LIMIT failures."""
+    trust_model: bool = False
+    """Load an SB3 model.zip without a matching recorded SHA-256 (it runs pickled code: only a file from a source you trust)."""
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -309,10 +361,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.limit is not None and args.limit < 1:
         fail(prog, f"--limit must be >= 1, got {args.limit}")
     try:
-        failures = run_failures(args.run_dir, args.limit)
+        failures = run_failures(args.run_dir, args.limit, trust_model=args.trust_model)
+        episodes, _ = read_failed_episodes(args.run_dir)
     except (OSError, ValueError) as error:
         fail(prog, str(error))
-    episodes = len(read_csv_rows(Path(args.run_dir) / EPISODES_FILE))
     print(summary_text(failures, episodes))
     if args.csv:
         columns = list(Failure.__dataclass_fields__)

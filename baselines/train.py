@@ -54,7 +54,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         training_steps(args, hyperparams, resolve_pretraining(args, hyperparams))
     except (ValueError, KeyError, FileNotFoundError) as error:
         fail(prog, str(error).strip("'\""))
-    train(args)
+    try:
+        train(args)
+    except OSError as error:  # e.g. a run folder that cannot be written
+        fail(prog, str(error))
     return 0
 
 

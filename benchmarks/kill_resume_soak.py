@@ -128,6 +128,7 @@ def without_wall_time(text: str) -> str:
 def checkpoint_core(path: Path) -> str:
     data = json.loads(path.read_text())
     data.pop("wall_time")
+    data.pop("checksum", None)  # a checksum over the content, wall times included
     for row in data["rows"]:
         row.pop("wall_time")
     return json.dumps(data, sort_keys=True)

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import sys
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import partial
@@ -41,6 +42,7 @@ from fuzzy_agent.learner import (
     train,
     train_with_pretraining,
 )
+from fuzzy_agent.policy import check_env_actor, check_observation_inputs
 
 
 @dataclass(frozen=True)
@@ -128,7 +130,11 @@ def run_train(command: Train, argv: Sequence[str] | None = None) -> int:
     """
     pretraining = command.check_pretraining()
     template = load_actor(command.template) if command.template else None
+    if template is not None:
+        check_env_actor(template, what=f"--template {command.template}")
     critic = load_critic(command.critic) if command.critic else None
+    if critic is not None:
+        check_observation_inputs(critic, what=f"--critic {command.critic}")
     pool_factory = None
     if command.backend == "ray":
         from fuzzy_agent.learner.ray_pool import RayTrialPool
@@ -215,7 +221,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; bad values exit with status 2 and a one-line message.
 
     Ctrl-C exits with :data:`~aibo_common.processes.INTERRUPTED_EXIT_STATUS` and says how to
-    continue (``--resume``).
+    continue (``--resume``). Warnings (e.g. a checkpoint read without a checksum) are one
+    ``warning:`` line each on stderr.
 
     Args:
         argv: Arguments (default: ``sys.argv[1:]``).
@@ -223,6 +230,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns:
         The exit status.
     """
+    with warnings.catch_warnings():
+        warnings.showwarning = _one_line_warning
+        return _main(argv)
+
+
+def _one_line_warning(message: Warning | str, *args: object, **kwargs: object) -> None:
+    print(f"warning: {message}", file=sys.stderr)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     try:
         command = tyro.cli(
             Command,

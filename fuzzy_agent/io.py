@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from aibo_common.files import write_text_atomic
+from aibo_common.reading import read_json
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
 from fuzzy_agent.outputs import SingletonOutput
@@ -90,18 +91,30 @@ def _field(data: Any, key: str, kind: type | tuple[type, ...], where: str) -> An
     value = data[key]
     if isinstance(value, bool) or not isinstance(value, kind):
         names = kind.__name__ if isinstance(kind, type) else "/".join(k.__name__ for k in kind)
-        raise ValueError(f"{where}.{key}: expected {names}, got {value!r}")
+        raise ValueError(f"{where}.{key}: expected {names}, got {_shown(value)}")
     return value
+
+
+def _shown(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def _float(value: Any, where: str) -> float:
+    try:
+        return float(value)
+    except OverflowError:  # an integer beyond float range
+        raise ValueError(f"{where}: {_shown(value)} is beyond the range of a float") from None
 
 
 def _numbers(values: Any, where: str, length: int | None = None) -> list[float]:
     if not isinstance(values, list) or not all(
         isinstance(v, int | float) and not isinstance(v, bool) for v in values
     ):
-        raise ValueError(f"{where}: expected a list of numbers, got {values!r}")
+        raise ValueError(f"{where}: expected a list of numbers, got {_shown(values)}")
     if length is not None and len(values) != length:
         raise ValueError(f"{where}: expected {length} numbers, got {len(values)}")
-    return [float(v) for v in values]
+    return [_float(v, f"{where}[{i}]") for i, v in enumerate(values)]
 
 
 def _input_from_dict(data: Any, where: str) -> InputVariable:
@@ -115,8 +128,8 @@ def _input_from_dict(data: Any, where: str) -> InputVariable:
     ]
     return InputVariable(
         _field(data, "name", str, where),
-        float(_field(data, "minimum", (int, float), where)),
-        float(_field(data, "maximum", (int, float), where)),
+        _float(_field(data, "minimum", (int, float), where), f"{where}.minimum"),
+        _float(_field(data, "maximum", (int, float), where), f"{where}.maximum"),
         tuple(names),
         np.array(quads, dtype=np.float64).reshape(-1, 4),
     )
@@ -157,7 +170,10 @@ def from_dict(data: Any, expected_format: str | None = None) -> Controller:
     pairs = [
         (
             _field(s, "name", str, f"file.output.singletons[{i}]"),
-            float(_field(s, "value", (int, float), f"file.output.singletons[{i}]")),
+            _float(
+                _field(s, "value", (int, float), f"file.output.singletons[{i}]"),
+                f"file.output.singletons[{i}].value",
+            ),
         )
         for i, s in enumerate(singletons)
     ]
@@ -165,7 +181,14 @@ def from_dict(data: Any, expected_format: str | None = None) -> Controller:
     if not all(isinstance(row, list) for row in rules) or not all(
         isinstance(m, int) and not isinstance(m, bool) for row in rules for m in row
     ):
-        raise ValueError(f"file.rules: expected a list of lists of integers, got {rules!r}")
+        raise ValueError(f"file.rules: expected a list of lists of integers, got {_shown(rules)}")
+    for j, row in enumerate(rules):
+        for k, m in enumerate(row):
+            if not 0 <= m < len(pairs):
+                raise ValueError(
+                    f"file.rules[{j}][{k}]: {_shown(m)} is not a singleton index: entries "
+                    f"must be >= 0 and must be < {len(pairs)}"
+                )
     if len({len(row) for row in rules}) > 1:
         raise ValueError(f"file.rules: rows have different lengths {[len(r) for r in rules]}")
     output_axis = SingletonOutput.from_pairs(_field(output, "name", str, "file.output"), pairs)
@@ -191,16 +214,7 @@ def save(controller: Controller, path: str | os.PathLike[str]) -> Path:
 
 def _load(path: str | os.PathLike[str], expected_format: str | None) -> Controller:
     source = Path(path)
-    if source.is_dir():
-        raise ValueError(f"{source} is a directory, not a controller JSON file")
-    try:
-        data = json.loads(source.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as error:
-        raise ValueError(f"{source}: not valid JSON ({error})") from None
-    except UnicodeDecodeError:
-        raise ValueError(f"{source}: not a text file (controllers are UTF-8 JSON)") from None
-    except RecursionError:
-        raise ValueError(f"{source}: JSON nested too deeply to be a controller") from None
+    data = read_json(source)  # a regular file of strict JSON, else InvalidFileError
     try:
         return from_dict(data, expected_format)
     except ValueError as error:
@@ -211,7 +225,11 @@ def load(path: str | os.PathLike[str]) -> Controller:
     """Read an actor or a critic written by :func:`save`.
 
     Raises:
-        ValueError: On malformed JSON or content, prefixed with the path.
+        FileNotFoundError: If there is no such file.
+        ValueError: Prefixed with the path, on anything else: not a regular file (a
+            directory or a FIFO is refused without blocking), not UTF-8, not strict JSON
+            (:func:`aibo_common.reading.read_json`: a key twice, nested too deeply), or
+            malformed content (naming the key).
     """
     return _load(path, None)
 

@@ -10,15 +10,16 @@ from numpy.typing import NDArray
 
 from aibo_common import spec
 from fuzzy_agent.actor import FuzzyActor
+from fuzzy_agent.critic import FuzzyCritic
 from fuzzy_agent.io import load_actor
 
 
 def check_observation_inputs(
-    actor: FuzzyActor,
+    actor: FuzzyActor | FuzzyCritic,
     observation_high: tuple[float, float] | None = None,
     what: str = "controller",
 ) -> None:
-    r"""Check that ``actor`` reads the env's observation: its inputs' names, order and ranges.
+    r"""Check that ``actor`` (or a critic) reads the env's observation: its inputs' names, order and ranges.
 
     The inputs must be named :data:`aibo_common.spec.OBSERVATION_NAMES` (``theta`` then ``d``,
     the observation's order) and each range :math:`[m_i, M_i]` must lie within the
@@ -51,20 +52,63 @@ def check_observation_inputs(
             )
 
 
+def check_command_outputs(actor: FuzzyActor, what: str = "controller") -> None:
+    """Check that ``actor``'s output singletons are the env's commands, by name and in order.
+
+    The index of the chosen singleton is the env action, so the singletons must be
+    named :data:`aibo_common.spec.COMMAND_NAMES` in that order (reversed or renamed
+    singletons would send other commands than their names say).
+
+    Args:
+        actor: The controller.
+        what: How the message names the controller (e.g. a file name).
+
+    Raises:
+        ValueError: Naming the singletons found and the commands expected.
+    """
+    if actor.output.names != spec.COMMAND_NAMES:
+        raise ValueError(
+            f"{what} has output singletons {list(actor.output.names)}; the env's commands are "
+            f"{list(spec.COMMAND_NAMES)} in this order (singleton i is command i)"
+        )
+
+
+def check_env_actor(
+    actor: FuzzyActor,
+    observation_high: tuple[float, float] | None = None,
+    what: str = "controller",
+) -> None:
+    """Check that ``actor`` can drive the env: it reads the observation and sends its commands.
+
+    :func:`check_observation_inputs` and :func:`check_command_outputs`.
+
+    Args:
+        actor: The controller.
+        observation_high: Upper bounds of ``[theta, d]`` (default: the shipped camera's).
+        what: How the message names the controller (e.g. a file name).
+
+    Raises:
+        ValueError: Saying which input or output is wrong and what was expected.
+    """
+    check_observation_inputs(actor, observation_high, what)
+    check_command_outputs(actor, what)
+
+
 def as_policy(actor: FuzzyActor) -> Callable[[NDArray[np.float32]], int]:
     """Wrap an actor as a policy ``obs -> command`` (the type ``envs.evaluation.Policy``).
 
     Args:
-        actor: A fuzzy actor whose inputs read the observation
-            (:func:`check_observation_inputs`).
+        actor: A fuzzy actor whose inputs read the observation and whose outputs are the
+            env's commands (:func:`check_env_actor`).
 
     Returns:
         A function mapping an observation ``[theta, d]`` to the actor's command index.
 
     Raises:
-        ValueError: If the actor's inputs are not the observation's ``[theta, d]``.
+        ValueError: If the actor's inputs are not the observation's ``[theta, d]`` or its
+            outputs not the env's commands.
     """
-    check_observation_inputs(actor)
+    check_env_actor(actor)
 
     def policy(observation: NDArray[np.float32]) -> int:
         return actor.command((float(observation[0]), float(observation[1])))
@@ -83,8 +127,9 @@ def load_policy(path: str | os.PathLike[str]) -> Callable[[NDArray[np.float32]],
         The actor's deterministic :meth:`~fuzzy_agent.actor.FuzzyActor.command`.
 
     Raises:
-        ValueError: If its inputs are not the observation's (:func:`check_observation_inputs`).
+        ValueError: If the file is not an actor, or its inputs are not the observation's or
+            its outputs not the env's commands (:func:`check_env_actor`).
     """
     actor = load_actor(path)
-    check_observation_inputs(actor, what=f"controller {path}")
+    check_env_actor(actor, what=f"controller {path}")
     return as_policy(actor)

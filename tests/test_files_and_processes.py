@@ -61,6 +61,17 @@ def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path: Path) -> 
     assert _files_in(tmp_path) == ["keep.txt"]
 
 
+def test_a_folder_that_cannot_be_written_names_the_file_wanted(tmp_path: Path) -> None:
+    """Not the temporary name: the file the caller asked for, its folder and the reason."""
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    target = blocker / "summary.md"
+    with pytest.raises(OSError) as caught:
+        files.write_text_atomic(target, "x")
+    assert f"] cannot write {target} in the folder {blocker} (File exists)" in str(caught.value)
+    assert isinstance(caught.value, FileExistsError) and blocker.read_text() == "not a folder"
+
+
 def test_atomic_path_keeps_the_suffix_and_gives_normal_permissions(tmp_path: Path) -> None:
     with files.atomic_path(tmp_path / "model.zip") as temporary:
         assert temporary.suffix == ".zip" and temporary.parent == tmp_path

@@ -1,6 +1,7 @@
 """Versioned JSON save/load and FLL text."""
 
 import json
+import os
 import re
 from pathlib import Path
 
@@ -188,22 +189,38 @@ def test_malformed_critic_and_non_object_messages_exactly() -> None:
 
 def test_unreadable_files_are_named_exactly(tmp_path: Path) -> None:
     with pytest.raises(
-        ValueError, match=f"^{re.escape(str(tmp_path))} is a directory, not a controller JSON file$"
+        ValueError, match=f"^{re.escape(str(tmp_path))}: is a directory, not a file$"
     ):
         load(tmp_path)
     binary = tmp_path / "actor.json"
     binary.write_bytes(b"\xff\xfe\x00\x81")
     with pytest.raises(
-        ValueError,
-        match=f"^{re.escape(str(binary))}: not a text file \\(controllers are UTF-8 JSON\\)$",
-    ):  # noqa: E501
+        ValueError, match=f"^{re.escape(str(binary))}: is not UTF-8 text \\(byte 0\\)$"
+    ):
         load(binary)
     deep = tmp_path / "deep.json"
     deep.write_text("[" * 200_000 + "]" * 200_000)
-    with pytest.raises(
-        ValueError, match=f"^{re.escape(str(deep))}: JSON nested too deeply to be a controller$"
-    ):
+    with pytest.raises(ValueError, match=f"^{re.escape(str(deep))}: nests deeper than 32 levels$"):
         load(deep)
+    fifo = tmp_path / "fifo.json"
+    os.mkfifo(fifo)  # opened without blocking, refused without a read
+    with pytest.raises(ValueError, match=f"^{re.escape(str(fifo))}: is a FIFO, not a file$"):
+        load(fifo)
+    twice = tmp_path / "twice.json"
+    text = json.dumps(to_dict(handcrafted_actor()))
+    twice.write_text(text[:-1] + ', "rules": [[0, 0, 0], [0, 0, 0]]}')  # a second, forged table
+    with pytest.raises(ValueError, match="has the key 'rules' twice in one object"):
+        load(twice)
+    huge = to_dict(handcrafted_actor())
+    huge["inputs"][1]["maximum"] = 10**400
+    (tmp_path / "huge.json").write_text(json.dumps(huge))
+    with pytest.raises(ValueError, match=r"file.inputs\[1\].maximum: 1000.* is beyond the range"):
+        load(tmp_path / "huge.json")
+    huge = to_dict(handcrafted_actor())
+    huge["rules"][0][0] = 2**70
+    (tmp_path / "rule.json").write_text(json.dumps(huge))
+    with pytest.raises(ValueError, match=r"file.rules\[0\]\[0\]: 1180591620717411303424 is not"):
+        load(tmp_path / "rule.json")
 
 
 def test_saved_json_is_indented_by_two_and_fll_names_its_engine(tmp_path: Path) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -390,3 +391,87 @@ def test_recover_leaves_a_third_processs_lock_taken_while_putting_one_back(
     locks._recover(path, stale)  # the put-back finds the name taken: the third's stays
     assert json.loads(path.read_text())["token"] == "third"
     assert _lock_dir_names(tmp_path) == [LOCK_FILE]
+
+
+def _live_record(**changes: object) -> str:
+    record = {"pid": os.getpid(), "host": socket.gethostname(), "started": "2026-01-01T00:00:00",
+              "command": "python -m x", "token": "t", "process_start": None, **changes}  # fmt: skip
+    return json.dumps(record)
+
+
+@pytest.mark.parametrize(
+    ("content", "reason"),
+    [
+        (_live_record(pid="1234"), "'pid' must be an integer in [1, 2147483647], got '1234'"),
+        (_live_record(pid=2**70), "'pid' must be an integer in [1, 2147483647], got 1180591"),
+        (_live_record(pid=-1), "'pid' must be an integer in [1, 2147483647], got -1"),
+        (_live_record(pid=True), "'pid' must be an integer"),
+        (_live_record(host=5), "'host' must be a string, got 5"),
+        (_live_record(process_start="x"), "'process_start' must be an integer >= 0 or null"),
+        (_live_record()[:-1] + ', "pid": 999999}', "the file has the key 'pid' twice"),
+        ("[" * 100_000 + "]" * 100_000, "the file nests deeper than 32 levels"),
+        (b"\xff\xfe\x00\x01", "the file is not UTF-8 text"),
+        (None, "the file is a FIFO, not a file"),
+    ],
+)
+def test_a_damaged_lock_is_refused_in_one_line_never_taken_over(
+    tmp_path: Path, content: str | bytes | None, reason: str
+) -> None:
+    path = tmp_path / LOCK_FILE
+    if content is None:
+        os.mkfifo(path)  # read without blocking
+    elif isinstance(content, bytes):
+        path.write_bytes(content)
+    else:
+        path.write_text(content)
+    with pytest.raises(DirectoryLockedError) as caught:
+        DirectoryLock(tmp_path).acquire()
+    message = str(caught.value)
+    assert message.startswith(f"{path} is not a lock file this code wrote ({reason}")
+    assert "\n" not in message and path.exists()
+
+
+def test_fuzzy_train_on_a_lock_with_a_string_pid_exits_2_in_one_line(tmp_path: Path) -> None:
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    (run_dir / LOCK_FILE).write_text(_live_record(pid="1234"))
+    done = subprocess.run(
+        [sys.executable, "-m", "fuzzy_agent", "train", "--population", "3", "--trials", "1",
+         "--generations", "1", "--no-progress", "--run-dir", str(run_dir)],
+        capture_output=True, text=True, cwd=REPO, timeout=300,
+    )  # fmt: skip
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert done.stderr.startswith(
+        f"error: {run_dir / LOCK_FILE} is not a lock file this code wrote"
+    )
+    assert done.stderr.count("\n") == 1
+    assert sorted(p.name for p in run_dir.iterdir()) == [LOCK_FILE]
+
+
+def test_a_release_that_cannot_remove_the_lock_warns_and_keeps_the_real_error(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A folder made read-only mid-run: the run's own error is what the user sees."""
+    real_unlink = Path.unlink
+
+    def unlink(self: Path, missing_ok: bool = False) -> None:
+        if self.name == LOCK_FILE:
+            raise PermissionError(13, "Permission denied", str(self))
+        real_unlink(self, missing_ok=missing_ok)
+
+    monkeypatch.setattr(Path, "unlink", unlink)
+    with pytest.raises(PermissionError, match="summary.md"), DirectoryLock(tmp_path):
+        raise PermissionError(13, "Permission denied", str(tmp_path / "summary.md"))
+    assert capsys.readouterr().err == (
+        f"warning: could not remove the lock {tmp_path / LOCK_FILE} (Permission denied); "
+        "the next run takes it over\n"
+    )
+
+
+def test_a_folder_that_cannot_be_written_is_named(tmp_path: Path) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("a file where a folder's parent should be")
+    with pytest.raises(
+        OSError, match=re.escape(f"cannot write in run directory {blocker / 'run'} ")
+    ):
+        DirectoryLock(blocker / "run", "run directory").acquire()

@@ -89,3 +89,73 @@ def test_a_crafted_zip_in_a_run_folder_runs_nothing_unless_trusted(tmp_path: Pat
     with contextlib.suppress(Exception):  # the payload is no policy class, but it ran
         load_policy(run_dir, trust_model=True)
     assert marker.is_dir()
+
+
+def test_the_bytes_loaded_are_the_bytes_checked_whatever_happens_to_the_file(
+    tmp_path: Path,
+) -> None:
+    """The check-then-load race, made certain: the file is swapped for a crafted zip right
+    after the check, before SB3 loads. SB3 gets the checked bytes, so the payload never runs."""
+    path = save_model(small_model(), tmp_path / "model.zip")
+    marker = tmp_path / "payload_ran"
+    crafted = crafted_zip(path, tmp_path / "crafted.zip", marker)
+
+    class SwappedBeforeLoad(DQN):  # type: ignore[misc, valid-type]
+        @classmethod
+        def load(cls, source: object, **kwargs: object) -> object:  # type: ignore[override]
+            os.replace(crafted, path)  # another process swaps the file at the worst moment
+            return DQN.load(source, **kwargs)
+
+    assert isinstance(load_model(SwappedBeforeLoad, path, device="cpu"), DQN)
+    assert not marker.exists()
+    with pytest.raises(UntrustedModelError, match="changed since it was saved"):
+        load_model(DQN, path, device="cpu")  # the swapped file itself is refused
+    assert not marker.exists()
+
+
+@pytest.mark.parametrize(
+    ("info", "field"),
+    [
+        ({"hyperparams": {}}, "'args' must be an object (the run's arguments), got None"),
+        ({"args": {}}, "'args.algo' must be one of ['a2c', 'dqn'"),
+        ({"args": {"algo": ["dqn"]}}, "'args.algo' must be one of"),
+        ({"args": {"algo": "dqn"}, "hyperparams": "x"}, "'hyperparams' must be an object"),
+        ({"args": {"algo": "dqn"}, "hyperparams": {"env_kwargs": 5}},
+         "'hyperparams.env_kwargs' must be an object or null, got 5"),
+    ],
+)  # fmt: skip
+def test_a_run_json_without_what_loading_needs_is_named(
+    tmp_path: Path, info: dict[str, object], field: str
+) -> None:
+    save_model(small_model(), tmp_path / MODEL_FILE)
+    (tmp_path / RUN_FILE).write_text(json.dumps(info))
+    with pytest.raises(ValueError) as caught:
+        load_policy(tmp_path)
+    assert str(caught.value).startswith(f"{tmp_path / RUN_FILE}: field {field}")
+
+
+def test_failures_loads_an_unrecorded_model_only_with_trust_model(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The refusal's advice (``--trust-model``) is an option of the command that loads models."""
+    import gymnasium as gym
+
+    import envs  # noqa: F401  (registers the envs)
+    from baselines.failures import main
+    from baselines.sb3.wrappers import ScaleObservation
+
+    env = ScaleObservation(gym.make("AiboApproachBallKinematic-v0"))
+    DQN("MlpPolicy", env, buffer_size=100, device="cpu", seed=0).save(tmp_path / MODEL_FILE)
+    env.close()
+    (tmp_path / RUN_FILE).write_text(json.dumps({"args": {"algo": "dqn"}}))
+    (tmp_path / "job.json").write_text(json.dumps({"config": {"agent": "dqn", "seed": 0}}))
+    (tmp_path / "episodes.csv").write_text(
+        "seed,success,commands_to_ball,length,episode_return,fell\n1000000,False,,4,0.1,False\n"
+    )
+    with pytest.raises(SystemExit) as exit_info:
+        main([str(tmp_path)])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert "has no recorded SHA-256" in err and "python -m baselines.failures --trust-model" in err
+    assert main([str(tmp_path), "--trust-model"]) == 0
+    assert "1 failures of 1 episodes" in capsys.readouterr().out

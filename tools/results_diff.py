@@ -10,21 +10,28 @@ the same seed, success, commands to the ball, length and fall, and how many the 
 return, as a Markdown table. An
 agent whose episodes all match behaves identically; equal episodes with other returns
 mean only the reward changed.
+
+Both files must have the report's columns (``agent``, the behaviour columns and
+``episode_return``, a finite number); anything else is a one-line error (exit status 2)
+naming the file, the row and the column.
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import sys
 from collections import defaultdict
 from collections.abc import Sequence
 from pathlib import Path
 
+from aibo_common.reading import InvalidFileError, read_csv
+
 EPISODES = "episodes.csv"
 BEHAVIOUR = ("seed", "success", "commands_to_ball", "length", "fell")
 """The columns that say what happened in an episode (the return is compared apart)."""
+COLUMNS = ("agent", *BEHAVIOUR, "episode_return")
+"""The columns both files must have."""
 
 
 def read_episodes(folder: Path) -> dict[str, list[dict[str, str]]]:
@@ -32,14 +39,24 @@ def read_episodes(folder: Path) -> dict[str, list[dict[str, str]]]:
 
     Raises:
         FileNotFoundError: If the folder has no ``episodes.csv``.
+        aibo_common.reading.InvalidFileError: If it is not a CSV with :data:`COLUMNS`, or
+            a return is not a finite number (naming the row).
     """
     path = folder / EPISODES
-    if not path.is_file():
+    if not path.exists():
         raise FileNotFoundError(f"{path} not found: pass a comparison's output folder")
     rows: dict[str, list[dict[str, str]]] = defaultdict(list)
-    with path.open(newline="") as stream:
-        for row in csv.DictReader(stream):
-            rows[row["agent"]].append(row)
+    for number, row in enumerate(read_csv(path, COLUMNS), start=1):
+        try:
+            value = float(row["episode_return"])
+        except ValueError:
+            value = math.nan
+        if not math.isfinite(value):
+            raise InvalidFileError(
+                path, f"in row {number} must be a finite number, got {row['episode_return'][:20]!r}",
+                "episode_return",
+            )  # fmt: skip
+        rows[row["agent"]].append(row)
     return dict(rows)
 
 
@@ -57,7 +74,7 @@ def diff_table(before: Path, after: Path) -> str:
     ]
     for agent in [name for name in old if name in new]:
         pairs = list(zip(old[agent], new[agent], strict=False))
-        behaviour = sum(all(a[k] == b[k] for k in BEHAVIOUR if k in a) for a, b in pairs)
+        behaviour = sum(all(a[k] == b[k] for k in BEHAVIOUR) for a, b in pairs)
         returns = sum(same_return(a["episode_return"], b["episode_return"]) for a, b in pairs)
         count = (
             f"{len(pairs)}"
@@ -73,14 +90,14 @@ def diff_table(before: Path, after: Path) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Print the table; exit status 2 with a message for a folder without episodes."""
+    """Print the table; exit status 2 with a one-line message for a missing or bad file."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("before", type=Path, help="the earlier report folder")
     parser.add_argument("after", type=Path, help="the later report folder")
     args = parser.parse_args(argv)
     try:
         print(diff_table(args.before, args.after))
-    except FileNotFoundError as error:
+    except (FileNotFoundError, InvalidFileError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
     return 0

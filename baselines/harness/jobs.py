@@ -15,13 +15,18 @@ written by :func:`evaluate_into`, the env steps used and the learning-curve file
 **Run-folder layout.** ``{output_dir}/runs/{job.name}/`` holds ``job.json`` (written
 first: the config and fingerprint), the runner's files, ``episodes.csv`` (every
 final-evaluation episode) and ``result.json`` (written last, atomically: its presence with
-the job's fingerprint means the job finished). A failed job writes ``error.txt`` (its
+the job's fingerprint means the job finished). ``result.json`` records the SHA-256 of
+``episodes.csv`` and of the learning-curve file (``files``) and carries a checksum of its
+own content (:mod:`aibo_common.reading`). A failed job writes ``error.txt`` (its
 traceback) instead of ``result.json``. The report files go into ``output_dir``.
 
 **Cache rule.** A job's fingerprint (:func:`job_fingerprint`) digests its runner, its
 config and the source of all the code it can run (:func:`code_digest`). Then:
 
-- ``result.json`` with the same fingerprint: the job is finished and skipped;
+- a finished job (:func:`load_finished`: ``result.json`` with the same fingerprint and a
+  valid checksum, whose files are the ones it recorded and agree with it) is skipped;
+  a job whose files disagree (an edited, truncated or swapped ``episodes.csv``, a
+  ``result.json`` written before checksums existed) counts as not finished and reruns;
 - otherwise, a job whose runner can resume (``Job.resumable``) and whose ``job.json`` has
   the same fingerprint was interrupted: it is resumed in its folder;
 - otherwise (never started, failed, or a changed config or code) the folder is emptied and
@@ -30,9 +35,9 @@ config and the source of all the code it can run (:func:`code_digest`). Then:
 
 from __future__ import annotations
 
-import csv
 import hashlib
 import json
+import math
 import shutil
 import sys
 import time
@@ -45,7 +50,16 @@ from pathlib import Path
 from typing import Any
 
 from aibo_common.files import write_csv_atomic, write_text_atomic
-from envs.evaluation import EpisodeResult, Policy, evaluate_policy
+from aibo_common.reading import (
+    InvalidFileError,
+    file_sha256,
+    is_number,
+    read_csv,
+    read_json_object,
+    verify_checksum,
+    with_checksum,
+)
+from envs.evaluation import EpisodeResult, EvaluationResult, Policy, evaluate_policy
 
 RUNS_DIR = "runs"
 """Sub-folder of the output folder holding one folder per job."""
@@ -149,9 +163,65 @@ class Job:
 
 
 def read_csv_rows(path: Path) -> list[dict[str, str]]:
-    """The rows of a CSV file with a header, as dicts of strings."""
-    with Path(path).open(newline="") as stream:
-        return list(csv.DictReader(stream))
+    """The rows of a CSV file with a header, as dicts of strings.
+
+    Raises:
+        FileNotFoundError: If there is no such file.
+        aibo_common.reading.InvalidFileError: If it is not a regular UTF-8 CSV file whose
+            rows all have the header's fields (:func:`aibo_common.reading.read_csv`).
+    """
+    return read_csv(path, ())
+
+
+def _parse_bool(text: str) -> bool:
+    if text not in ("True", "False"):
+        raise ValueError(f"True or False, got {text[:20]!r}")
+    return text == "True"
+
+
+def _parse_count(text: str) -> int:
+    value = int(text)
+    if value < 0:
+        raise ValueError(f"an integer >= 0, got {value}")
+    return value
+
+
+def read_episodes(path: Path) -> EvaluationResult:
+    """An ``episodes.csv`` file (:func:`evaluate_into`) read back, every field checked.
+
+    Raises:
+        FileNotFoundError: If there is no such file.
+        aibo_common.reading.InvalidFileError: Naming the file, the row and the column of
+            the first bad value (the header must be :data:`EPISODE_FIELDS`).
+    """
+    rows = read_csv(path, EPISODE_FIELDS)
+    episodes = []
+    for number, row in enumerate(rows, start=1):
+        column = "seed"
+        try:
+            seed = _parse_count(row["seed"])
+            column = "success"
+            success = _parse_bool(row["success"])
+            column = "commands_to_ball"
+            commands = None if row["commands_to_ball"] == "" else _parse_count(row[column])
+            column = "length"
+            length = _parse_count(row["length"])
+            column = "episode_return"
+            episode_return = float(row["episode_return"])
+            column = "fell"
+            fell = _parse_bool(row["fell"])
+        except ValueError as error:
+            raise InvalidFileError(
+                path, f"in row {number} is not valid ({error})", column
+            ) from None
+        if commands is not None and commands > length:
+            raise InvalidFileError(
+                path, f"in row {number} is more than its 'length'", "commands_to_ball"
+            )
+        if not math.isfinite(episode_return):
+            raise InvalidFileError(path, f"in row {number} is not finite", "episode_return")
+        episodes.append(EpisodeResult(seed, success, commands, length, episode_return, fell))
+    return EvaluationResult(tuple(episodes))
 
 
 def seeded_jobs(
@@ -265,38 +335,132 @@ def job_dir(output_dir: Path, job: Job) -> Path:
 
 def _read_json(path: Path) -> dict[str, Any] | None:
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError, RecursionError):  # missing, binary, not JSON, absurdly nested
+        return read_json_object(path)
+    except (OSError, InvalidFileError):  # missing, not a file, binary, not strict JSON, ...
         return None
-    return data if isinstance(data, dict) else None
 
 
-def _is_number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
+def _is_count(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and value >= 0
 
 
-def _well_formed(result: dict[str, Any]) -> bool:
-    """Whether a stored ``result.json`` has the fields and types :func:`execute` writes."""
-    evaluation = result.get("evaluation")
-    return (
-        result.get("status") == "ok"
-        and isinstance(evaluation, dict)
-        and all(isinstance(k, str) and _is_number(v) for k, v in evaluation.items())
-        and isinstance(result.get("env_steps"), int)
-        and isinstance(result.get("pretrain_env_steps", 0), int)
-        and _is_number(result.get("wall_time_s"))
-        and (result.get("learning_curve") is None or isinstance(result["learning_curve"], str))
-    )
+RESULT_FIELDS = frozenset({
+    "name", "group", "seed", "fingerprint", "status", "evaluation", "env_steps",
+    "pretrain_env_steps", "learning_curve", "resumed", "wall_time_s", "files", "checksum",
+})  # fmt: skip
+"""The keys of a finished job's ``result.json`` (:func:`execute`)."""
+CURVE_COLUMNS = ("env_steps", "success_rate", "mean_return")
+"""Columns every learning-curve file has (:data:`baselines.harness.contract.CURVE_FIELDS`)."""
+
+
+def read_curve_file(path: Path) -> list[dict[str, float]]:
+    """A learning-curve CSV read back: the :data:`CURVE_COLUMNS` at least, every value a number.
+
+    An empty value (a figure an evaluation did not have) reads as NaN.
+
+    Raises:
+        FileNotFoundError: If there is no such file.
+        aibo_common.reading.InvalidFileError: Naming the file, the row and the column.
+    """
+    rows = []
+    for number, row in enumerate(read_csv(path, CURVE_COLUMNS), start=1):
+        values = {}
+        for column, text in row.items():
+            try:
+                values[column] = float(text) if text != "" else math.nan
+            except ValueError:
+                raise InvalidFileError(path, f"in row {number} is not a number: {text[:20]!r}",
+                                       column) from None  # fmt: skip
+        rows.append(values)
+    return rows
+
+
+def _checked_files(learning_curve: str | None) -> tuple[str, ...]:
+    """The files of a job folder whose SHA-256 its ``result.json`` records."""
+    return (EPISODES_FILE, *([learning_curve] if learning_curve else []))
+
+
+def _inside(folder: Path, relative: str) -> bool:
+    """Whether ``relative`` names a file inside ``folder`` (no absolute path, no ``..``)."""
+    path = Path(relative)
+    return not path.is_absolute() and ".." not in path.parts and relative not in ("", ".")
+
+
+def _same_summary(a: dict[str, Any], b: dict[str, Any]) -> bool:
+    """Equal summaries (NaN equal to NaN: no successful episode has no mean commands)."""
+    return a.keys() == b.keys() and all(
+        x == y or (isinstance(x, float) and isinstance(y, float) and math.isnan(x) and math.isnan(y))
+        for x, y in ((a[k], b[k]) for k in a)
+    )  # fmt: skip
+
+
+def result_problem(folder: Path, result: dict[str, Any], fingerprint: str) -> str | None:
+    """Why the stored ``result`` of ``folder`` does not make the job finished (None if it does).
+
+    It must be a finished job's record with the fingerprint, of the folder's job, with a
+    valid checksum; ``job.json`` must have the same fingerprint; ``episodes.csv`` and the
+    learning curve must be the files it recorded (SHA-256) and read back cleanly, and the
+    episodes must give its evaluation.
+    """
+    if result.get("fingerprint") != fingerprint:
+        return "another fingerprint (other settings or code)"
+    if result.get("status") != "ok":
+        return f"status {result.get('status')!r}"
+    if set(result) != RESULT_FIELDS:
+        return f"its keys are not those of a finished job ({sorted(set(result) ^ RESULT_FIELDS)})"
+    try:
+        verify_checksum(result, folder / RESULT_FILE)
+    except InvalidFileError as error:
+        return str(error)
+    evaluation, curve, files = result["evaluation"], result["learning_curve"], result["files"]
+    if not (
+        isinstance(evaluation, dict)
+        and all(isinstance(k, str) and is_number(v) for k, v in evaluation.items())
+        and _is_count(result["env_steps"])
+        and _is_count(result["pretrain_env_steps"])
+        and is_number(result["wall_time_s"])
+        and result["name"] == folder.name
+        and (curve is None or (isinstance(curve, str) and _inside(folder, curve)))
+        and isinstance(files, dict)
+        and all(
+            isinstance(k, str) and _inside(folder, k) and isinstance(v, str)
+            for k, v in files.items()
+        )  # fmt: skip
+    ):
+        return "a field of the wrong type or value"
+    started = _read_json(folder / JOB_FILE)
+    if started is None or started.get("fingerprint") != fingerprint:
+        return f"{JOB_FILE} is missing or of another job"
+    for name in {*_checked_files(curve), *files}:
+        path = folder / name
+        try:
+            digest = file_sha256(path) if path.exists() or path.is_symlink() else None
+        except (OSError, InvalidFileError) as error:
+            return str(error)
+        if digest != files.get(name):
+            return f"{name} is not the file {RESULT_FILE} recorded (changed, missing or added)"
+    try:
+        if EPISODES_FILE in files:
+            summary = read_episodes(folder / EPISODES_FILE).summary()
+            if not _same_summary(summary, evaluation):
+                return f"the episodes of {EPISODES_FILE} do not give its evaluation"
+        if curve is not None:
+            read_curve_file(folder / curve)
+    except InvalidFileError as error:
+        return str(error)
+    return None
 
 
 def load_finished(folder: Path, fingerprint: str) -> dict[str, Any] | None:
     """The stored result in ``folder`` if it finished with ``fingerprint``, else None.
 
-    A ``result.json`` that is unreadable, not JSON or of the wrong shape counts as not
-    finished (the job reruns), never as an error of the whole experiment.
+    A ``result.json`` that is unreadable, not strict JSON, of the wrong shape or
+    fingerprint, edited (its checksum), or that disagrees with the folder's other files
+    (:func:`result_problem`) counts as not finished: the job reruns, never is reported
+    from files that contradict each other, and never stops the whole experiment.
     """
     result = _read_json(folder / RESULT_FILE)
-    if result is None or result.get("fingerprint") != fingerprint or not _well_formed(result):
+    if result is None or result_problem(folder, result, fingerprint) is not None:
         return None
     return result
 
@@ -372,7 +536,9 @@ def execute(job: Job, folder: Path, fingerprint: str, resume: bool, verbose: int
                    "config": job.config, "code": code_digest()}  # fmt: skip
         write_text_atomic(folder / JOB_FILE, json.dumps(started, indent=2, default=str) + "\n")
         output = job.runner(job.config, JobContext(folder, resume=resume, verbose=verbose))
-        result = {
+        checked = [name for name in _checked_files(output.learning_curve)
+                   if name == output.learning_curve or (folder / name).exists()]  # fmt: skip
+        result = with_checksum({
             **base,
             "status": "ok",
             "evaluation": dict(output.evaluation),
@@ -381,16 +547,21 @@ def execute(job: Job, folder: Path, fingerprint: str, resume: bool, verbose: int
             "learning_curve": output.learning_curve,
             "resumed": resume,
             "wall_time_s": round(time.perf_counter() - start, 3),
-        }
+            "files": {name: file_sha256(folder / name) for name in checked},
+        })  # fmt: skip
         write_text_atomic(folder / RESULT_FILE, json.dumps(result, indent=2) + "\n")
         return result
     except Exception as error:  # noqa: BLE001  (a failed job must not stop the others)
-        folder.mkdir(parents=True, exist_ok=True)
-        write_text_atomic(folder / ERROR_FILE, traceback.format_exc())
+        message = f"{type(error).__name__}: {error}"
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            write_text_atomic(folder / ERROR_FILE, traceback.format_exc())
+        except OSError as unwritten:  # e.g. the folder became read-only: say so, do not raise
+            message += f" (and {ERROR_FILE} could not be written: {unwritten})"
         return {
             **base,
             "status": "failed",
-            "error": f"{type(error).__name__}: {error}",
+            "error": message,
             "wall_time_s": round(time.perf_counter() - start, 3),
         }
 

@@ -118,10 +118,24 @@ WORKER_ATTEMPTS = 2
 
 
 def _job_process(sender: Any, task: Task, parent: int) -> None:
-    """The body of a job's worker process: run it, send its record to the parent."""
+    """The body of a job's worker process: run it, send its record to the parent.
+
+    :func:`~baselines.harness.jobs.execute` never raises; anything else that could fail
+    here (e.g. a record that cannot be sent) becomes a failed record, or, if even that
+    cannot be sent, a silent exit that the parent reports: a worker prints no traceback.
+    """
     become_worker(parent)
-    sender.send(_execute_task(task))
-    sender.close()
+    try:
+        record = _execute_task(task)
+    except BaseException as error:  # noqa: BLE001  (the parent reports it, not a traceback)
+        job, _, fingerprint, _, _ = task
+        record = {**_base_record(job, fingerprint), "status": "failed",
+                  "error": f"{type(error).__name__}: {error}", "wall_time_s": None}  # fmt: skip
+    try:
+        sender.send(record)
+        sender.close()
+    except BaseException:  # noqa: BLE001  (the parent sees the closed pipe: a died worker)
+        os._exit(1)
 
 
 def _exit_text(exitcode: int | None) -> str:
@@ -137,12 +151,15 @@ def _worker_died(task: Task, exitcode: int | None, attempts: int) -> dict[str, A
     """The failed record of a job whose worker died ``attempts`` times; writes error.txt."""
     job, folder, fingerprint, _, _ = task
     message = f"worker process {_exit_text(exitcode)}, {attempts} times"
-    write_text_atomic(
-        folder / ERROR_FILE,
-        f"{job.title}: {message}. The process ended without a Python error (a signal such "
-        "as kill -9 or the out-of-memory killer), so there is no traceback; rerun the "
-        "command to try again.\n",
-    )
+    try:
+        write_text_atomic(
+            folder / ERROR_FILE,
+            f"{job.title}: {message}. The process ended without a Python error (a signal "
+            "such as kill -9 or the out-of-memory killer), so there is no traceback; rerun "
+            "the command to try again.\n",
+        )
+    except OSError as error:  # e.g. a read-only folder: the record still says what happened
+        message += f" ({ERROR_FILE} could not be written: {error})"
     return {**_base_record(job, fingerprint), "status": "failed",
             "error": message, "wall_time_s": None}  # fmt: skip
 

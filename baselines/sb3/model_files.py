@@ -7,22 +7,38 @@ model the project saves gets its SHA-256 recorded beside it, in ``model.zip.sha2
 matches the record. A file without a record (made elsewhere, or by an older version of
 this project) or one whose bytes changed since it was saved is refused with
 :class:`UntrustedModelError`, unless the caller says it trusts the file
-(``trust_model=True``). This guards against a swapped or tampered file in a run folder;
+(``trust_model=True``; on the command line, ``python -m baselines.failures --trust-model``).
+This guards against a swapped or tampered file in a run folder;
 it cannot vouch for a file that was recorded by someone you do not trust, so only load
 run folders and zips from sources you trust.
+
+The file is read once: its bytes are hashed and SB3 loads those same bytes (from memory),
+so a file swapped between the check and the load cannot be what is unpickled.
 """
 
 from __future__ import annotations
 
 import hashlib
+import io
 import os
+import re
 from pathlib import Path
 from typing import Any
 
 from aibo_common.files import atomic_path, write_text_atomic
+from aibo_common.reading import InvalidFileError, decode_text, read_bytes
 
 DIGEST_SUFFIX = ".sha256"
 """The digest record of ``model.zip`` is ``model.zip.sha256``."""
+
+
+TRUST_ADVICE = (
+    "loading an SB3 zip runs the pickled code inside it; pass trust_model=True (on the "
+    "command line: python -m baselines.failures --trust-model) only if you trust where the "
+    "file came from"
+)
+"""What a refusal tells the user to do."""
+_SHA256 = re.compile(r"[0-9a-f]{64}")
 
 
 class UntrustedModelError(ValueError):
@@ -58,8 +74,52 @@ def save_model(model: Any, path: str | os.PathLike[str]) -> Path:
     return destination
 
 
+def read_model_bytes(path: str | os.PathLike[str], *, trust_model: bool = False) -> bytes:
+    """The bytes of ``path``, read once, if they are a model this project saved, unchanged since.
+
+    Args:
+        path: The model file.
+        trust_model: Skip the check: the caller trusts the file (it may run code).
+
+    Returns:
+        The file's bytes (what :func:`load_model` hands to SB3).
+
+    Raises:
+        FileNotFoundError: If ``path`` does not exist.
+        aibo_common.reading.InvalidFileError: If it is not a regular file.
+        UntrustedModelError: If its SHA-256 is not recorded or differs from the record.
+    """
+    path = Path(path)
+    try:
+        data = read_bytes(path)
+    except FileNotFoundError:
+        raise FileNotFoundError(f"no model file at {path}") from None
+    if trust_model:
+        return data
+    record = digest_path(path)
+    try:
+        fields = decode_text(read_bytes(record), record).split()
+        recorded = fields[0] if fields and _SHA256.fullmatch(fields[0]) else None
+    except (OSError, InvalidFileError):
+        recorded = None
+    if recorded is None:
+        raise UntrustedModelError(
+            f"{path} has no recorded SHA-256 ({record.name} is missing, unreadable or not a "
+            f"sha256sum line), so it was not saved by this project; {TRUST_ADVICE}"
+        )
+    actual = hashlib.sha256(data).hexdigest()
+    if actual != recorded:
+        raise UntrustedModelError(
+            f"{path} changed since it was saved: its SHA-256 is {actual}, the record in "
+            f"{record.name} says {recorded}; {TRUST_ADVICE}"
+        )
+    return data
+
+
 def check_model(path: str | os.PathLike[str], *, trust_model: bool = False) -> None:
-    """Check that ``path`` is a model this project saved, unchanged since.
+    """Check that ``path`` is a model this project saved, unchanged since (:func:`read_model_bytes`).
+
+    Only a check: :func:`load_model` loads the bytes it checked, never the path again.
 
     Args:
         path: The model file.
@@ -69,35 +129,13 @@ def check_model(path: str | os.PathLike[str], *, trust_model: bool = False) -> N
         FileNotFoundError: If ``path`` does not exist.
         UntrustedModelError: If its SHA-256 is not recorded or differs from the record.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"no model file at {path}")
-    if trust_model:
-        return
-    record = digest_path(path)
-    advice = (
-        "loading an SB3 zip runs the pickled code inside it; pass trust_model=True "
-        "(--trust-model) only if you trust where the file came from"
-    )
-    try:
-        recorded = record.read_text(encoding="utf-8").split()[0]
-    except (OSError, UnicodeDecodeError, IndexError):
-        raise UntrustedModelError(
-            f"{path} has no recorded SHA-256 ({record.name} is missing or unreadable), so it "
-            f"was not saved by this project; {advice}"
-        ) from None
-    actual = file_sha256(path)
-    if actual != recorded:
-        raise UntrustedModelError(
-            f"{path} changed since it was saved: its SHA-256 is {actual}, the record in "
-            f"{record.name} says {recorded}; {advice}"
-        )
+    read_model_bytes(path, trust_model=trust_model)
 
 
 def load_model(
     algo_class: Any, path: str | os.PathLike[str], *, trust_model: bool = False, **kwargs: Any
 ) -> Any:
-    """``algo_class.load(path, **kwargs)`` after :func:`check_model`.
+    """``algo_class.load`` of the bytes :func:`read_model_bytes` checked (read once).
 
     Args:
         algo_class: The SB3 algorithm class (e.g. ``stable_baselines3.PPO``).
@@ -106,7 +144,16 @@ def load_model(
         **kwargs: Passed to ``algo_class.load`` (e.g. ``device="cpu"``).
 
     Raises:
-        UntrustedModelError: See :func:`check_model`.
+        UntrustedModelError: See :func:`read_model_bytes`.
+        aibo_common.reading.InvalidFileError: If SB3 cannot load the bytes (not a zip, or
+            not a model of ``algo_class``).
     """
-    check_model(path, trust_model=trust_model)
-    return algo_class.load(path, **kwargs)
+    data = read_model_bytes(path, trust_model=trust_model)
+    try:
+        return algo_class.load(io.BytesIO(data), **kwargs)
+    except Exception as error:  # noqa: BLE001  (SB3 and zipfile raise many types)
+        raise InvalidFileError(
+            path,
+            f"is not a {algo_class.__name__} model SB3 can load ({type(error).__name__}: "
+            f"{str(error)[:200]})",
+        ) from None

@@ -8,7 +8,6 @@ A run folder of :mod:`baselines.sb3.training` holds ``run.json`` and ``model.zip
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -16,7 +15,8 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
 
-from baselines.sb3.algos import algo_class
+from aibo_common.reading import InvalidFileError, read_json_object
+from baselines.sb3.algos import ALGOS, algo_class
 from baselines.sb3.model_files import load_model
 from baselines.sb3.wrappers import scale_observation
 from envs.evaluation import Policy
@@ -48,7 +48,39 @@ def make_policy(model: BaseAlgorithm, env_kwargs: Mapping[str, Any] | None = Non
 
 def run_env_kwargs(info: Mapping[str, Any]) -> dict[str, Any]:
     """The env kwargs a run's model was trained with (its YAML's), from its ``run.json``."""
-    return dict(info["hyperparams"].get("env_kwargs") or {})
+    return dict((info.get("hyperparams") or {}).get("env_kwargs") or {})
+
+
+def read_run_info(run_dir: str | Path) -> dict[str, Any]:
+    """A finished run's ``run.json``, checked for what loading its model needs.
+
+    ``args.algo`` must name an algorithm of :data:`baselines.sb3.algos.ALGOS`, and
+    ``hyperparams`` (with its ``env_kwargs``), if given, must be objects (without them the
+    model sees the default ``[theta, d]`` observation).
+
+    Raises:
+        FileNotFoundError: If the folder has no ``run.json`` (the run did not finish).
+        aibo_common.reading.InvalidFileError: Naming the file and the field.
+    """
+    path = Path(run_dir) / RUN_FILE
+    info = read_json_object(path)
+    args = info.get("args")
+    if not isinstance(args, dict):
+        raise InvalidFileError(path, f"must be an object (the run's arguments), got "
+                               f"{repr(args)[:40]}", "args")  # fmt: skip
+    algo = args.get("algo")
+    if not isinstance(algo, str) or algo not in ALGOS:
+        raise InvalidFileError(path, f"must be one of {sorted(ALGOS)}, got "
+                               f"{repr(algo)[:40]}", "args.algo")  # fmt: skip
+    hyperparams = info.get("hyperparams", {})
+    if not isinstance(hyperparams, dict):
+        raise InvalidFileError(path, f"must be an object, got {repr(hyperparams)[:40]}",
+                               "hyperparams")  # fmt: skip
+    env_kwargs = hyperparams.get("env_kwargs")
+    if env_kwargs is not None and not isinstance(env_kwargs, dict):
+        raise InvalidFileError(path, f"must be an object or null, got {repr(env_kwargs)[:40]}",
+                               "hyperparams.env_kwargs")  # fmt: skip
+    return info
 
 
 def load_policy(run_dir: str | Path, *, trust_model: bool = False) -> Policy:
@@ -63,11 +95,14 @@ def load_policy(run_dir: str | Path, *, trust_model: bool = False) -> Policy:
             a source you trust).
 
     Raises:
+        FileNotFoundError: If ``run.json`` or ``model.zip`` is missing.
+        aibo_common.reading.InvalidFileError: If ``run.json`` is malformed
+            (:func:`read_run_info`, naming the field).
         baselines.sb3.model_files.UntrustedModelError: If the model's SHA-256 is not
             recorded or differs, and ``trust_model`` is False.
     """
     run_dir = Path(run_dir)
-    info = json.loads((run_dir / RUN_FILE).read_text())
+    info = read_run_info(run_dir)
     model = load_model(algo_class(info["args"]["algo"]), run_dir / MODEL_FILE,
                        trust_model=trust_model, device="cpu")  # fmt: skip
     return make_policy(model, run_env_kwargs(info))

@@ -285,6 +285,9 @@ def validate_args(args: Args) -> None:
         raise ValueError(
             "TensorBoard logging needs `pip install tensorboard` (or --no-tensorboard)"
         )
+    for option, folder in (("--run-dir", args.run_dir), ("--output-dir", args.output_dir)):
+        if folder is not None and Path(folder).exists() and not Path(folder).is_dir():
+            raise ValueError(f"{option} {folder} is a file, not a directory")
 
 
 def training_steps(args: Args, hyperparams: Mapping[str, Any], pretraining: Pretraining) -> int:

@@ -80,9 +80,11 @@ from fuzzy_agent.learner.checkpoint import (
     ADDED_FIELDS,
     CHECKPOINT_FORMAT,
     CHECKPOINT_VERSION,
+    LOG_FIELDS,
     RESUMABLE_FIELDS,
     CheckpointError,
     TrainingState,
+    UnverifiedCheckpointWarning,
     load_checkpoint,
 )
 from fuzzy_agent.learner.config import (
@@ -101,7 +103,6 @@ from fuzzy_agent.learner.config import (
 )
 from fuzzy_agent.learner.pretrain import PRETRAIN_DIR, PretrainedOutcome, train_with_pretraining
 from fuzzy_agent.learner.procedure import (
-    LOG_FIELDS,
     TrainResult,
     initial_population,
     load_result,
@@ -137,6 +138,7 @@ __all__ = [
     "PretrainedOutcome",
     "TrainResult",
     "TrainingState",
+    "UnverifiedCheckpointWarning",
     "as_policy",
     "handcrafted_critic",
     "initial_population",

@@ -49,6 +49,26 @@ TRAINING_ENV_IDS: tuple[str, ...] = (spec.ENV_ID, KINEMATIC_ENV_ID)
 keys; the held-out evaluation is always on the MuJoCo env."""
 
 
+def fitness_bounds(kind: str) -> tuple[float, float]:
+    r"""The range a fitness of ``kind`` can take (what a checkpoint's values are checked against).
+
+    - ``"td"``: :math:`(0, 1 / 10^{-3}]` (:data:`TD_FITNESS_EPSILON`);
+    - ``"return"``: :math:`[0, 2 / (1 - \gamma_f)]`: each step before the goal pays at
+      most 1, the goal step at most the absorbing value :math:`1 / (1 - \gamma_f)`;
+    - ``"commands"``: :math:`[-200, -1]` (:data:`MAX_TRIAL_COMMANDS`).
+
+    Raises:
+        ValueError: On an unknown kind.
+    """
+    if kind == "td":
+        return 0.0, 1.0 / TD_FITNESS_EPSILON
+    if kind == "return":
+        return 0.0, 2.0 / (1.0 - RETURN_FITNESS_GAMMA)
+    if kind == "commands":
+        return -float(MAX_TRIAL_COMMANDS), -1.0
+    raise ValueError(f"fitness kind must be one of {FITNESS_KINDS}, got {kind!r}")
+
+
 PAPER_SETTINGS: Mapping[str, Any] = MappingProxyType(
     {
         "fitness": "td",

@@ -30,6 +30,7 @@ from typing import Any
 
 from aibo_common.files import write_text_atomic
 from aibo_common.locks import DirectoryLock
+from aibo_common.reading import read_json_object, with_checksum
 from fuzzy_agent.learner.checkpoint import CheckpointError
 from fuzzy_agent.learner.config import LearnerConfig, check_env_id
 from fuzzy_agent.learner.procedure import Callback, TrainResult, load_result, train
@@ -192,7 +193,7 @@ def _phase_one(
 def _check_pretrain_steps(directory: Path, steps: int | None) -> None:
     """Refuse a ``pretrain_steps`` other than the one phase 1 in ``directory`` ran with."""
     try:
-        saved = json.loads((directory / "checkpoint.json").read_text(encoding="utf-8"))
+        saved = read_json_object(directory / "checkpoint.json")
         before = saved["config"]["budget_steps"]
     except (OSError, ValueError, KeyError, TypeError):
         return  # load_result names what is wrong with the checkpoint
@@ -207,7 +208,7 @@ def _check_pretrain_steps(directory: Path, steps: int | None) -> None:
 def _record(directory: Path, result: PretrainedOutcome) -> None:
     """Add both envs' step counts and the pre-training folder to ``run_dir/result.json``."""
     path = directory / "result.json"
-    summary = json.loads(path.read_text(encoding="utf-8"))
+    summary = read_json_object(path)
     summary["env_steps_by_env"] = result.env_steps_by_env
     summary["pretrain_run_dir"] = PRETRAIN_DIR
-    write_text_atomic(path, json.dumps(summary, indent=2) + "\n")
+    write_text_atomic(path, json.dumps(with_checksum(summary), indent=2) + "\n")

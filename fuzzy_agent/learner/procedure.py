@@ -21,6 +21,7 @@ import numpy as np
 from aibo_common import spec
 from aibo_common.files import write_csv_atomic, write_text_atomic
 from aibo_common.locks import DirectoryLock
+from aibo_common.reading import read_json_object, verify_checksum, with_checksum
 from fuzzy_agent import io as fio
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
@@ -29,6 +30,7 @@ from fuzzy_agent.genetic import gaussian_mutation, repair
 from fuzzy_agent.handcrafted import handcrafted_actor, handcrafted_critic
 from fuzzy_agent.learner.archive import final_candidates, pick_final
 from fuzzy_agent.learner.checkpoint import (
+    LOG_FIELDS,
     CheckpointError,
     TrainingState,
     load_checkpoint,
@@ -47,27 +49,8 @@ from fuzzy_agent.learner.trials import (
     validation_seeds,
 )
 from fuzzy_agent.optimizers import CMAESOptimizer, GeneticOptimizer, Optimizer
-from fuzzy_agent.policy import as_policy, check_observation_inputs
+from fuzzy_agent.policy import as_policy, check_env_actor, check_observation_inputs
 from fuzzy_agent.terms import FloatArray
-
-LOG_FIELDS: tuple[str, ...] = (
-    "generation",
-    "best_fitness",
-    "mean_fitness",
-    "best_so_far_fitness",
-    "best_so_far_evaluations",
-    "success_rate",
-    "mean_commands_to_ball",
-    "env_steps",
-    "wall_time",
-    "eval_success_rate",
-    "eval_mean_commands_to_ball",
-)
-"""Columns of ``log.csv``: per generation, the fitness of its best and mean individual,
-the mean fitness of the best-so-far controller and its number of evaluations (see
-:mod:`~fuzzy_agent.learner.archive`), success rate and mean commands-to-ball of all its
-trials, cumulative env steps and wall time (s), and (every ``eval_every`` generations,
-else empty) the best-so-far actor on the held-out evaluation."""
 
 Callback = Callable[[dict[str, Any], FuzzyActor], None]
 """Called after each generation with its log row and the best controller so far."""
@@ -106,7 +89,7 @@ def initial_population(config: LearnerConfig, template: FuzzyActor | None = None
     if config.init == "random":
         return np.stack([encoding.decode(encoding.random(rng)) for _ in range(config.population)])
     start = template if config.init == "handcrafted" else fio.load_actor(config.init)
-    check_observation_inputs(start, what=f"init actor {config.init!r}")
+    check_env_actor(start, what=f"init actor {config.init!r}")
     counts = [v.n_sets for v in start.inputs]
     if (
         counts != [v.n_sets for v in template.inputs]
@@ -277,6 +260,9 @@ def train(
         The best controller and the run's figures.
 
     Raises:
+        ValueError: If the template does not read the env's observation or send its
+            commands (:func:`~fuzzy_agent.policy.check_env_actor`), or the critic does not
+            read the observation.
         CheckpointError: On resume without a checkpoint, a corrupted checkpoint or one of a
             different run; or without resume when the directory holds a run.
         aibo_common.locks.DirectoryLockedError: If another live process is training in
@@ -284,6 +270,8 @@ def train(
     """
     template = template or handcrafted_actor()
     critic = critic or handcrafted_critic(template)
+    check_env_actor(template, what="template actor")
+    check_observation_inputs(critic, what="initial critic")
     directory = Path(run_dir)
     # Owned before anything is read or written: two runs never mix their files.
     with DirectoryLock(directory, "run directory"):
@@ -302,7 +290,8 @@ def _train(
 ) -> TrainResult:
     checkpoint_path = directory / "checkpoint.json"
     if resume:
-        state = load_checkpoint(checkpoint_path, config, template, critic)
+        state = load_checkpoint(checkpoint_path, config, template, critic,
+                                initial_optimizer=make_optimizer(config, template))  # fmt: skip
         state.stop_reason = None
     else:
         if checkpoint_path.exists():
@@ -489,7 +478,9 @@ def finish(
     }
     if validation is not None:
         summary["validation"] = validation.to_dict()
-    write_text_atomic(directory / "result.json", json.dumps(summary, indent=2) + "\n")
+    write_text_atomic(
+        directory / "result.json", json.dumps(with_checksum(summary), indent=2) + "\n"
+    )
     try:
         from fuzzy_agent.plots import plot_membership_comparison, plot_run
 
@@ -541,15 +532,17 @@ def load_result(
     template = template or handcrafted_actor()
     critic = critic or handcrafted_critic(template)
     directory = Path(run_dir)
-    state = load_checkpoint(directory / "checkpoint.json", config, template, critic)
+    state = load_checkpoint(directory / "checkpoint.json", config, template, critic,
+                            initial_optimizer=make_optimizer(config, template))  # fmt: skip
     go_on = not as_stopped and stop_reason(config, state) is None
     if state.stop_reason is None or go_on or state.best_genes is None:
         return None
     try:
-        summary = json.loads((directory / "result.json").read_text(encoding="utf-8"))
+        summary = read_json_object(directory / "result.json")
+        verify_checksum(summary, directory / "result.json", required=False)  # before checksums
         done = (summary["env_steps"], summary["generations"]) == (state.env_steps, state.generation)
         validation = _saved_validation(summary, config, state) if config.final_candidates else None
-    except (OSError, ValueError, KeyError, TypeError):
+    except (OSError, ValueError, KeyError, TypeError, OverflowError):
         return None  # no result file, or not this state's: the run did not finish writing it
     if not done or not (directory / "actor.json").is_file():
         return None
@@ -584,6 +577,10 @@ def _saved_validation(
     sizes = {len(validation.fitness), len(validation.mean_commands), len(validation.success_rate)}
     if sizes != {len(candidates)} or not 0 <= validation.chosen < len(candidates):
         return None
+    if validation.chosen != pick_final(validation.fitness) or not all(
+        0.0 <= rate <= 1.0 for rate in validation.success_rate
+    ):
+        return None  # not what this validation chose: the file was not written by the run
     return validation
 
 
