@@ -8,9 +8,10 @@ success rate and the commands to the ball. Reseeding (``reset(seed=...)``) and r
 the env underneath (``.unwrapped``, ``.env``) are refused with a :class:`LockedEnvError`
 that says why, so a policy cannot pick easier balls or read the simulator's state.
 
-It guards against accidents and casual peeking, not against a determined attacker with
-Python's introspection: the grader runs the loop itself and gives the policy only the
-observation.
+It guards against accidents and casual peeking within one process. The grader does not
+rely on it against a determined student: it runs the locked env in its own process and
+never lets the submission's code into that process (:mod:`course.sandbox`); the policies
+it evaluates are rebuilt from data (a controller's JSON, a model's weights).
 
 **Which seeds.** :func:`grader_seeds` reads, in this order:
 
@@ -23,7 +24,11 @@ observation.
 
 A seed file holds integers separated by whitespace or commas; ``#`` starts a comment.
 :func:`seeds_hash` (SHA-256 of the seeds as text) identifies a seed set in results files
-without revealing it.
+without revealing it. Private seeds must lie outside :data:`TRAINING_SEEDS`, where the
+assignments train (a2's recorded episodes, a3's tuning episodes, a student's training
+resets) and outside the public seeds: :func:`seeds_problems` says which do not, and the
+grader refuses such a set; :func:`private_seeds` draws a good one
+(``python -m course.seeds``).
 """
 
 from __future__ import annotations
@@ -42,20 +47,33 @@ from numpy.typing import NDArray
 
 import envs
 from envs.evaluation import EpisodeResult, EvaluationResult, evaluation_seeds
+from envs.spec import EVAL_SEED_BASE
 
 __all__ = [
+    "PRIVATE_SEED_RANGE",
+    "PUBLIC_SEED_COUNT",
     "SEEDS_ENV_VAR",
+    "TRAINING_SEEDS",
     "LockedEnvError",
     "LockedEvaluationEnv",
     "evaluate_locked",
     "grader_seeds",
     "parse_seeds",
+    "private_seeds",
     "public_seeds",
     "seeds_hash",
+    "seeds_problems",
 ]
 
 SEEDS_ENV_VAR = "AIBO_GRADER_SEEDS"
 """Environment variable holding the grader's seeds, or the path of a seed file."""
+
+TRAINING_SEEDS = range(EVAL_SEED_BASE)
+"""Reset seeds the assignments train on (every assignment: below ``EVAL_SEED_BASE``)."""
+PUBLIC_SEED_COUNT = 1000
+"""Public seeds ``EVAL_SEED_BASE .. EVAL_SEED_BASE + 999`` that students may evaluate on."""
+PRIVATE_SEED_RANGE = range(EVAL_SEED_BASE + PUBLIC_SEED_COUNT, 2**31)
+"""Where :func:`private_seeds` draws from: neither training nor public seeds."""
 
 _SEED_SEPARATORS = re.compile(r"[\s,]+")
 
@@ -104,37 +122,120 @@ def parse_seeds(text: str, where: str = "seeds") -> list[int]:
     return seeds
 
 
-def grader_seeds(n_episodes: int, seeds_file: str | os.PathLike[str] | None = None) -> list[int]:
+def seeds_problems(seeds: Sequence[int]) -> list[str]:
+    """Why ``seeds`` make a poor private set (an empty list when they are fine).
+
+    Args:
+        seeds: Candidate grading seeds.
+
+    Returns:
+        One sentence per kind of problem: training seeds (:data:`TRAINING_SEEDS`, where
+        every assignment trains), public seeds (which students evaluate on), seeds too
+        large for ``reset``.
+    """
+    problems = []
+    training = [s for s in seeds if s in TRAINING_SEEDS]
+    if training:
+        problems.append(
+            f"{len(training)} seeds (first {training[0]}) are training seeds of the "
+            f"assignments (0 .. {TRAINING_SEEDS.stop - 1})"
+        )
+    public = [s for s in seeds if EVAL_SEED_BASE <= s < PRIVATE_SEED_RANGE.start]
+    if public:
+        problems.append(
+            f"{len(public)} seeds (first {public[0]}) are public seeds "
+            f"({EVAL_SEED_BASE} .. {PRIVATE_SEED_RANGE.start - 1}) that students evaluate on"
+        )
+    large = [s for s in seeds if s >= 2**63]
+    if large:
+        problems.append(f"{len(large)} seeds (first {large[0]}) exceed 2**63 - 1")
+    return problems
+
+
+def private_seeds(count: int, rng: np.random.Generator | None = None) -> list[int]:
+    """Draw ``count`` distinct private grading seeds from :data:`PRIVATE_SEED_RANGE`.
+
+    Args:
+        count: How many (``>= 1``).
+        rng: The generator (default: seeded from the operating system's entropy).
+
+    Returns:
+        Distinct seeds, none a training or a public seed.
+    """
+    if count < 1:
+        raise ValueError(f"count must be >= 1, got {count}")
+    generator = rng if rng is not None else np.random.default_rng()
+    drawn = generator.choice(
+        PRIVATE_SEED_RANGE.stop - PRIVATE_SEED_RANGE.start, size=count, replace=False
+    )
+    return [int(PRIVATE_SEED_RANGE.start + d) for d in drawn]
+
+
+def grader_seeds(
+    n_episodes: int,
+    seeds_file: str | os.PathLike[str] | None = None,
+    *,
+    guard: bool = False,
+) -> list[int]:
     """The grader's evaluation seeds: the first ``n_episodes`` of the configured set.
 
     Args:
         n_episodes: Episodes to evaluate (``>= 1``).
         seeds_file: A seed file; overrides :data:`SEEDS_ENV_VAR`.
+        guard: Also refuse a configured set that :func:`seeds_problems` finds training
+            seeds in, and a seed file the sandbox would let submissions read (the grader's
+            setting).
 
     Returns:
         ``n_episodes`` seeds from the file, else the variable, else :func:`public_seeds`.
 
     Raises:
-        ValueError: If the configured set has fewer than ``n_episodes`` seeds or is malformed.
+        ValueError: If the configured set has fewer than ``n_episodes`` seeds, is
+            malformed, or (with ``guard``) is unsafe.
         FileNotFoundError: If a named seed file does not exist.
     """
     if n_episodes < 1:
         raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
     value = os.environ.get(SEEDS_ENV_VAR, "").strip()
+    path: Path | None = None
     if seeds_file is not None:
-        seeds = parse_seeds(Path(seeds_file).read_text(), str(seeds_file))
+        path = Path(seeds_file)
+        seeds = parse_seeds(_read_seed_file(path), str(seeds_file))
     elif value and not _SEED_SEPARATORS.sub("", value).isdigit():
         path = Path(value)
         if not path.is_file():
             raise FileNotFoundError(f"{SEEDS_ENV_VAR}={value!r}: neither seeds nor a seed file")
-        seeds = parse_seeds(path.read_text(), str(path))
+        seeds = parse_seeds(_read_seed_file(path), str(path))
     elif value:
         seeds = parse_seeds(value, SEEDS_ENV_VAR)
     else:
         return public_seeds(n_episodes)
     if len(seeds) < n_episodes:
         raise ValueError(f"{n_episodes} episodes need {n_episodes} seeds, the set has {len(seeds)}")
+    if guard:
+        from course.sandbox import check_outside_sandbox
+
+        if path is not None:
+            check_outside_sandbox(path, "the seeds file")
+        training = [s for s in seeds[:n_episodes] if s in TRAINING_SEEDS]
+        if training:
+            raise ValueError(
+                f"seed {training[0]} is a training seed of the assignments (0 .. "
+                f"{TRAINING_SEEDS.stop - 1}): grade on seeds >= {EVAL_SEED_BASE} "
+                "(python -m course.seeds new draws private ones)"
+            )
     return seeds[:n_episodes]
+
+
+def _read_seed_file(path: Path) -> str:
+    if not path.is_file():
+        raise FileNotFoundError(f"seed file {str(path)!r} does not exist or is not a file")
+    if path.stat().st_size > 2**20:
+        raise ValueError(f"seed file {str(path)!r} is over 1 MiB")
+    try:
+        return path.read_text()
+    except UnicodeDecodeError:
+        raise ValueError(f"seed file {str(path)!r} is not text") from None
 
 
 def seeds_hash(seeds: Sequence[int]) -> str:
@@ -153,6 +254,7 @@ class LockedEvaluationEnv(gym.Env[NDArray[np.float32], np.int64]):
         seeds: One reset seed per evaluation episode (the grader's, see :func:`grader_seeds`).
         env_kwargs: ``gym.make`` keyword arguments (the standard protocol uses none).
         verbose: Print the summary after the last episode.
+        env_id: The env (``AiboApproachBall-v0``; its twin for a4's learning check).
 
     Raises:
         ValueError: If ``seeds`` is empty.
@@ -164,10 +266,11 @@ class LockedEvaluationEnv(gym.Env[NDArray[np.float32], np.int64]):
         env_kwargs: dict[str, Any] | None = None,
         *,
         verbose: bool = True,
+        env_id: str = envs.ENV_ID,
     ) -> None:
         if len(seeds) == 0:
             raise ValueError("a LockedEvaluationEnv needs at least one seed")
-        self.__env = gym.make(envs.ENV_ID, **(env_kwargs or {}))
+        self.__env = gym.make(env_id, **(env_kwargs or {}))
         self.__seeds = tuple(int(s) for s in seeds)
         self.__verbose = verbose
         self.__episode = -1
@@ -301,6 +404,7 @@ def evaluate_locked(
     env_kwargs: dict[str, Any] | None = None,
     *,
     verbose: bool = True,
+    env_id: str = envs.ENV_ID,
 ) -> EvaluationResult:
     """Run a deterministic policy through a :class:`LockedEvaluationEnv` on ``seeds``.
 
@@ -309,12 +413,13 @@ def evaluate_locked(
         seeds: The evaluation seeds (one episode each).
         env_kwargs: ``gym.make`` keyword arguments (none for the standard protocol).
         verbose: Print the summary line at the end.
+        env_id: The env to evaluate in.
 
     Returns:
         The per-episode results (the same as :func:`envs.evaluation.evaluate_policy` on
         those seeds).
     """
-    env = LockedEvaluationEnv(seeds, env_kwargs, verbose=verbose)
+    env = LockedEvaluationEnv(seeds, env_kwargs, verbose=verbose, env_id=env_id)
     try:
         while not env.done:
             observation, _ = env.reset()

@@ -1,18 +1,20 @@
 """The autograder's machinery (the command line is :mod:`course.grade`).
 
-:func:`grade` runs the assignment's checks (``course/checks/a{1..4}.py``) on a submission folder, each
-within its own time limit, and prints a human summary: one line per check with its
-points, then the total. Two machine-readable outputs land in ``--output-dir`` (default
-``grading/``):
+:func:`grade` runs the assignment's checks (``course/checks/a{1..4}.py``) on a
+submission folder and returns a :class:`GradeReport`: one line per check with its
+points, then the total. The grader never imports the submission: each check that needs
+the submission's code starts its own sandboxed process (:mod:`course.sandbox`), calls
+the submission's functions through :mod:`course.server` with data, and validates what
+comes back; the env, the locked evaluation and every verdict stay in the grader's
+process. A check's time limit is the wall-clock deadline of that process, after which
+it is killed. Files the checks read from the folder (``actor.json``, models,
+``answer.md``) are read by the grader as data: regular files inside the folder only,
+size-limited, never executed or unpickled.
 
-- ``gradescope.json``: Gradescope's autograder format (``--gradescope PATH``
-  writes it elsewhere, e.g. ``/autograder/results/results.json``);
-- ``{assignment}_{name}_results.json`` (one per evaluation the checks ran): the results
-  files of :mod:`course.results`, which :mod:`course.leaderboard` ranks.
-
-A check that finds an unfinished template (a ``NotImplementedError`` from a TODO) fails
-with the TODO's message, never a traceback. The exit code is 0 when every check passed,
-1 otherwise, 2 on bad arguments.
+Results files (one per evaluation, :mod:`course.results`) are written by the caller
+(:func:`course.grade.main`) from :attr:`GradeReport.evaluations`, after every child is
+gone. A check that finds an unfinished template fails with the TODO's message, never a
+traceback.
 
 Evaluation seeds: ``--seeds-file``, else ``AIBO_GRADER_SEEDS``, else the public seeds
 (:func:`course.evaluation.grader_seeds`).
@@ -20,23 +22,24 @@ Evaluation seeds: ``--seeds-file``, else ``AIBO_GRADER_SEEDS``, else the public 
 
 from __future__ import annotations
 
-import contextlib
 import importlib
-import importlib.util
-import io
 import os
-import signal
-import sys
+import stat
 import time
-import traceback
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import FrameType, ModuleType
 from typing import Any
 
-from course.evaluation import grader_seeds, seeds_hash
-from course.results import make_results, write_results
+from course.evaluation import grader_seeds
+from course.sandbox import (
+    Limits,
+    SubmissionCrashed,
+    SubmissionError,
+    SubmissionProcess,
+    SubmissionTimeout,
+    require_sandbox,
+)
 from envs.evaluation import EvaluationResult
 
 __all__ = [
@@ -46,6 +49,7 @@ __all__ = [
     "CheckFailed",
     "CheckOutcome",
     "Context",
+    "Evaluation",
     "GradeReport",
     "grade",
     "load_assignment",
@@ -53,14 +57,29 @@ __all__ = [
 
 ASSIGNMENTS = ("a1", "a2", "a3", "a4")
 """The assignments, each with a handout in ``course/assignments/{id}/README.md``."""
+MAX_FILE_BYTES = 64 * 2**20
+"""Largest submission file the grader reads (a model file is well below)."""
 
 
 class CheckFailed(Exception):
     """A check's verdict that the submission falls short (the message says how)."""
 
 
-class CheckTimeout(Exception):
-    """A check ran past its time limit."""
+@dataclass(frozen=True)
+class Evaluation:
+    """An evaluation a check ran in the grader: what its results file will record.
+
+    Attributes:
+        name: The evaluation's name (``"policy"``, ``"absorbing"``, ...).
+        result: Its episodes.
+        env_kwargs: The ``gym.make`` keyword arguments it ran with.
+        replay: The policy, for a replay of one episode (``None``: no replay).
+    """
+
+    name: str
+    result: EvaluationResult
+    env_kwargs: dict[str, Any]
+    replay: Callable[[Any], int] | None = field(default=None, compare=False)
 
 
 @dataclass
@@ -71,67 +90,81 @@ class Context:
         assignment: The assignment id.
         submission_dir: The submission folder.
         seeds: The grader's evaluation seeds (one episode each).
-        output_dir: Where results files go.
         options: Per-assignment settings from the command line (e.g. ``timesteps``).
-        results: Results records written so far (filled by :meth:`record`).
+        sandbox: The sandbox kind (:data:`course.sandbox.SANDBOXES`).
+        evaluations: Evaluations run so far (filled by :meth:`record`).
     """
 
     assignment: str
     submission_dir: Path
     seeds: list[int]
-    output_dir: Path
     options: dict[str, Any] = field(default_factory=dict)
-    results: list[Path] = field(default_factory=list)
-    _modules: dict[str, ModuleType] = field(default_factory=dict, repr=False)
+    sandbox: str = "bubblewrap"
+    evaluations: list[Evaluation] = field(default_factory=list)
+    _child: SubmissionProcess | None = field(default=None, repr=False)
+    _limit_s: float = field(default=60.0, repr=False)
 
-    def file(self, name: str) -> Path:
-        """A file of the submission; fails the check with a clear message if it is missing."""
-        path = self.submission_dir / name
-        if not path.exists():
+    def call(self, operation: str, **params: Any) -> Any:
+        """Call the submission through :mod:`course.server` (its process starts on first use).
+
+        Raises:
+            course.sandbox.SubmissionError: The submission's code raised or exited.
+            course.sandbox.SubmissionTimeout: Past the check's time limit.
+            course.sandbox.SubmissionCrashed: Its process ended or broke the protocol.
+        """
+        if self._child is None:
+            self._child = SubmissionProcess(
+                self.submission_dir, Limits(wall_s=self._limit_s), self.sandbox
+            ).__enter__()
+        return self._child.call(operation, **params)
+
+    def _end_child(self) -> str:
+        """Kill the check's process (if any); what it printed."""
+        child, self._child = self._child, None
+        if child is None:
+            return ""
+        child.close()
+        return child.output
+
+    def read(self, name: str, limit: int = MAX_FILE_BYTES) -> bytes:
+        """The bytes of a file of the submission, read once.
+
+        Only a regular file inside the folder (no symbolic link anywhere on the way),
+        of at most ``limit`` bytes.
+
+        Raises:
+            CheckFailed: If it is missing, not such a file, or too large.
+        """
+        root = self.submission_dir.resolve()
+        path = root / name
+        if not os.path.lexists(path):
             raise CheckFailed(f"{name} is missing from the submission folder {self.submission_dir}")
-        return path
-
-    def module(self, name: str = "submission.py") -> ModuleType:
-        """Import a Python file of the submission (once), failing the check on import errors."""
-        if name not in self._modules:
-            path = self.file(name)
-            module_name = f"_course_{self.assignment}_{path.stem}_{abs(hash(str(path)))}"
-            spec = importlib.util.spec_from_file_location(module_name, path)
-            if spec is None or spec.loader is None:
-                raise CheckFailed(f"{name} cannot be imported as Python")
-            module = importlib.util.module_from_spec(spec)
-            sys.modules[module_name] = module
-            try:
-                spec.loader.exec_module(module)
-            except Exception as error:
-                del sys.modules[module_name]
-                raise CheckFailed(f"importing {name} failed: {_short_error(error, path)}") from None
-            self._modules[name] = module
-        return self._modules[name]
-
-    def function(self, name: str, file: str = "submission.py") -> Callable[..., Any]:
-        """A function the submission must define."""
-        module = self.module(file)
-        value = getattr(module, name, None)
-        if not callable(value):
-            raise CheckFailed(f"{file} must define a function {name}(...); it is missing")
-        return value
+        if path.resolve() != path or root not in path.parents:
+            raise CheckFailed(f"{name} must be a file in the submission folder, not a link")
+        try:
+            descriptor = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
+        except OSError as error:
+            raise CheckFailed(f"{name} cannot be read: {error.strerror}") from None
+        with os.fdopen(descriptor, "rb") as handle:
+            info = os.fstat(handle.fileno())
+            if not stat.S_ISREG(info.st_mode):
+                raise CheckFailed(f"{name} must be a regular file")
+            if info.st_size > limit:
+                raise CheckFailed(f"{name} has {info.st_size} bytes, more than the {limit} allowed")
+            data = handle.read(limit + 1)
+        if len(data) > limit:
+            raise CheckFailed(f"{name} has more than the {limit} bytes allowed")
+        return data
 
     def record(
-        self, result: EvaluationResult, name: str, env_kwargs: dict[str, Any] | None = None
-    ) -> Path:
-        """Write a results file for an evaluation on :attr:`seeds`."""
-        student = self.options.get("name") or self.submission_dir.resolve().name
-        record = make_results(
-            result,
-            name=f"{student}" if name == "policy" else f"{student}:{name}",
-            seeds_sha256=seeds_hash(self.seeds),
-            assignment=self.assignment,
-            env_kwargs=env_kwargs,
-        )
-        path = write_results(record, self.output_dir / f"{self.assignment}_{name}_results.json")
-        self.results.append(path)
-        return path
+        self,
+        result: EvaluationResult,
+        name: str,
+        env_kwargs: dict[str, Any] | None = None,
+        replay: Callable[[Any], int] | None = None,
+    ) -> None:
+        """Note an evaluation on :attr:`seeds` for its results file (and its replay)."""
+        self.evaluations.append(Evaluation(name, result, dict(env_kwargs or {}), replay))
 
 
 @dataclass(frozen=True)
@@ -164,7 +197,9 @@ class Check:
     Attributes:
         name: Shown in the summary.
         points: Points for passing.
-        time_limit_s: Wall-time limit (s); past it the check fails.
+        time_limit_s: Wall-clock limit (s) of the check's submission process (its
+            start, imports and every call); past it the process is killed and the check
+            fails. The grader's own evaluation is not counted.
         run: Does the work; returns the message of a pass (or ``(message, leaderboard)``),
             raises :class:`CheckFailed` with the message of a failure.
     """
@@ -184,12 +219,15 @@ class Assignment:
         title: Its title.
         checks: The checks, run in order.
         default_episodes: Evaluation episodes when ``--episodes`` is not given.
+        standard_env_kwargs: Each evaluation's ``gym.make`` keyword arguments, by name:
+            the leaderboard refuses results files of an evaluation with others.
     """
 
     id: str
     title: str
     checks: tuple[Check, ...]
     default_episodes: int
+    standard_env_kwargs: dict[str, dict[str, Any]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -198,15 +236,19 @@ class GradeReport:
 
     Attributes:
         assignment: The assignment graded.
-        outcomes: One per check, in order.
+        outcomes: One per check run, in order.
         seconds: Total wall time.
-        results_files: The results files written.
+        evaluations: The evaluations the checks ran (for the results files).
+        seeds: The seeds evaluated on (never written anywhere but as a hash).
+        sandbox: The sandbox the submission ran in.
     """
 
     assignment: Assignment
     outcomes: tuple[CheckOutcome, ...]
     seconds: float
-    results_files: tuple[Path, ...]
+    evaluations: tuple[Evaluation, ...] = ()
+    seeds: tuple[int, ...] = ()
+    sandbox: str = "bubblewrap"
 
     @property
     def score(self) -> float:
@@ -221,7 +263,7 @@ class GradeReport:
     @property
     def passed(self) -> bool:
         """Whether every check passed."""
-        return all(o.passed for o in self.outcomes)
+        return bool(self.outcomes) and all(o.passed for o in self.outcomes)
 
     def summary(self) -> str:
         """The human summary: one line per check, its output indented, then the total."""
@@ -237,7 +279,12 @@ class GradeReport:
         return "\n".join(lines)
 
     def gradescope(self) -> dict[str, Any]:
-        """Gradescope's ``results.json`` content."""
+        """Gradescope's ``results.json`` content.
+
+        The autograder's own standard output stays hidden from students
+        (``stdout_visibility``); the tests' outputs are the checks' verdicts and what the
+        submission printed, which holds nothing the student's code did not have.
+        """
         leaderboard = [
             {"name": key, "value": value, "order": "desc" if "success" in key else "asc"}
             for outcome in self.outcomes
@@ -247,6 +294,7 @@ class GradeReport:
             "score": self.score,
             "execution_time": round(self.seconds, 1),
             "output": self.summary(),
+            "stdout_visibility": "hidden",
             "tests": [
                 {
                     "name": o.name,
@@ -261,56 +309,25 @@ class GradeReport:
         }
 
 
-def _short_error(error: BaseException, near: Path | None = None) -> str:
-    """``Type: message``, with the deepest line of the submission's own files it came from."""
-    where = ""
-    frames = traceback.extract_tb(error.__traceback__)
-    if near is not None:
-        own = [f for f in frames if Path(f.filename).resolve().parent == near.resolve().parent]
-        if own:
-            where = f" (at {Path(own[-1].filename).name}, line {own[-1].lineno})"
-    elif frames:
-        where = f" (at {Path(frames[-1].filename).name}, line {frames[-1].lineno})"
-    return f"{type(error).__name__}: {error}{where}"
-
-
-@contextlib.contextmanager
-def _time_limit(seconds: float) -> Iterator[None]:
-    """Raise :class:`CheckTimeout` in the main thread after ``seconds`` of wall time."""
-
-    def alarm(signum: int, frame: FrameType | None) -> None:
-        raise CheckTimeout
-
-    previous = signal.signal(signal.SIGALRM, alarm)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
-
-
 def _run_check(check: Check, context: Context) -> CheckOutcome:
     start = time.perf_counter()
     leaderboard: dict[str, float] = {}
-    captured = io.StringIO()
+    context._limit_s = check.time_limit_s
     try:
-        with _time_limit(check.time_limit_s), contextlib.redirect_stdout(captured):
-            value = check.run(context)
+        value = check.run(context)
         message, leaderboard = value if isinstance(value, tuple) else (value, {})
         passed = True
     except CheckFailed as failure:
         message, passed = str(failure), False
-    except CheckTimeout:
-        message, passed = f"time limit of {check.time_limit_s:g} s exceeded", False
-    except NotImplementedError as todo:
-        message, passed = f"not done yet: {todo}", False
-    except Exception as error:  # a bug in the submission: say where, briefly
-        submission = context.submission_dir / "submission.py"
-        message, passed = f"the submission raised {_short_error(error, submission)}", False
-    printed = captured.getvalue().strip()
-    if printed and passed:
-        message = f"{message}\n{printed}"
+    except SubmissionError as error:
+        prefix = {"todo": "not done yet: ", "error": "the submission raised "}.get(error.kind, "")
+        message, passed = f"{prefix}{error}", False
+    except (SubmissionTimeout, SubmissionCrashed) as error:
+        message, passed = str(error), False
+    finally:
+        printed = context._end_child()
+    if printed:
+        message = f"{message}\nprinted by the submission:\n{printed}"
     return CheckOutcome(
         name=check.name,
         score=check.points if passed else 0.0,
@@ -335,14 +352,30 @@ def load_assignment(assignment_id: str) -> Assignment:
     return assignment
 
 
+def select_checks(assignment: Assignment, question: str | None) -> tuple[Check, ...]:
+    """The checks to run: all, or the one ``question`` names (its number from 1, or its name).
+
+    Raises:
+        ValueError: If ``question`` names no check (the message lists them).
+    """
+    if question is None:
+        return assignment.checks
+    for number, check in enumerate(assignment.checks, 1):
+        if question in (str(number), check.name):
+            return (check,)
+    known = ", ".join(f"{n} ({c.name})" for n, c in enumerate(assignment.checks, 1))
+    raise ValueError(f"{assignment.id} has no check {question!r}; its checks: {known}")
+
+
 def grade(
     assignment_id: str,
     submission_dir: str | os.PathLike[str],
     *,
     episodes: int | None = None,
     seeds_file: str | os.PathLike[str] | None = None,
-    output_dir: str | os.PathLike[str] = "grading",
     options: dict[str, Any] | None = None,
+    sandbox: str = "bubblewrap",
+    question: str | None = None,
 ) -> GradeReport:
     """Grade a submission folder.
 
@@ -351,26 +384,39 @@ def grade(
         submission_dir: The folder holding the student's files.
         episodes: Evaluation episodes (default: the assignment's).
         seeds_file: A file of grader seeds (else ``AIBO_GRADER_SEEDS``, else public seeds).
-        output_dir: Where results files go.
         options: Per-assignment settings (e.g. ``{"timesteps": 512}`` for a4).
+        sandbox: Where the submission's code runs (:data:`course.sandbox.SANDBOXES`).
+        question: Run only this check (its number from 1, or its name).
 
     Returns:
-        The report (nothing is printed or written besides the results files).
+        The report (nothing is printed or written).
 
     Raises:
-        ValueError: On an unknown assignment or a missing submission folder.
+        ValueError: On an unknown assignment or check, a missing submission folder, or
+            seeds that the submissions could read or that overlap the training seeds.
+        course.sandbox.SandboxUnavailable: If the sandbox cannot run here.
     """
     assignment = load_assignment(assignment_id)
+    checks = select_checks(assignment, question)
     folder = Path(submission_dir)
     if not folder.is_dir():
         raise ValueError(f"submission folder {str(folder)!r} does not exist")
+    require_sandbox(sandbox)
+    seeds = grader_seeds(episodes or assignment.default_episodes, seeds_file, guard=True)
     context = Context(
         assignment=assignment.id,
         submission_dir=folder,
-        seeds=grader_seeds(episodes or assignment.default_episodes, seeds_file),
-        output_dir=Path(output_dir),
+        seeds=seeds,
         options=dict(options or {}),
+        sandbox=sandbox,
     )
     start = time.perf_counter()
-    outcomes = tuple(_run_check(check, context) for check in assignment.checks)
-    return GradeReport(assignment, outcomes, time.perf_counter() - start, tuple(context.results))
+    outcomes = tuple(_run_check(check, context) for check in checks)
+    return GradeReport(
+        assignment,
+        outcomes,
+        time.perf_counter() - start,
+        tuple(context.evaluations),
+        tuple(seeds),
+        sandbox,
+    )

@@ -20,10 +20,12 @@ from typing import Any
 
 import numpy as np
 
+from course.checks import critic_from
 from course.grading import Assignment, Check, CheckFailed, Context
 from course.trajectories import Trajectory, collect_trajectories, discounted_returns
 from envs.spec import CAMERA_PIXELS, PAN_LIMIT
 from fuzzy_agent import FuzzyCritic, as_policy, handcrafted_actor
+from fuzzy_agent.io import to_dict
 from fuzzy_agent.td import TDLearner
 
 ATOL = 1e-9
@@ -80,7 +82,11 @@ def _start_critic() -> FuzzyCritic:
 
 
 def _compare(name: str, got: Any, expected: Any, where: str) -> None:
-    got_array, expected_array = np.asarray(got, dtype=float), np.asarray(expected, dtype=float)
+    try:
+        got_array = np.asarray(got, dtype=float)
+    except (TypeError, ValueError):
+        raise CheckFailed(f"{where}: {name} is not numbers") from None
+    expected_array = np.asarray(expected, dtype=float)
     if got_array.shape != expected_array.shape:
         raise CheckFailed(
             f"{where}: {name} has shape {got_array.shape}, expected {expected_array.shape}"
@@ -94,32 +100,53 @@ def _compare(name: str, got: Any, expected: Any, where: str) -> None:
         )
 
 
+def _steps(answer: Any, expected: int, where: str) -> list[dict[str, Any]]:
+    if not isinstance(answer, list) or len(answer) != expected:
+        raise CheckFailed(f"{where}: expected {expected} steps back from td_step")
+    for step in answer:
+        if not isinstance(step, dict) or set(step) != {"eps", "traces", "consequents"}:
+            raise CheckFailed(f"{where}: malformed step record")
+    return answer
+
+
 def check_form(form: str) -> Callable[[Context], str]:
-    """The check that ``td_step`` reproduces :class:`TDLearner` in ``form``."""
+    """The check that ``td_step`` reproduces :class:`TDLearner` in ``form``.
+
+    The submission runs ``td_step`` over the fixed transitions in its process and sends
+    back every step's TD error, traces and consequents; the grader computes the
+    reference in its own and compares them step by step.
+    """
 
     def run(context: Context) -> str:
-        td_step = context.function("td_step")
+        episodes = fixed_transitions()
+        sent = [
+            [
+                {"state": s.tolist(), "reward": r, "next_state": n.tolist(), "terminal": d}
+                for s, r, n, d in episode
+            ]
+            for episode in episodes
+        ]
+        total = sum(len(episode) for episode in episodes)
         steps = 0
         for lam in LAMBDAS:
-            student = _start_critic()
+            answer = context.call(
+                "td_steps", form=form, start_critic=to_dict(_start_critic()), episodes=sent,
+                beta=BETA, gamma=FIXED_GAMMA, lam=lam,
+            )  # fmt: skip
+            student = iter(_steps(answer, total, f"form {form!r}, lambda {lam}"))
             reference = TDLearner(_start_critic(), BETA, FIXED_GAMMA, lam, form)  # type: ignore[arg-type]
-            traces = np.zeros(student.n_rules)
-            for index, episode in enumerate(fixed_transitions()):
-                traces[:] = 0.0
+            for index, episode in enumerate(episodes):
                 reference.reset()
                 for t, (state, reward, next_state, terminal) in enumerate(episode):
                     where = f"form {form!r}, lambda {lam}, episode {index + 1}, step {t + 1}"
-                    eps = td_step(
-                        student, traces, state.copy(), reward, next_state.copy(), terminal,
-                        beta=BETA, gamma=FIXED_GAMMA, lam=lam, form=form,
-                    )  # fmt: skip
+                    got = next(student)
                     expected = reference.step(state, reward, next_state, terminal)
-                    if eps is None:
+                    if got["eps"] is None:
                         raise CheckFailed(f"{where}: td_step returned None, not the TD error")
-                    _compare("the TD error", eps, expected, where)
-                    _compare("the traces", traces, reference.traces, where)
+                    _compare("the TD error", got["eps"], expected, where)
+                    _compare("the traces", got["traces"], reference.traces, where)
                     _compare(
-                        "the consequents", student.consequents, reference.critic.consequents, where
+                        "the consequents", got["consequents"], reference.critic.consequents, where
                     )
                     steps += 1
         return f"{steps} steps match fuzzy_agent.td to {ATOL:g} (lambda in {list(LAMBDAS)})"
@@ -138,13 +165,15 @@ def _errors(critic: FuzzyCritic, trajectories: list[Trajectory]) -> tuple[np.nda
 
 def check_predicts_returns(context: Context) -> tuple[str, dict[str, float]]:
     """``train_critic`` learns values within :data:`RETURN_TOLERANCE` of the grader's returns."""
-    train_critic = context.function("train_critic")
     policy = as_policy(handcrafted_actor())
     env_kwargs = {"episode_ending": CRITIC_ENDING}
     training = collect_trajectories(policy, TRAINING_SEEDS, env_kwargs)
-    critic = train_critic(training, gamma=CRITIC_GAMMA)
-    if not isinstance(critic, FuzzyCritic):
-        raise CheckFailed(f"train_critic must return a FuzzyCritic, got {type(critic).__name__}")
+    sent = [
+        {"states": t.states.tolist(), "rewards": t.rewards.tolist(), "terminated": t.terminated}
+        for t in training
+    ]
+    answer = context.call("train_critic", trajectories=sent, gamma=CRITIC_GAMMA)
+    critic = critic_from(answer, "train_critic(...)'s critic")
     held_out = collect_trajectories(policy, context.seeds, env_kwargs)
     values, returns = _errors(critic, held_out)
     if returns.size == 0:
@@ -171,3 +200,4 @@ ASSIGNMENT = Assignment(
     ),
     default_episodes=30,
 )
+# Assignment 2 evaluates no policy: it writes no results file.

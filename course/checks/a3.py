@@ -15,10 +15,12 @@ from pathlib import Path
 
 import numpy as np
 
-from course.checks import actor_from, board, describe, evaluate
+from course.checks import actor_from, board, describe, evaluate, json_file
+from course.evaluation import evaluate_locked
 from course.grading import Assignment, Check, CheckFailed, Context
-from fuzzy_agent import FuzzyActor, as_policy, handcrafted_actor, load_actor, save
+from fuzzy_agent import FuzzyActor, as_policy, handcrafted_actor, save
 from fuzzy_agent.genetic import random_individual
+from fuzzy_agent.io import to_dict
 
 TUNE_GENERATIONS = 10
 """Generations of the GA check."""
@@ -44,8 +46,11 @@ def _same_structure(actor: FuzzyActor, template: FuzzyActor, what: str) -> None:
 
 
 def check_tune(context: Context) -> str:
-    """``tune`` moves the membership functions toward a hidden target partition."""
-    tune = context.function("tune")
+    """``tune`` moves the membership functions toward a hidden target partition.
+
+    The submission's GA runs in its process on the test fitness; the grader rebuilds the
+    actor it returns and measures the distance itself.
+    """
     template = handcrafted_actor()
     low, high = template.parameter_bounds
     target = random_individual(template, np.random.default_rng(TUNE_SEED))
@@ -53,11 +58,11 @@ def check_tune(context: Context) -> str:
     def fitness(actor: FuzzyActor) -> float:
         return -float(np.mean(np.abs(actor.parameters - target) / (high - low)))
 
-    result = tune(
-        template, fitness, generations=TUNE_GENERATIONS, population=TUNE_POPULATION,
-        rng=np.random.default_rng(TUNE_SEED),
+    answer = context.call(
+        "tune", template=to_dict(template), target=target.tolist(),
+        generations=TUNE_GENERATIONS, population=TUNE_POPULATION, seed=TUNE_SEED,
     )  # fmt: skip
-    actor = actor_from(result, "tune(...)")
+    actor = actor_from(answer, "tune(...)")
     _same_structure(actor, template, "tune(...)'s actor")
     before, after = -fitness(template), -fitness(actor)
     verdict = (
@@ -70,11 +75,7 @@ def check_tune(context: Context) -> str:
 
 
 def _submitted_actor(context: Context) -> FuzzyActor:
-    path = context.file("actor.json")
-    try:
-        actor = load_actor(path)
-    except (ValueError, KeyError, TypeError) as error:
-        raise CheckFailed(f"actor.json is not a saved fuzzy actor: {error}") from None
+    actor = actor_from(json_file(context, "actor.json"), "actor.json")
     _same_structure(actor, handcrafted_actor(), "actor.json")
     return actor
 
@@ -88,10 +89,14 @@ def check_actor_file(context: Context) -> str:
 
 
 def check_beats_handcrafted(context: Context) -> tuple[str, dict[str, float]]:
-    """At least the handcrafted success rate, and fewer commands to the ball, on the same seeds."""
+    """At least the handcrafted success rate, and fewer commands to the ball, on the same seeds.
+
+    The handcrafted controller's evaluation is the bar, not an entry: it gets no results
+    file.
+    """
     actor = _submitted_actor(context)
     tuned = evaluate(context, as_policy(actor), "policy")
-    baseline = evaluate(context, as_policy(handcrafted_actor()), "handcrafted")
+    baseline = evaluate_locked(as_policy(handcrafted_actor()), context.seeds, verbose=False)
     verdict = f"tuned: {describe(tuned)}\nhandcrafted: {describe(baseline)}"
     if tuned.success_rate < baseline.success_rate:
         raise CheckFailed(f"{verdict}\nthe tuned controller reaches the ball less often")
@@ -109,13 +114,11 @@ ASSIGNMENT = Assignment(
             "actor.json keeps the rules, tunes the membership functions", 1, 30, check_actor_file
         ),
         Check(
-            "beats the handcrafted controller on the grader's seeds",
-            7,
-            900,
-            check_beats_handcrafted,
+            "beats the handcrafted controller on the grader's seeds", 7, 30, check_beats_handcrafted
         ),
     ),
     default_episodes=50,
+    standard_env_kwargs={"policy": {}},
 )
 
 

@@ -1,30 +1,42 @@
 """Assignment 4: deep RL and the reward-design pitfall.
 
-Submission: ``submission.py`` with ``train(episode_ending, timesteps, seed, path) ->
-Path`` (Stable-Baselines3 PPO or DQN) and ``load_policy(path) -> policy``; the three
-trained models ``models/{absorbing,terminate,continue}.zip``; and ``answer.md``, the
-written answer (sections :data:`ANSWER_SECTIONS`). The grader re-evaluates every model
-on its own seeds (so the results files it writes are its own measurements), checks that
-the ``"absorbing"`` model reaches the ball and that the ``"terminate"`` model hovers:
-it keeps the ball in view but never lets it fill the goal, until the time limit.
+Submission: ``submission.py`` with ``train(episode_ending, timesteps, seed, path, env_id)
+-> Path`` (Stable-Baselines3 PPO or DQN, ``MlpPolicy`` on
+:class:`baselines.wrappers.ScaleObservation`'s observations); the three trained models
+``models/{absorbing,terminate,continue}.zip``; and ``answer.md``, the written answer
+(sections :data:`ANSWER_SECTIONS`).
+
+The grader never loads a model with SB3's loader (a pickle) nor runs the submission's code
+to evaluate it: :func:`course.models.read_model` rebuilds each model's policy from its
+weights, and the grader evaluates that on its own seeds. That learning happened is
+checked twice: the grader runs the student's ``train`` itself on the kinematic twin
+(``AiboApproachBallKinematic-v0``, thousands of times faster than MuJoCo) and requires
+the result to reach the ball there; and each submitted model must be a real SB3 model of
+the same setting as ``train`` produces (algorithm, network, activation, the
+hyperparameters of :data:`course.models.HYPERPARAMETERS`), record at least
+:data:`MIN_TRAINING_STEPS` training steps, and behave as its ending predicts: the
+``"absorbing"`` model reaches the ball, the ``"terminate"`` model hovers (it keeps the
+ball in view but never lets it fill the goal, until the time limit).
 """
 
 from __future__ import annotations
 
 import argparse
 import re
-import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+import envs
 from course.checks import describe, evaluate
-from course.evaluation import LockedEvaluationEnv
+from course.evaluation import LockedEvaluationEnv, evaluate_locked
 from course.grading import Assignment, Check, CheckFailed, Context
+from course.models import ModelError, ModelFile, read_model
+from course.sandbox import decode_bytes
 from envs.evaluation import EvaluationResult
-from envs.spec import EPISODE_ENDINGS, N_COMMANDS, command_range_text
+from envs.spec import EPISODE_ENDINGS
 
 ABSORBING_SUCCESS = 0.7
 """Share of the grader's episodes the ``"absorbing"`` model must reach the ball in."""
@@ -36,43 +48,92 @@ HOVER_RATE = 0.5
 """Share of hovering episodes the ``"terminate"`` model must show."""
 CONTINUE_SUCCESS = 0.5
 """Share of episodes in which the ``"continue"`` model must once reach the ball."""
-TRAIN_TIMESTEPS = 1024
-"""Env steps of the training check (``--option timesteps=N`` changes it)."""
+TWIN_ID = "AiboApproachBallKinematic-v0"
+"""The env the grader trains the student's configuration on."""
+TWIN_TIMESTEPS = 8192
+"""Env steps of the grader's training run on the twin (``--option twin_timesteps=N``)."""
+TWIN_SUCCESS = 0.5
+"""Share of the grader's twin episodes that run's model must reach the ball in."""
+TRAIN_SEED = 0
+"""Seed of the grader's training runs."""
+MIN_TRAINING_STEPS = 4096
+"""Fewest training steps a submitted model must record."""
 ANSWER_SECTIONS = ("What happened", "Why", "The fix")
 """The ``##`` headings ``answer.md`` must have."""
 ANSWER_WORDS = 40
 """Fewest words per section (a teacher grades the content)."""
+ENV_KWARGS = {
+    ending: {} if ending == "absorbing" else {"episode_ending": ending}
+    for ending in EPISODE_ENDINGS
+}
+"""Each model's evaluation env (the absorbing model: the standard protocol)."""
 
 
-def _policy(context: Context, ending: str) -> Any:
-    path = context.file(f"models/{ending}.zip")
-    policy = context.function("load_policy")(path)
-    if not callable(policy):
-        raise CheckFailed(f"load_policy({path.name}) must return a function obs -> command")
-    return policy
+def _trained(context: Context, ending: str, timesteps: int, env_id: str) -> ModelFile:
+    """Run the submission's ``train`` (in its sandbox) and read the model it saved."""
+    answer = context.call(
+        "train", episode_ending=ending, timesteps=timesteps, seed=TRAIN_SEED, env_id=env_id
+    )
+    what = f"the model train({ending!r}, {timesteps}, ...) saved"
+    try:
+        data = decode_bytes(answer.get("model") if isinstance(answer, dict) else None, what, 2**25)
+        return read_model(data, what)
+    except ModelError as error:
+        raise CheckFailed(str(error)) from None
+    except ValueError as error:
+        raise CheckFailed(str(error)) from None
 
 
-def check_train(context: Context) -> str:
-    """``train`` writes a model that ``load_policy`` turns into a valid policy."""
-    timesteps = int(context.options.get("timesteps", TRAIN_TIMESTEPS))
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "check.zip"
-        saved = context.function("train")("absorbing", timesteps, 0, path)
-        if saved is None or not Path(saved).is_file():
-            raise CheckFailed(f"train(...) must save the model and return its path, got {saved!r}")
-        policy = context.function("load_policy")(Path(saved))
-        command = policy(np.array([0.3, 100.0], dtype=np.float32))
-    if not (isinstance(command, (int, np.integer)) and 0 <= int(command) < N_COMMANDS):
+def check_learns(context: Context) -> str:
+    """The student's ``train``, run by the grader on the twin, learns to reach the ball."""
+    timesteps = int(context.options.get("twin_timesteps", TWIN_TIMESTEPS))
+    model = _trained(context, "absorbing", timesteps, TWIN_ID)
+    result = evaluate_locked(model.as_policy(), context.seeds, verbose=False, env_id=TWIN_ID)
+    verdict = (
+        f"the grader ran train('absorbing', {timesteps}, seed={TRAIN_SEED}) on {TWIN_ID} "
+        f"({model.algorithm}): {describe(result)} there"
+    )
+    if result.success_rate < TWIN_SUCCESS:
         raise CheckFailed(
-            f"the policy must return a command {command_range_text()}, got {command!r}"
+            f"{verdict}; needs {100 * TWIN_SUCCESS:.0f} %: your training does not learn"
         )
-    return f"train('absorbing', {timesteps}, ...) saved a model; its policy gives command {int(command)}"
+    return verdict
+
+
+def _submitted(context: Context, ending: str) -> tuple[ModelFile, str]:
+    """The submitted model of ``ending``, read and checked against the student's setting."""
+    name = f"models/{ending}.zip"
+    try:
+        model = read_model(context.read(name), name)
+    except ModelError as error:
+        raise CheckFailed(str(error)) from None
+    if model.num_timesteps < MIN_TRAINING_STEPS:
+        raise CheckFailed(
+            f"{name} records {model.num_timesteps} training steps; a trained model has at "
+            f"least {MIN_TRAINING_STEPS}"
+        )
+    reference = _trained(context, ending, 1, envs.ENV_ID).setting()
+    differences = [
+        f"{key} {model.setting().get(key)!r} (train() gives {value!r})"
+        for key, value in reference.items()
+        if model.setting().get(key) != value
+    ]
+    if differences:
+        raise CheckFailed(
+            f"{name} was not made by your train({ending!r}, ...): " + "; ".join(differences)
+        )
+    about = (
+        f"{name}: {model.algorithm} {model.architecture}, trained {model.num_timesteps} steps, "
+        "the setting of your train()"
+    )
+    return model, about
 
 
 def check_absorbing(context: Context) -> tuple[str, dict[str, float]]:
     """The ``"absorbing"`` model reaches the ball in the standard evaluation."""
-    result = evaluate(context, _policy(context, "absorbing"), "absorbing")
-    verdict = describe(result)
+    model, about = _submitted(context, "absorbing")
+    result = evaluate(context, model.as_policy(), "absorbing", ENV_KWARGS["absorbing"])
+    verdict = f"{about}\n{describe(result)}"
     if result.success_rate < ABSORBING_SUCCESS:
         raise CheckFailed(f"{verdict}; needs {100 * ABSORBING_SUCCESS:.0f} % success")
     return verdict, {"success rate": result.success_rate}
@@ -106,13 +167,14 @@ def hover_episodes(
 
 def check_terminate(context: Context) -> str:
     """The ``"terminate"`` model hovers (keeps watching the ball, never finishes) in its env."""
-    policy = _policy(context, "terminate")
-    env_kwargs = {"episode_ending": "terminate"}
+    model, about = _submitted(context, "terminate")
+    policy = model.as_policy()
+    env_kwargs = ENV_KWARGS["terminate"]
     result, hovered = hover_episodes(policy, context.seeds, env_kwargs)
-    context.record(result, "terminate", env_kwargs)
+    context.record(result, "terminate", env_kwargs, policy)
     rate = float(np.mean(hovered))
     verdict = (
-        f"{describe(result)}; hovering (the ball in view in >= "
+        f"{about}\n{describe(result)}; hovering (the ball in view in >= "
         f"{100 * HOVER_VISIBLE_SHARE:.0f} % of the commands, never at the goal, until the "
         f"time limit) in {100 * rate:.0f} % of the episodes"
     )
@@ -126,9 +188,9 @@ def check_terminate(context: Context) -> str:
 
 def check_continue(context: Context) -> str:
     """The ``"continue"`` model reaches the ball at least once per episode, mostly."""
-    env_kwargs = {"episode_ending": "continue"}
-    result = evaluate(context, _policy(context, "continue"), "continue", env_kwargs)
-    verdict = describe(result)
+    model, about = _submitted(context, "continue")
+    result = evaluate(context, model.as_policy(), "continue", ENV_KWARGS["continue"])
+    verdict = f"{about}\n{describe(result)}"
     if result.success_rate < CONTINUE_SUCCESS:
         raise CheckFailed(f"{verdict}; needs {100 * CONTINUE_SUCCESS:.0f} % success")
     return verdict
@@ -136,14 +198,19 @@ def check_continue(context: Context) -> str:
 
 def check_answer(context: Context) -> str:
     """``answer.md`` has every section, each long enough, and no TODO left."""
-    text = context.file("answer.md").read_text()
+    try:
+        text = context.read("answer.md", 2**20).decode("utf-8")
+    except UnicodeDecodeError:
+        raise CheckFailed("answer.md is not UTF-8 text") from None
     if "TODO" in text:
         raise CheckFailed("answer.md still contains a TODO")
     parts = re.split(r"^##\s+(.+?)\s*$", text, flags=re.MULTILINE)
     sections = {title.strip(): body for title, body in zip(parts[1::2], parts[2::2])}
     for title in ANSWER_SECTIONS:
         if title not in sections:
-            raise CheckFailed(f"answer.md needs a section '## {title}'; found {list(sections)}")
+            raise CheckFailed(
+                f"answer.md needs a section '## {title}'; found {list(sections)[:10]}"
+            )
         words = len(sections[title].split())
         if words < ANSWER_WORDS:
             raise CheckFailed(
@@ -156,13 +223,14 @@ ASSIGNMENT = Assignment(
     id="a4",
     title="Deep RL and the reward-design pitfall",
     checks=(
-        Check("train() and load_policy() work", 2, 600, check_train),
-        Check("absorbing: the model reaches the ball", 3, 600, check_absorbing),
-        Check("terminate: the model hovers instead of finishing", 3, 900, check_terminate),
-        Check("continue: the model reaches the ball", 1, 900, check_continue),
+        Check("train() learns: the grader trains it on the twin", 2, 300, check_learns),
+        Check("absorbing: the model reaches the ball", 3, 120, check_absorbing),
+        Check("terminate: the model hovers instead of finishing", 3, 120, check_terminate),
+        Check("continue: the model reaches the ball", 1, 120, check_continue),
         Check("answer.md, the written answer", 1, 10, check_answer),
     ),
     default_episodes=20,
+    standard_env_kwargs=ENV_KWARGS,
 )
 
 

@@ -1,27 +1,26 @@
 """Assignment 4 reference solution: PPO on the three episode endings.
 
-``python course/solutions/a4/submission.py --train --timesteps 30000 --seed 1`` trains one PPO
-model per ending into ``course/solutions/a4/models/`` (about 3 x 3 minutes on a 2-core
-VM); ``python -m course.grade a4 course/solutions/a4`` grades them.
+``python teacher/solutions/a4/submission.py --train --timesteps 30000 --seed 1`` trains one PPO
+model per ending into ``teacher/solutions/a4/models/`` (about 3 x 3 minutes on a 2-core
+VM); ``python -m course.grade a4 teacher/solutions/a4`` grades them.
 """
 
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable
 from pathlib import Path
 
-import numpy as np
-from numpy.typing import NDArray
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 
 import envs
-from baselines.wrappers import ScaleObservation, scale_observation
+from baselines.wrappers import ScaleObservation
 from envs.spec import DEFAULT_GAMMA
 
 
-def train(episode_ending: str, timesteps: int, seed: int, path: Path) -> Path:
+def train(
+    episode_ending: str, timesteps: int, seed: int, path: Path, env_id: str = envs.ENV_ID
+) -> Path:
     """Train PPO on ``episode_ending`` for ``timesteps`` env steps and save it to ``path``.
 
     Args:
@@ -29,12 +28,13 @@ def train(episode_ending: str, timesteps: int, seed: int, path: Path) -> Path:
         timesteps: Env steps (commands) of training.
         seed: Training seed (training resets use seeds below ``EVAL_SEED_BASE``).
         path: Where to save the model (``.zip``).
+        env_id: The env to train on (the grader passes the kinematic twin).
 
     Returns:
         The saved model's path.
     """
     vec_env = make_vec_env(
-        envs.ENV_ID,
+        env_id,
         n_envs=2,
         seed=seed,
         env_kwargs={"episode_ending": episode_ending},
@@ -55,17 +55,6 @@ def train(episode_ending: str, timesteps: int, seed: int, path: Path) -> Path:
     model.save(path)
     vec_env.close()
     return path
-
-
-def load_policy(path: Path) -> Callable[[NDArray[np.float32]], int]:
-    """A saved model as a deterministic policy on raw observations ``[theta, d]``."""
-    model = PPO.load(path, device="cpu")
-
-    def policy(observation: NDArray[np.float32]) -> int:
-        action, _ = model.predict(scale_observation(observation), deterministic=True)
-        return int(action)
-
-    return policy
 
 
 if __name__ == "__main__":

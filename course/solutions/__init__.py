@@ -1,1 +1,0 @@
-"""Reference solutions: delete this folder before handing the kit to students."""
