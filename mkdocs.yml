@@ -4,7 +4,8 @@ docs_dir: docs
 site_dir: build/site  # build/ is git-ignored
 hooks:
   - tools/mkdocs_hooks.py
-# Built offline: no web fonts, no external scripts (formulas stay as LaTeX text).
+# Built offline: no web fonts, no external scripts; formulas are typeset by a local KaTeX
+# (Debian's libjs-katex, added to the site by tools/mkdocs_hooks.py).
 theme:
   name: material
   font: false
@@ -19,6 +20,12 @@ markdown_extensions:
   - pymdownx.superfences
   - pymdownx.arithmatex:
       generic: true
+extra_javascript:
+  - assets/katex/katex.min.js
+  - assets/katex/contrib/auto-render.min.js
+  - assets/javascripts/katex.js
+extra_css:
+  - assets/katex/katex.min.css
 plugins:
   - search
   - mkdocstrings:

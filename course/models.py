@@ -252,6 +252,7 @@ def read_model(model: bytes, what: str) -> ModelFile:
         np.array(SCALED_LOW, np.float32), np.array(SCALED_HIGH, np.float32), dtype=np.float32
     )
     action_space = spaces.Discrete(N_COMMANDS)
+    policy: ActorCriticPolicy | DQNPolicy
     if algorithm == "PPO":
         architecture = {
             "pi": tuple(_layers(weights, "mlp_extractor.policy_net.", what)),

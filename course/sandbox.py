@@ -152,14 +152,17 @@ def require_sandbox(kind: str) -> None:
         raise ValueError(f"unknown sandbox {kind!r}; choose one of {SANDBOXES}")
     if kind == "none":
         return
-    if shutil.which("prlimit") is None:
-        raise SandboxUnavailable("prlimit (util-linux) is not installed; it sets the limits")
     binary = bubblewrap()
     if binary is None:
         raise SandboxUnavailable(
             "bubblewrap is not installed, and the grader runs submissions only in a sandbox: "
             "apt-get install bubblewrap (or --sandbox none to grade your own trusted code "
             "unconfined)"
+        )
+    if shutil.which("prlimit") is None:
+        raise SandboxUnavailable(
+            "prlimit (util-linux), which sets the sandbox's limits, is not installed: "
+            "apt-get install util-linux (or --sandbox none to grade your own trusted code)"
         )
     reason = _probe_bubblewrap(binary)
     if reason is not None:
@@ -212,9 +215,9 @@ def check_outside_sandbox(path: str | os.PathLike[str], what: str) -> None:
 
 def _bubblewrap_command(binary: str, submission: Path, limits: Limits) -> list[str]:
     command = [binary, "--unshare-all", "--die-with-parent", "--new-session", "--clearenv"]
-    for path in _SYSTEM_PATHS:
-        if os.path.exists(path):
-            command += ["--ro-bind", path, path]
+    for system in _SYSTEM_PATHS:
+        if os.path.exists(system):
+            command += ["--ro-bind", system, system]
     for link in ("bin", "lib", "lib64", "sbin"):  # merged-/usr systems: symlinks into /usr
         target = Path("/") / link
         if target.is_symlink():
@@ -351,10 +354,13 @@ class SubmissionProcess:
         ) + server
 
     def __enter__(self) -> SubmissionProcess:
-        environment = None
+        # bwrap itself starts with the child's environment too: no variable of the grader's
+        # (the seeds, the key file) is in any process of the sandbox, /proc/1/environ included.
+        environment = _child_environment("/tmp")
+        environment["PATH"] = os.environ.get("PATH", "/usr/bin:/bin")
         cwd = None
         if self.sandbox == "none":
-            environment = _child_environment(os.environ.get("TMPDIR", "/tmp"))
+            environment["HOME"] = environment["TMPDIR"] = os.environ.get("TMPDIR", "/tmp")
             environment["AIBO_SUBMISSION_DIR"] = str(self.submission_dir)
             cwd = self.submission_dir
         self._deadline = time.monotonic() + self.limits.wall_s

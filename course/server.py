@@ -63,7 +63,7 @@ def _module(file: str) -> ModuleType:
             raise _Failure("missing", f"{file} is missing from the submission folder")
         spec = importlib.util.spec_from_file_location(Path(file).stem, path)
         if spec is None or spec.loader is None:
-            raise _Failure("error", f"{file} cannot be imported as Python")
+            raise _Failure("import", f"{file} cannot be imported as Python")
         module = importlib.util.module_from_spec(spec)
         sys.modules[spec.name] = module
         try:
@@ -74,7 +74,7 @@ def _module(file: str) -> ModuleType:
             raise _Failure("exit", f"importing {file} called sys.exit({exit_.code!r})") from None
         except BaseException as error:
             raise _Failure(
-                "error", f"importing {file} failed: {type(error).__name__}: {error}{_where(error)}"
+                "import", f"importing {file} failed: {type(error).__name__}: {error}{_where(error)}"
             ) from None
         _modules[file] = module
     return _modules[file]
@@ -83,7 +83,7 @@ def _module(file: str) -> ModuleType:
 def _function(name: str, file: str = "submission.py") -> Callable[..., Any]:
     value = getattr(_module(file), name, None)
     if not callable(value):
-        raise _Failure("error", f"{file} must define a function {name}(...); it is missing")
+        raise _Failure("invalid", f"{file} must define a function {name}(...); it is missing")
     return value
 
 
@@ -93,7 +93,7 @@ def _actor_json(value: Any, what: str) -> dict[str, Any]:
 
     if not isinstance(value, FuzzyActor):
         raise _Failure(
-            "error", f"{what} must be a fuzzy_agent.FuzzyActor, got {type(value).__name__}"
+            "invalid", f"{what} must be a fuzzy_agent.FuzzyActor, got {type(value).__name__}"
         )
     return to_dict(value)
 
@@ -108,7 +108,7 @@ def op_rewards(observations: list[list[float]]) -> list[float]:
             rewards.append(float(value))
         except (TypeError, ValueError):
             raise _Failure(
-                "error", f"reward_from_observation returned {value!r}, not a number"
+                "invalid", f"reward_from_observation returned {value!r}, not a number"
             ) from None
     return rewards
 
@@ -157,16 +157,16 @@ def _float(value: Any, what: str) -> float:
     try:
         number = float(value)
     except (TypeError, ValueError):
-        raise _Failure("error", f"{what} is {value!r}, not a number") from None
+        raise _Failure("invalid", f"{what} is {value!r}, not a number") from None
     if not np.isfinite(number):
-        raise _Failure("error", f"{what} is {number}")
+        raise _Failure("invalid", f"{what} is {number}")
     return number
 
 
 def _floats(values: Any, what: str) -> list[float]:
     array = np.asarray(values, dtype=float).ravel()
     if not np.all(np.isfinite(array)):
-        raise _Failure("error", f"{what} hold non-finite values")
+        raise _Failure("invalid", f"{what} hold non-finite values")
     return array.tolist()
 
 
@@ -187,10 +187,10 @@ def op_train_critic(trajectories: list[dict[str, Any]], gamma: float) -> dict[st
     critic = _function("train_critic")(episodes, gamma=gamma)
     if not isinstance(critic, FuzzyCritic):
         raise _Failure(
-            "error", f"train_critic must return a FuzzyCritic, got {type(critic).__name__}"
+            "invalid", f"train_critic must return a FuzzyCritic, got {type(critic).__name__}"
         )
     if not np.all(np.isfinite(critic.consequents)):
-        raise _Failure("error", "train_critic's critic has non-finite consequents")
+        raise _Failure("invalid", "train_critic's critic has non-finite consequents")
     return to_dict(critic)
 
 
@@ -227,11 +227,11 @@ def op_train(episode_ending: str, timesteps: int, seed: int, env_id: str) -> dic
         saved = _function("train")(episode_ending, timesteps, seed, path, env_id=env_id)
         if saved is None or not Path(saved).is_file():
             raise _Failure(
-                "error", f"train(...) must save the model and return its path, got {saved!r}"
+                "invalid", f"train(...) must save the model and return its path, got {saved!r}"
             )
         size = Path(saved).stat().st_size
         if size > MAX_MODEL_BYTES:
-            raise _Failure("error", f"train(...) saved {size} bytes, over {MAX_MODEL_BYTES}")
+            raise _Failure("invalid", f"train(...) saved {size} bytes, over {MAX_MODEL_BYTES}")
         return {"model": base64.b64encode(Path(saved).read_bytes()).decode()}
 
 

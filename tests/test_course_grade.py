@@ -1,4 +1,4 @@
-"""The autograder: solutions pass, untouched templates fail with clear messages."""
+"""The autograder: solutions pass, untouched templates fail with clear messages (in the sandbox)."""
 
 from __future__ import annotations
 
@@ -11,37 +11,42 @@ from pathlib import Path
 
 import pytest
 
+from course.evaluation import seeds_hash
+from course.grade import write_outputs
 from course.grading import ASSIGNMENTS, grade
 from course.results import load_results
+from course.signing import new_key, verify
 
 ROOT = Path(__file__).resolve().parents[1]
 COURSE = ROOT / "course"
-# Small budgets: few evaluation episodes, a one-rollout PPO for assignment 4's training check.
+SOLUTIONS = ROOT / "teacher" / "solutions"
+# Small budgets: few evaluation episodes (a4's twin run keeps its default: it must learn).
 EPISODES = {"a1": 5, "a2": 4, "a3": 5, "a4": 3}
-OPTIONS = {"a4": {"timesteps": 512}}
 
 
 @pytest.mark.parametrize("assignment", ASSIGNMENTS)
 def test_reference_solution_gets_full_marks(assignment: str, tmp_path: Path) -> None:
-    report = grade(
-        assignment, COURSE / "solutions" / assignment, episodes=EPISODES[assignment],
-        output_dir=tmp_path, options=OPTIONS.get(assignment),
-    )  # fmt: skip
+    report = grade(assignment, SOLUTIONS / assignment, episodes=EPISODES[assignment])
     assert report.passed, report.summary()
     assert report.score == report.max_score == 10
+    key = new_key(tmp_path / "key.hex").read_text().strip()
+    written = write_outputs(report, tmp_path / "out", name="ref", key=bytes.fromhex(key))
+    results = [p for p in written if p.name.endswith("_results.json")]
     # Every assignment but the critic's evaluates a policy, and leaves its results file.
-    assert bool(report.results_files) == (assignment != "a2")
-    for path in report.results_files:
+    assert bool(results) == (assignment != "a2")
+    assert len(results) == {"a1": 1, "a2": 0, "a3": 1, "a4": 3}[assignment]
+    for path in results:
         record = load_results(path)
-        assert record["assignment"] == assignment
+        assert record["assignment"] == assignment and record["sandbox"] == "bubblewrap"
         assert record["n_evaluation_episodes"] == EPISODES[assignment]
+        assert verify(record, bytes.fromhex(key))
 
 
 @pytest.mark.parametrize("assignment", ASSIGNMENTS)
 def test_untouched_template_fails_saying_what_is_missing(assignment: str, tmp_path: Path) -> None:
     template = tmp_path / "submission"
     shutil.copytree(COURSE / "assignments" / assignment, template)
-    report = grade(assignment, template, episodes=2, output_dir=tmp_path / "out")
+    report = grade(assignment, template, episodes=2)
     assert report.score == 0 and not report.passed
     for outcome in report.outcomes:
         assert "Traceback" not in outcome.output
@@ -54,44 +59,46 @@ def test_a_broken_submission_is_reported_where_it_broke(tmp_path: Path) -> None:
         "def reward_from_observation(observation):\n    return observation[5]\n"
         "def make_actor():\n    return 42\n"
     )
-    report = grade("a1", tmp_path, episodes=2, output_dir=tmp_path / "out")
+    report = grade("a1", tmp_path, episodes=2)
     reward, actor, success = (o.output for o in report.outcomes)
     assert "IndexError" in reward and "submission.py, line 2" in reward
     assert "make_actor() must be a fuzzy_agent.FuzzyActor, got int" in actor
+    (tmp_path / "submission.py").write_text("def make_actor(:\n")
+    (outcome,) = grade("a1", tmp_path, episodes=2, question="2").outcomes
+    assert "importing submission.py failed: SyntaxError" in outcome.output
 
 
-def test_a_check_past_its_time_limit_fails(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    import course.checks.a1 as a1
-    from course.grading import Assignment, Check
-
-    slow = tmp_path / "submission.py"
-    slow.write_text("import time\ndef make_actor():\n    time.sleep(5)\n")
-    quick = Assignment("a1", "t", (Check("slow", 1, 0.2, a1.check_actor),), 1)
-    monkeypatch.setattr(a1, "ASSIGNMENT", quick)
-    (outcome,) = grade("a1", tmp_path, output_dir=tmp_path / "out").outcomes
-    assert not outcome.passed and outcome.output == "time limit of 0.2 s exceeded"
-    assert outcome.seconds < 2
+def test_one_check_at_a_time(tmp_path: Path) -> None:
+    report = grade("a1", SOLUTIONS / "a1", episodes=2, question="2")
+    assert [o.name for o in report.outcomes] == ["make_actor() builds your own fuzzy controller"]
+    assert report.passed and report.max_score == 1
+    by_name = grade("a1", SOLUTIONS / "a1", episodes=2, question="reward from the observation")
+    assert [o.max_score for o in by_name.outcomes] == [2]
+    with pytest.raises(ValueError, match=r"a1 has no check '9'; its checks: 1 \(reward"):
+        grade("a1", SOLUTIONS / "a1", question="9")
 
 
-def test_command_line_writes_gradescope_and_results_files(tmp_path: Path) -> None:
+def test_command_line_writes_signed_gradescope_and_results_files(tmp_path: Path) -> None:
+    key = new_key(tmp_path / "secret" / "key.hex")
     env = {**os.environ, "PYTHONPATH": str(ROOT), "AIBO_GRADER_SEEDS": "1000005,1000006,1000007"}
-    command = [sys.executable, "-m", "course.grade", "a1", str(COURSE / "solutions" / "a1")]
+    command = [sys.executable, "-m", "course.grade", "a1", str(SOLUTIONS / "a1")]
     done = subprocess.run(
-        [*command, "--episodes", "3", "--output-dir", str(tmp_path), "--name", "alice"],
+        [*command, "--episodes", "3", "--output-dir", str(tmp_path), "--name", "alice",
+         "--key-file", str(key)],
         capture_output=True, text=True, env=env, timeout=300,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
     assert "Total: 10/10 points" in done.stdout
     gradescope = json.loads((tmp_path / "gradescope.json").read_text())
     assert gradescope["score"] == 10 and len(gradescope["tests"]) == 3
+    assert gradescope["stdout_visibility"] == "hidden"
     assert {t["status"] for t in gradescope["tests"]} == {"passed"}
     assert {"name", "score", "max_score", "status", "output"} <= set(gradescope["tests"][0])
     assert gradescope["leaderboard"][0]["name"] == "success rate"
     record = load_results(tmp_path / "a1_policy_results.json")
     assert record["name"] == "alice" and record["n_evaluation_episodes"] == 3
-    from course.evaluation import seeds_hash
-
     assert record["seeds_sha256"] == seeds_hash([1000005, 1000006, 1000007])
+    assert verify(record, bytes.fromhex(key.read_text().strip()))
 
     template = subprocess.run(
         [sys.executable, "-m", "course.grade", "a1", str(COURSE / "assignments" / "a1"),
@@ -102,6 +109,26 @@ def test_command_line_writes_gradescope_and_results_files(tmp_path: Path) -> Non
     assert "Total: 0/10 points" in template.stdout and "TODO(1a)" in template.stdout
 
 
+def test_a_class_folder_gets_a_file_per_student_and_a_roster(tmp_path: Path) -> None:
+    submissions = tmp_path / "class"
+    shutil.copytree(SOLUTIONS / "a1", submissions / "alice")
+    shutil.copytree(COURSE / "assignments" / "a1", submissions / "bob")
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    done = subprocess.run(
+        [sys.executable, "-m", "course.grade", "a1", str(submissions), "--class", "--episodes",
+         "2", "--output-dir", str(tmp_path / "out")],
+        capture_output=True, text=True, env=env, timeout=300,
+    )  # fmt: skip
+    assert done.returncode == 1, done.stderr  # bob's template fails
+    out = tmp_path / "out"
+    assert (out / "students.txt").read_text() == "alice\nbob\n"
+    rows = (out / "class.csv").read_text().splitlines()
+    assert rows[1].startswith("alice,10,10,True") and rows[2].startswith("bob,0,10,False")
+    assert load_results(out / "alice_a1_policy_results.json")["name"] == "alice"
+    assert not (out / "bob_a1_policy_results.json").exists()
+    assert json.loads((out / "bob_gradescope.json").read_text())["score"] == 0
+
+
 def test_bad_arguments_exit_2_with_a_message(tmp_path: Path) -> None:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     done = subprocess.run(
@@ -109,6 +136,14 @@ def test_bad_arguments_exit_2_with_a_message(tmp_path: Path) -> None:
         capture_output=True, text=True, env=env, timeout=120,
     )  # fmt: skip
     assert done.returncode == 2 and "does not exist" in done.stderr
+    training = tmp_path / "seeds.txt"
+    training.write_text("7 8 9")
+    done = subprocess.run(
+        [sys.executable, "-m", "course.grade", "a1", str(SOLUTIONS / "a1"), "--episodes", "2",
+         "--seeds-file", str(training)],
+        capture_output=True, text=True, env=env, timeout=120,
+    )  # fmt: skip
+    assert done.returncode == 2 and "seed 7 is a training seed of the assignments" in done.stderr
 
 
 def test_a3_command_line_tunes_and_writes_the_actor(tmp_path: Path) -> None:
@@ -117,7 +152,7 @@ def test_a3_command_line_tunes_and_writes_the_actor(tmp_path: Path) -> None:
     from course.checks.a3 import tune_main
     from fuzzy_agent import handcrafted_actor, load_actor
 
-    path = COURSE / "solutions" / "a3" / "submission.py"
+    path = SOLUTIONS / "a3" / "submission.py"
     spec = importlib.util.spec_from_file_location("a3_solution", path)
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)

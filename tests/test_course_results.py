@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from course.evaluation import evaluate_locked, seeds_hash
+from course.signing import verify
 from course.results import (
     RESULTS_FORMAT,
     env_version,
@@ -75,12 +79,25 @@ def test_no_success_gives_null_commands() -> None:
     ("change", "problem"),
     [
         ({"format": "other"}, f"'format' must be {RESULTS_FORMAT!r}"),
-        ({"version": 2}, "'version' 2 is not supported"),
+        ({"version": 1}, "'version' 1 is not supported"),
         ({"success_rate": 1.5}, "'success_rate' must be in [0, 1]"),
+        ({"success_rate": 0.3}, "'success_rate' 0.3 is not a whole number of 2 episodes"),
         ({"n_evaluation_episodes": True}, "'n_evaluation_episodes' must be int"),
+        ({"n_evaluation_episodes": 0}, "'n_evaluation_episodes' must be in [1, 100000]"),
         ({"mean_reward": "high"}, "'mean_reward' must be int or float"),
+        ({"mean_reward": float("inf")}, "'mean_reward' must be finite"),
+        ({"mean_commands": float("nan")}, "'mean_commands' must be finite"),
+        ({"mean_commands": -3.0}, "'mean_commands' must be in [1, 200]"),
+        ({"mean_commands": None}, "must be null exactly when no episode succeeded"),
+        ({"std_reward": -1.0}, "'std_reward' must be >= 0"),
+        ({"falls": -1}, "'falls' must be in [0, 2]"),
+        ({"falls": 3}, "'falls' must be in [0, 2]"),
         ({"seeds_sha256": "abc"}, "must be 64 hex digits"),
         ({"mean_commands": "x"}, "'mean_commands' must be int or float or null"),
+        ({"eval_datetime": "yesterday"}, "'eval_datetime' is not an ISO 8601 time"),
+        ({"sandbox": "docker"}, "'sandbox' must be one of"),
+        ({"env_kwargs": {"x": [1]}}, "'env_kwargs' value of 'x' must be a plain JSON scalar"),
+        ({"extra": 1}, "unknown keys ['extra']"),
     ],
 )
 def test_bad_records_are_explained(change: dict[str, object], problem: str, tmp_path: Path) -> None:
@@ -89,8 +106,8 @@ def test_bad_records_are_explained(change: dict[str, object], problem: str, tmp_
     with pytest.raises(ValueError, match="not a valid results record"):
         write_results(record, tmp_path / "bad.json")
     assert not (tmp_path / "bad.json").exists()
-    (tmp_path / "bad.json").write_text(json.dumps(record))
-    with pytest.raises(ValueError, match="bad.json: not a valid results file"):
+    (tmp_path / "bad.json").write_text(json.dumps(record))  # NaN and inf as JSON's NaN/Infinity
+    with pytest.raises(ValueError, match=r"bad.json: not (a valid results file|JSON \(NaN|JSON \(Infinity)"):
         load_results(tmp_path / "bad.json")
 
 
@@ -102,3 +119,45 @@ def test_missing_keys_and_non_objects() -> None:
     record = make_results(_result(), name="x", seeds_sha256="0" * 64)
     del record["env_version"]
     assert results_problems(record) == ["missing key 'env_version'"]
+
+
+def test_unreadable_files_are_one_line_errors(tmp_path: Path) -> None:
+    (tmp_path / "dir_results.json").mkdir()
+    (tmp_path / "dup.json").write_text('{"format": 1, "format": 2}')
+    (tmp_path / "bin.json").write_bytes(b"\xff\xfe")
+    (tmp_path / "big.json").write_text(" " * (2**16 + 1))
+    for name, message in [
+        ("dir_results.json", "not a regular file"),
+        ("dup.json", "repeated keys ['format']"),
+        ("bin.json", "not UTF-8 text"),
+        ("big.json", "more than a results file's"),
+        ("missing.json", "cannot be read"),
+    ]:
+        with pytest.raises(ValueError, match=re.escape(message)) as error:
+            load_results(tmp_path / name)
+        assert "\n" not in str(error.value) and name in str(error.value)
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.recursive(st.none() | st.booleans() | st.floats() | st.integers() | st.text(),
+                    lambda inner: st.lists(inner) | st.dictionaries(st.text(), inner)))  # fmt: skip
+def test_fuzzed_json_is_a_valid_record_or_a_one_line_error(tmp_path: Path, value: object) -> None:
+    base = make_results(_result(), name="x", seeds_sha256="0" * 64)
+    for candidate in (value, {**base, "mean_commands": value}, {**base, "env_kwargs": value}):
+        path = tmp_path / "fuzz.json"
+        path.write_text(json.dumps(candidate))
+        try:
+            record = load_results(path)
+        except ValueError as error:
+            assert "\n" not in str(error)
+        else:
+            assert results_problems(record) == []
+
+
+def test_signed_records_verify_and_edits_do_not(tmp_path: Path) -> None:
+    key = bytes(32)
+    record = make_results(_result(), name="alice", seeds_sha256="0" * 64, key=key)
+    assert verify(record, key) and not verify(record, bytes([1] * 32))
+    assert not verify({**record, "success_rate": 1.0}, key)
+    assert not verify({**record, "signature": None}, key)
+    assert load_results(write_results(record, tmp_path / "r.json")) == record

@@ -59,7 +59,8 @@ PAGES = {
         "Episode End",
         "Arguments",
     ],
-    "course/index.html": ["AIBO_GRADER_SEEDS", "python -m course.grade"],
+    "course/index.html": ["AIBO_GRADER_SEEDS", "python -m course.grade", "bubblewrap"],
+    "course/a2/index.html": ['class="katex"', "eligibility traces"],
     "course/a4/index.html": ["reward-design pitfall", "hovers"],
     "api/learner/index.html": ["TDLearner", "next_generation"],
     "api/course/index.html": ["LockedEvaluationEnv", "make_results"],
@@ -95,3 +96,13 @@ def test_gif_command_renders_an_episode(tmp_path: Path) -> None:
     frames = imageio.mimread(docs_site.write_gif(tmp_path / "episode.gif"))
     shipped = imageio.mimread(ROOT / "docs" / "assets" / "episode.gif")
     assert len(frames) == len(shipped)  # the same episode: the command reproduces the file
+
+
+def test_formulas_are_typeset_by_the_local_katex(site: Path) -> None:
+    dom, console = dump_dom(site / "course" / "a2" / "index.html")
+    assert console == [] and "katex-error" not in dom
+    assert dom.count('class="katex"') >= 10  # every formula of the handout, typeset
+    scripts = re.findall(r'<script[^>]* src="([^"]+)"', dom)
+    assert any("assets/katex/katex.min.js" in s for s in scripts)
+    assert not [s for s in scripts if urlparse(s).scheme]  # all local: no network to view it
+    assert (site / "assets" / "katex" / "fonts").is_dir()

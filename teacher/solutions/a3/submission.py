@@ -1,6 +1,6 @@
 """Assignment 3 reference solution: a GA over the membership functions.
 
-``python course/solutions/a3/submission.py --tune --seed 1`` runs the GA on training seeds
+``python teacher/solutions/a3/submission.py --tune --seed 1`` runs the GA on training seeds
 and writes ``actor.json`` beside this file (8 generations of 8 on 24 training episodes:
 about 5 minutes on the busy 2-core VM, 2026-12-17); the shipped ``actor.json`` came from
 exactly that command. Measured: 25.64 commands to the ball against the handcrafted
@@ -9,7 +9,7 @@ exactly that command. Measured: 25.64 commands to the ball against the handcraft
 nine rules allow (most commands are forward steps toward a far ball). The gain is not
 sure for every GA seed: with seed 0 the tuned controller tied on the public seeds
 (25.70), which is why the hints ask for many training episodes and selection on ranks;
-``python -m course.grade a3 course/solutions/a3`` grades it.
+``python -m course.grade a3 teacher/solutions/a3`` grades it.
 """
 
 from __future__ import annotations
