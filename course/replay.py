@@ -69,7 +69,9 @@ def write_replay(
                 break
     finally:
         env.close()
-    shown = set(np.linspace(0, len(commands), min(MAX_FRAMES, len(commands) + 1)).round().astype(int))
+    shown = set(
+        np.linspace(0, len(commands), min(MAX_FRAMES, len(commands) + 1)).round().astype(int)
+    )
     env = gym.make(
         envs.ENV_ID, render_mode="rgb_array", render_camera="overview", width=REPLAY_SIZE[0],
         height=REPLAY_SIZE[1], **(env_kwargs or {}),

@@ -46,7 +46,9 @@ def results_dir(tmp_path: Path) -> Path:
     folder = tmp_path / "results"
     write_results(_record("slow <b>", 4, 30), folder / "slow_a1_policy_results.json")
     write_results(_record("fast", 4, 22), folder / "fast_a1_policy_results.json")
-    write_results(_record("unreliable", 3, 15), folder / "sub" / "unreliable_a1_policy_results.json")
+    write_results(
+        _record("unreliable", 3, 15), folder / "sub" / "unreliable_a1_policy_results.json"
+    )
     write_results(
         _record("fast", 4, 40, assignment="a4", evaluation="continue",
                 env_kwargs={"episode_ending": "continue"}),

@@ -11,7 +11,7 @@ from nbclient import NotebookClient
 NOTEBOOK = Path(__file__).resolve().parents[1] / "course" / "intro.ipynb"
 
 
-def test_intro_notebook_executes_and_shows_video_figure_and_curve(monkeypatch) -> None:
+def test_intro_notebook_executes_and_shows_video_figure_and_curve(monkeypatch, tmp_path) -> None:
     root = str(NOTEBOOK.parents[1])
     monkeypatch.setenv("AIBO_NOTEBOOK_QUICK", "1")
     monkeypatch.setenv(
@@ -20,7 +20,10 @@ def test_intro_notebook_executes_and_shows_video_figure_and_curve(monkeypatch) -
     notebook = nbformat.read(NOTEBOOK, as_version=4)
     assert all(not cell.get("outputs") for cell in notebook.cells if cell.cell_type == "code")
     NotebookClient(
-        notebook, timeout=600, kernel_name="python3", resources={"metadata": {"path": root}}
+        notebook,
+        timeout=600,
+        kernel_name="python3",
+        resources={"metadata": {"path": str(tmp_path)}},
     ).execute()
     outputs = [o for cell in notebook.cells if cell.cell_type == "code" for o in cell.outputs]
     assert not [o for o in outputs if o.output_type == "error"]
@@ -31,3 +34,6 @@ def test_intro_notebook_executes_and_shows_video_figure_and_curve(monkeypatch) -
     images = [o for o in outputs if "image/png" in o.get("data", {})]
     assert len(images) == 2  # figure 6 and the learning curve
     assert "Evaluation of 2 episodes" in text
+    # The copied template, graded in the sandbox: every check names its TODO.
+    assert (tmp_path / "a1" / "submission.py").is_file()
+    assert "Total: 0/10 points" in text and "TODO(1a)" in text and "TODO(1b)" in text

@@ -11,7 +11,6 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from course.evaluation import evaluate_locked, seeds_hash
-from course.signing import verify
 from course.results import (
     RESULTS_FORMAT,
     env_version,
@@ -20,6 +19,7 @@ from course.results import (
     results_problems,
     write_results,
 )
+from course.signing import verify
 from envs.evaluation import EpisodeResult, EvaluationResult
 from fuzzy_agent import as_policy, handcrafted_actor
 
@@ -107,7 +107,9 @@ def test_bad_records_are_explained(change: dict[str, object], problem: str, tmp_
         write_results(record, tmp_path / "bad.json")
     assert not (tmp_path / "bad.json").exists()
     (tmp_path / "bad.json").write_text(json.dumps(record))  # NaN and inf as JSON's NaN/Infinity
-    with pytest.raises(ValueError, match=r"bad.json: not (a valid results file|JSON \(NaN|JSON \(Infinity)"):
+    with pytest.raises(
+        ValueError, match=r"bad.json: not (a valid results file|JSON \(NaN|JSON \(Infinity)"
+    ):
         load_results(tmp_path / "bad.json")
 
 
@@ -138,7 +140,9 @@ def test_unreadable_files_are_one_line_errors(tmp_path: Path) -> None:
         assert "\n" not in str(error.value) and name in str(error.value)
 
 
-@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
 @given(st.recursive(st.none() | st.booleans() | st.floats() | st.integers() | st.text(),
                     lambda inner: st.lists(inner) | st.dictionaries(st.text(), inner)))  # fmt: skip
 def test_fuzzed_json_is_a_valid_record_or_a_one_line_error(tmp_path: Path, value: object) -> None:

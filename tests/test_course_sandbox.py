@@ -27,6 +27,7 @@ from course.sandbox import (
     Limits,
     SandboxUnavailable,
     SubmissionCrashed,
+    SubmissionError,
     SubmissionProcess,
     SubmissionTimeout,
     require_sandbox,
@@ -297,9 +298,11 @@ def test_past_the_time_limit_the_process_group_is_killed(
 
 def test_a_process_limit_is_enforced_from_outside(tmp_path: Path) -> None:
     folder = _submission(tmp_path / "s", "def make_actor():\n    x = bytearray(8 * 2**30)\n")
-    with SubmissionProcess(folder, Limits(wall_s=30, memory_bytes=2**30)) as child:
-        with pytest.raises(Exception, match="MemoryError"):
-            child.call("make_actor")
+    with (
+        SubmissionProcess(folder, Limits(wall_s=30, memory_bytes=2**30)) as child,
+        pytest.raises(SubmissionError, match="MemoryError"),
+    ):
+        child.call("make_actor")
     with SubmissionProcess(folder, Limits(wall_s=30, cpu_s=1)) as child:
         (folder / "submission.py").write_text("def make_actor():\n    while True: pass\n")
         with pytest.raises(SubmissionCrashed, match="CPU time"):

@@ -103,6 +103,10 @@ def test_wheel_carries_every_package_file(fresh_venv: Path) -> None:
     ]
     assert not missing, f"files of the checkout missing from the wheel: {missing}"
     assert (purelib / "baselines" / "ppo.yml").is_file()  # data files, not only modules
+    # The reference solutions stay with the teacher: no solution, model or answer in the wheel.
+    assert (ROOT / "teacher" / "solutions" / "a4" / "models" / "absorbing.zip").is_file()
+    assert not (purelib / "teacher").exists() and not (purelib / "course" / "solutions").exists()
+    assert not list(purelib.rglob("*.zip")) and not list(purelib.rglob("actor.json"))
 
 
 def test_installed_wheel_runs_the_env_and_the_controller_from_elsewhere(

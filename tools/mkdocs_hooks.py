@@ -41,6 +41,7 @@ def on_files(files: Any, config: Any) -> Any:
         )
     return files
 
+
 _ROOT_LINK = re.compile(r"\]\(docs/([^)#\s]+)(#[^)\s]*)?\)")
 
 
