@@ -93,6 +93,8 @@ class Context:
         options: Per-assignment settings from the command line (e.g. ``timesteps``).
         sandbox: The sandbox kind (:data:`course.sandbox.SANDBOXES`).
         evaluations: Evaluations run so far (filled by :meth:`record`).
+        cache: What one check measured that later checks of the grading reuse (the
+            grader's own data, never the submission's objects).
     """
 
     assignment: str
@@ -101,6 +103,7 @@ class Context:
     options: dict[str, Any] = field(default_factory=dict)
     sandbox: str = "bubblewrap"
     evaluations: list[Evaluation] = field(default_factory=list)
+    cache: dict[str, Any] = field(default_factory=dict)
     _child: SubmissionProcess | None = field(default=None, repr=False)
     _limit_s: float = field(default=60.0, repr=False)
 
@@ -114,8 +117,9 @@ class Context:
         """
         if self._child is None:
             self._child = SubmissionProcess(
-                self.submission_dir, Limits(wall_s=self._limit_s), self.sandbox
-            ).__enter__()
+                self.submission_dir, Limits(wall_s=self._limit_s), self.sandbox,
+                numba_cache=self.cache.get("numba cache"),
+            ).__enter__()  # fmt: skip
         return self._child.call(operation, **params)
 
     def _end_child(self) -> str:

@@ -69,6 +69,8 @@ SUBMISSION_MOUNT = "/submission"
 """Where the submission folder appears (read-only) inside the sandbox."""
 PROJECT_PACKAGES = ("envs", "fuzzy_agent", "baselines", "assets", "course")
 """The project's packages the child imports (bound read-only, nothing else of their repo)."""
+NUMBA_CACHE_MOUNT = "/tmp/numba"
+"""The child's numba cache (in its tmpfs; the grader's compiled twin is bound in read-only)."""
 MAX_ANSWER_BYTES = 64 * 2**20
 """Largest answer line the grader reads from the child (a model file travels base64)."""
 _SYSTEM_PATHS = ("/usr", "/etc/ld.so.cache", "/etc/ld.so.conf", "/etc/ld.so.conf.d")
@@ -213,7 +215,32 @@ def check_outside_sandbox(path: str | os.PathLike[str], what: str) -> None:
             )
 
 
-def _bubblewrap_command(binary: str, submission: Path, limits: Limits) -> list[str]:
+def twin_cache() -> Path:
+    """The grader's numba cache of the kinematic twin's kernel, compiled if it is not.
+
+    The sandbox cannot write the package's ``__pycache__``, so the twin would compile
+    (about 10 s) in every sandbox that makes one; instead the grader compiles it once
+    into ``~/.cache/aibo-approach-ball/numba`` (in a process of its own, running only
+    the project's code) and binds those files read-only into each sandbox's cache
+    (:data:`NUMBA_CACHE_MOUNT`). A child can add files to its own copy, never change
+    the grader's.
+    """
+    cache = Path.home() / ".cache" / "aibo-approach-ball" / "numba"
+    cache.mkdir(parents=True, exist_ok=True)
+    warm = (
+        "import gymnasium as gym, envs; env = gym.make('AiboApproachBallKinematic-v0'); "
+        "env.reset(seed=0); env.step(0)"
+    )
+    environment = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
+    subprocess.run(
+        [sys.executable, "-c", warm], env=environment, check=True, capture_output=True, timeout=300
+    )
+    return cache
+
+
+def _bubblewrap_command(
+    binary: str, submission: Path, limits: Limits, numba_cache: Path | None = None
+) -> list[str]:
     command = [binary, "--unshare-all", "--die-with-parent", "--new-session", "--clearenv"]
     for system in _SYSTEM_PATHS:
         if os.path.exists(system):
@@ -228,6 +255,10 @@ def _bubblewrap_command(binary: str, submission: Path, limits: Limits) -> list[s
         command += ["--ro-bind", str(path), str(path)]
     command += ["--ro-bind", str(submission), SUBMISSION_MOUNT]
     command += ["--size", str(limits.tmp_bytes), "--tmpfs", "/tmp"]
+    if numba_cache is not None:
+        for file in sorted(p for p in numba_cache.rglob("*") if p.is_file() and not p.is_symlink()):
+            inside = Path(NUMBA_CACHE_MOUNT) / file.relative_to(numba_cache)
+            command += ["--ro-bind", str(file), str(inside)]
     command += ["--dev", "/dev", "--proc", "/proc", "--chdir", SUBMISSION_MOUNT]
     for key, value in _child_environment("/tmp").items():
         command += ["--setenv", key, value]
@@ -250,6 +281,7 @@ def _child_environment(home: str) -> dict[str, str]:
         "MKL_NUM_THREADS": "1",
         "MPLBACKEND": "Agg",
         "MUJOCO_GL": "disable",
+        "NUMBA_CACHE_DIR": NUMBA_CACHE_MOUNT,
     }
 
 
@@ -315,12 +347,19 @@ class SubmissionProcess:
         submission_dir: The submission folder (read-only to the child).
         limits: Its limits; :attr:`Limits.wall_s` is the deadline of everything it does.
         sandbox: One of :data:`SANDBOXES` (check it first with :func:`require_sandbox`).
+        numba_cache: A grader-owned numba cache to bind read-only (:func:`twin_cache`).
 
     Raises:
         ValueError: For a submission folder the sandbox cannot bind safely (``/``, ...).
     """
 
-    def __init__(self, submission_dir: Path, limits: Limits, sandbox: str = "bubblewrap") -> None:
+    def __init__(
+        self,
+        submission_dir: Path,
+        limits: Limits,
+        sandbox: str = "bubblewrap",
+        numba_cache: Path | None = None,
+    ) -> None:
         if sandbox not in SANDBOXES:
             raise ValueError(f"unknown sandbox {sandbox!r}; choose one of {SANDBOXES}")
         self.submission_dir = Path(submission_dir).resolve()
@@ -328,6 +367,7 @@ class SubmissionProcess:
             raise ValueError(f"{self.submission_dir} cannot be a submission folder")
         self.limits = limits
         self.sandbox = sandbox
+        self.numba_cache = numba_cache
         self.output = ""
         self._process: subprocess.Popen[bytes] | None = None
         self._sink: _OutputSink | None = None
@@ -349,9 +389,8 @@ class SubmissionProcess:
         binary = bubblewrap()
         if binary is None:
             raise SandboxUnavailable("bubblewrap is not installed (apt-get install bubblewrap)")
-        return (
-            _prlimit(self.limits) + _bubblewrap_command(binary, self.submission_dir, self.limits)
-        ) + server
+        sandboxed = _bubblewrap_command(binary, self.submission_dir, self.limits, self.numba_cache)
+        return _prlimit(self.limits) + sandboxed + server
 
     def __enter__(self) -> SubmissionProcess:
         # bwrap itself starts with the child's environment too: no variable of the grader's
@@ -362,6 +401,7 @@ class SubmissionProcess:
         if self.sandbox == "none":
             environment["HOME"] = environment["TMPDIR"] = os.environ.get("TMPDIR", "/tmp")
             environment["AIBO_SUBMISSION_DIR"] = str(self.submission_dir)
+            environment.pop("NUMBA_CACHE_DIR")
             cwd = self.submission_dir
         self._deadline = time.monotonic() + self.limits.wall_s
         self._process = subprocess.Popen(

@@ -34,7 +34,13 @@ from course.checks import describe, evaluate
 from course.evaluation import LockedEvaluationEnv, evaluate_locked
 from course.grading import Assignment, Check, CheckFailed, Context
 from course.models import ModelError, ModelFile, read_model
-from course.sandbox import decode_bytes
+from course.sandbox import (
+    SubmissionCrashed,
+    SubmissionError,
+    SubmissionTimeout,
+    decode_bytes,
+    twin_cache,
+)
 from envs.evaluation import EvaluationResult
 from envs.spec import EPISODE_ENDINGS
 
@@ -87,6 +93,7 @@ def _trained(context: Context, ending: str, timesteps: int, env_id: str) -> Mode
 def check_learns(context: Context) -> str:
     """The student's ``train``, run by the grader on the twin, learns to reach the ball."""
     timesteps = int(context.options.get("twin_timesteps", TWIN_TIMESTEPS))
+    context.cache["numba cache"] = twin_cache()  # the twin, compiled by the grader
     model = _trained(context, "absorbing", timesteps, TWIN_ID)
     result = evaluate_locked(model.as_policy(), context.seeds, verbose=False, env_id=TWIN_ID)
     verdict = (
@@ -98,6 +105,25 @@ def check_learns(context: Context) -> str:
             f"{verdict}; needs {100 * TWIN_SUCCESS:.0f} %: your training does not learn"
         )
     return verdict
+
+
+def _setting(context: Context, ending: str) -> dict[str, Any]:
+    """The setting the submission's ``train`` gives ``ending`` (one rollout on MuJoCo).
+
+    The first model check asks for all three endings in its process (one import of
+    SB3, one sandbox), and the grading keeps them for the others.
+    """
+    settings: dict[str, dict[str, Any]] = context.cache.setdefault("a4 settings", {})
+    if ending not in settings:
+        settings[ending] = _trained(context, ending, 1, envs.ENV_ID).setting()
+        for other in (e for e in EPISODE_ENDINGS if e not in settings):
+            try:  # best effort: another ending's failure is its own check's verdict
+                settings[other] = _trained(context, other, 1, envs.ENV_ID).setting()
+            except (CheckFailed, SubmissionError):
+                continue
+            except (SubmissionTimeout, SubmissionCrashed):
+                break
+    return settings[ending]
 
 
 def _submitted(context: Context, ending: str) -> tuple[ModelFile, str]:
@@ -112,7 +138,7 @@ def _submitted(context: Context, ending: str) -> tuple[ModelFile, str]:
             f"{name} records {model.num_timesteps} training steps; a trained model has at "
             f"least {MIN_TRAINING_STEPS}"
         )
-    reference = _trained(context, ending, 1, envs.ENV_ID).setting()
+    reference = _setting(context, ending)
     differences = [
         f"{key} {model.setting().get(key)!r} (train() gives {value!r})"
         for key, value in reference.items()
