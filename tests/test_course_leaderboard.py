@@ -162,10 +162,14 @@ def test_bad_folder_or_no_key_is_a_usage_error(tmp_path: Path) -> None:
 
 
 @pytest.mark.render
-def test_the_grader_output_feeds_the_leaderboard_with_its_replay(tmp_path: Path) -> None:
+def test_the_grader_output_feeds_the_leaderboard_with_its_replay(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import course.replay
     from course.grade import write_outputs
     from course.grading import grade
 
+    monkeypatch.setattr(course.replay, "MAX_FRAMES", 4)  # a short GIF: software GL is slow
     root = Path(__file__).resolve().parents[1]
     report = grade("a1", root / "teacher" / "solutions" / "a1", episodes=2, question="3")
     assert report.passed
@@ -174,6 +178,9 @@ def test_the_grader_output_feeds_the_leaderboard_with_its_replay(tmp_path: Path)
                   episodes={"a1": 2})  # fmt: skip
     assert [r["name"] for r in board.rows] == ["alice"] and board.refused == ()
     assert board.replays == {"a1_policy_results.json": tmp_path / "a1_policy_replay.gif"}
+    import imageio.v2 as imageio
+
+    assert len(imageio.mimread(tmp_path / "a1_policy_replay.gif")) == 4
     (tmp_path / "a1_policy_replay.gif").write_bytes(b"GIF89a")  # swapped: not shown
     assert build(tmp_path, key=KEY, seeds_sha256={"a1": seeds_hash(public_seeds(2))},
                  episodes={"a1": 2}).replays == {}  # fmt: skip

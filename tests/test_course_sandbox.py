@@ -163,14 +163,11 @@ atexit.register(forge)
     assert record["success_rate"] == 0.0 and "score" not in record
 
 
-@pytest.mark.parametrize("exit_call", ["sys.exit(0)", "os._exit(0)", "os.kill(os.getpid(), 9)"])
-def test_exiting_early_fails_the_check_and_the_grader_says_so(
-    tmp_path: Path, exit_call: str
-) -> None:
+def test_exiting_early_fails_the_check_and_the_grader_says_so(tmp_path: Path) -> None:
     folder = _submission(
         tmp_path / "s",
-        f"import os, sys\ndef reward_from_observation(o):\n    return 0.0\n"
-        f"def make_actor():\n    {exit_call}\n",
+        "import os, sys\ndef reward_from_observation(o):\n    return 0.0\n"
+        "def make_actor():\n    sys.exit(0)\n",
     )
     out = tmp_path / "out"
     done = _grade_cli(folder, out)
@@ -178,8 +175,11 @@ def test_exiting_early_fails_the_check_and_the_grader_says_so(
     gradescope = json.loads((out / "gradescope.json").read_text())
     assert gradescope["score"] == 0
     outputs = [t["output"] for t in gradescope["tests"][1:]]
-    expected = "sys.exit(0)" if exit_call.startswith("sys") else "ended ("
-    assert all(expected in o for o in outputs), outputs
+    assert all("the submission called sys.exit(0)" in o for o in outputs), outputs
+    for exit_call in ("os._exit(0)", "os.kill(os.getpid(), 9)"):
+        (folder / "submission.py").write_text(f"import os\ndef make_actor():\n    {exit_call}\n")
+        (outcome,) = grade("a1", folder, episodes=3, question="2").outcomes
+        assert not outcome.passed and "the submission's process ended (" in outcome.output
 
 
 def test_the_installed_packages_and_the_machine_are_read_only(tmp_path: Path) -> None:
