@@ -5,6 +5,10 @@ Some pages under ``docs/`` link other pages by their path from the repository ro
 not; :func:`on_page_markdown` rewrites those links relative to the page, so the strict
 build checks them like every other link.
 
+The changelog is ``CHANGELOG.md`` at the repository's root, the file a release edits;
+:func:`on_files` adds it to the site as ``changelog.md`` (its ``](docs/...)`` links
+rewritten like the pages' below), so the site's copy cannot drift from it.
+
 The formulas are typeset by KaTeX from a local copy, never a CDN: :func:`on_files` adds
 Debian's ``libjs-katex`` (``/usr/share/javascript/katex``: the script, its auto-render
 extension, the style sheet and its fonts) to the site under ``assets/katex/``, so
@@ -25,10 +29,13 @@ KATEX = Path("/usr/share/javascript/katex")
 """Debian's KaTeX (``apt-get install libjs-katex``)."""
 KATEX_FILES = ("katex.min.js", "katex.min.css", "contrib/auto-render.min.js")
 """What the pages load (``extra_javascript`` / ``extra_css`` in mkdocs.yml), besides the fonts."""
+CHANGELOG = Path(__file__).resolve().parents[1] / "CHANGELOG.md"
+"""The repository's changelog, published as the site's ``changelog.md``."""
 
 
 def on_files(files: Any, config: Any) -> Any:
-    """Add the local KaTeX to the site's files (``assets/katex/...``)."""
+    """Add the changelog (``changelog.md``) and the local KaTeX (``assets/katex/...``)."""
+    files.append(File.generated(config, "changelog.md", content=CHANGELOG.read_text()))
     if not (KATEX / "katex.min.js").is_file():
         raise PluginError(f"KaTeX is not installed at {KATEX}: apt-get install libjs-katex")
     sources = {name: KATEX / name for name in KATEX_FILES}
