@@ -52,7 +52,7 @@ def test_the_mujoco_docstring_tables_every_command() -> None:
 
 def test_the_twin_docstring_records_v0s_deviation_and_v1() -> None:
     doc = AiboApproachBallKinematicEnv.__doc__ or ""
-    history = doc.split("## Version History")[1]
+    history = " ".join(doc.split("## Version History")[1].split())  # as rendered: lines joined
     assert "- v1: the MuJoCo env's rule for a step that reaches the goal size and falls" in history
     assert "a step that reaches the goal size *and* falls counts as a success" in history
 
@@ -73,8 +73,11 @@ def test_an_unknown_fact_is_refused() -> None:
     assert docfacts.fill(None) is None  # python -OO
 
 
-# The prose that quotes the task's numbers (generated results pages are measurements).
-PROSE = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")),
+# The prose that quotes the task's numbers: the handwritten pages, the studies among them
+# (generated pages, results and API, are measurements or the docstrings checked above).
+PROSE = [ROOT / "README.md", ROOT / "CHANGELOG.md",
+         *sorted((ROOT / "docs").glob("*.md")), *sorted((ROOT / "docs" / "tutorials").glob("*.md")),
+         *sorted((ROOT / "docs" / "studies").glob("*.md")),
          *sorted((ROOT / "baselines" / "sb3").glob("*.yml"))]  # fmt: skip
 QUOTES = {
     "goal / image": re.compile(r"\((\d+) ?/ ?(\d+)\) ?/ ?(?:\(1 ?- ?\\?gamma\)|0\.01)"),
