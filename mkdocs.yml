@@ -83,6 +83,7 @@ nav:
           - envs: api/envs.md
           - fuzzy_agent core: api/fuzzy_core.md
           - fuzzy_agent learner: api/learner.md
+          - baselines: api/baselines.md
           - course: api/course.md
   - Explanation:
       - Architecture: architecture.md

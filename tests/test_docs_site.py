@@ -64,6 +64,13 @@ PAGES = {
     "course/a4/index.html": ["reward-design pitfall", "hovers"],
     "api/learner/index.html": ["TDLearner", "next_generation"],
     "api/course/index.html": ["LockedEvaluationEnv", "make_results"],
+    "api/baselines/index.html": ["compare_paired", "KeepBestOnValidation", "job_estimate"],
+    "api/envs/index.html": ["TaskVariant", "greedy_policy", "evaluate_policy"],
+    "tutorials/getting_started/index.html": ["Getting started", "report.html", "results/quick/"],
+    "baselines/index.html": ["Published results", "The task suite", "full_mujoco"],
+    "studies/index.html": ["Studies", "mutation_testing/", "learner_study/"],
+    "studies/mutation_testing/index.html": ["2026-12-16 to 2026-12-17", "package stands"],
+    "changelog/index.html": ["Keep a Changelog", "Unreleased", "versioning/"],
     "results/full/summary/index.html": ["Handcrafted FLC", "learning_curves.png"],
     "ray/index.html": ["ray start --head", "ASHA", "no-op job"],
 }
