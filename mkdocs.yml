@@ -62,6 +62,7 @@ nav:
           - "3: tuning with a GA": course/a3.md
           - "4: the reward-design pitfall": course/a4.md
   - How-to guides:
+      - Use the env: env_guide.md
       - Run the comparison and read its report: baselines.md
       - Train the fuzzy learner: learner.md
       - Scale out on Ray: ray.md
