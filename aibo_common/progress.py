@@ -122,12 +122,13 @@ class ProgressFile(StepCounter):
         super().__init__()
         self.path = Path(path)
         self.interval_s = interval_s
-        self._written = 0.0
+        self._written: float | None = None  # monotonic time of the last write (None: none yet)
 
     def add(self, kind: StepKind, env_id: str, steps: int) -> None:
         """Count the steps; write the file if the last write is ``interval_s`` old."""
         super().add(kind, env_id, steps)
-        if time.monotonic() - self._written >= self.interval_s:
+        # The first report is written at once (monotonic time starts near boot, not at 0).
+        if self._written is None or time.monotonic() - self._written >= self.interval_s:
             self.flush()
 
     def flush(self) -> None:
@@ -301,12 +302,16 @@ class ProgressBar:
             return text + (f" | {self._note}" if self._note else "")
 
     def write(self, text: str) -> None:
-        """Print a line above a terminal bar (in a log: a line of its own)."""
+        """Print a result line on standard output, above a terminal bar (as tqdm does).
+
+        The bar goes to its ``stream`` (standard error), the results to standard output,
+        so ``> log`` keeps the results and the terminal shows both.
+        """
         with self._lock:
             if self._tqdm is not None:
-                self._tqdm.write(text, file=self.stream)
+                self._tqdm.write(text, file=sys.stdout)
             else:
-                print(text, file=self.stream, flush=True)
+                print(text, file=sys.stdout, flush=True)
 
     def _render_tqdm(self) -> None:
         remaining = format_duration(self.remaining_s())

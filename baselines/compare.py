@@ -38,7 +38,7 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any
@@ -160,8 +160,16 @@ class Preset:
         return int(episodes.get(agent.name, episodes.get(agent.kind, episodes["default"])))
 
     def training_env(self, agent: AgentSpec) -> str:
-        """The env ``agent`` spends its budget on (MuJoCo for agents that pre-train)."""
-        return ENV_ID if self.pretraining(agent) else self.train_env
+        """The env ``agent`` spends its budget on.
+
+        MuJoCo for agents that pre-train on the twin (that is what they are) and for those
+        whose env kwargs the twin does not model (its options are the task's,
+        :class:`envs.options.TaskOptions`: no pixel observation).
+        """
+        from envs.options import TaskOptions
+
+        twin_models = set(agent.eval_env_kwargs) <= {f.name for f in fields(TaskOptions)}
+        return ENV_ID if self.pretraining(agent) or not twin_models else self.train_env
 
     def curve_points(self, agent: AgentSpec) -> list[int]:
         """The learning curve's scheduled points of ``agent`` (none for fixed controllers)."""

@@ -82,7 +82,8 @@ def read_figures(results: Path) -> list[SeedFigures]:
                 steps_to_threshold=steps_to_threshold(steps, rates, THRESHOLD),
                 pretrain_env_steps=int(run.get("pretrain_env_steps") or 0),
                 final_success=float(run["success_rate"]),
-                final_commands=float(run["mean_commands_to_ball"]),
+                # An empty cell: no successful episode (the report writes no "nan").
+                final_commands=float(run["mean_commands_to_ball"] or "nan"),
             )
         )
     return figures

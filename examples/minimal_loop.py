@@ -9,7 +9,7 @@ import argparse
 
 import gymnasium as gym
 
-from aibo_common.spec import ENV_ID  # importing envs registers AiboApproachBall-v0
+from envs import ENV_ID  # importing envs registers AiboApproachBall-v0
 
 
 def main() -> None:

@@ -15,6 +15,7 @@ import argparse
 import gymnasium as gym
 import numpy as np
 
+import envs  # noqa: F401  (registers AiboApproachBall-v0)
 from aibo_common.spec import COMMAND_NAMES, ENV_ID
 from envs.scripted import greedy_policy
 

@@ -208,6 +208,7 @@ def test_a_job_whose_files_disagree_reruns_and_the_record_is_the_honest_one(
     assert load_finished(hand, job_fingerprint(jobs[0])) == again.records[0]
 
 
+@pytest.mark.slow
 def test_compare_reruns_swapped_episodes_and_reports_what_the_first_run_did(
     tmp_path: Path,
 ) -> None:

@@ -78,6 +78,7 @@ def test_episode_endings_runs_briefly(tmp_path: Path, monkeypatch: pytest.Monkey
 
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="the soak reads /proc")
+@pytest.mark.slow
 def test_kill_resume_soak_runs_briefly(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -86,7 +86,8 @@ def test_fixed_policies_return_valid_commands(tmp_path: Path) -> None:
 
 
 def test_presets_are_data_with_budgets_per_kind_and_name() -> None:
-    assert list(PRESETS) == ["micro", "quick", "full", "pixels", "twin", "twin_fuzzy"]
+    assert list(PRESETS) == ["micro", "quick", "full", "full_mujoco", "pixels", "twin",
+                             "twin_fuzzy", "suite", "suite_micro"]  # fmt: skip
     micro, full = PRESETS["micro"], PRESETS["full"]
     assert list(micro.agents) == LINEUP
     assert micro.budget(AGENTS["dqn"]) == 256 and micro.budget(AGENTS["a2c"]) == 512
@@ -126,6 +127,7 @@ def test_deterministic_agent_runs_once_seeded_agents_per_seed() -> None:
 # --- the micro preset end to end -------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_micro_preset_end_to_end_rerun_skips_and_agents_merge(tmp_path: Path) -> None:
     out = tmp_path / "micro"
     completed = compare_cli("--preset", "micro", "--output-dir", str(out), "--workers", "2",

@@ -234,7 +234,7 @@ def test_load_hyperparams_errors(tmp_path: Path) -> None:
         ),
         (
             ["--pretrain-env", "AiboApproachBall-v0", "--pretrain-steps", "100"],
-            "pretrain_env must differ from env_id",
+            "pretrain_env must differ from the env trained on next",
         ),
         (["--pretrain-steps", "-1"], "pretrain_steps must be an integer >= 0, got -1"),
         (["--conf-file", "/nonexistent/ppo.yml"], "hyperparameter file not found"),
@@ -291,6 +291,7 @@ def test_dqn_cli_run_writes_model_curve_monitor_and_tensorboard(tmp_path: Path) 
 
 
 @pytest.mark.parametrize("algo", ["a2c", "qrdqn"])
+@pytest.mark.slow
 def test_new_algos_train_briefly_and_load(algo: str, tmp_path: Path) -> None:
     completed = run_cli(
         "-m", "baselines.train", "--algo", algo, "--timesteps", "256", "--seed", "1",
@@ -326,6 +327,7 @@ def _tiny_ppo(tmp_path: Path, name: str) -> Path:
     return tmp_path / name / "AiboApproachBall-v0__ppo__7"
 
 
+@pytest.mark.slow
 def test_ppo_same_seed_same_run(tmp_path: Path) -> None:
     first, second = _tiny_ppo(tmp_path, "a"), _tiny_ppo(tmp_path, "b")
     curves = [read_rows(run / "learning_curve.csv") for run in (first, second)]
@@ -352,6 +354,7 @@ def test_training_seeds_stay_below_evaluation_seeds() -> None:
 # --- RL Zoo ----------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_rl_zoo_trains_ppo_with_the_shipped_config(tmp_path: Path) -> None:
     completed = run_cli(
         "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "AiboApproachBall-v0",
@@ -386,6 +389,7 @@ def _weights(run_dir: Path, algo: str) -> list[np.ndarray]:
     return [p.detach().numpy().copy() for p in model.policy.parameters()]
 
 
+@pytest.mark.slow
 def test_dqn_same_seed_same_weights_another_seed_other_weights(tmp_path: Path) -> None:
     from baselines.sb3.algos import algo_class
 
@@ -427,6 +431,7 @@ def _pretrain_run(tmp_path: Path, name: str, timesteps: int, pretrain_steps: int
     return train_module.train(args).run_dir
 
 
+@pytest.mark.slow
 def test_pretraining_on_the_twin_then_mujoco_counts_the_steps_apart(tmp_path: Path) -> None:
     run_dir = _pretrain_run(tmp_path, "both", timesteps=512, pretrain_steps=1024)
     info = json.loads((run_dir / "run.json").read_text())

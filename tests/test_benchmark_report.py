@@ -65,6 +65,7 @@ def check_report(folder: Path, finished: set[str]) -> str:
 
 
 @pytest.mark.parametrize("stage", ["no job done", "one agent without successes", "mid-job"])
+@pytest.mark.slow
 def test_ctrl_c_at_each_stage_still_writes_the_report(
     stage: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -158,6 +159,7 @@ def test_the_page_renders_every_image_without_console_errors(tmp_path: Path) -> 
 
 
 @pytest.mark.render
+@pytest.mark.slow
 def test_micro_comparison_writes_a_page_with_replays_chromium_opens(tmp_path: Path) -> None:
     preset = replace(PRESETS["micro"], agents=("random", "handcrafted", "privileged_bearing", "ppo"),
                      final_eval_episodes=2)  # fmt: skip

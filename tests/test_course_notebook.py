@@ -6,11 +6,13 @@ import os
 from pathlib import Path
 
 import nbformat
+import pytest
 from nbclient import NotebookClient
 
 NOTEBOOK = Path(__file__).resolve().parents[1] / "course" / "intro.ipynb"
 
 
+@pytest.mark.slow
 def test_intro_notebook_executes_and_shows_video_figure_and_curve(monkeypatch, tmp_path) -> None:
     root = str(NOTEBOOK.parents[1])
     monkeypatch.setenv("AIBO_NOTEBOOK_QUICK", "1")

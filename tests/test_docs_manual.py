@@ -52,6 +52,13 @@ def test_the_readme_is_short_and_starts_with_the_two_commands() -> None:
     assert "pip install" in commands[0]
     assert commands[0].endswith("-m baselines.compare --preset quick")
     assert "-m pytest" in commands[1]
+    # The main job needs no extra; the tests run as CI runs them, with the pinned versions.
+    assert (
+        "-e ." in commands[0] and "[dev]" not in commands[0] and "-c constraints.txt" in commands[0]
+    )
+    pytest = commands[1].split("&& ", 1)[1].replace("MUJOCO_GL=egl ", "")
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert pytest in ci and "-c constraints.txt" in ci
 
 
 def test_the_readme_example_runs(tmp_path: Path) -> None:

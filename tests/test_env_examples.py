@@ -77,6 +77,7 @@ def test_env_benchmark_prints_every_figure(tmp_path: Path) -> None:
         assert figure in result.stdout
 
 
+@pytest.mark.slow
 def test_fuzzy_learner_example_trains_and_evaluates(tmp_path: Path) -> None:
     out = run_example("train_fuzzy_ahc.py", str(tmp_path / "ahc"), cwd=tmp_path)
     assert "generations" in out and "success_rate" in out

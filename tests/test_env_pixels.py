@@ -207,6 +207,7 @@ def test_ppo_multi_input_policy_trains_on_pixels_pan() -> None:
     assert 0 <= int(action) < spec.N_COMMANDS
 
 
+@pytest.mark.slow
 def test_ppo_pixels_example_trains_and_evaluates(tmp_path: Path) -> None:
     """The documented command, with a CI-sized budget (a few hundred steps)."""
     result = subprocess.run(

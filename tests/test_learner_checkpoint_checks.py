@@ -72,7 +72,7 @@ CORRUPTIONS = [
     (lambda d: {**d, "best_fitness": "high"}, "field 'best_fitness' must be a finite number or"),
     (lambda d: {**d, "stop_reason": "bored"}, "field 'stop_reason' must be one of"),
     (lambda d: {**d, "rows": [d["rows"][1], d["rows"][0]]}, "field 'rows[0]' must be a log row"),
-    (lambda d: {**d, "archive": [{**d["archive"][0], "count": 0}]}, "'count' must be an integer"),
+    (lambda d: {**d, "archive": [{**d["archive"][0], "count": 0}]}, "'archive[0].count' must be an integer"),
     (lambda d: {**d, "optimizer": {**d["optimizer"], "generation": 5}}, "'optimizer.generation'"),
     # Fields of the right type that do not agree (the issue-29 cases first).
     (lambda d: {**d, "best_genes": _not_a_partition(d["best_genes"])},

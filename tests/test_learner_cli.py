@@ -24,6 +24,7 @@ def run(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
     )
 
 
+@pytest.mark.slow
 def test_train_resume_and_evaluate(tmp_path: Path) -> None:
     common = ["--population", "3", "--seed", "1", "--budget-steps", "None", "--init", "handcrafted"]
     common += ["--trials", "1", "--eval-every", "1", "--eval-episodes", "2", "--no-progress"]
@@ -82,6 +83,7 @@ def test_cli_defaults_are_the_api_defaults() -> None:
     assert command.config.eval_every == 0
 
 
+@pytest.mark.slow
 def test_cmaes_from_the_cli_equals_the_api_run(tmp_path: Path) -> None:
     from fuzzy_agent.learner import LearnerConfig, train
 
@@ -147,6 +149,7 @@ def test_the_speed_options_from_the_cli(tmp_path: Path) -> None:
     assert bad.returncode == 2 and "selection 'roulette' needs a positive fitness" in bad.stderr
 
 
+@pytest.mark.slow
 def test_train_with_a_template_and_critic_from_files(tmp_path: Path) -> None:
     from fuzzy_agent import FuzzyActor, FuzzyCritic, InputVariable, load_actor
 

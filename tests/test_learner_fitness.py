@@ -160,6 +160,7 @@ def mean_commands(actor: FuzzyActor) -> float:
     return float(np.mean([e.commands_to_ball if e.success else 200 for e in episodes]))
 
 
+@pytest.mark.slow
 def test_the_speed_fitness_makes_a_slow_start_faster(tmp_path: Path) -> None:
     start = save(slow_actor(), tmp_path / "slow.json")
     config = LearnerConfig(

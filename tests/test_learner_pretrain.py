@@ -67,6 +67,7 @@ def comparable(run_dir: Path) -> dict[str, Any]:
             continue
         data = json.loads(path.read_text())
         data.pop("wall_time", None)
+        data.pop("checksum", None)  # it covers the wall time (and is checked on reading)
         if "rows" in data:
             data["rows"] = without_wall_time(data["rows"])
         for config in (data, data.get("config", {})):
@@ -130,7 +131,7 @@ def test_training_on_the_twin_differs_from_mujoco_and_is_recorded(
 
 
 def test_a_bad_env_id_is_named(tmp_path: Path) -> None:
-    allowed = re.escape(f"('{spec.ENV_ID}', '{KINEMATIC_ENV_ID}')")
+    allowed = re.escape(f"('{spec.ENV_ID}', '{KINEMATIC_ENV_ID}', ")  # then the suite's
     with pytest.raises(ValueError, match=rf"env_id must be one of {allowed}.*got 'CartPole-v1'"):
         LearnerConfig(env_id="CartPole-v1")
     for kwargs, message in (
@@ -276,6 +277,7 @@ def test_a_checkpoint_without_env_id_resumes_on_mujoco(tmp_path: Path) -> None:
     path = old / "checkpoint.json"
     data = json.loads(path.read_text())
     del data["config"]["env_id"]
+    del data["checksum"]  # such checkpoints had none either
     path.write_text(json.dumps(data))
     resumed = train(replace(TINY, final_candidates=0), old, resume=True)
     fresh = train(replace(TINY, final_candidates=0), tmp_path / "fresh")

@@ -41,12 +41,14 @@ def without_wall_time(rows: Any) -> list[dict[str, Any]]:
 def checkpoint_core(run_dir: Path) -> dict[str, Any]:
     data = json.loads((run_dir / "checkpoint.json").read_text())
     data.pop("wall_time")
+    data.pop("checksum")  # it covers the wall time (and is checked on reading)
     data["rows"] = without_wall_time(data["rows"])
     for key in ("generations", "budget_steps", "patience", "workers"):
         data["config"].pop(key)
     return data
 
 
+@pytest.mark.slow
 def test_learning_improves_a_bad_start(tmp_path: Path) -> None:
     start = save(bad_actor(), tmp_path / "bad.json")
     config = LearnerConfig(
@@ -75,6 +77,7 @@ def test_learning_improves_a_bad_start(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("optimizer", OPTIMIZER_KINDS)
+@pytest.mark.slow
 def test_same_seed_same_run_and_workers_do_not_matter(tmp_path: Path, optimizer: str) -> None:
     tiny = {**TINY, "optimizer": optimizer}
     one = train(LearnerConfig(generations=2, seed=5, workers=1, **tiny), tmp_path / "w1")
@@ -100,6 +103,7 @@ class Stop(Exception):
 
 
 @pytest.mark.parametrize("optimizer", OPTIMIZER_KINDS)
+@pytest.mark.slow
 def test_resume_equals_uninterrupted_run(tmp_path: Path, optimizer: str) -> None:
     tiny = {**TINY, "optimizer": optimizer}
     full = train(LearnerConfig(generations=4, seed=2, **tiny), tmp_path / "full")
@@ -133,6 +137,7 @@ def test_resume_equals_uninterrupted_run(tmp_path: Path, optimizer: str) -> None
         ).read_text()
 
 
+@pytest.mark.slow
 def test_checkpoint_errors_are_clear(tmp_path: Path) -> None:
     run_dir = tmp_path / "run"
     config = LearnerConfig(generations=1, seed=0, **TINY)
@@ -166,6 +171,7 @@ def test_a_checkpoint_from_before_the_speed_options_resumes(tmp_path: Path) -> N
         del data["config"][key]
     for key in ("selection", "tournament_size", "encoding"):
         del data["optimizer"]["settings"][key]
+    del data["checksum"]  # such checkpoints had none either
     path.write_text(json.dumps(data))
     resumed = train(LearnerConfig(generations=2, seed=0, **legacy), tmp_path / "old", resume=True)
     fresh = train(LearnerConfig(generations=2, seed=0, **legacy), tmp_path / "new")
@@ -178,6 +184,7 @@ def test_a_checkpoint_from_before_the_speed_options_resumes(tmp_path: Path) -> N
         )
 
 
+@pytest.mark.slow
 def test_budget_is_never_exceeded(tmp_path: Path) -> None:
     config = LearnerConfig(
         generations=50, seed=0, population=2, elite=1, trials=1, budget_steps=1000
@@ -245,6 +252,7 @@ def test_init_from_a_file_keeps_it_and_rejects_other_rules(tmp_path: Path) -> No
         initial_population(LearnerConfig(init=str(path)))
 
 
+@pytest.mark.slow
 def test_a_template_with_other_set_counts_is_learned(tmp_path: Path) -> None:
     h = handcrafted_actor()
     theta = InputVariable.from_breakpoints("theta", -1.6, 1.6, ("Right", "Left"), (-0.3, 0.3))

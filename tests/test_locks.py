@@ -169,6 +169,7 @@ def test_compare_refuses_a_locked_results_folder_and_writes_nothing(tmp_path: Pa
         holder.wait()
 
 
+@pytest.mark.slow
 def test_two_concurrent_trainings_on_one_run_dir_never_both_run(tmp_path: Path) -> None:
     command = [sys.executable, "-m", "fuzzy_agent", "train", "--run-dir", str(tmp_path / "run"),
                "--population", "3", "--generations", "2", "--trials", "1", "--no-progress",

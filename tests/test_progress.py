@@ -75,7 +75,9 @@ def test_remaining_time_is_the_average_rate_so_far() -> None:
     assert format_duration(3725) == "1:02:05"
 
 
-def test_in_a_log_the_bar_is_plain_lines_every_interval_and_a_last_one() -> None:
+def test_in_a_log_the_bar_is_plain_lines_every_interval_and_a_last_one(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
     stream = io.StringIO()
     bar = ProgressBar(200, "job", note="0 env steps", stream=stream, interval_s=0.05)
     assert not bar.terminal  # a StringIO is no terminal
@@ -92,7 +94,8 @@ def test_in_a_log_the_bar_is_plain_lines_every_interval_and_a_last_one() -> None
     lines = text.splitlines()
     assert any(line.startswith("job:  25% | ") and line.endswith("| 50 env steps")
                for line in lines)  # fmt: skip
-    assert "a job line" in lines
+    # A result line goes to standard output, the bar to its stream (standard error).
+    assert "a job line" not in lines and capsys.readouterr().out == "a job line\n"
     assert lines[-1].startswith("job: 100% | ") and "00:00 remaining" in lines[-1]
     bar.close()  # twice: nothing more
     assert stream.getvalue() == text

@@ -32,6 +32,9 @@ from baselines.harness.tune import AshaSettings
 from baselines.sweep import SweepSpec, run_sweep
 from fuzzy_agent import cli as fuzzy_cli
 
+# A Ray cluster starts per session (about a minute): the whole module is the slow tier.
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 AGENTS = ("random", "ppo", "fuzzy_ga_speed")  # a fixed controller, SB3, the resumable learner
 
@@ -183,6 +186,7 @@ def test_fuzzy_train_on_ray_equals_one_worker_bit_for_bit(ray_address: str, tmp_
     def core(run: str) -> dict[str, Any]:
         data = json.loads((tmp_path / run / "checkpoint.json").read_text())
         data.pop("wall_time")
+        data.pop("checksum")  # it covers the wall time and workers (checked on reading)
         data["config"].pop("workers")
         data["rows"] = [{k: v for k, v in r.items() if k != "wall_time"} for r in data["rows"]]
         return data

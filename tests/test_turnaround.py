@@ -190,6 +190,7 @@ def test_presets_choose_the_training_env_schedule_and_episodes(tmp_path: Path) -
 
 
 @pytest.mark.parametrize("start_method", ["spawn", "in_process"])
+@pytest.mark.slow
 def test_forked_spawned_and_in_process_jobs_give_the_same_results(
     tmp_path: Path, start_method: str
 ) -> None:

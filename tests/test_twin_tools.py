@@ -25,6 +25,7 @@ def _run(*args: str) -> str:
     return done.stdout
 
 
+@pytest.mark.slow
 def test_calibrate_quick_writes_a_loadable_file(tmp_path):
     out = tmp_path / "cal.json"
     stdout = _run("-m", "envs.kinematic.calibrate", "--quick", "--output", str(out))
@@ -105,6 +106,7 @@ def test_finetune_table_by_hand() -> None:
     assert "unbounded" in table(at_once, ("ppo", "ppo_twin"))
 
 
+@pytest.mark.slow
 def test_finetune_benchmark_runs_the_comparison(tmp_path: Path) -> None:
     stdout = _run("benchmarks/twin_finetune.py", "--preset", "micro", "--agents", "ppo",
                   "ppo_twin", "--output-dir", str(tmp_path), "--workers", "1")  # fmt: skip

@@ -84,7 +84,9 @@ def workers_of(pid: int) -> list[int]:
     found = []
     for child in children(pid):
         if helper(child):
-            found += [p for p in children(child) if not helper(p)]
+            # The fork server's children are the job processes: forks of it, they keep
+            # its command line.
+            found += children(child)
         else:
             found.append(child)
     return found
@@ -123,6 +125,7 @@ def kill_parent_and_check_workers_exit(command: list[str], n_workers: int) -> No
 
 
 @needs_proc
+@pytest.mark.slow
 def test_compare_workers_exit_when_the_parent_is_killed(tmp_path: Path) -> None:
     kill_parent_and_check_workers_exit(
         [sys.executable, "-m", "baselines.compare", "--preset", "micro", "--agents",
@@ -164,14 +167,16 @@ def interrupt(process: subprocess.Popen[str], ready: Any) -> tuple[list[int], st
 
 
 @needs_proc
+@pytest.mark.slow
 def test_ctrl_c_on_compare_keeps_finished_jobs_reports_them_and_exits_130(tmp_path: Path) -> None:
     command = [sys.executable, "-m", "baselines.compare", "--preset", "micro", "--agents",
-               "random", "fuzzy_ahc_paper", "--output-dir", str(tmp_path), "--workers", "2"]  # fmt: skip
+               "random", "fuzzy_ga_twin", "--output-dir", str(tmp_path), "--workers", "2"]  # fmt: skip
     compare = start(command)
 
     def random_finished() -> None:
         assert compare.stdout is not None
-        for line in compare.stdout:  # the fixed agent finishes first; the fuzzy one runs on
+        # The fixed agent finishes first; the fuzzy one (twin, then MuJoCo) runs on.
+        for line in compare.stdout:
             if "random seed 0" in line:
                 return
 
@@ -180,13 +185,14 @@ def test_ctrl_c_on_compare_keeps_finished_jobs_reports_them_and_exits_130(tmp_pa
     assert "Traceback" not in err and "KeyboardInterrupt" not in err
     assert "1 of 2 jobs finished" in err and "run the same command again" in err
     runs = (tmp_path / "runs.csv").read_text()
-    assert "random" in runs and "fuzzy_ahc_paper" not in runs
+    assert "random" in runs and "fuzzy_ga_twin" not in runs
     assert "fuzzy" in (tmp_path / "summary.md").read_text()  # named as left out
     wait_for(lambda: not any(alive(p) for p in workers), 5, "the workers to exit")
     assert not (tmp_path / ".lock").exists()
 
 
 @needs_proc
+@pytest.mark.slow
 def test_ctrl_c_on_fuzzy_train_stops_its_workers_and_says_how_to_resume(tmp_path: Path) -> None:
     run_dir = tmp_path / "run"
     common = ["--run-dir", str(run_dir), "--workers", "2", "--population", "4", "--trials",

@@ -53,6 +53,7 @@ from typing import Any
 
 from aibo_common.files import write_csv_atomic, write_text_atomic
 from aibo_common.progress import progress_file
+from aibo_common.provenance import provenance
 from aibo_common.reading import (
     InvalidFileError,
     file_sha256,
@@ -363,7 +364,8 @@ def _is_count(value: Any) -> bool:
 
 RESULT_FIELDS = frozenset({
     "name", "group", "seed", "fingerprint", "status", "evaluation", "env_steps",
-    "pretrain_env_steps", "learning_curve", "resumed", "wall_time_s", "files", "checksum",
+    "pretrain_env_steps", "learning_curve", "resumed", "wall_time_s", "files", "provenance",
+    "checksum",
 })  # fmt: skip
 """The keys of a finished job's ``result.json`` (:func:`execute`)."""
 CURVE_COLUMNS = ("env_steps", "success_rate", "mean_return")
@@ -390,6 +392,14 @@ def read_curve_file(path: Path) -> list[dict[str, float]]:
                                        column) from None  # fmt: skip
         rows.append(values)
     return rows
+
+
+def job_env_ids(config: dict[str, Any]) -> tuple[str, ...]:
+    """The env ids a job's config runs: its task (default ``AiboApproachBall-v0``) and training env."""
+    ids = [str(config.get("env_id") or ENV_ID)]
+    if config.get("train_env") and config["train_env"] not in ids:
+        ids.append(str(config["train_env"]))
+    return tuple(ids)
 
 
 def _checked_files(learning_curve: str | None) -> tuple[str, ...]:
@@ -570,6 +580,7 @@ def execute(job: Job, folder: Path, fingerprint: str, resume: bool, verbose: int
             "resumed": resume,
             "wall_time_s": round(time.perf_counter() - start, 3),
             "files": {name: file_sha256(folder / name) for name in checked},
+            "provenance": provenance(job_env_ids(job.config)),
         })  # fmt: skip
         write_text_atomic(folder / RESULT_FILE, json.dumps(result, indent=2) + "\n")
         return result

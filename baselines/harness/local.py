@@ -15,6 +15,7 @@ many workers there are. Where ``forkserver`` is missing (Windows) jobs are spawn
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 import signal
@@ -175,6 +176,7 @@ def _job_process(sender: Any, task: Task, parent: int, forked: bool) -> None:
     if forked:
         if not _alive(parent):  # the server outlived it for a moment: nothing to run for
             os._exit(1)
+        _release_fork_server()
         become_worker(os.getppid())
     else:
         become_worker(parent)
@@ -189,6 +191,24 @@ def _job_process(sender: Any, task: Task, parent: int, forked: bool) -> None:
         sender.close()
     except BaseException:  # noqa: BLE001  (the parent sees the closed pipe: a died worker)
         os._exit(1)
+
+
+def _release_fork_server() -> None:
+    """Close this forked job's copy of the fork server's life line.
+
+    The server exits when every copy of the write end of its "alive" pipe is closed: the
+    parent's, and the one multiprocessing hands each forked process (for its own forks).
+    While a job kept it, the server, and so the job watching it, outlived a killed
+    parent. A job that forks with ``forkserver`` itself then starts a server of its own.
+    """
+    from multiprocessing import forkserver
+
+    server = forkserver._forkserver  # type: ignore[attr-defined]
+    fd = getattr(server, "_forkserver_alive_fd", None)
+    if fd is not None:
+        with contextlib.suppress(OSError):
+            os.close(fd)
+        server._forkserver_alive_fd = None
 
 
 def _alive(pid: int) -> bool:

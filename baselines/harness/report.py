@@ -41,8 +41,16 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from aibo_common.files import save_figure_atomic, write_csv_atomic, write_text_atomic
+from aibo_common.provenance import provenance
 from aibo_common.spec import MAX_EPISODE_STEPS
-from baselines.harness.jobs import EPISODE_FIELDS, EPISODES_FILE, Job, job_dir, read_csv_rows
+from baselines.harness.jobs import (
+    EPISODE_FIELDS,
+    EPISODES_FILE,
+    Job,
+    job_dir,
+    job_env_ids,
+    read_csv_rows,
+)
 from baselines.harness.stats import (
     Interval,
     curves_on_grid,
@@ -395,7 +403,20 @@ def write_report(
     extra = sections(summaries) if sections is not None else ""
     write_text_atomic(target / "summary.txt", text)
     write_text_atomic(target / "summary.md", summary_markdown(summaries, info, text, extra))
+    write_text_atomic(
+        target / PROVENANCE_FILE, json.dumps(report_provenance(jobs), indent=2) + "\n"
+    )
     return summaries
+
+
+PROVENANCE_FILE = "provenance.json"
+"""The report's record of the code that made it (:func:`report_provenance`)."""
+
+
+def report_provenance(jobs: Sequence[Job]) -> dict[str, Any]:
+    """What made a report: :func:`aibo_common.provenance.provenance` of its jobs' envs, and when."""
+    env_ids = sorted({env_id for job in jobs for env_id in job_env_ids(dict(job.config))})
+    return {"written": time.strftime("%Y-%m-%dT%H:%M:%S%z"), **provenance(tuple(env_ids))}
 
 
 def _blank_nan(row: dict[str, Any]) -> dict[str, Any]:
@@ -597,6 +618,14 @@ def summary_markdown(
     out.write(f"# {info.title}\n\n")
     if info.command:
         out.write(f"Command: `{info.command}`\n\n")
+    made = report_provenance([run.job for run in runs])
+    envs_text = ", ".join(made["envs"]) or "none"
+    out.write(
+        f"Code: aibo-approach-ball {made['package_version']}, commit "
+        f"{made['commit'] or 'unknown (not a checkout)'}; envs {envs_text}; "
+        + ", ".join(f"{k} {v}" for k, v in made["libraries"].items())
+        + f" (all in `{PROVENANCE_FILE}`).\n\n"
+    )
     out.write(
         f"Written {time.strftime('%Y-%m-%d %H:%M %Z')} on {platform.node() or 'unknown'} "
         f"({os.cpu_count()} CPUs, {platform.platform()}). **Compute time**: the jobs' own "

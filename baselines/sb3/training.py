@@ -48,6 +48,7 @@ from __future__ import annotations
 
 import json
 import random
+import sys
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field
@@ -61,11 +62,13 @@ import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.logger import HumanOutputFormat, Logger
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
 
 from aibo_common.files import write_text_atomic
 from aibo_common.progress import report_steps
+from aibo_common.provenance import provenance
 from aibo_common.spec import ENV_ID
 from baselines.harness.contract import (
     CURVE_FILE,
@@ -470,6 +473,10 @@ def train(args: Args) -> TrainResult:
         tensorboard_log=str(run_dir / "tb") if args.tensorboard else None,
         **algo_kwargs,
     )
+    if not args.tensorboard:
+        # SB3's own logger would make an empty folder in the temp directory per run.
+        model.set_logger(Logger(folder=None, output_formats=(
+            [HumanOutputFormat(sys.stdout)] if args.verbose >= 2 else [])))  # fmt: skip
     pretrain_env_steps = 0
     if pretraining.steps:
         model.learn(total_timesteps=pretraining.steps, tb_log_name=name,
@@ -529,6 +536,9 @@ def train(args: Args) -> TrainResult:
         "selection": selections[0].summary() if selections else None,
         "wall_time_s": round(wall_time, 3),
         "final_evaluation": final,
+        "provenance": provenance(
+            tuple(dict.fromkeys(e for e in (args.env_id, train_env, pretraining.env_id) if e))
+        ),
     }
     write_text_atomic(run_dir / RUN_FILE, json.dumps(info, indent=2, default=str) + "\n")
     if args.verbose >= 1 and final is not None:

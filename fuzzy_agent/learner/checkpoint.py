@@ -296,10 +296,10 @@ def _keys(name: str, value: dict[str, Any], wanted: Sequence[str]) -> None:
     missing = [key for key in wanted if key not in value]
     extra = sorted(key for key in value if key not in wanted)
     if missing:
-        raise ValueError(f"field {name + '.' if name else ''}{missing[0]!r} is missing")
+        raise ValueError(f"field {(name + '.' if name else '') + missing[0]!r} is missing")
     if extra:
         raise ValueError(
-            f"field {name + '.' if name else ''}{extra[0]!r} is not a field of a checkpoint"
+            f"field {(name + '.' if name else '') + extra[0]!r} is not a field of a checkpoint"
             + (f" {name}" if name else "")
         )
 
@@ -403,6 +403,12 @@ def _check_optimizer(
         raise _bad("optimizer.kind", f"the config's optimizer {config.optimizer!r}", saved["kind"])
     if initial is not None:
         fresh = _json_form(initial.state_dict())
+        # A checkpoint from before a setting existed lacks it (the config's ADDED_FIELDS
+        # says what such runs used); every setting it has must be the config's.
+        settings = saved["settings"]
+        older = isinstance(settings, dict) and isinstance(fresh["settings"], dict)
+        if older and set(settings) <= set(fresh["settings"]):
+            fresh = {**fresh, "settings": {k: fresh["settings"][k] for k in settings}}
         for key in ("seed", "settings"):
             if saved[key] != fresh[key]:
                 raise ValueError(

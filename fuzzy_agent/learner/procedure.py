@@ -23,6 +23,7 @@ from aibo_common import spec
 from aibo_common.files import write_csv_atomic, write_text_atomic
 from aibo_common.locks import DirectoryLock
 from aibo_common.progress import ProgressBar, StepKind, report_steps, reporting_to
+from aibo_common.provenance import provenance
 from aibo_common.reading import read_json_object, verify_checksum, with_checksum
 from fuzzy_agent import io as fio
 from fuzzy_agent.actor import FuzzyActor
@@ -474,6 +475,7 @@ def finish(
         "generations": result.generations,
         "stop_reason": result.stop_reason,
         "best_actor": "actor.json",
+        "provenance": provenance((config.env_id,)),
     }
     if validation is not None:
         summary["validation"] = validation.to_dict()
