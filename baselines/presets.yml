@@ -116,14 +116,18 @@ suite:
   description: >-
     the task suite (4 tasks of rising difficulty: AiboApproachBall-v0, randomised
     dynamics, the ball 2.5-3.5 m away, two obstacles): random, handcrafted, both privileged
-    references, the fuzzy GA, DQN and PPO, 3 seeds, 10k env steps per learner, 10-episode learning-curve evaluations
-    every 1k steps, 60-episode final evaluation
+    references, the fuzzy GA, DQN and PPO, 3 seeds, 10k env steps per learner on each
+    task's kinematic twin (the obstacle task's twin is not faithful: docs/twin.md),
+    10-episode MuJoCo learning-curve evaluations at 0, 1k, 2k, 4k, 8k and 10k steps,
+    60-episode MuJoCo final evaluation
   tasks: [AiboApproachBall-v0, AiboApproachBallRandomDynamics-v0, AiboApproachBallFar-v0,
           AiboApproachBallObstacles-v0]
   agents: [random, handcrafted, oracle_search, privileged_bearing, fuzzy_ga_speed, dqn, ppo]
   seeds: [0, 1, 2]
   budgets: {sb3: 10000, fuzzy: 10000}
+  train_env: AiboApproachBallKinematic-v0
   eval_freq: 1000
+  eval_schedule: doubling
   eval_episodes: 10
   final_eval_episodes: 60
 suite_micro:
