@@ -30,8 +30,8 @@ micro:
   final_eval_episodes: 3
 quick:
   description: >-
-    the README's comparison, every agent of the full preset (QUICK_TIME): 3 seeds, 10k
-    env steps per learner on the kinematic twin, 5-episode MuJoCo learning-curve
+    the README's comparison, every agent of the full preset (about 5 minutes with 2
+    workers on the 2-core VM): 3 seeds, 10k env steps per learner on the kinematic twin, 5-episode MuJoCo learning-curve
     evaluations at 0, 1k, 2k, 4k, 8k and 10k steps, 30-episode MuJoCo final evaluation
   agents: [random, handcrafted, oracle_search, privileged_bearing, fuzzy_ahc_paper,
            fuzzy_ga_speed, dqn, ppo, a2c, qrdqn]
@@ -44,8 +44,8 @@ quick:
   final_eval_episodes: 30
 full:
   description: >-
-    the documented comparison (FULL_TIME): 5 seeds, 30k env steps per SB3 learner and
-    50k per fuzzy learner on the kinematic twin, 10-episode MuJoCo learning-curve
+    the documented comparison (about 26 minutes with 2 workers on the 2-core VM): 5 seeds,
+    30k env steps per SB3 learner and 50k per fuzzy learner on the kinematic twin, 10-episode MuJoCo learning-curve
     evaluations at 0, 1k, 2k, 4k, ..., 16k steps and at the end, 200-episode MuJoCo final
     evaluation (100 for the random policy and the paper's learner, which rarely reach
     the ball and so play 140-180 commands an episode)

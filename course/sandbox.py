@@ -67,7 +67,7 @@ SANDBOXES = ("bubblewrap", "none")
 """The sandbox kinds: bubblewrap (the default), or none (unconfined, never the default)."""
 SUBMISSION_MOUNT = "/submission"
 """Where the submission folder appears (read-only) inside the sandbox."""
-PROJECT_PACKAGES = ("envs", "fuzzy_agent", "baselines", "assets", "course")
+PROJECT_PACKAGES = ("aibo_common", "envs", "fuzzy_agent", "baselines", "assets", "course")
 """The project's packages the child imports (bound read-only, nothing else of their repo)."""
 NUMBA_CACHE_MOUNT = "/tmp/numba"
 """The child's numba cache (in its tmpfs; the grader's compiled twin is bound in read-only)."""

@@ -115,9 +115,9 @@ def test_episode_matrices_from_csv_rows() -> None:
 
 
 def test_the_published_full_preset_reproduces_the_issues_hand_computation() -> None:
-    # Issue 25 paired docs/results/full/episodes.csv by hand: PPO +0.29 (-0.49 to +0.88),
+    # Issue 25 paired docs/results/full_mujoco/episodes.csv (then docs/results/full) by hand: PPO +0.29 (-0.49 to +0.88),
     # the fuzzy GA +0.15 (-0.02 to +0.33), the search oracle -2.90 (-3.66 to -2.15).
-    with (REPO / "docs" / "results" / "full" / "episodes.csv").open(newline="") as stream:
+    with (REPO / "docs" / "results" / "full_mujoco" / "episodes.csv").open(newline="") as stream:
         matrices = episode_matrices(list(csv.DictReader(stream)))
     found = {c.agent: c for c in compare_all(matrices, "handcrafted")}
     for agent, value, low, high in (("ppo", 0.29, -0.49, 0.88), ("fuzzy_ga_speed", 0.15, -0.02, 0.33),

@@ -362,3 +362,16 @@ def test_no_sandbox_is_a_clear_refusal_and_none_is_loud(
     assert done.stderr.count("\n") == 1 and "--sandbox none" in done.stderr
     done = _grade_cli(SOLUTIONS / "a1", tmp_path / "out", "--sandbox", "none", "-q", "2")
     assert done.returncode == 0 and "UNCONFINED" in done.stderr
+
+
+def test_the_sandbox_binds_every_package_of_the_distribution_and_no_other() -> None:
+    # A package the submission may import but the sandbox does not bind fails every
+    # honest submission with ModuleNotFoundError (aibo_common, after the package move).
+    import tomllib
+
+    from course.sandbox import PROJECT_PACKAGES
+
+    pyproject = tomllib.loads((Path(__file__).resolve().parents[1] / "pyproject.toml").read_text())
+    included = pyproject["tool"]["setuptools"]["packages"]["find"]["include"]
+    assert set(PROJECT_PACKAGES) == {pattern.rstrip("*") for pattern in included}
+    assert "teacher" not in PROJECT_PACKAGES  # the reference solutions stay out of reach

@@ -92,7 +92,7 @@ def test_a_directory_or_a_fifo_named_episodes_is_refused_at_once(tmp_path: Path)
         assert done.returncode == 2 and done.stderr == f"error: {path}: is {kind}, not a file\n"
 
 
-@pytest.mark.parametrize("name", ["full", "twin", "pixels"])
+@pytest.mark.parametrize("name", ["full", "full_mujoco", "twin", "pixels"])
 def test_the_published_results_are_read(name: str) -> None:
     folder = Path(__file__).resolve().parents[1] / "docs" / "results" / name
     done = run(str(folder), str(folder))
