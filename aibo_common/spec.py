@@ -95,6 +95,20 @@ EVAL_EPISODES: Final = 100
 OBSERVATION_NAMES: Final = ("theta", "d")
 """The observation's components, in order: head pan angle (rad), ball size (px)."""
 
+MEMORY_OBSERVATION_NAMES: Final = (
+    *OBSERVATION_NAMES,
+    "seen_theta",
+    "seen_d",
+    *(f"since_{name}" for name in COMMAND_NAMES),
+)
+"""The memory observation's components (:mod:`envs.memory`), in order: ``[theta, d]``; the
+pan angle (rad) and ball size (px) at the last sighting (``d > 0``; both 0 before the
+first); and how many of each command (in :data:`COMMAND_NAMES` order) the robot gave since
+then (since the reset before the first sighting; all 0 while the ball is in view). Only
+what the robot itself senses and did: nothing privileged."""
+MEMORY_COUNT_LIMIT: Final = MAX_EPISODE_STEPS
+"""The memory observation's command counts saturate here (the episode's command limit)."""
+
 
 def default_goal_ball_pixels(camera_pixels: int = CAMERA_PIXELS) -> int:
     """The default goal size (px) of a camera with ``camera_pixels`` pixels.

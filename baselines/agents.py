@@ -206,6 +206,16 @@ def load_sb3_policy(run_dir: Path, seed: int, *, trust_model: bool = False) -> P
     return load_policy(run_dir, trust_model=trust_model)
 
 
+MEMORY_WRAPPER = "envs.memory.MemoryObservation"
+"""The ``env_wrapper`` entry of an SB3 agent trained on the memory observation (:mod:`envs.memory`)."""
+
+
+def _wrapper_paths(spec: Any) -> list[str]:
+    """The dotted paths of a hyperparameter file's ``env_wrapper`` (either RL Zoo form)."""
+    entries = spec if isinstance(spec, list) else [] if spec is None else [spec]
+    return [entry if isinstance(entry, str) else next(iter(entry), "") for entry in entries]
+
+
 def sb3_agent(algo: str) -> AgentSpec:
     """The comparison agent of SB3 algorithm ``algo`` (an entry of ``ALGOS``).
 
@@ -218,6 +228,10 @@ def sb3_agent(algo: str) -> AgentSpec:
     env_kwargs = dict(hyperparams.get("env_kwargs") or {})
     shows = env_kwargs.get("observation_mode", "state")
     seen = "fixed observation scaling" if shows == "state" else f"observation_mode={shows!r}"
+    if MEMORY_WRAPPER in _wrapper_paths(hyperparams.get("env_wrapper")):
+        seen = f"sighting memory ({MEMORY_WRAPPER}), " + seen
+    if "Lstm" in str(hyperparams.get("policy", "")):
+        seen = "an LSTM policy (its state carried over an episode), " + seen
     if hyperparams.get("pretrain_steps"):
         seen += (f", first {hyperparams['pretrain_steps']} env steps on "
                  f"{hyperparams['pretrain_env']}")  # fmt: skip

@@ -53,7 +53,7 @@ from aibo_common.reading import read_csv, read_json_object
 from baselines.agents import get_agent
 from baselines.harness.cli import fail, parse
 from baselines.harness.jobs import EPISODE_FIELDS, EPISODES_FILE, JOB_FILE, read_episodes
-from envs.evaluation import Policy
+from envs.evaluation import Policy, start_episode
 
 CLOSE_M: Final = 0.3
 """A ball last seen nearer than this (m) was lost at close range (goal sizes are 0.15-0.3 m)."""
@@ -205,6 +205,7 @@ def describe(seed: int, views: Sequence[StepView], reproduced: bool = True) -> F
 def replay(env: gym.Env[Any, Any], policy: Policy, seed: int) -> tuple[list[StepView], bool, float]:
     """Run ``policy`` from ``env.reset(seed=seed)``: the views, success and return."""
     observation, info = env.reset(seed=seed)
+    start_episode(policy)
     views: list[StepView] = []
     total = 0.0
     while True:

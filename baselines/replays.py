@@ -35,6 +35,7 @@ from baselines.agents import AgentSpec, get_agent
 from baselines.failures import ENDINGS, run_failures
 from baselines.harness.html_page import Replay, ReplayStep
 from baselines.harness.jobs import EPISODES_FILE, JOB_FILE, read_csv_rows
+from envs.evaluation import start_episode
 
 FRAMES = 6
 """Frames per replay GIF: the start, the end and evenly spaced commands between."""
@@ -99,6 +100,7 @@ def render_replay(
     steps: list[ReplayStep] = []
     try:
         observation, info = env.reset(seed=seed)
+        start_episode(policy)
         if 0 in wanted:
             images.append(_caption(Image.fromarray(np.asarray(env.render())), "start"))
         success = False

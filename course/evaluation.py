@@ -47,7 +47,7 @@ from numpy.typing import NDArray
 
 import envs
 from aibo_common.spec import EVAL_SEED_BASE
-from envs.evaluation import EpisodeResult, EvaluationResult, evaluation_seeds
+from envs.evaluation import EpisodeResult, EvaluationResult, evaluation_seeds, start_episode
 
 __all__ = [
     "PRIVATE_SEED_RANGE",
@@ -409,7 +409,9 @@ def evaluate_locked(
     """Run a deterministic policy through a :class:`LockedEvaluationEnv` on ``seeds``.
 
     Args:
-        policy: Observation ``[theta, d]`` -> command index.
+        policy: Observation ``[theta, d]`` -> command index; a policy with memory
+            (a ``reset()`` method, e.g. :class:`envs.memory.MemoryPolicy`) is reset at
+            each episode's start.
         seeds: The evaluation seeds (one episode each).
         env_kwargs: ``gym.make`` keyword arguments (none for the standard protocol).
         verbose: Print the summary line at the end.
@@ -423,6 +425,7 @@ def evaluate_locked(
     try:
         while not env.done:
             observation, _ = env.reset()
+            start_episode(policy)  # a policy with memory (a reset() method) starts afresh
             while True:
                 observation, _, terminated, truncated, _ = env.step(policy(observation))
                 if terminated or truncated:

@@ -32,11 +32,24 @@ __all__ = [
     "mean_commands_with_failures",
     "run_episode",
     "run_episodes",
+    "start_episode",
     "training_seed",
 ]
 
 Policy = Callable[[NDArray[np.float32]], int]
-"""A deterministic policy: observation ``[theta, d]`` -> command index."""
+"""A deterministic policy: observation ``[theta, d]`` -> command index.
+
+A policy with memory (:class:`envs.memory.MemoryPolicy`, a recurrent SB3 model's
+:class:`baselines.sb3.policy.RecurrentModelPolicy`) also has a ``reset()`` method, which
+every episode runner calls before the episode's first observation
+(:func:`start_episode`)."""
+
+
+def start_episode(policy: Policy) -> None:
+    """Tell ``policy`` an episode starts: call its ``reset()`` if it has one (a policy with memory)."""
+    reset = getattr(policy, "reset", None)
+    if callable(reset):
+        reset()
 
 
 def evaluation_seeds(n_episodes: int = EVAL_EPISODES) -> list[int]:
@@ -153,11 +166,12 @@ class EvaluationResult:
 
 
 def run_episode(env: gym.Env[Any, Any], policy: Policy, seed: int) -> EpisodeResult:
-    """Run one episode of ``policy`` from ``env.reset(seed=seed)``.
+    """Run one episode of ``policy`` from ``env.reset(seed=seed)`` (and :func:`start_episode`).
 
     Its env steps are reported as ``"eval"`` steps (:func:`aibo_common.progress.report_steps`).
     """
     observation, info = env.reset(seed=seed)
+    start_episode(policy)
     total, length = 0.0, 0
     while True:
         observation, reward, terminated, truncated, info = env.step(policy(observation))

@@ -45,6 +45,9 @@ ALGOS: dict[str, Algo] = {
     "qrdqn": Algo("sb3_contrib.QRDQN", "QR-DQN"),
     "ppo_pixels": Algo("stable_baselines3.PPO", "PPO (pixels)"),
     "ppo_twin": Algo("stable_baselines3.PPO", "PPO, twin pre-trained"),
+    "recurrent_ppo": Algo("sb3_contrib.RecurrentPPO", "RecurrentPPO (LSTM)"),
+    "dqn_memory": Algo("stable_baselines3.DQN", "DQN + sighting memory"),
+    "ppo_memory": Algo("stable_baselines3.PPO", "PPO + sighting memory"),
 }
 """The SB3 algorithms by command-line name (each has ``baselines/sb3/<name>.yml``)."""
 

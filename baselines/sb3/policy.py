@@ -4,11 +4,21 @@ A run folder of :mod:`baselines.sb3.training` holds ``run.json`` and ``model.zip
 :func:`load_policy` loads the model (after checking its recorded SHA-256,
 :mod:`baselines.sb3.model_files`) and :func:`make_policy` wraps it as a policy
 ``[theta, d] -> command`` that scales the observation as the training wrapper did.
+
+Models with memory get policies with memory, which every episode runner resets at the
+start of an episode (``reset()``, :func:`envs.evaluation.start_episode`):
+
+- a model trained on the memory observation (:class:`envs.memory.MemoryObservation`,
+  e.g. ``dqn_memory``): an :class:`envs.memory.MemoryPolicy` keeps the sighting memory
+  from the observations and its own commands, as the wrapper did in training;
+- a recurrent model (sb3-contrib's ``RecurrentPPO``): a :class:`RecurrentModelPolicy`
+  carries the LSTM state from command to command and starts each episode from a zero
+  state, as training does at an episode start.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -19,8 +29,9 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from aibo_common.reading import InvalidFileError, read_json_object
 from baselines.sb3.algos import ALGOS, algo_class
 from baselines.sb3.model_files import load_model
-from baselines.sb3.wrappers import scale_observation
+from baselines.sb3.wrappers import scale_memory_observation, scale_observation
 from envs.evaluation import Policy
+from envs.memory import MEMORY_SIZE, MemoryPolicy
 
 MODEL_FILE = "model.zip"
 
@@ -36,8 +47,21 @@ def make_policy(model: BaseAlgorithm, env_kwargs: Mapping[str, Any] | None = Non
             ``observation_mode="state"`` (the default) the policy scales ``[theta, d]``
             as the training wrapper did; image modes go to the model as they are (SB3
             scales uint8 images itself).
+
+    Returns:
+        A policy of the env's own observation. A model of the memory observation or a
+        recurrent one gives a policy with memory (a ``reset()`` method, see the module
+        docstring); the others are stateless.
     """
     scale = (env_kwargs or {}).get("observation_mode", "state") == "state"
+    memory = scale and observes_memory(model)
+    if is_recurrent(model):
+        recurrent = RecurrentModelPolicy(
+            model, scale_memory_observation if memory else scale_observation if scale else None
+        )
+        return MemoryPolicy(recurrent) if memory else recurrent
+    if memory:
+        return MemoryPolicy(_state_policy(model, scale_memory_observation))
     if scale:
         return _state_policy(model)
 
@@ -48,7 +72,58 @@ def make_policy(model: BaseAlgorithm, env_kwargs: Mapping[str, Any] | None = Non
     return policy
 
 
-def _state_policy(model: BaseAlgorithm) -> Policy:
+def observes_memory(model: BaseAlgorithm) -> bool:
+    """Whether ``model`` was trained on the memory observation (:mod:`envs.memory`)."""
+    return model.observation_space.shape == (MEMORY_SIZE,)
+
+
+def is_recurrent(model: BaseAlgorithm) -> bool:
+    """Whether ``model``'s policy has a recurrent state (sb3-contrib's ``RecurrentPPO``)."""
+    return hasattr(model.policy, "lstm_actor")
+
+
+class RecurrentModelPolicy:
+    """The deterministic policy of a recurrent model, its LSTM state carried over an episode.
+
+    :meth:`reset` (called by every episode runner at an episode's start) drops the state;
+    the next call passes ``episode_start=True``, so the model starts from a zero state,
+    as it does after an episode start in training.
+
+    Args:
+        model: A recurrent model (``RecurrentPPO``).
+        scale: The observation's scaling (the training wrapper's), or None.
+    """
+
+    def __init__(
+        self,
+        model: BaseAlgorithm,
+        scale: Callable[[np.ndarray], np.ndarray] | None = scale_observation,
+    ) -> None:
+        self.model = model
+        self.scale = scale
+        self.state: tuple[np.ndarray, ...] | None = None
+        """The LSTM state after the last call (None: an episode starts)."""
+        self._start = True
+
+    def reset(self) -> None:
+        """Start an episode (a zero LSTM state)."""
+        self.state = None
+        self._start = True
+
+    def __call__(self, observation: np.ndarray) -> int:
+        """The command for ``observation``; the LSTM state moves on by one step."""
+        model_input = observation if self.scale is None else self.scale(observation)
+        action, self.state = self.model.predict(
+            model_input, state=self.state, episode_start=np.array([self._start]),
+            deterministic=True,
+        )  # fmt: skip
+        self._start = False
+        return int(np.asarray(action).item())
+
+
+def _state_policy(
+    model: BaseAlgorithm, scale: Callable[[np.ndarray], np.ndarray] = scale_observation
+) -> Policy:
     """``model.predict(scaled observation, deterministic=True)`` for ``[theta, d]``, quicker.
 
     The same tensor (float32, shape ``(1, 2)``) through the same ``policy._predict`` in
@@ -60,7 +135,7 @@ def _state_policy(model: BaseAlgorithm) -> Policy:
     network.set_training_mode(False)  # as predict() does
 
     def policy(observation: np.ndarray) -> int:
-        model_input = torch.as_tensor(scale_observation(observation)).reshape(1, -1)
+        model_input = torch.as_tensor(scale(observation)).reshape(1, -1)
         with torch.no_grad():
             action = network._predict(model_input, deterministic=True)
         return int(action.item())
