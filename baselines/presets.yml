@@ -109,6 +109,38 @@ twin_fuzzy:
   eval_freq: 1000
   eval_episodes: 20
   final_eval_episodes: 100
+memory_quick:
+  description: >-
+    memory from the robot's own senses (issue 26), a first look: the handcrafted
+    controller, DQN and PPO on [theta, d], on the sighting memory (envs.memory) and
+    RecurrentPPO, 3 seeds, 10k env steps per learner on the kinematic twin, 5-episode
+    MuJoCo learning-curve evaluations at 0, 1k, 2k, 4k, 8k and 10k steps, 100-episode
+    MuJoCo final evaluation (about 10 minutes with 2 workers on the 2-core VM)
+  agents: [handcrafted, dqn, ppo, recurrent_ppo, dqn_memory, ppo_memory]
+  seeds: [0, 1, 2]
+  budgets: {sb3: 10000}
+  train_env: AiboApproachBallKinematic-v0
+  eval_freq: 1000
+  eval_schedule: doubling
+  eval_episodes: 5
+  final_eval_episodes: 100
+memory:
+  description: >-
+    memory from the robot's own senses (issue 26), the measurement: the full preset's
+    settings (5 seeds, 30k env steps per SB3 learner and 50k for the fuzzy GA on the
+    kinematic twin, 10-episode MuJoCo learning-curve evaluations at 0, 1k, 2k, 4k, ...,
+    16k steps and at the end, 200-episode MuJoCo final evaluation) for the handcrafted
+    controller, both privileged references, the speed-fitness fuzzy GA, DQN and PPO on
+    [theta, d], DQN and PPO on the sighting memory (envs.memory) and RecurrentPPO
+  agents: [handcrafted, oracle_search, privileged_bearing, fuzzy_ga_speed, dqn, ppo,
+           recurrent_ppo, dqn_memory, ppo_memory]
+  seeds: [0, 1, 2, 3, 4]
+  budgets: {sb3: 30000, fuzzy: 50000}
+  train_env: AiboApproachBallKinematic-v0
+  eval_freq: 1000
+  eval_schedule: doubling
+  eval_episodes: 10
+  final_eval_episodes: 200
 # Suites (python -m baselines.compare --suite NAME): presets with several tasks
 # (envs.tasks); every agent runs on every task, the report adds the agents x tasks matrix
 # and rliable's aggregates over tasks.

@@ -86,7 +86,8 @@ def test_fixed_policies_return_valid_commands(tmp_path: Path) -> None:
 
 
 def test_presets_are_data_with_budgets_per_kind_and_name() -> None:
-    assert list(PRESETS) == ["micro", "quick", "full", "pixels", "twin", "twin_fuzzy"]
+    assert list(PRESETS) == ["micro", "quick", "full", "full_mujoco", "pixels", "twin",
+                             "twin_fuzzy", "memory_quick", "memory", "suite", "suite_micro"]  # fmt: skip
     micro, full = PRESETS["micro"], PRESETS["full"]
     assert list(micro.agents) == LINEUP
     assert micro.budget(AGENTS["dqn"]) == 256 and micro.budget(AGENTS["a2c"]) == 512

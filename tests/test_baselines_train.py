@@ -177,8 +177,10 @@ def test_shipped_hyperparams_are_zoo_format_with_env_gamma(algo: str) -> None:
     mode = params.get("env_kwargs", {}).get("observation_mode", "state")
     if mode == "state":  # [theta, d] is scaled by the wrapper; images by SB3 itself
         wrappers = params["env_wrapper"]
-        first = wrappers[0] if isinstance(wrappers, list) else wrappers
-        assert first == "baselines.sb3.wrappers.ScaleObservation"
+        wrappers = wrappers if isinstance(wrappers, list) else [wrappers]
+        if wrappers[0] == "envs.memory.MemoryObservation":  # the memory, then its scaling
+            wrappers = wrappers[1:]
+        assert wrappers[0] == "baselines.sb3.wrappers.ScaleObservation"
     else:
         assert "env_wrapper" not in params and params["policy"] == "CnnPolicy"
     assert params["n_timesteps"] > 0
@@ -216,7 +218,7 @@ def test_load_hyperparams_errors(tmp_path: Path) -> None:
     [
         (
             ["--algo", "sac"],
-            "unknown algo 'sac'; choose from ['a2c', 'dqn', 'ppo', 'ppo_pixels', 'ppo_twin', 'qrdqn']",
+            f"unknown algo 'sac'; choose from {sorted(ALGOS)}",
         ),
         (["--timesteps", "-5"], "timesteps must be >= 0 env steps, got -5"),
         (["--timesteps", "0"], "timesteps=0 trains nothing; it needs pre-training"),
@@ -469,3 +471,26 @@ def test_ppo_twin_config_is_ppo_plus_the_pretraining_keys() -> None:
     assert twin == ppo  # the pre-training is the only difference
     assert AGENTS["ppo_twin"].default_pretrain_budget == 100_000
     assert AGENTS["ppo"].default_pretrain_budget == 0
+
+
+def test_memory_configs_are_their_agents_plus_the_memory_wrapper() -> None:
+    for algo, base in (("dqn_memory", "dqn"), ("ppo_memory", "ppo")):
+        memory, plain = load_hyperparams(algo, envs.ENV_ID), load_hyperparams(base, envs.ENV_ID)
+        wrappers = memory.pop("env_wrapper")
+        plain_wrappers = plain.pop("env_wrapper")
+        plain_wrappers = plain_wrappers if isinstance(plain_wrappers, list) else [plain_wrappers]
+        assert wrappers == ["envs.memory.MemoryObservation", *plain_wrappers]
+        assert memory == plain  # the observation is the only difference
+        assert "sighting memory" in AGENTS[algo].description
+
+
+def test_recurrent_ppo_config_is_ppo_with_an_lstm_policy() -> None:
+    recurrent, ppo = (
+        load_hyperparams("recurrent_ppo", envs.ENV_ID),
+        load_hyperparams("ppo", envs.ENV_ID),
+    )
+    assert recurrent.pop("policy") == "MlpLstmPolicy" and ppo.pop("policy") == "MlpPolicy"
+    assert recurrent.pop("policy_kwargs") == {
+        "lstm_hidden_size": 64, "n_lstm_layers": 1, "enable_critic_lstm": True}  # fmt: skip
+    assert recurrent == ppo  # the LSTM is the only difference
+    assert ALGOS["recurrent_ppo"].package == "sb3_contrib"

@@ -39,6 +39,7 @@ from baselines.harness.jobs import (
     read_episodes,
 )
 from baselines.harness.run import run_jobs
+from baselines.sb3.algos import ALGOS
 from baselines.sb3.model_files import UntrustedModelError, read_model_bytes
 from baselines.sb3.policy import read_run_info
 from envs import KINEMATIC_ENV_ID
@@ -377,7 +378,7 @@ def test_run_json_is_read_or_refused_naming_it(content: bytes) -> None:
         (root / "run.json").write_bytes(content)
         try:
             info = read_run_info(root)
-            assert info["args"]["algo"] in ("dqn", "ppo", "a2c", "qrdqn", "ppo_pixels", "ppo_twin")
+            assert info["args"]["algo"] in ALGOS
         except InvalidFileError as error:
             one_line_naming(error, root / "run.json")
 
