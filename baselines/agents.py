@@ -126,6 +126,18 @@ def load_handcrafted_policy(run_dir: Path, seed: int) -> Policy:
     return policy
 
 
+def load_remembering_policy(run_dir: Path, seed: int) -> Policy:
+    """The handcrafted controller with a memory input (:func:`fuzzy_agent.handcrafted.remembering_actor`).
+
+    A policy with memory (:mod:`fuzzy_agent.memory`): every episode runner resets it.
+    """
+    del run_dir, seed
+    from fuzzy_agent.handcrafted import remembering_actor
+    from fuzzy_agent.policy import as_policy
+
+    return as_policy(remembering_actor())
+
+
 def load_bearing_policy(run_dir: Path, seed: int) -> Policy:
     """Privileged: steer by the ball's true bearing (:func:`envs.scripted.bearing_policy`)."""
     del run_dir, seed
@@ -494,6 +506,11 @@ _FIXED = (
     AgentSpec("handcrafted", "Handcrafted FLC",
               "the paper's handcrafted fuzzy controller (fuzzy_agent.handcrafted)",
               load_handcrafted_policy, seeded=False),
+    AgentSpec("remembering", "Remembering FLC",
+              "the handcrafted controller with a memory input, commands since the last "
+              "sighting (fuzzy_agent.handcrafted.remembering_actor): after a full turn "
+              "without the ball it walks on, arcing toward the side last seen",
+              load_remembering_policy, seeded=False),
     AgentSpec("oracle_search", "Privileged: handcrafted + search oracle",
               "the handcrafted controller, told the ball's true side until it first sees it "
               "(envs.scripted.with_search_oracle): what the unobservable start costs",
@@ -524,6 +541,11 @@ _FUZZY: tuple[tuple[str, str, str, Mapping[str, Any], int], ...] = (
      "(fuzzy_agent.learner.train_with_pretraining), then on MuJoCo from the twin's "
      "best actor",
      {}, FUZZY_PRETRAIN_BUDGET),
+    ("fuzzy_ga_memory", "Fuzzy GA, remembering",
+     "the speed-fitness GA over the remembering controller's breakpoints (rules "
+     "fuzzy_agent.handcrafted.REMEMBERING_RULES, a memory input d_or_lost: the ball size, "
+     "or minus the commands since the last sighting)",
+     {"controller": "remembering"}, 0),
 )  # fmt: skip
 
 

@@ -183,3 +183,85 @@ def handcrafted_critic(actor: FuzzyActor | None = None) -> FuzzyCritic:
     side = HANDCRAFTED_CRITIC_SIDE_FACTOR
     values = np.outer([side, 1.0, side], HANDCRAFTED_CRITIC_BASE)
     return FuzzyCritic(inputs, values)
+
+
+# --- the remembering controller (issue 26) ----------------------------------------------
+
+REMEMBERING_SETS = ("LostLong", *BALL_SIZE_SETS)
+"""The memory input's sets (:mod:`fuzzy_agent.memory`, ``d_or_lost``), left to right:
+``LostLong`` (out of view for more than a full turn), then the ball-size sets."""
+LOST_BREAKPOINTS = (-18.0, -14.0)
+"""Where ``LostLong`` takes over from ``Small`` on the memory axis: 14 to 18 commands
+without a sighting. A turn in place is 25 degrees (``envs.constants.NOMINAL_DISPLACEMENT``),
+so 14.4 turns are a full circle: beyond it, turning in place has looked everywhere."""
+REMEMBERING_RULES = (
+    ("right_forward", *RULES[0]),
+    ("forward", *RULES[1]),
+    ("left_forward", *RULES[2]),
+)
+"""The handcrafted rules with a ``LostLong`` column in front: a full circle of turning in
+place has not found the ball, so it is not in view from here (out of range, or beside
+the robot below the camera): walk on, arcing toward the side it was last seen
+(``theta``), to see it from elsewhere."""
+
+
+def remembering_inputs(
+    camera_pixels: int = spec.CAMERA_PIXELS,
+) -> tuple[InputVariable, InputVariable]:
+    """The remembering controller's ``(theta, d_or_lost)`` input partitions.
+
+    ``theta`` is the handcrafted one; ``d_or_lost`` (:mod:`fuzzy_agent.memory`) has the
+    handcrafted ball-size sets on its positive half, ``Small`` widened down to
+    :data:`LOST_BREAKPOINTS`, and ``LostLong`` below.
+    """
+    from fuzzy_agent.memory import LOST_LIMIT, MEMORY_INPUT
+
+    theta, _size = handcrafted_inputs(camera_pixels)
+    memory = InputVariable.from_breakpoints(
+        MEMORY_INPUT,
+        -LOST_LIMIT,
+        float(camera_pixels),
+        REMEMBERING_SETS,
+        (*LOST_BREAKPOINTS, *ball_size_breakpoints(camera_pixels)),
+    )
+    return theta, memory
+
+
+def remembering_actor(camera_pixels: int = spec.CAMERA_PIXELS) -> FuzzyActor:
+    """The handcrafted controller with a memory input: :data:`REMEMBERING_RULES`.
+
+    While the ball is in view, or lost for up to 14 commands, it commands exactly what
+    the handcrafted controller commands (the same sets and rules on that part of the
+    axis); after 18 commands without a sighting it walks on, arcing toward ``theta``.
+    """
+    theta, memory = remembering_inputs(camera_pixels)
+    output = command_output()
+    return FuzzyActor(
+        (theta, memory), output, RuleTable.from_names(REMEMBERING_RULES, theta, memory, output)
+    )
+
+
+REMEMBERING_CRITIC_LOST = 0.005
+"""The remembering critic's value of ``LostLong`` (``theta`` Zero): below ``Small``'s."""
+
+
+def remembering_critic(actor: FuzzyActor | None = None) -> FuzzyCritic:
+    """The remembering controller's initial critic: the handcrafted critic's, and ``LostLong``.
+
+    :func:`handcrafted_critic`'s values with a ``LostLong`` column of
+    :data:`REMEMBERING_CRITIC_LOST` (times the side factor).
+
+    Args:
+        actor: Actor whose inputs to copy (default: :func:`remembering_actor`; 3 x 4 sets).
+
+    Raises:
+        ValueError: If the actor does not have 3 x 4 input sets.
+    """
+    inputs = (actor or remembering_actor()).inputs
+    if (inputs[0].n_sets, inputs[1].n_sets) != (3, 4):
+        raise ValueError(
+            f"remembering_critic needs 3 x 4 sets, got {inputs[0].n_sets} x {inputs[1].n_sets}"
+        )
+    side = HANDCRAFTED_CRITIC_SIDE_FACTOR
+    base = (REMEMBERING_CRITIC_LOST, *HANDCRAFTED_CRITIC_BASE)
+    return FuzzyCritic(inputs, np.outer([side, 1.0, side], base))

@@ -12,6 +12,7 @@ from aibo_common import spec
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
 from fuzzy_agent.io import load_actor
+from fuzzy_agent.memory import LOST_LIMIT, MEMORY_INPUT_NAMES, remembering_policy, remembers
 
 
 def check_observation_inputs(
@@ -25,6 +26,9 @@ def check_observation_inputs(
     the observation's order) and each range :math:`[m_i, M_i]` must lie within the
     observation's bounds :math:`[\ell_i, h_i]` (``theta`` in :math:`[-1.6, 1.6]` rad, ``d``
     in :math:`[0, \text{pixels}]`); a narrower range is allowed (inputs beyond it clamp).
+    A remembering controller's inputs (:data:`fuzzy_agent.memory.MEMORY_INPUT_NAMES`,
+    ``theta`` then ``d_or_lost``) are accepted too, ``d_or_lost`` within
+    :math:`[-n_{\max}, \text{pixels}]`.
 
     Args:
         actor: The controller.
@@ -38,10 +42,13 @@ def check_observation_inputs(
     high = observation_high or spec.observation_high()
     low = (-spec.PAN_LIMIT, 0.0)
     names = tuple(v.name for v in actor.inputs)
-    if names != spec.OBSERVATION_NAMES:
+    if names == MEMORY_INPUT_NAMES:  # the ball size, or how long it has been out of view
+        low = (-spec.PAN_LIMIT, -LOST_LIMIT)
+    elif names != spec.OBSERVATION_NAMES:
         raise ValueError(
             f"{what} has inputs {list(names)}; the env's observation is "
-            f"{list(spec.OBSERVATION_NAMES)} in this order"
+            f"{list(spec.OBSERVATION_NAMES)} in this order (a remembering controller: "
+            f"{list(MEMORY_INPUT_NAMES)})"
         )
     for variable, lo, hi in zip(actor.inputs, low, high, strict=True):
         tolerance = 1e-9 * max(1.0, abs(hi))
@@ -102,13 +109,17 @@ def as_policy(actor: FuzzyActor) -> Callable[[NDArray[np.float32]], int]:
             env's commands (:func:`check_env_actor`).
 
     Returns:
-        A function mapping an observation ``[theta, d]`` to the actor's command index.
+        A function mapping an observation ``[theta, d]`` to the actor's command index; for
+        a remembering controller (:mod:`fuzzy_agent.memory`) a policy with memory
+        (:func:`fuzzy_agent.memory.remembering_policy`, reset at each episode's start).
 
     Raises:
-        ValueError: If the actor's inputs are not the observation's ``[theta, d]`` or its
-            outputs not the env's commands.
+        ValueError: If the actor's inputs are not the observation's ``[theta, d]`` (or a
+            remembering controller's) or its outputs not the env's commands.
     """
     check_env_actor(actor)
+    if remembers(actor):
+        return remembering_policy(actor)
 
     def policy(observation: NDArray[np.float32]) -> int:
         return actor.command((float(observation[0]), float(observation[1])))

@@ -25,10 +25,12 @@ PRIVILEGED = ["oracle_search", "privileged_bearing"]
 LINEUP = [
     "random",
     "handcrafted",
+    "remembering",
     *PRIVILEGED,
     "fuzzy_ahc_paper",
     "fuzzy_ga_speed",
     "fuzzy_ga_twin",
+    "fuzzy_ga_memory",
     *ALGOS,
 ]
 

@@ -81,3 +81,11 @@ def test_fuzzy_learner_example_trains_and_evaluates(tmp_path: Path) -> None:
     out = run_example("train_fuzzy_ahc.py", str(tmp_path / "ahc"), cwd=tmp_path)
     assert "generations" in out and "success_rate" in out
     assert (tmp_path / "ahc" / "actor.json").is_file()
+
+
+def test_memory_observation_example_reports_sightings(tmp_path: Path) -> None:
+    out = run_example("memory_observation.py", "--episodes", "2", "--show", "3",
+                      "--env-id", "AiboApproachBallKinematic-v0", cwd=tmp_path)  # fmt: skip
+    assert "episode 0 command 0: theta 0, d 0, seen_theta 0, seen_d 0" in out
+    assert "mean commands to the first sighting:" in out
+    assert "out of view after the first sighting: mean" in out

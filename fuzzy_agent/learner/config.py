@@ -32,6 +32,11 @@ FITNESS_KINDS: tuple[str, ...] = tuple(FITNESSES)
 """The selectable fitness functions (see :mod:`fuzzy_agent.learner.fitness`)."""
 SelectionKind = Literal["roulette", "rank", "tournament"]
 EncodingKind = Literal["paper", "free"]
+ControllerKind = Literal["handcrafted", "remembering"]
+"""The ``controller`` choices: the rule bases a run can learn (:data:`CONTROLLER_KINDS`)."""
+CONTROLLER_KINDS: tuple[str, ...] = get_args(ControllerKind)
+"""The learnable rule bases: the paper's handcrafted one, and the remembering one
+(:func:`fuzzy_agent.handcrafted.remembering_actor`)."""
 OptimizerKind = Literal["ga", "cmaes"]
 """The ``optimizer`` choices: the names of :data:`fuzzy_agent.optimizers.OPTIMIZERS`."""
 OPTIMIZER_KINDS: tuple[str, ...] = tuple(OPTIMIZERS)
@@ -179,6 +184,8 @@ class LearnerConfig:
     """Episodes of that validation (training seeds, disjoint from the run's trial seeds)."""
     env_id: str = spec.ENV_ID
     """Gymnasium id the trials and the final validation run on: "AiboApproachBall-v0" (MuJoCo) or "AiboApproachBallKinematic-v0" (its twin); held-out evaluations (eval_every) stay on AiboApproachBall-v0."""
+    controller: ControllerKind = "handcrafted"
+    """The rule base learned: "handcrafted" (the paper's 3 x 3 rules on [theta, d]) or "remembering" (fuzzy_agent.memory: 3 x 4 rules on theta and d_or_lost, a memory of the last sighting); "init handcrafted" starts from its handcrafted actor."""
 
     def __post_init__(self) -> None:
         _check_int("generations", self.generations, 1)
@@ -239,6 +246,7 @@ class LearnerConfig:
         _check_int("final_candidates", self.final_candidates, 0)
         _check_int("validation_episodes", self.validation_episodes, 1)
         check_env_id("env_id", self.env_id)
+        _check_choice("controller", self.controller, CONTROLLER_KINDS)
         if self.budget_steps is not None:
             self.check_budget("budget_steps", self.budget_steps)
 

@@ -29,7 +29,12 @@ from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
 from fuzzy_agent.encodings import Encoding, FreeEncoding, PaperEncoding
 from fuzzy_agent.genetic import gaussian_mutation, repair
-from fuzzy_agent.handcrafted import handcrafted_actor, handcrafted_critic
+from fuzzy_agent.handcrafted import (
+    handcrafted_actor,
+    handcrafted_critic,
+    remembering_actor,
+    remembering_critic,
+)
 from fuzzy_agent.learner.archive import final_candidates, pick_final
 from fuzzy_agent.learner.checkpoint import (
     LOG_FIELDS,
@@ -61,6 +66,18 @@ Callback = Callable[[dict[str, Any], FuzzyActor], None]
 # --- setting a run up --------------------------------------------------------------------------
 
 
+def template_actor(config: LearnerConfig) -> FuzzyActor:
+    """The run's default template: the handcrafted actor of ``config.controller``."""
+    return remembering_actor() if config.controller == "remembering" else handcrafted_actor()
+
+
+def template_critic(config: LearnerConfig, template: FuzzyActor) -> FuzzyCritic:
+    """The run's default initial critic: the handcrafted critic of ``config.controller``."""
+    if config.controller == "remembering":
+        return remembering_critic(template)
+    return handcrafted_critic(template)
+
+
 def make_encoding(config: LearnerConfig, template: FuzzyActor) -> Encoding:
     """The gene encoding ``config.encoding`` of the template (:mod:`fuzzy_agent.encodings`).
 
@@ -85,7 +102,7 @@ def initial_population(config: LearnerConfig, template: FuzzyActor | None = None
     Raises:
         ValueError: If an init actor has other rules, output or set counts than the template.
     """
-    template = template or handcrafted_actor()
+    template = template or template_actor(config)
     encoding = make_encoding(config, template)
     rng = run_generator(config.seed, SPAWN_INIT)
     if config.init == "random":
@@ -251,8 +268,8 @@ def train(
         aibo_common.locks.DirectoryLockedError: If another live process is training in
             ``run_dir`` (the directory is locked for the whole run).
     """
-    template = template or handcrafted_actor()
-    critic = critic or handcrafted_critic(template)
+    template = template or template_actor(config)
+    critic = critic or template_critic(config, template)
     check_env_actor(template, what="template actor")
     check_observation_inputs(critic, what="initial critic")
     directory = Path(run_dir)
@@ -528,8 +545,8 @@ def load_result(
         CheckpointError: As :func:`~fuzzy_agent.learner.checkpoint.load_checkpoint`
             (no checkpoint, a corrupted one, or one of a different run).
     """
-    template = template or handcrafted_actor()
-    critic = critic or handcrafted_critic(template)
+    template = template or template_actor(config)
+    critic = critic or template_critic(config, template)
     directory = Path(run_dir)
     state = load_checkpoint(directory / "checkpoint.json", config, template, critic,
                             initial_optimizer=make_optimizer(config, template))  # fmt: skip

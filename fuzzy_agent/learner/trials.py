@@ -32,10 +32,12 @@ import numpy as np
 from aibo_common import spec
 from aibo_common.processes import become_worker
 from envs.evaluation import mean_commands_with_failures, training_seed
+from envs.memory import SightingMemory
 from fuzzy_agent.actor import FuzzyActor
 from fuzzy_agent.critic import FuzzyCritic
 from fuzzy_agent.learner.config import FITNESS_KINDS, RETURN_FITNESS_GAMMA, LearnerConfig
 from fuzzy_agent.learner.fitness import FITNESSES
+from fuzzy_agent.memory import memory_state, remembers
 from fuzzy_agent.td import TDLearner
 from fuzzy_agent.variables import InputVariable
 
@@ -226,14 +228,20 @@ class TrialRunner:
         to_ball: list[int] = []
         returns: list[float] = []
         scores: list[float] = []
+        # A remembering actor (fuzzy_agent.memory) and its critic read the sighting memory's
+        # (theta, d_or_lost) instead of the env's [theta, d]; the memory is the actor's own.
+        memory = SightingMemory() if remembers(actor) else None
         for seed in task.seeds:
             observation, _ = env.reset(seed=seed)
+            if memory is not None:
+                observation = memory_state(memory.reset(observation))
             learner.reset()
             total, score, discount = 0.0, 0.0, 1.0
             while True:
-                next_observation, reward, terminated, truncated, info = env.step(
-                    actor.command(observation)
-                )
+                command = actor.command(observation)
+                next_observation, reward, terminated, truncated, info = env.step(command)
+                if memory is not None:
+                    next_observation = memory_state(memory.step(command, next_observation))
                 plain = float(info["reward_ball_size"])  # the paper's reward, no bonus
                 abs_td += abs(learner.step(observation, plain, next_observation, terminated))
                 total += plain
