@@ -130,10 +130,11 @@ memory:
     settings (5 seeds, 30k env steps per SB3 learner and 50k for the fuzzy GA on the
     kinematic twin, 10-episode MuJoCo learning-curve evaluations at 0, 1k, 2k, 4k, ...,
     16k steps and at the end, 200-episode MuJoCo final evaluation) for the handcrafted
-    controller, both privileged references, the speed-fitness fuzzy GA, DQN and PPO on
-    [theta, d], DQN and PPO on the sighting memory (envs.memory) and RecurrentPPO
-  agents: [handcrafted, oracle_search, privileged_bearing, fuzzy_ga_speed, dqn, ppo,
-           recurrent_ppo, dqn_memory, ppo_memory]
+    controller and its remembering variant, both privileged references, the
+    speed-fitness fuzzy GA on both rule bases, DQN and PPO on [theta, d], DQN and PPO on
+    the sighting memory (envs.memory) and RecurrentPPO
+  agents: [handcrafted, remembering, oracle_search, privileged_bearing, fuzzy_ga_speed,
+           fuzzy_ga_memory, dqn, ppo, recurrent_ppo, dqn_memory, ppo_memory]
   seeds: [0, 1, 2, 3, 4]
   budgets: {sb3: 30000, fuzzy: 50000}
   train_env: AiboApproachBallKinematic-v0
