@@ -40,7 +40,10 @@ Three ways to use it, one implementation (:class:`SightingMemory`):
 - :class:`SightingMemory` itself, for a controller that keeps its own memory.
 
 The wrapper and the policy give the same memory observation for the same episode
-(``tests/test_memory.py`` checks it on the MuJoCo env and on the twin).
+(``tests/test_memory.py`` checks it on the MuJoCo env and on the twin). The twin's
+batched vector env (:mod:`envs.kinematic.vector_env`, :mod:`envs.kinematic.sb3`) has no
+memory version: the SB3 trainers step single envs (``make_vec_env``), which this wrapper
+wraps.
 """
 
 from __future__ import annotations
