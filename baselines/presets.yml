@@ -115,7 +115,7 @@ memory_quick:
     controller, DQN and PPO on [theta, d], on the sighting memory (envs.memory) and
     RecurrentPPO, 3 seeds, 10k env steps per learner on the kinematic twin, 5-episode
     MuJoCo learning-curve evaluations at 0, 1k, 2k, 4k, 8k and 10k steps, 100-episode
-    MuJoCo final evaluation (about 10 minutes with 2 workers on the 2-core VM)
+    MuJoCo final evaluation (20 minutes with 2 workers on the busy 2-core VM)
   agents: [handcrafted, dqn, ppo, recurrent_ppo, dqn_memory, ppo_memory]
   seeds: [0, 1, 2]
   budgets: {sb3: 10000}
@@ -132,7 +132,8 @@ memory:
     16k steps and at the end, 200-episode MuJoCo final evaluation) for the handcrafted
     controller and its remembering variant, both privileged references, the
     speed-fitness fuzzy GA on both rule bases, DQN and PPO on [theta, d], DQN and PPO on
-    the sighting memory (envs.memory) and RecurrentPPO
+    the sighting memory (envs.memory) and RecurrentPPO (about 75 minutes of job time, 40
+    with 2 workers on the busy 2-core VM; RecurrentPPO's runs are half of it)
   agents: [handcrafted, remembering, oracle_search, privileged_bearing, fuzzy_ga_speed,
            fuzzy_ga_memory, dqn, ppo, recurrent_ppo, dqn_memory, ppo_memory]
   seeds: [0, 1, 2, 3, 4]
