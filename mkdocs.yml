@@ -56,6 +56,7 @@ nav:
       - Comparison, PPO on pixels: results/pixels/summary.md
       - Twin pre-training, PPO: results/twin/summary.md
       - Twin pre-training, fuzzy GA: results/twin_fuzzy/summary.md
+      - Memory (issue 26): results/memory/summary.md
       - Benchmarks: benchmarks.md
       - Reliability: reliability.md
   - Course:
