@@ -1,11 +1,10 @@
 # sb3-contrib's RecurrentPPO (an LSTM policy: the memory is learned) on [theta, d], in RL
 # Zoo format (keyed by env id), beside ppo.yml.
 #
-# Used by `python -m baselines.train --algo recurrent_ppo`, by the comparison's agent
-# recurrent_ppo and by `python -m rl_zoo3.train --algo ppo_lstm --env AiboApproachBall-v0
-# --gym-packages envs --conf-file baselines/sb3/recurrent_ppo.yml`. The policy of a
-# finished run carries the LSTM state over an episode and starts each episode from a zero
-# state (baselines/sb3/policy.py, RecurrentModelPolicy), as training does.
+# Used by `python -m baselines.train --algo recurrent_ppo` and by the comparison's agent
+# recurrent_ppo (the RL Zoo calls the algorithm ppo_lstm; not tested with rl_zoo3). The
+# policy of a finished run carries the LSTM state over an episode and starts each episode
+# from a zero state (baselines/sb3/policy.py, RecurrentModelPolicy), as training does.
 #
 # How chosen: not tuned. ppo.yml's rollout and optimisation settings (2 envs x 256 steps,
 # minibatch 64, 10 epochs, lr 1e-3), so the LSTM is the only difference between the two
