@@ -122,3 +122,28 @@ def test_a_bad_controller_name_is_refused() -> None:
     with pytest.raises(ValueError, match=r"controller must be one of \('handcrafted', "
                        r"'remembering'\), got 'forgetful'"):  # fmt: skip
         LearnerConfig(controller="forgetful")  # type: ignore[arg-type]
+
+
+def test_a_checkpoint_from_before_the_controller_field_resumes_as_handcrafted(
+    tmp_path: Path,
+) -> None:
+    import json
+    import warnings
+
+    from fuzzy_agent.learner import ADDED_FIELDS, CheckpointError
+
+    assert ADDED_FIELDS["controller"] == "handcrafted"
+    tiny = dict(population=3, trials=1, budget_steps=None, env_id=TWIN, final_candidates=0,
+                min_evaluations=1, elite=1)  # fmt: skip
+    train(LearnerConfig(generations=1, **tiny), tmp_path / "old")
+    path = tmp_path / "old" / "checkpoint.json"
+    data = json.loads(path.read_text())
+    del data["config"]["controller"], data["checksum"]  # as written before the field
+    path.write_text(json.dumps(data))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the edited file has no checksum to verify
+        resumed = train(LearnerConfig(generations=2, **tiny), tmp_path / "old", resume=True)
+    assert len(resumed.rows) == 2
+    with pytest.raises(CheckpointError, match="controller: checkpoint 'handcrafted' vs now"):
+        train(LearnerConfig(generations=3, controller="remembering", **tiny), tmp_path / "old",
+              resume=True)  # fmt: skip

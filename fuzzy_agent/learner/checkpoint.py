@@ -61,6 +61,7 @@ ADDED_FIELDS: Mapping[str, Any] = MappingProxyType(
         "final_candidates": 0,
         "validation_episodes": 40,
         "env_id": spec.ENV_ID,
+        "controller": "handcrafted",
     }
 )
 """Config fields newer than checkpoint version 2, with the behaviour before each existed:
