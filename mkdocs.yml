@@ -80,6 +80,9 @@ nav:
           - PPO on pixels: results/pixels/summary.md
           - Twin pre-training, PPO: results/twin/summary.md
           - Twin pre-training, fuzzy GA: results/twin_fuzzy/summary.md
+          - The task suite: results/suite/comparison.md
+          - Comparison, the full_mujoco settings (2026-12-17): results/full_mujoco/summary.md
+          - Memory (issue 26): results/memory/summary.md
       - API:
           - envs: api/envs.md
           - fuzzy_agent core: api/fuzzy_core.md

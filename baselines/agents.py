@@ -126,6 +126,18 @@ def load_handcrafted_policy(run_dir: Path, seed: int) -> Policy:
     return policy
 
 
+def load_remembering_policy(run_dir: Path, seed: int) -> Policy:
+    """The handcrafted controller with a memory input (:func:`fuzzy_agent.handcrafted.remembering_actor`).
+
+    A policy with memory (:mod:`fuzzy_agent.memory`): every episode runner resets it.
+    """
+    del run_dir, seed
+    from fuzzy_agent.handcrafted import remembering_actor
+    from fuzzy_agent.policy import as_policy
+
+    return as_policy(remembering_actor())
+
+
 def load_bearing_policy(run_dir: Path, seed: int) -> Policy:
     """Privileged: steer by the ball's true bearing (:func:`envs.scripted.bearing_policy`)."""
     del run_dir, seed
@@ -206,6 +218,16 @@ def load_sb3_policy(run_dir: Path, seed: int, *, trust_model: bool = False) -> P
     return load_policy(run_dir, trust_model=trust_model)
 
 
+MEMORY_WRAPPER = "envs.memory.MemoryObservation"
+"""The ``env_wrapper`` entry of an SB3 agent trained on the memory observation (:mod:`envs.memory`)."""
+
+
+def _wrapper_paths(spec: Any) -> list[str]:
+    """The dotted paths of a hyperparameter file's ``env_wrapper`` (either RL Zoo form)."""
+    entries = spec if isinstance(spec, list) else [] if spec is None else [spec]
+    return [entry if isinstance(entry, str) else next(iter(entry), "") for entry in entries]
+
+
 def sb3_agent(algo: str) -> AgentSpec:
     """The comparison agent of SB3 algorithm ``algo`` (an entry of ``ALGOS``).
 
@@ -218,6 +240,10 @@ def sb3_agent(algo: str) -> AgentSpec:
     env_kwargs = dict(hyperparams.get("env_kwargs") or {})
     shows = env_kwargs.get("observation_mode", "state")
     seen = "fixed observation scaling" if shows == "state" else f"observation_mode={shows!r}"
+    if MEMORY_WRAPPER in _wrapper_paths(hyperparams.get("env_wrapper")):
+        seen = f"sighting memory ({MEMORY_WRAPPER}), " + seen
+    if "Lstm" in str(hyperparams.get("policy", "")):
+        seen = "an LSTM policy (its state carried over an episode), " + seen
     if hyperparams.get("pretrain_steps"):
         seen += (f", first {hyperparams['pretrain_steps']} env steps on "
                  f"{hyperparams['pretrain_env']}")  # fmt: skip
@@ -480,6 +506,11 @@ _FIXED = (
     AgentSpec("handcrafted", "Handcrafted FLC",
               "the paper's handcrafted fuzzy controller (fuzzy_agent.handcrafted)",
               load_handcrafted_policy, seeded=False),
+    AgentSpec("remembering", "Remembering FLC",
+              "the handcrafted controller with a memory input, commands since the last "
+              "sighting (fuzzy_agent.handcrafted.remembering_actor): after a full turn "
+              "without the ball it walks on, arcing toward the side last seen",
+              load_remembering_policy, seeded=False),
     AgentSpec("oracle_search", "Privileged: handcrafted + search oracle",
               "the handcrafted controller, told the ball's true side until it first sees it "
               "(envs.scripted.with_search_oracle): what the unobservable start costs",
@@ -510,6 +541,11 @@ _FUZZY: tuple[tuple[str, str, str, Mapping[str, Any], int], ...] = (
      "(fuzzy_agent.learner.train_with_pretraining), then on MuJoCo from the twin's "
      "best actor",
      {}, FUZZY_PRETRAIN_BUDGET),
+    ("fuzzy_ga_memory", "Fuzzy GA, remembering",
+     "the speed-fitness GA over the remembering controller's breakpoints (rules "
+     "fuzzy_agent.handcrafted.REMEMBERING_RULES, a memory input d_or_lost: the ball size, "
+     "or minus the commands since the last sighting)",
+     {"controller": "remembering"}, 0),
 )  # fmt: skip
 
 

@@ -25,10 +25,12 @@ PRIVILEGED = ["oracle_search", "privileged_bearing"]
 LINEUP = [
     "random",
     "handcrafted",
+    "remembering",
     *PRIVILEGED,
     "fuzzy_ahc_paper",
     "fuzzy_ga_speed",
     "fuzzy_ga_twin",
+    "fuzzy_ga_memory",
     *ALGOS,
 ]
 
@@ -87,7 +89,7 @@ def test_fixed_policies_return_valid_commands(tmp_path: Path) -> None:
 
 def test_presets_are_data_with_budgets_per_kind_and_name() -> None:
     assert list(PRESETS) == ["micro", "quick", "full", "full_mujoco", "pixels", "twin",
-                             "twin_fuzzy", "suite", "suite_micro"]  # fmt: skip
+                             "twin_fuzzy", "memory_quick", "memory", "suite", "suite_micro"]  # fmt: skip
     micro, full = PRESETS["micro"], PRESETS["full"]
     assert list(micro.agents) == LINEUP
     assert micro.budget(AGENTS["dqn"]) == 256 and micro.budget(AGENTS["a2c"]) == 512
