@@ -394,7 +394,7 @@ def read_curve_file(path: Path) -> list[dict[str, float]]:
     return rows
 
 
-def job_env_ids(config: dict[str, Any]) -> tuple[str, ...]:
+def job_env_ids(config: Mapping[str, Any]) -> tuple[str, ...]:
     """The env ids a job's config runs: its task (default ``AiboApproachBall-v0``) and training env."""
     ids = [str(config.get("env_id") or ENV_ID)]
     if config.get("train_env") and config["train_env"] not in ids:
