@@ -251,10 +251,12 @@ def _bubblewrap_command(
             command += ["--symlink", os.readlink(target), str(target)]
         elif target.is_dir():
             command += ["--ro-bind", str(target), str(target)]
+    # The writable /tmp first: binds that follow may lie under /tmp (a checkout and its
+    # virtual environment in /tmp, as CI's can be) and must not be hidden by it.
+    command += ["--size", str(limits.tmp_bytes), "--tmpfs", "/tmp"]
     for path in bound_paths():
         command += ["--ro-bind", str(path), str(path)]
     command += ["--ro-bind", str(submission), SUBMISSION_MOUNT]
-    command += ["--size", str(limits.tmp_bytes), "--tmpfs", "/tmp"]
     if numba_cache is not None:
         for file in sorted(p for p in numba_cache.rglob("*") if p.is_file() and not p.is_symlink()):
             inside = Path(NUMBA_CACHE_MOUNT) / file.relative_to(numba_cache)

@@ -168,7 +168,7 @@ def test_micro_preset_end_to_end_rerun_skips_and_agents_merge(tmp_path: Path) ->
     hand = float(summary["handcrafted"]["mean_commands_to_ball"])
     assert float(summary["privileged_bearing"]["mean_commands_to_ball"]) < hand
     curves = read_rows(out / "learning_curves.csv")
-    assert {r["agent"] for r in curves} == set(LINEUP[4:])
+    assert {r["agent"] for r in curves} == {name for name in LINEUP if AGENTS[name].is_learner}
     assert [r["env_steps"] for r in curves if r["agent"] == "ppo"] == ["0", "512"]
     assert [r["env_steps"] for r in curves if r["agent"] == "fuzzy_ga_twin"][0] == "0"
     episodes = read_rows(out / "episodes.csv")

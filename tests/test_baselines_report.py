@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import re
 import stat
 from collections.abc import Mapping
 from pathlib import Path
@@ -339,5 +340,6 @@ def test_a_report_where_no_row_has_a_success_is_written_without_nan(tmp_path: Pa
     for name in ("summary.md", "summary.txt", "summary.csv", "runs.csv", "learning_curves.csv",
                  "episodes.csv"):  # fmt: skip
         text = (tmp_path / name).read_text()
-        assert "nan" not in text.lower().replace("n/a", ""), name
+        # A NaN printed as a word ("provenance.json" is not one).
+        assert not re.search(r"\bnan\b", text.lower()), name
     assert "n/a (no successful episode)" in (tmp_path / "summary.md").read_text()

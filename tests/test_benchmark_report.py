@@ -57,7 +57,8 @@ def check_report(folder: Path, finished: set[str]) -> str:
     summary = (folder / "summary.md").read_text()
     for path in folder.glob("*.*"):
         if path.suffix in (".md", ".txt", ".csv"):
-            assert "nan" not in path.read_text().lower().replace("n/a", ""), path.name
+            # A NaN printed as a word ("provenance.json" is not one).
+            assert not re.search(r"\bnan\b", path.read_text().lower()), path.name
     rows = set(re.findall(r"^\| ([^|]+?) \| \d", summary, flags=re.M))
     labels = {agents_module.get_agent(a).label for a in finished}
     assert labels <= rows

@@ -321,7 +321,10 @@ def test_a_smaller_camera_and_wrong_input_names_are_refused() -> None:
         what="actor.json",
     )
     swapped = FuzzyActor(HANDCRAFTED.inputs[::-1], HANDCRAFTED.output, HANDCRAFTED.rules)  # type: ignore[arg-type]
-    message = "controller has inputs ['d', 'theta']; the env's observation is ['theta', 'd'] in this order"
+    message = (
+        "controller has inputs ['d', 'theta']; the env's observation is ['theta', 'd'] in this "
+        "order (a remembering controller: ['theta', 'd_or_lost'])"
+    )
     refused(swapped, message)
     with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
         as_policy(swapped)
