@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import errno
 import io
 import os
 import tempfile
@@ -55,8 +56,19 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
         yield temporary
         os.chmod(temporary, 0o666 & ~_umask())
         os.replace(temporary, destination)
+    except OSError as error:
+        with contextlib.suppress(OSError):  # the folder may have become read-only
+            temporary.unlink(missing_ok=True)
+        if error.errno in (errno.EACCES, errno.EPERM, errno.EROFS):
+            # The folder changed under us (made read-only mid-run): name it, as above.
+            raise type(error)(
+                error.errno,
+                f"cannot write {destination} in the folder {destination.parent} ({error.strerror})",
+            ) from None
+        raise
     except BaseException:
-        temporary.unlink(missing_ok=True)
+        with contextlib.suppress(OSError):
+            temporary.unlink(missing_ok=True)
         raise
 
 
