@@ -33,7 +33,7 @@ import math
 import os
 import platform
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -402,10 +402,11 @@ def write_report(
     text = summary_text(summaries, info)
     extra = sections(summaries) if sections is not None else ""
     write_text_atomic(target / "summary.txt", text)
-    write_text_atomic(target / "summary.md", summary_markdown(summaries, info, text, extra))
+    made = report_provenance(jobs)  # once: summary.md's header and provenance.json agree
     write_text_atomic(
-        target / PROVENANCE_FILE, json.dumps(report_provenance(jobs), indent=2) + "\n"
+        target / "summary.md", summary_markdown(summaries, info, text, extra, made=made)
     )
+    write_text_atomic(target / PROVENANCE_FILE, json.dumps(made, indent=2) + "\n")
     return summaries
 
 
@@ -415,7 +416,7 @@ PROVENANCE_FILE = "provenance.json"
 
 def report_provenance(jobs: Sequence[Job]) -> dict[str, Any]:
     """What made a report: :func:`aibo_common.provenance.provenance` of its jobs' envs, and when."""
-    env_ids = sorted({env_id for job in jobs for env_id in job_env_ids(dict(job.config))})
+    env_ids = sorted({env_id for job in jobs for env_id in job_env_ids(job.config)})
     return {"written": time.strftime("%Y-%m-%dT%H:%M:%S%z"), **provenance(tuple(env_ids))}
 
 
@@ -609,16 +610,24 @@ def _resumed_note(runs: Sequence[Run]) -> str:
 
 
 def summary_markdown(
-    summaries: Sequence[GroupSummary], info: ReportInfo, text: str, extra: str = ""
+    summaries: Sequence[GroupSummary],
+    info: ReportInfo,
+    text: str,
+    extra: str = "",
+    made: Mapping[str, Any] | None = None,
 ) -> str:
-    """The whole ``summary.md`` (``extra``: Markdown put before the per-run table)."""
+    """The whole ``summary.md`` (``extra``: Markdown put before the per-run table).
+
+    ``made`` is the report's :func:`report_provenance` (default: that of the runs' jobs).
+    """
     runs = [run for s in summaries for run in s.runs]
     compute = sum(float(r.record.get("wall_time_s") or 0.0) for r in runs)
     out = io.StringIO()
     out.write(f"# {info.title}\n\n")
     if info.command:
         out.write(f"Command: `{info.command}`\n\n")
-    made = report_provenance([run.job for run in runs])
+    if made is None:
+        made = report_provenance([run.job for run in runs])
     envs_text = ", ".join(made["envs"]) or "none"
     out.write(
         f"Code: aibo-approach-ball {made['package_version']}, commit "
